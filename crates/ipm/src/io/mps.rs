@@ -1,0 +1,1 @@
+//! Free MPS reader (in progress).

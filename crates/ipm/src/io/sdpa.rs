@@ -1,0 +1,1 @@
+//! SDPA sparse reader (in progress).

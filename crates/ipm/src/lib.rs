@@ -1,0 +1,23 @@
+//! `ipm`: a primal-dual interior-point solver for LP and block-diagonal SDP, on `faer`.
+//!
+//! The solver knows nothing about grasps. It solves the conic problem of [`ConicProblem`]
+//!
+//! ```text
+//!     min q'x   s.t.   A x + s = b,   s ∈ K = K_1 × … × K_r
+//! ```
+//!
+//! with zero, nonnegative-orthant and PSD blocks, by a homogeneous self-dual embedding and a
+//! path-following method (Mehrotra predictor-corrector by default, or the thesis' basic
+//! method). See `docs/ipm.md` for the equations the code follows.
+#![allow(non_snake_case)]
+
+pub mod io;
+pub mod problem;
+pub mod settings;
+pub mod solution;
+mod solver;
+
+pub use problem::{Block, ConeKind, ConicProblem, Entry, ProblemError};
+pub use settings::{Settings, SettingsError, Variant};
+pub use solution::{Info, Solution, Status};
+pub use solver::{solve, SolveError};

@@ -1,0 +1,80 @@
+//! What the solver returns: a status read from the iterates, never a panic.
+
+/// How the solve ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Primal and dual feasible to `tol_feas`, gap within tolerance.
+    Optimal,
+    /// No `x` satisfies the constraints; [`Solution::z`] holds a certificate `z ∈ K*` with
+    /// `A'z = 0` and `b'z = −1` (to `tol_infeas`).
+    PrimalInfeasible,
+    /// The objective is unbounded below (the dual is infeasible); [`Solution::x`] holds a
+    /// certificate with `A x + s = 0`, `s ∈ K` and `q'x = −1`.
+    DualInfeasible,
+    /// The iteration limit was reached before any of the above.
+    MaxIterations,
+    /// Progress stopped (step lengths collapsed) before convergence.
+    Stalled,
+    /// A linear system could not be solved or the iterates left the cone.
+    NumericalError,
+}
+
+impl Status {
+    /// Lower-case snake name used in JSON (`"optimal"`, `"primal_infeasible"`, …).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Optimal => "optimal",
+            Status::PrimalInfeasible => "primal_infeasible",
+            Status::DualInfeasible => "dual_infeasible",
+            Status::MaxIterations => "max_iterations",
+            Status::Stalled => "stalled",
+            Status::NumericalError => "numerical_error",
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Summary of a solve (plain public fields, as in Clarabel's `DefaultInfo`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Info {
+    /// Iterations taken.
+    pub iterations: usize,
+    /// Primal objective `q'x` at the returned point.
+    pub primal_objective: f64,
+    /// Dual objective `−b'z` at the returned point.
+    pub dual_objective: f64,
+    /// `|primal − dual|`.
+    pub gap_abs: f64,
+    /// `|primal − dual| / max(1, min(|primal|, |dual|))`.
+    pub gap_rel: f64,
+    /// `‖A x + s − b‖∞ / (1 + ‖b‖∞)`.
+    pub primal_residual: f64,
+    /// `‖A'z + q‖∞ / (1 + ‖q‖∞)`.
+    pub dual_residual: f64,
+    /// Final complementarity measure μ.
+    pub mu: f64,
+    /// Last primal and dual step lengths.
+    pub step: (f64, f64),
+    /// KKT factorisations that needed extra regularisation.
+    pub regularised_factorisations: usize,
+}
+
+/// The solver's answer. For PSD blocks `s[k]` and `z[k]` are `dim × dim` column-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solution {
+    /// How the solve ended.
+    pub status: Status,
+    /// Primal variables (or the dual-infeasibility certificate).
+    pub x: Vec<f64>,
+    /// Primal slacks per block.
+    pub s: Vec<Vec<f64>>,
+    /// Dual variables per block (or the primal-infeasibility certificate).
+    pub z: Vec<Vec<f64>>,
+    /// Iteration counts and residuals.
+    pub info: Info,
+}
