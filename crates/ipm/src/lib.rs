@@ -15,6 +15,9 @@ pub mod io;
 pub mod problem;
 pub mod settings;
 pub mod solution;
+mod cones;
+mod data;
+mod kkt;
 mod solver;
 
 pub use problem::{Block, ConeKind, ConicProblem, Entry, ProblemError};

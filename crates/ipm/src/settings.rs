@@ -32,9 +32,11 @@ pub struct Settings {
     pub variant: Variant,
     /// Fraction `γ` of the largest feasible step taken, `0 < γ < 1` (default 0.99).
     pub gamma: f64,
-    /// Static regularisation added to the KKT system (default 1e-10, relative to its scale).
+    /// Static regularisation `δ` added to the reduced KKT system (`+δ` on the Schur complement,
+    /// `−δ` on equality rows), plus `ε²` times its largest diagonal entry (default 1e-8).
     pub static_reg: f64,
-    /// Iterative-refinement steps on each KKT solve (default 3).
+    /// Iterative-refinement steps against the full KKT system on each solve (default 10; stops
+    /// early when the residual stops shrinking).
     pub refine_steps: usize,
     /// Print a per-iteration table to stderr (default false).
     pub verbose: bool,
@@ -50,8 +52,8 @@ impl Default for Settings {
             max_iter: 200,
             variant: Variant::Mehrotra,
             gamma: 0.99,
-            static_reg: 1e-10,
-            refine_steps: 3,
+            static_reg: 1e-8,
+            refine_steps: 10,
             verbose: false,
         }
     }

@@ -1,0 +1,146 @@
+//! The problem data rearranged for the iteration: one flat vector space for `s` and `z`
+//! (vector blocks in place, PSD blocks as full column-major `d × d` matrices), `A` as flat
+//! entries for products, and per-block views for the Schur complement.
+
+use crate::problem::{ConeKind, ConicProblem};
+use std::collections::BTreeMap;
+
+/// One nonzero of `A` in the flat layout. A PSD off-diagonal coefficient sits at two flat
+/// positions (`i` and its mirror `j`); on the diagonal and in vector blocks `i == j`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FlatEntry {
+    pub i: usize,
+    pub j: usize,
+    pub var: usize,
+    pub val: f64,
+}
+
+/// The coefficient matrix `A_{k,var}` of one variable on one PSD block (upper triangle).
+#[derive(Clone, Debug)]
+pub(crate) struct PsdColumn {
+    pub var: usize,
+    pub entries: Vec<(usize, usize, f64)>,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct BlockInfo {
+    pub kind: ConeKind,
+    pub dim: usize,
+    /// Offset of the block in the flat `s`/`z` space.
+    pub off: usize,
+    /// Vector blocks: the sparse rows of `A_k`.
+    pub rows: Vec<Vec<(usize, f64)>>,
+    /// PSD blocks: the nonzero coefficient matrices.
+    pub cols: Vec<PsdColumn>,
+    /// Zero blocks: offset of the block's rows among all equality rows.
+    pub eq_off: usize,
+}
+
+impl BlockInfo {
+    pub fn len(&self) -> usize {
+        match self.kind {
+            ConeKind::Psd => self.dim * self.dim,
+            _ => self.dim,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct Data {
+    pub n: usize,
+    pub q: Vec<f64>,
+    pub b: Vec<f64>,
+    pub blocks: Vec<BlockInfo>,
+    pub entries: Vec<FlatEntry>,
+    /// Total length of the flat `s`/`z` space.
+    pub len: usize,
+    /// Number of equality rows.
+    pub m_eq: usize,
+    /// Barrier degree ν = Σ dims of NonNeg and PSD blocks.
+    pub degree: usize,
+}
+
+impl Data {
+    pub fn new(p: &ConicProblem) -> Data {
+        let mut blocks = Vec::with_capacity(p.blocks.len());
+        let mut entries = Vec::new();
+        let mut b = Vec::new();
+        let (mut off, mut m_eq, mut degree) = (0, 0, 0);
+        for blk in &p.blocks {
+            let d = blk.dim;
+            // Sum repeated positions first, so the flat entries are unique.
+            let mut summed: BTreeMap<(usize, usize, usize), f64> = BTreeMap::new();
+            for e in &blk.a {
+                *summed.entry((e.var, e.row, e.col)).or_insert(0.0) += e.val;
+            }
+            let mut info = BlockInfo {
+                kind: blk.kind,
+                dim: d,
+                off,
+                rows: Vec::new(),
+                cols: Vec::new(),
+                eq_off: m_eq,
+            };
+            match blk.kind {
+                ConeKind::Zero | ConeKind::NonNeg => {
+                    info.rows = vec![Vec::new(); d];
+                    for (&(var, row, _), &val) in &summed {
+                        if val != 0.0 {
+                            info.rows[row].push((var, val));
+                            entries.push(FlatEntry { i: off + row, j: off + row, var, val });
+                        }
+                    }
+                }
+                ConeKind::Psd => {
+                    for (&(var, r, c), &val) in &summed {
+                        if val == 0.0 {
+                            continue;
+                        }
+                        match info.cols.last_mut() {
+                            Some(col) if col.var == var => col.entries.push((r, c, val)),
+                            _ => info.cols.push(PsdColumn { var, entries: vec![(r, c, val)] }),
+                        }
+                        entries.push(FlatEntry { i: off + r + c * d, j: off + c + r * d, var, val });
+                    }
+                }
+            }
+            b.extend_from_slice(&blk.b);
+            if blk.kind == ConeKind::Zero {
+                m_eq += d;
+            }
+            degree += blk.degree();
+            off += info.len();
+            blocks.push(info);
+        }
+        Data { n: p.n, q: p.q.clone(), b, blocks, entries, len: off, m_eq, degree }
+    }
+
+    /// `out = A x` (flat).
+    pub fn a_mul(&self, x: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        for e in &self.entries {
+            let v = e.val * x[e.var];
+            out[e.i] += v;
+            if e.j != e.i {
+                out[e.j] += v;
+            }
+        }
+    }
+
+    /// `out = A' z` with the trace inner product on PSD blocks.
+    pub fn at_mul(&self, z: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        for e in &self.entries {
+            let zi = if e.j != e.i { z[e.i] + z[e.j] } else { z[e.i] };
+            out[e.var] += e.val * zi;
+        }
+    }
+}
+
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+pub(crate) fn norm_inf(a: &[f64]) -> f64 {
+    a.iter().fold(0.0, |m, v| m.max(v.abs()))
+}
