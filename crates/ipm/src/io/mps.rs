@@ -11,7 +11,8 @@
 //! * `COLUMNS`: `col row value [row value]`. Integer markers
 //!   (`M 'MARKER' 'INTORG'` … `'INTEND'`) are accepted; the columns between them are flagged
 //!   [`MpsColumn::integer`], but integrality is **ignored** by [`MpsProblem::to_conic`] (the
-//!   LP relaxation is what is solved).
+//!   LP relaxation is what is solved). A column's lines need not be contiguous (later lines
+//!   add to the same column); giving the same (column, row) coefficient twice is an error.
 //! * `RHS` and `RANGES`: `[set] row value [row value]` (the set name may be omitted; only
 //!   the first set is used, later sets are skipped). An `RHS` entry on the objective row `v`
 //!   means the objective constant `−v` (see [`MpsProblem::objective_offset`]). The section
