@@ -7,6 +7,7 @@
 //!   `r^{-1} = Λ^{-1/2} Uᵀ L_zᵀ`; `W(u) = rᵀ u r`, `W^{-T}(u) = r^{-1} u r^{-T}`, `λ = diag(Λ)`.
 //!   Then `H = WᵀW: u ↦ G u G` with `G = r rᵀ` the NT scaling point (`G z G = s`), and
 //!   `H^{-1}: u ↦ Q u Q` with `Q = G^{-1} = L_z U Λ^{-1} Uᵀ L_zᵀ`.
+//!
 //! The Jordan product is `u ∘ v = u .* v` (orthant) and `(uv + vu)/2` (PSD); in the scaled space
 //! `λ` is diagonal, so `λ \ d` is `d_ij · 2/(λ_i + λ_j)`.
 
@@ -29,7 +30,14 @@ fn congruence(a: MatRef<'_, f64>, u: MatRef<'_, f64>, out: &mut [f64], a_transpo
     let mut o = mat_mut(out, d);
     if a_transposed_left {
         matmul(t.as_mut(), Accum::Replace, u, a, 1.0, Par::Seq);
-        matmul(o.rb_mut(), Accum::Replace, a.transpose(), t.as_ref(), 1.0, Par::Seq);
+        matmul(
+            o.rb_mut(),
+            Accum::Replace,
+            a.transpose(),
+            t.as_ref(),
+            1.0,
+            Par::Seq,
+        );
     } else {
         matmul(t.as_mut(), Accum::Replace, u, a.transpose(), 1.0, Par::Seq);
         matmul(o.rb_mut(), Accum::Replace, a, t.as_ref(), 1.0, Par::Seq);
@@ -58,6 +66,7 @@ pub(crate) fn min_eig(v: &[f64], d: usize) -> Option<f64> {
 
 /// The NT scaling of one block.
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)] // one per block, built once per iteration
 pub(crate) enum Scaling {
     /// Zero cone: no scaling (`s = 0`, `z` free).
     Zero,
@@ -86,7 +95,10 @@ impl Scaling {
     pub fn identity(kind: crate::ConeKind, d: usize) -> Scaling {
         match kind {
             crate::ConeKind::Zero => Scaling::Zero,
-            crate::ConeKind::NonNeg => Scaling::NonNeg { w: vec![1.0; d], lambda: vec![1.0; d] },
+            crate::ConeKind::NonNeg => Scaling::NonNeg {
+                w: vec![1.0; d],
+                lambda: vec![1.0; d],
+            },
             crate::ConeKind::Psd => Scaling::Psd {
                 d,
                 r: Mat::identity(d, d),
@@ -99,7 +111,10 @@ impl Scaling {
     }
 
     pub fn nonneg(s: &[f64], z: &[f64]) -> Result<Scaling, NotInterior> {
-        if s.iter().chain(z).any(|&v| !(v > 0.0) || !v.is_finite()) {
+        if s.iter()
+            .chain(z)
+            .any(|&v| v.is_nan() || v <= 0.0 || !v.is_finite())
+        {
             return Err(NotInterior);
         }
         let w = s.iter().zip(z).map(|(s, z)| (s / z).sqrt()).collect();
@@ -114,7 +129,10 @@ impl Scaling {
         let prod = Lz.transpose() * Ls;
         let svd = prod.thin_svd().map_err(|_| NotInterior)?;
         let lambda: Vec<f64> = (0..d).map(|i| svd.S()[i]).collect();
-        if lambda.iter().any(|&l| !(l > 0.0) || !l.is_finite()) {
+        if lambda
+            .iter()
+            .any(|&l| l.is_nan() || l <= 0.0 || !l.is_finite())
+        {
             return Err(NotInterior);
         }
         let isq = |i: usize| 1.0 / lambda[i].sqrt();
@@ -132,7 +150,14 @@ impl Scaling {
         }
         let G = &r * r.transpose();
         let Q = rinv.transpose() * &rinv;
-        Ok(Scaling::Psd { d, r, rinv, G, Q, lambda })
+        Ok(Scaling::Psd {
+            d,
+            r,
+            rinv,
+            G,
+            Q,
+            lambda,
+        })
     }
 
     /// `out = W u`.

@@ -87,7 +87,12 @@ impl Data {
                     for (&(var, row, _), &val) in &summed {
                         if val != 0.0 {
                             info.rows[row].push((var, val));
-                            entries.push(FlatEntry { i: off + row, j: off + row, var, val });
+                            entries.push(FlatEntry {
+                                i: off + row,
+                                j: off + row,
+                                var,
+                                val,
+                            });
                         }
                     }
                 }
@@ -98,9 +103,17 @@ impl Data {
                         }
                         match info.cols.last_mut() {
                             Some(col) if col.var == var => col.entries.push((r, c, val)),
-                            _ => info.cols.push(PsdColumn { var, entries: vec![(r, c, val)] }),
+                            _ => info.cols.push(PsdColumn {
+                                var,
+                                entries: vec![(r, c, val)],
+                            }),
                         }
-                        entries.push(FlatEntry { i: off + r + c * d, j: off + c + r * d, var, val });
+                        entries.push(FlatEntry {
+                            i: off + r + c * d,
+                            j: off + c + r * d,
+                            var,
+                            val,
+                        });
                     }
                 }
             }
@@ -112,7 +125,16 @@ impl Data {
             off += info.len();
             blocks.push(info);
         }
-        Data { n: p.n, q: p.q.clone(), b, blocks, entries, len: off, m_eq, degree }
+        Data {
+            n: p.n,
+            q: p.q.clone(),
+            b,
+            blocks,
+            entries,
+            len: off,
+            m_eq,
+            degree,
+        }
     }
 
     /// `out = A x` (flat).

@@ -21,14 +21,14 @@
 //! fail on indefinite or singular matrices), and each solve is refined iteratively against the
 //! unregularised matrix.
 
-use crate::cones::Scaling;
-use crate::data::{norm_inf, Data};
 use crate::ConeKind;
+use crate::cones::Scaling;
+use crate::data::{Data, norm_inf};
+use faer::Accum;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt;
 use faer::linalg::matmul::matmul;
 use faer::prelude::*;
-use faer::Accum;
 
 pub(crate) struct Kkt {
     n: usize,
@@ -42,7 +42,12 @@ pub(crate) struct Kkt {
 }
 
 impl Kkt {
-    pub fn assemble(data: &Data, scalings: &[Scaling], static_reg: f64, refine_steps: usize) -> Kkt {
+    pub fn assemble(
+        data: &Data,
+        scalings: &[Scaling],
+        static_reg: f64,
+        refine_steps: usize,
+    ) -> Kkt {
         let n = data.n;
         let dim = n + data.m_eq;
         let mut K0 = Mat::<f64>::zeros(dim, dim);
@@ -95,13 +100,31 @@ impl Kkt {
                                     Aj[(l, k)] += v;
                                 }
                             }
-                            matmul(QA.as_mut(), Accum::Replace, Q.as_ref(), Aj.as_ref(), 1.0, Par::Seq);
-                            matmul(T.as_mut(), Accum::Replace, QA.as_ref(), Q.as_ref(), 1.0, Par::Seq);
+                            matmul(
+                                QA.as_mut(),
+                                Accum::Replace,
+                                Q.as_ref(),
+                                Aj.as_ref(),
+                                1.0,
+                                Par::Seq,
+                            );
+                            matmul(
+                                T.as_mut(),
+                                Accum::Replace,
+                                QA.as_ref(),
+                                Q.as_ref(),
+                                1.0,
+                                Par::Seq,
+                            );
                         }
                         for ci in &blk.cols {
                             let mut m = 0.0;
                             for &(k, l, v) in &ci.entries {
-                                m += if k == l { v * T[(k, l)] } else { v * (T[(k, l)] + T[(l, k)]) };
+                                m += if k == l {
+                                    v * T[(k, l)]
+                                } else {
+                                    v * (T[(k, l)] + T[(l, k)])
+                                };
                             }
                             K0[(ci.var, cj.var)] += m;
                         }
@@ -128,7 +151,11 @@ impl Kkt {
             let mut done = true;
             for i in 0..dim {
                 let r = (0..dim).fold(0.0f64, |m, j| m.max(K[(i, j)].abs()));
-                let f = if r > 0.0 && r.is_finite() { 1.0 / r.sqrt() } else { 1.0 };
+                let f = if r > 0.0 && r.is_finite() {
+                    1.0 / r.sqrt()
+                } else {
+                    1.0
+                };
                 if (f - 1.0).abs() > 1e-2 {
                     done = false;
                 }
@@ -150,7 +177,11 @@ impl Kkt {
         // Clarabel does with QDLDL).
         let signs: Vec<i8> = (0..dim).map(|i| if i < n { 1 } else { -1 }).collect();
         let par = Par::Seq;
-        let mut mem = MemBuffer::new(ldlt::factor::cholesky_in_place_scratch::<f64>(dim, par, Default::default()));
+        let mut mem = MemBuffer::new(ldlt::factor::cholesky_in_place_scratch::<f64>(
+            dim,
+            par,
+            Default::default(),
+        ));
         let info = ldlt::factor::cholesky_in_place(
             K.as_mut(),
             ldlt::factor::LdltRegularization {
@@ -166,7 +197,13 @@ impl Kkt {
             Ok(i) => i.dynamic_regularization_count,
             Err(_) => dim,
         };
-        Kkt { n, factor: K, S, regularised_pivots, refine_steps }
+        Kkt {
+            n,
+            factor: K,
+            S,
+            regularised_pivots,
+            refine_steps,
+        }
     }
 
     /// Solves the KKT system for `(Δx, Δz)` given `(r_x, r_z)` (flat `r_z`), refining the
@@ -209,7 +246,7 @@ impl Kkt {
                 ez[k] = rz[k] - (ez[k] - hz[k]);
             }
             let e = norm_inf(&ex).max(norm_inf(&ez));
-            if !(e < last) || e <= 1e-15 * scale {
+            if e.is_nan() || e >= last || e <= 1e-15 * scale {
                 break;
             }
             last = e;
@@ -228,7 +265,13 @@ impl Kkt {
         for (i, s) in self.S.iter().enumerate() {
             v[i] *= s;
         }
-        ldlt::solve::solve_in_place(L, L.diagonal(), v.as_mat_mut(), Par::Seq, MemStack::new(&mut []));
+        ldlt::solve::solve_in_place(
+            L,
+            L.diagonal(),
+            v.as_mat_mut(),
+            Par::Seq,
+            MemStack::new(&mut []),
+        );
         for (i, s) in self.S.iter().enumerate() {
             v[i] *= s;
         }

@@ -10,17 +10,19 @@
 //! path-following method (Mehrotra predictor-corrector by default, or the thesis' basic
 //! method). See `docs/ipm.md` for the equations the code follows.
 #![allow(non_snake_case)]
+// Index loops mirror the subscripts of the equations they implement.
+#![allow(clippy::needless_range_loop)]
 
+mod cones;
+mod data;
 pub mod io;
+mod kkt;
 pub mod problem;
 pub mod settings;
 pub mod solution;
-mod cones;
-mod data;
-mod kkt;
 mod solver;
 
 pub use problem::{Block, ConeKind, ConicProblem, Entry, ProblemError};
 pub use settings::{Settings, SettingsError, Variant};
 pub use solution::{Info, Solution, Status};
-pub use solver::{solve, SolveError};
+pub use solver::{SolveError, solve};

@@ -108,13 +108,28 @@ pub enum ProblemError {
     ObjectiveLength { n: usize, got: usize },
     /// A block's `b` has the wrong length.
     #[error("block {block}: right-hand side has {got} entries, expected {expected}")]
-    RhsLength { block: usize, expected: usize, got: usize },
+    RhsLength {
+        block: usize,
+        expected: usize,
+        got: usize,
+    },
     /// An entry points outside its block or at a variable that does not exist.
     #[error("block {block}: entry (row {row}, col {col}, var {var}) is out of range")]
-    EntryOutOfRange { block: usize, row: usize, col: usize, var: usize },
+    EntryOutOfRange {
+        block: usize,
+        row: usize,
+        col: usize,
+        var: usize,
+    },
     /// A PSD entry below the diagonal.
-    #[error("block {block}: PSD entry ({row}, {col}) is below the diagonal; give the upper triangle")]
-    LowerTriangle { block: usize, row: usize, col: usize },
+    #[error(
+        "block {block}: PSD entry ({row}, {col}) is below the diagonal; give the upper triangle"
+    )]
+    LowerTriangle {
+        block: usize,
+        row: usize,
+        col: usize,
+    },
     /// A PSD right-hand side that is not symmetric.
     #[error("block {block}: right-hand side matrix is not symmetric")]
     NotSymmetric { block: usize },
@@ -126,7 +141,11 @@ pub enum ProblemError {
 impl ConicProblem {
     /// An empty problem in `n` variables with objective `q`.
     pub fn new(q: Vec<f64>) -> Self {
-        ConicProblem { n: q.len(), q, blocks: Vec::new() }
+        ConicProblem {
+            n: q.len(),
+            q,
+            blocks: Vec::new(),
+        }
     }
 
     /// Appends equality rows `A_k x = b_k` given as dense rows (`rows[i][j]` = coefficient of
@@ -146,11 +165,21 @@ impl ConicProblem {
         for (i, row) in rows.iter().enumerate() {
             for (j, &v) in row.iter().enumerate() {
                 if v != 0.0 {
-                    a.push(Entry { row: i, col: 0, var: j, val: v });
+                    a.push(Entry {
+                        row: i,
+                        col: 0,
+                        var: j,
+                        val: v,
+                    });
                 }
             }
         }
-        self.blocks.push(Block { kind, dim: b.len(), b: b.to_vec(), a });
+        self.blocks.push(Block {
+            kind,
+            dim: b.len(),
+            b: b.to_vec(),
+            a,
+        });
     }
 
     /// Appends the LMI `B − Σ_j x_j A_j ⪰ 0` from dense symmetric `dim × dim` matrices
@@ -163,28 +192,49 @@ impl ConicProblem {
                 for r in 0..=c {
                     let v = m[r + c * dim];
                     if v != 0.0 {
-                        a.push(Entry { row: r, col: c, var: j, val: v });
+                        a.push(Entry {
+                            row: r,
+                            col: c,
+                            var: j,
+                            val: v,
+                        });
                     }
                 }
             }
         }
-        self.blocks.push(Block { kind: ConeKind::Psd, dim, b: b.to_vec(), a });
+        self.blocks.push(Block {
+            kind: ConeKind::Psd,
+            dim,
+            b: b.to_vec(),
+            a,
+        });
     }
 
     /// Checks sizes, indices, symmetry and finiteness.
     pub fn validate(&self) -> Result<(), ProblemError> {
         if self.q.len() != self.n {
-            return Err(ProblemError::ObjectiveLength { n: self.n, got: self.q.len() });
+            return Err(ProblemError::ObjectiveLength {
+                n: self.n,
+                got: self.q.len(),
+            });
         }
         if self.q.iter().any(|v| !v.is_finite()) {
-            return Err(ProblemError::NonFinite { what: "objective".into() });
+            return Err(ProblemError::NonFinite {
+                what: "objective".into(),
+            });
         }
         for (k, blk) in self.blocks.iter().enumerate() {
             if blk.b.len() != blk.len() {
-                return Err(ProblemError::RhsLength { block: k, expected: blk.len(), got: blk.b.len() });
+                return Err(ProblemError::RhsLength {
+                    block: k,
+                    expected: blk.len(),
+                    got: blk.b.len(),
+                });
             }
             if blk.b.iter().any(|v| !v.is_finite()) {
-                return Err(ProblemError::NonFinite { what: format!("block {k} right-hand side") });
+                return Err(ProblemError::NonFinite {
+                    what: format!("block {k} right-hand side"),
+                });
             }
             for e in &blk.a {
                 let bad_pos = match blk.kind {
@@ -192,13 +242,24 @@ impl ConicProblem {
                     _ => e.row >= blk.dim || e.col != 0,
                 };
                 if bad_pos || e.var >= self.n {
-                    return Err(ProblemError::EntryOutOfRange { block: k, row: e.row, col: e.col, var: e.var });
+                    return Err(ProblemError::EntryOutOfRange {
+                        block: k,
+                        row: e.row,
+                        col: e.col,
+                        var: e.var,
+                    });
                 }
                 if blk.kind == ConeKind::Psd && e.row > e.col {
-                    return Err(ProblemError::LowerTriangle { block: k, row: e.row, col: e.col });
+                    return Err(ProblemError::LowerTriangle {
+                        block: k,
+                        row: e.row,
+                        col: e.col,
+                    });
                 }
                 if !e.val.is_finite() {
-                    return Err(ProblemError::NonFinite { what: format!("block {k} coefficients") });
+                    return Err(ProblemError::NonFinite {
+                        what: format!("block {k} coefficients"),
+                    });
                 }
             }
             if blk.kind == ConeKind::Psd {

@@ -32,12 +32,17 @@ pub struct Settings {
     pub variant: Variant,
     /// Fraction `γ` of the largest feasible step taken, `0 < γ < 1` (default 0.99).
     pub gamma: f64,
-    /// Static regularisation `δ` added to the reduced KKT system (`+δ` on the Schur complement,
-    /// `−δ` on equality rows), plus `ε²` times its largest diagonal entry (default 1e-8).
+    /// Static regularisation `δ` added to the equilibrated reduced KKT system (`+δ` on the
+    /// Schur complement, `−δ` on equality rows; default 1e-13). The Schur complement is a
+    /// normal-equations matrix, so its small eigenvalues are small indeed: a larger `δ` costs
+    /// accuracy that refinement has to win back.
     pub static_reg: f64,
     /// Iterative-refinement steps against the full KKT system on each solve (default 10; stops
     /// early when the residual stops shrinking).
     pub refine_steps: usize,
+    /// Reduced tolerance: a run that stalls or hits the iteration limit at a point whose
+    /// residuals and relative gap are all below this is reported `AlmostOptimal` (default 1e-6).
+    pub tol_reduced: f64,
     /// Print a per-iteration table to stderr (default false).
     pub verbose: bool,
 }
@@ -52,8 +57,9 @@ impl Default for Settings {
             max_iter: 200,
             variant: Variant::Mehrotra,
             gamma: 0.99,
-            static_reg: 1e-8,
+            static_reg: 1e-13,
             refine_steps: 10,
+            tol_reduced: 1e-6,
             verbose: false,
         }
     }
@@ -75,7 +81,12 @@ impl Settings {
     /// The thesis' basic method with its usual parameters (σ = 0.5... see docs/ipm.md):
     /// fixed centring `sigma`, step fraction `gamma`.
     pub fn basic(sigma: f64, gamma: f64) -> Self {
-        Settings { variant: Variant::Basic { sigma }, gamma, max_iter: 500, ..Settings::default() }
+        Settings {
+            variant: Variant::Basic { sigma },
+            gamma,
+            max_iter: 500,
+            ..Settings::default()
+        }
     }
 
     /// Checks every field against its allowed range.
@@ -84,25 +95,46 @@ impl Settings {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(SettingsError { name, value: v, allowed: "a finite number > 0" })
+                Err(SettingsError {
+                    name,
+                    value: v,
+                    allowed: "a finite number > 0",
+                })
             }
         };
         positive("tol_gap_rel", self.tol_gap_rel)?;
         positive("tol_gap_abs", self.tol_gap_abs)?;
         positive("tol_feas", self.tol_feas)?;
         positive("tol_infeas", self.tol_infeas)?;
+        positive("tol_reduced", self.tol_reduced)?;
         if !(self.static_reg.is_finite() && self.static_reg >= 0.0) {
-            return Err(SettingsError { name: "static_reg", value: self.static_reg, allowed: "a finite number >= 0" });
+            return Err(SettingsError {
+                name: "static_reg",
+                value: self.static_reg,
+                allowed: "a finite number >= 0",
+            });
         }
         if self.max_iter == 0 {
-            return Err(SettingsError { name: "max_iter", value: 0.0, allowed: "at least 1" });
+            return Err(SettingsError {
+                name: "max_iter",
+                value: 0.0,
+                allowed: "at least 1",
+            });
         }
         if !(self.gamma > 0.0 && self.gamma < 1.0) {
-            return Err(SettingsError { name: "gamma", value: self.gamma, allowed: "0 < gamma < 1" });
+            return Err(SettingsError {
+                name: "gamma",
+                value: self.gamma,
+                allowed: "0 < gamma < 1",
+            });
         }
         if let Variant::Basic { sigma } = self.variant {
             if !(0.0..1.0).contains(&sigma) {
-                return Err(SettingsError { name: "sigma", value: sigma, allowed: "0 <= sigma < 1" });
+                return Err(SettingsError {
+                    name: "sigma",
+                    value: sigma,
+                    allowed: "0 <= sigma < 1",
+                });
             }
         }
         Ok(())

@@ -11,6 +11,10 @@ pub enum Status {
     /// The objective is unbounded below (the dual is infeasible); [`Solution::x`] holds a
     /// certificate with `A x + s = 0`, `s ∈ K` and `q'x = −1`.
     DualInfeasible,
+    /// Progress stopped (or the iteration limit was reached) at a point that meets only the
+    /// reduced tolerance `Settings::tol_reduced`: usable with care, not an optimum to
+    /// `tol_feas`/`tol_gap_rel` (ill-posed problems such as SDPLIB hinf1 end here).
+    AlmostOptimal,
     /// The iteration limit was reached before any of the above.
     MaxIterations,
     /// Progress stopped (step lengths collapsed) before convergence.
@@ -26,6 +30,7 @@ impl Status {
             Status::Optimal => "optimal",
             Status::PrimalInfeasible => "primal_infeasible",
             Status::DualInfeasible => "dual_infeasible",
+            Status::AlmostOptimal => "almost_optimal",
             Status::MaxIterations => "max_iterations",
             Status::Stalled => "stalled",
             Status::NumericalError => "numerical_error",

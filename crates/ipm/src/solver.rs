@@ -15,11 +15,13 @@
 //! method (fixed `σ`, Antoniou & Lu Algorithm 14.1) on request. One step length `α` for all
 //! variables (the embedding couples them through `τ`), `α = min(1, γ α_max)`.
 
-use crate::cones::{jordan, min_eig, Scaling};
-use crate::data::{dot, norm_inf, Data};
+use crate::cones::{Scaling, jordan, min_eig};
+use crate::data::{Data, dot, norm_inf};
 use crate::kkt::Kkt;
 use crate::settings::Variant;
-use crate::{ConeKind, ConicProblem, Info, ProblemError, Settings, SettingsError, Solution, Status};
+use crate::{
+    ConeKind, ConicProblem, Info, ProblemError, Settings, SettingsError, Solution, Status,
+};
 
 /// Why a solve could not start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -51,6 +53,7 @@ pub fn solve(problem: &ConicProblem, settings: &Settings) -> Result<Solution, So
 }
 
 /// The iterate of the embedding.
+#[derive(Clone)]
 struct Point {
     x: Vec<f64>,
     s: Vec<f64>,
@@ -70,7 +73,13 @@ struct Direction {
 
 impl Direction {
     fn zeros(n: usize, len: usize) -> Self {
-        Direction { x: vec![0.0; n], s: vec![0.0; len], z: vec![0.0; len], tau: 0.0, kappa: 0.0 }
+        Direction {
+            x: vec![0.0; n],
+            s: vec![0.0; len],
+            z: vec![0.0; len],
+            tau: 0.0,
+            kappa: 0.0,
+        }
     }
 }
 
@@ -99,7 +108,10 @@ impl<'a> Ipm<'a> {
     }
 
     fn kinds(&self) -> impl Iterator<Item = (ConeKind, usize, std::ops::Range<usize>)> + '_ {
-        self.data.blocks.iter().map(|b| (b.kind, b.dim, b.off..b.off + b.len()))
+        self.data
+            .blocks
+            .iter()
+            .map(|b| (b.kind, b.dim, b.off..b.off + b.len()))
     }
 
     /// Adds `t e` to every cone block of `v` (`e` = ones / identity).
@@ -141,7 +153,10 @@ impl<'a> Ipm<'a> {
 
     fn initial_point(&self) -> Option<Point> {
         let d = self.data;
-        let scal: Vec<Scaling> = self.kinds().map(|(k, dim, _)| Scaling::identity(k, dim)).collect();
+        let scal: Vec<Scaling> = self
+            .kinds()
+            .map(|(k, dim, _)| Scaling::identity(k, dim))
+            .collect();
         let kkt = Kkt::assemble(d, &scal, self.st.static_reg, self.st.refine_steps);
         let mut x = vec![0.0; d.n];
         let mut z = vec![0.0; d.len];
@@ -160,7 +175,13 @@ impl<'a> Ipm<'a> {
         kkt.solve(d, &scal, &mq, &vec![0.0; d.len], &mut xt, &mut z);
         self.shift_into_cone(&mut z);
         let ok = x.iter().chain(&s).chain(&z).all(|v| v.is_finite());
-        ok.then_some(Point { x, s, z, tau: 1.0, kappa: 1.0 })
+        ok.then_some(Point {
+            x,
+            s,
+            z,
+            tau: 1.0,
+            kappa: 1.0,
+        })
     }
 
     fn measures(&self, p: &Point) -> Measures {
@@ -180,13 +201,28 @@ impl<'a> Ipm<'a> {
         let rtau = qx + bz + p.kappa;
         let pobj = qx / p.tau;
         let dobj = -bz / p.tau;
-        let (nx, ns, nz) = (norm_inf(&p.x) / p.tau, norm_inf(&p.s) / p.tau, norm_inf(&p.z) / p.tau);
+        let (nx, ns, nz) = (
+            norm_inf(&p.x) / p.tau,
+            norm_inf(&p.s) / p.tau,
+            norm_inf(&p.z) / p.tau,
+        );
         let pres = norm_inf(&rz) / p.tau / (1.0 + norm_inf(&d.b) + nx + ns);
         let dres = norm_inf(&rx) / p.tau / (1.0 + norm_inf(&d.q) + nx + nz);
         let gap_abs = (pobj - dobj).abs();
         let gap_rel = gap_abs / pobj.abs().min(dobj.abs()).max(1.0);
         let mu = (dot(&p.s, &p.z) + p.tau * p.kappa) / (d.degree as f64 + 1.0);
-        Measures { rx, rz, rtau, pobj, dobj, pres, dres, gap_abs, gap_rel, mu }
+        Measures {
+            rx,
+            rz,
+            rtau,
+            pobj,
+            dobj,
+            pres,
+            dres,
+            gap_abs,
+            gap_rel,
+            mu,
+        }
     }
 
     fn scalings(&self, p: &Point) -> Option<Vec<Scaling>> {
@@ -224,6 +260,7 @@ impl<'a> Ipm<'a> {
         // W ᵀ(λ \ d_s) per block.
         let mut wl = vec![0.0; d.len];
         let mut tmp = vec![0.0; d.len];
+        let _ = &wl;
         for ((_, _, rng), sc) in self.kinds().zip(scal) {
             sc.lambda_div(&ds[rng.clone()], &mut tmp[rng.clone()]);
             sc.w_t(&tmp[rng.clone()], &mut wl[rng]);
@@ -243,22 +280,33 @@ impl<'a> Ipm<'a> {
         for i in 0..d.len {
             out.z[i] = z2[i] + t * z1[i];
         }
-        // Δs = −Wᵀ(λ \ d_s) − H Δz.
-        for ((kind, _, rng), sc) in self.kinds().zip(scal) {
-            if kind == ConeKind::Zero {
-                out.s[rng].fill(0.0);
-                continue;
-            }
-            sc.h(&out.z[rng.clone()], &mut tmp[rng.clone()]);
+        // Δs from the primal equation, Δs = −d_z − AΔx + bΔτ, rather than from the
+        // complementarity row (−Wᵀ(λ \ d_s) − HΔz, equal in exact arithmetic): the primal
+        // residual then shrinks exactly as the step says even when the KKT solve is inexact,
+        // and the error goes into complementarity, which the next iteration re-centres
+        // (as SDPT3 does for its dual slack).
+        d.a_mul(&out.x, &mut tmp);
+        for (kind, _, rng) in self.kinds() {
             for k in rng {
-                out.s[k] = -wl[k] - tmp[k];
+                out.s[k] = if kind == ConeKind::Zero {
+                    0.0
+                } else {
+                    -dzr[k] - tmp[k] + d.b[k] * t
+                };
             }
         }
         out.kappa = -(dkappa + p.kappa * t) / p.tau;
     }
 
     /// Scaled directions `W^{-T}Δs`, `WΔz` and the largest step keeping the point interior.
-    fn max_step(&self, p: &Point, scal: &[Scaling], dir: &Direction, s_t: &mut [f64], z_t: &mut [f64]) -> f64 {
+    fn max_step(
+        &self,
+        p: &Point,
+        scal: &[Scaling],
+        dir: &Direction,
+        s_t: &mut [f64],
+        z_t: &mut [f64],
+    ) -> f64 {
         let mut a = f64::INFINITY;
         for ((kind, _, rng), sc) in self.kinds().zip(scal) {
             if kind == ConeKind::Zero {
@@ -266,7 +314,9 @@ impl<'a> Ipm<'a> {
             }
             sc.w_inv_t(&dir.s[rng.clone()], &mut s_t[rng.clone()]);
             sc.w(&dir.z[rng.clone()], &mut z_t[rng.clone()]);
-            a = a.min(sc.max_step(&s_t[rng.clone()])).min(sc.max_step(&z_t[rng]));
+            a = a
+                .min(sc.max_step(&s_t[rng.clone()]))
+                .min(sc.max_step(&z_t[rng]));
         }
         if dir.tau < 0.0 {
             a = a.min(-p.tau / dir.tau);
@@ -291,7 +341,17 @@ impl<'a> Ipm<'a> {
             );
             eprintln!(
                 "{:>4} {:>14} {:>14} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7}",
-                "iter", "pcost", "dcost", "gap", "pres", "dres", "tau", "kappa", "mu", "step", "sigma"
+                "iter",
+                "pcost",
+                "dcost",
+                "gap",
+                "pres",
+                "dres",
+                "tau",
+                "kappa",
+                "mu",
+                "step",
+                "sigma"
             );
         }
         let mut dir = Direction::zeros(d.n, d.len);
@@ -301,6 +361,7 @@ impl<'a> Ipm<'a> {
         let mut ds = vec![0.0; d.len];
         let mut tmp = vec![0.0; d.len];
         let mut small_steps = 0;
+        let mut best: Option<(f64, Point, Info)> = None;
         let (mut last_step, mut last_sigma) = (f64::NAN, f64::NAN);
         for iter in 0..=st.max_iter {
             let m = self.measures(&p);
@@ -315,11 +376,28 @@ impl<'a> Ipm<'a> {
             if st.verbose {
                 eprintln!(
                     "{:>4} {:>14.7e} {:>14.7e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>7.4} {:>7.4}",
-                    iter, m.pobj, m.dobj, m.gap_abs, m.pres, m.dres, p.tau, p.kappa, m.mu, last_step, last_sigma
+                    iter,
+                    m.pobj,
+                    m.dobj,
+                    m.gap_abs,
+                    m.pres,
+                    m.dres,
+                    p.tau,
+                    p.kappa,
+                    m.mu,
+                    last_step,
+                    last_sigma
                 );
             }
-            if ![m.pobj, m.dobj, m.pres, m.dres, m.mu].iter().all(|v| v.is_finite()) {
-                return self.finish(Some(p), Status::NumericalError, info);
+            if ![m.pobj, m.dobj, m.pres, m.dres, m.mu]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                return self.give_up(best, Status::NumericalError, info);
+            }
+            let merit = m.pres.max(m.dres).max(m.gap_rel.min(m.gap_abs));
+            if best.as_ref().is_none_or(|b| merit < b.0) {
+                best = Some((merit, p.clone(), info.clone()));
             }
             if m.pres <= st.tol_feas
                 && m.dres <= st.tol_feas
@@ -334,7 +412,7 @@ impl<'a> Ipm<'a> {
                 break;
             }
             let Some(scal) = self.scalings(&p) else {
-                return self.finish(Some(p), Status::NumericalError, info);
+                return self.give_up(best, Status::NumericalError, info);
             };
             let kkt = Kkt::assemble(d, &scal, st.static_reg, st.refine_steps);
             if kkt.regularised_pivots > 0 {
@@ -353,12 +431,32 @@ impl<'a> Ipm<'a> {
             }
             match st.variant {
                 Variant::Mehrotra => {
-                    self.newton(&p, &kkt, &scal, &x1, &z1, &m.rx, &m.rz, m.rtau, &ds, p.tau * p.kappa, &mut aff);
-                    let a_aff = self.max_step(&p, &scal, &aff, &mut s_ta, &mut z_ta).min(1.0);
+                    self.newton(
+                        &p,
+                        &kkt,
+                        &scal,
+                        &x1,
+                        &z1,
+                        &m.rx,
+                        &m.rz,
+                        m.rtau,
+                        &ds,
+                        p.tau * p.kappa,
+                        &mut aff,
+                    );
+                    let a_aff = self
+                        .max_step(&p, &scal, &aff, &mut s_ta, &mut z_ta)
+                        .min(1.0);
                     sigma = (1.0 - a_aff).powi(3);
                     // d_s = λ∘λ + (W^{-T}Δs_a) ∘ (W Δz_a) − σ μ e
                     for (kind, dim, rng) in self.kinds() {
-                        jordan(kind, dim, &s_ta[rng.clone()], &z_ta[rng.clone()], &mut tmp[rng.clone()]);
+                        jordan(
+                            kind,
+                            dim,
+                            &s_ta[rng.clone()],
+                            &z_ta[rng.clone()],
+                            &mut tmp[rng.clone()],
+                        );
                         for k in rng {
                             ds[k] += tmp[k];
                         }
@@ -368,7 +466,19 @@ impl<'a> Ipm<'a> {
                     let rx: Vec<f64> = m.rx.iter().map(|v| f * v).collect();
                     let rz: Vec<f64> = m.rz.iter().map(|v| f * v).collect();
                     let dk = p.tau * p.kappa + aff.tau * aff.kappa - sigma * mu;
-                    self.newton(&p, &kkt, &scal, &x1, &z1, &rx, &rz, f * m.rtau, &ds, dk, &mut dir);
+                    self.newton(
+                        &p,
+                        &kkt,
+                        &scal,
+                        &x1,
+                        &z1,
+                        &rx,
+                        &rz,
+                        f * m.rtau,
+                        &ds,
+                        dk,
+                        &mut dir,
+                    );
                 }
                 Variant::Basic { sigma: s } => {
                     sigma = s;
@@ -377,13 +487,25 @@ impl<'a> Ipm<'a> {
                     let rx: Vec<f64> = m.rx.iter().map(|v| f * v).collect();
                     let rz: Vec<f64> = m.rz.iter().map(|v| f * v).collect();
                     let dk = p.tau * p.kappa - sigma * mu;
-                    self.newton(&p, &kkt, &scal, &x1, &z1, &rx, &rz, f * m.rtau, &ds, dk, &mut dir);
+                    self.newton(
+                        &p,
+                        &kkt,
+                        &scal,
+                        &x1,
+                        &z1,
+                        &rx,
+                        &rz,
+                        f * m.rtau,
+                        &ds,
+                        dk,
+                        &mut dir,
+                    );
                 }
             }
             let a_max = self.max_step(&p, &scal, &dir, &mut s_t, &mut z_t);
             let alpha = (st.gamma * a_max).min(1.0);
-            if !alpha.is_finite() {
-                return self.finish(Some(p), Status::NumericalError, info);
+            if !alpha.is_finite() || !dir.tau.is_finite() {
+                return self.give_up(best, Status::NumericalError, info);
             }
             for i in 0..d.n {
                 p.x[i] += alpha * dir.x[i];
@@ -399,10 +521,28 @@ impl<'a> Ipm<'a> {
             last_sigma = sigma;
             small_steps = if alpha < 1e-8 { small_steps + 1 } else { 0 };
             if small_steps >= 5 {
-                return self.finish(Some(p), Status::Stalled, info);
+                return self.give_up(best, Status::Stalled, info);
             }
         }
-        self.finish(Some(p), Status::MaxIterations, info)
+        self.give_up(best, Status::MaxIterations, info)
+    }
+
+    /// Ends a run that did not converge: returns the best point seen, `AlmostOptimal` if it
+    /// meets the reduced tolerance, `status` otherwise (with the iteration count so far).
+    fn give_up(&self, best: Option<(f64, Point, Info)>, status: Status, last: Info) -> Solution {
+        match best {
+            Some((merit, p, mut info)) => {
+                info.iterations = last.iterations;
+                info.regularised_factorisations = last.regularised_factorisations;
+                let st = if merit <= self.st.tol_reduced {
+                    Status::AlmostOptimal
+                } else {
+                    status
+                };
+                self.finish(Some(p), st, info)
+            }
+            None => self.finish(None, status, last),
+        }
     }
 
     /// Tests the current point for a certificate of primal or dual infeasibility.
@@ -434,9 +574,16 @@ impl<'a> Ipm<'a> {
     fn finish(&self, p: Option<Point>, status: Status, info: Info) -> Solution {
         let d = self.data;
         let Some(p) = p else {
-            return Solution { status, x: vec![f64::NAN; d.n], s: vec![], z: vec![], info };
+            return Solution {
+                status,
+                x: vec![f64::NAN; d.n],
+                s: vec![],
+                z: vec![],
+                info,
+            };
         };
-        let split = |v: &[f64]| -> Vec<Vec<f64>> { self.kinds().map(|(_, _, r)| v[r].to_vec()).collect() };
+        let split =
+            |v: &[f64]| -> Vec<Vec<f64>> { self.kinds().map(|(_, _, r)| v[r].to_vec()).collect() };
         let (x, s, z) = match status {
             Status::PrimalInfeasible => {
                 let f = -1.0 / dot(&d.b, &p.z);
@@ -455,6 +602,12 @@ impl<'a> Ipm<'a> {
                 (sc(&p.x), sc(&p.s), sc(&p.z))
             }
         };
-        Solution { status, x, s: split(&s), z: split(&z), info }
+        Solution {
+            status,
+            x,
+            s: split(&s),
+            z: split(&z),
+            info,
+        }
     }
 }

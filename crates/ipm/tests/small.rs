@@ -17,13 +17,22 @@ fn rel(a: f64, b: f64) -> f64 {
 fn lp_unique_vertex() {
     let mut p = ConicProblem::new(vec![-1.0, -1.0]);
     p.push_inequalities(
-        &[vec![1.0, 2.0], vec![3.0, 1.0], vec![-1.0, 0.0], vec![0.0, -1.0]],
+        &[
+            vec![1.0, 2.0],
+            vec![3.0, 1.0],
+            vec![-1.0, 0.0],
+            vec![0.0, -1.0],
+        ],
         &[4.0, 6.0, 0.0, 0.0],
     );
     let s = solve(&p);
     assert_eq!(s.status, Status::Optimal);
     assert!(rel(s.info.primal_objective, -2.8) < 1e-9);
-    assert!((s.x[0] - 1.6).abs() < 1e-7 && (s.x[1] - 1.2).abs() < 1e-7, "{:?}", s.x);
+    assert!(
+        (s.x[0] - 1.6).abs() < 1e-7 && (s.x[1] - 1.2).abs() < 1e-7,
+        "{:?}",
+        s.x
+    );
 }
 
 /// min x0 + x1 s.t. x0 + x1 >= 1, x >= 0: the whole edge x0 + x1 = 1 is optimal (non-unique
@@ -31,11 +40,18 @@ fn lp_unique_vertex() {
 #[test]
 fn lp_non_unique_optimum() {
     let mut p = ConicProblem::new(vec![1.0, 1.0]);
-    p.push_inequalities(&[vec![-1.0, -1.0], vec![-1.0, 0.0], vec![0.0, -1.0]], &[-1.0, 0.0, 0.0]);
+    p.push_inequalities(
+        &[vec![-1.0, -1.0], vec![-1.0, 0.0], vec![0.0, -1.0]],
+        &[-1.0, 0.0, 0.0],
+    );
     let s = solve(&p);
     assert_eq!(s.status, Status::Optimal);
     assert!(rel(s.info.primal_objective, 1.0) < 1e-9);
-    assert!(s.x[0] > 0.1 && s.x[1] > 0.1, "interior of the optimal face: {:?}", s.x);
+    assert!(
+        s.x[0] > 0.1 && s.x[1] > 0.1,
+        "interior of the optimal face: {:?}",
+        s.x
+    );
 }
 
 /// Equality-constrained standard form: min x0 + 2x1 + 3x2 s.t. x0 + x1 + x2 = 1, x >= 0:
@@ -44,7 +60,14 @@ fn lp_non_unique_optimum() {
 fn lp_standard_form_with_equality() {
     let mut p = ConicProblem::new(vec![1.0, 2.0, 3.0]);
     p.push_equalities(&[vec![1.0, 1.0, 1.0]], &[1.0]);
-    p.push_inequalities(&[vec![-1.0, 0.0, 0.0], vec![0.0, -1.0, 0.0], vec![0.0, 0.0, -1.0]], &[0.0; 3]);
+    p.push_inequalities(
+        &[
+            vec![-1.0, 0.0, 0.0],
+            vec![0.0, -1.0, 0.0],
+            vec![0.0, 0.0, -1.0],
+        ],
+        &[0.0; 3],
+    );
     let s = solve(&p);
     assert_eq!(s.status, Status::Optimal);
     assert!(rel(s.info.primal_objective, 1.0) < 1e-9);
@@ -68,12 +91,18 @@ fn lp_infeasible_with_certificate() {
 #[test]
 fn lp_unbounded_with_certificate() {
     let mut p = ConicProblem::new(vec![-1.0, 0.0]);
-    p.push_inequalities(&[vec![1.0, -1.0], vec![-1.0, 0.0], vec![0.0, -1.0]], &[1.0, 0.0, 0.0]);
+    p.push_inequalities(
+        &[vec![1.0, -1.0], vec![-1.0, 0.0], vec![0.0, -1.0]],
+        &[1.0, 0.0, 0.0],
+    );
     let s = solve(&p);
     assert_eq!(s.status, Status::DualInfeasible);
     let x = &s.x;
     assert!((x[0] - 1.0).abs() < 1e-9, "q'x = -1");
-    assert!(x[0] - x[1] <= 1e-9 && x[0] >= -1e-9 && x[1] >= -1e-9, "A x in -K: {x:?}");
+    assert!(
+        x[0] - x[1] <= 1e-9 && x[0] >= -1e-9 && x[1] >= -1e-9,
+        "A x in -K: {x:?}"
+    );
 }
 
 /// An optimum at the apex of a cone: min t s.t. [[t, x], [x, t]] ⪰ 0, x = 0 forced by an
@@ -83,10 +112,18 @@ fn sdp_apex_optimum() {
     // variables (t, x); LMI B − t A_t − x A_x with A_t = −I, A_x = −[[0,1],[1,0]].
     let mut p = ConicProblem::new(vec![1.0, 0.0]);
     p.push_equalities(&[vec![0.0, 1.0]], &[0.0]);
-    p.push_lmi(2, &[0.0; 4], &[vec![-1.0, 0.0, 0.0, -1.0], vec![0.0, -1.0, -1.0, 0.0]]);
+    p.push_lmi(
+        2,
+        &[0.0; 4],
+        &[vec![-1.0, 0.0, 0.0, -1.0], vec![0.0, -1.0, -1.0, 0.0]],
+    );
     let s = solve(&p);
     assert_eq!(s.status, Status::Optimal);
-    assert!(s.info.primal_objective.abs() < 1e-8, "{}", s.info.primal_objective);
+    assert!(
+        s.info.primal_objective.abs() < 1e-8,
+        "{}",
+        s.info.primal_objective
+    );
 }
 
 /// Largest eigenvalue as an SDP: min t s.t. t I − C ⪰ 0 gives λ_max(C); C = [[2,1],[1,2]] has
@@ -106,7 +143,12 @@ fn sdp_max_eigenvalue() {
 #[test]
 fn sdp_with_1x1_blocks_is_the_lp() {
     let mut p = ConicProblem::new(vec![-1.0, -1.0]);
-    for (row, b) in [([1.0, 2.0], 4.0), ([3.0, 1.0], 6.0), ([-1.0, 0.0], 0.0), ([0.0, -1.0], 0.0)] {
+    for (row, b) in [
+        ([1.0, 2.0], 4.0),
+        ([3.0, 1.0], 6.0),
+        ([-1.0, 0.0], 0.0),
+        ([0.0, -1.0], 0.0),
+    ] {
         p.push_lmi(1, &[b], &[vec![row[0]], vec![row[1]]]);
     }
     let s = solve(&p);
@@ -130,19 +172,42 @@ fn sdp_infeasible() {
 /// agree; the reference table gives 6.396468736).
 fn example2() -> ConicProblem {
     let (a, b) = ([0.1, 0.15, 0.05, 0.065], 0.02);
-    let pos = [[-a[0], -b, 0.0], [a[1], -b, 0.0], [a[2], b, 0.0], [-a[3], b, 0.0]];
-    let nrm = [[0.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, -1.0, 0.0]];
+    let pos = [
+        [-a[0], -b, 0.0],
+        [a[1], -b, 0.0],
+        [a[2], b, 0.0],
+        [-a[3], b, 0.0],
+    ];
+    let nrm = [
+        [0.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, -1.0, 0.0],
+    ];
     let (t1, t2) = ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
     let cross = |p: [f64; 3], d: [f64; 3]| {
-        [p[1] * d[2] - p[2] * d[1], p[2] * d[0] - p[0] * d[2], p[0] * d[1] - p[1] * d[0]]
+        [
+            p[1] * d[2] - p[2] * d[1],
+            p[2] * d[0] - p[0] * d[2],
+            p[0] * d[1] - p[1] * d[0],
+        ]
     };
     let mut w = vec![vec![0.0; 16]; 6];
     for i in 0..4 {
         let s = -1.0; // torsion about the outward normal, the book's W (PROBLEM.md §4)
         let cols: [[f64; 6]; 4] = [
-            { let m = cross(pos[i], nrm[i]); [nrm[i][0], nrm[i][1], nrm[i][2], m[0], m[1], m[2]] },
-            { let m = cross(pos[i], t1); [t1[0], t1[1], t1[2], m[0], m[1], m[2]] },
-            { let m = cross(pos[i], t2); [t2[0], t2[1], t2[2], m[0], m[1], m[2]] },
+            {
+                let m = cross(pos[i], nrm[i]);
+                [nrm[i][0], nrm[i][1], nrm[i][2], m[0], m[1], m[2]]
+            },
+            {
+                let m = cross(pos[i], t1);
+                [t1[0], t1[1], t1[2], m[0], m[1], m[2]]
+            },
+            {
+                let m = cross(pos[i], t2);
+                [t2[0], t2[1], t2[2], m[0], m[1], m[2]]
+            },
             [0.0, 0.0, 0.0, s * nrm[i][0], s * nrm[i][1], s * nrm[i][2]],
         ];
         for (k, col) in cols.iter().enumerate() {
@@ -180,16 +245,30 @@ fn example2() -> ConicProblem {
 fn example2_sdp_reaches_the_true_optimum() {
     let s = solve(&example2());
     assert_eq!(s.status, Status::Optimal);
-    assert!(rel(s.info.primal_objective, 6.396468736) < 1e-7, "{}", s.info.primal_objective);
+    assert!(
+        rel(s.info.primal_objective, 6.396468736) < 1e-7,
+        "{}",
+        s.info.primal_objective
+    );
     // fingers 2 and 4 at the apex (PROBLEM.md §4)
     for i in [1, 3] {
-        assert!(s.x[4 * i].abs() < 1e-6, "finger {} normal force {}", i + 1, s.x[4 * i]);
+        assert!(
+            s.x[4 * i].abs() < 1e-6,
+            "finger {} normal force {}",
+            i + 1,
+            s.x[4 * i]
+        );
     }
 }
 
 #[test]
 fn example2_sdp_basic_variant_also_converges() {
-    let st = Settings { variant: Variant::Basic { sigma: 0.3 }, gamma: 0.9, max_iter: 500, ..Settings::default() };
+    let st = Settings {
+        variant: Variant::Basic { sigma: 0.3 },
+        gamma: 0.9,
+        max_iter: 500,
+        ..Settings::default()
+    };
     let s = ipm::solve(&example2(), &st).unwrap();
     assert_eq!(s.status, Status::Optimal, "{:?}", s.info);
     assert!(rel(s.info.primal_objective, 6.396468736) < 1e-7);
@@ -198,16 +277,25 @@ fn example2_sdp_basic_variant_also_converges() {
 #[test]
 fn settings_are_validated() {
     let p = example2();
-    let bad = Settings { gamma: 1.5, ..Settings::default() };
+    let bad = Settings {
+        gamma: 1.5,
+        ..Settings::default()
+    };
     assert!(ipm::solve(&p, &bad).is_err());
-    let bad = Settings { tol_gap_rel: f64::NAN, ..Settings::default() };
+    let bad = Settings {
+        tol_gap_rel: f64::NAN,
+        ..Settings::default()
+    };
     assert!(ipm::solve(&p, &bad).is_err());
 }
 
 #[test]
 #[ignore]
 fn example2_verbose() {
-    let st = Settings { verbose: true, ..Settings::default() };
+    let st = Settings {
+        verbose: true,
+        ..Settings::default()
+    };
     let s = ipm::solve(&example2(), &st).unwrap();
     eprintln!("{:?} {:?}", s.status, s.info);
 }
@@ -216,8 +304,14 @@ fn example2_verbose() {
 #[ignore]
 fn lp_nonunique_verbose() {
     let mut p = ConicProblem::new(vec![1.0, 1.0]);
-    p.push_inequalities(&[vec![-1.0, -1.0], vec![-1.0, 0.0], vec![0.0, -1.0]], &[-1.0, 0.0, 0.0]);
-    let st = Settings { verbose: true, ..Settings::default() };
+    p.push_inequalities(
+        &[vec![-1.0, -1.0], vec![-1.0, 0.0], vec![0.0, -1.0]],
+        &[-1.0, 0.0, 0.0],
+    );
+    let st = Settings {
+        verbose: true,
+        ..Settings::default()
+    };
     let s = ipm::solve(&p, &st).unwrap();
     eprintln!("{:?} {:?} {:?}", s.status, s.info, s.x);
 }
