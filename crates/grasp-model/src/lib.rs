@@ -1,1 +1,38 @@
+//! `grasp-model`: the grasp of PROBLEM.md §1–2 as data and as a conic problem for `ipm`.
+//!
+//! The modules follow the data flow of the project:
+//!
+//! * [`spec`]: the TOML spec of INTERFACE.md, parsing and validation;
+//! * [`model`]: contacts, friction models, the [`Grasp`];
+//! * [`matrix`]: the grasp matrix `W` (2.1);
+//! * [`friction`]: the friction constraints, LP rows `A c ≥ 0` (3.3) and LMI blocks `P_i(c)`;
+//! * [`reduce`]: the reduction `c = c0 + V_η φ` and the `ipm::ConicProblem`s (§2);
+//! * [`verify`]: residuals of an answer;
+//! * [`certificate`]: an infeasibility certificate turned into a wrench direction;
+//! * [`solve`]: the facade the CLI calls;
+//! * [`reference`]: the thesis' box grasps of PROBLEM.md §3–4.
+//!
+//! The crate knows nothing about how the solver iterates; it builds `ipm::ConicProblem`s and
+//! reads `ipm::Solution`s.
+#![allow(non_snake_case)]
 
+pub mod certificate;
+pub mod error;
+pub mod friction;
+pub mod matrix;
+pub mod model;
+pub mod reduce;
+pub mod reference;
+pub mod solve;
+pub mod spec;
+mod vec3;
+pub mod verify;
+mod words;
+
+pub use certificate::InfeasibleGrasp;
+pub use error::GraspError;
+pub use model::{Contact, FrictionModel, Grasp, GraspBuilder, TorsionAxis};
+pub use reduce::{GraspSvd, Reduction};
+pub use solve::{CheckReport, Formulation, GraspOutcome, GraspSolution, check, solve, solve_with};
+pub use spec::{Parameter, Spec, SpecError, parse_spec};
+pub use verify::Residuals;

@@ -128,14 +128,14 @@ impl Settings {
                 allowed: "0 < gamma < 1",
             });
         }
-        if let Variant::Basic { sigma } = self.variant {
-            if !(0.0..1.0).contains(&sigma) {
-                return Err(SettingsError {
-                    name: "sigma",
-                    value: sigma,
-                    allowed: "0 <= sigma < 1",
-                });
-            }
+        if let Variant::Basic { sigma } = self.variant
+            && !(0.0..1.0).contains(&sigma)
+        {
+            return Err(SettingsError {
+                name: "sigma",
+                value: sigma,
+                allowed: "0 <= sigma < 1",
+            });
         }
         Ok(())
     }
