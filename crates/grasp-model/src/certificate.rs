@@ -1,0 +1,209 @@
+//! From a primal-infeasibility certificate to the wrench the grasp cannot resist.
+//!
+//! `ipm` reports `PrimalInfeasible` with `z ∈ K*`, `Aᵀz = 0`, `bᵀz < 0`. On the friction blocks
+//! `z` defines the linear functional `g'c = Σ_k ⟨P_k(c), Z_k⟩` (SDP; `g = P*(Z)`, the adjoint of
+//! [`crate::friction::ArrowLmi`]) or `g'c = (Aᵀz)ᵀc` (LP, (3.3)). `Aᵀz = 0` says `g ⟂ null(W)`
+//! (reduced form: `V_ηᵀ g = 0`; full space: `g = Wᵀ z_0`), so `g = Wᵀ w`; `w` is recovered by least
+//! squares. Then for every `c` with `P(c) ⪰ ε I`
+//!
+//! ```text
+//!     w'(W c) = g'c = Σ_k ⟨P_k(c) − ε I, Z_k⟩ + ε tr Z ≥ ε tr Z ≥ 0,
+//! ```
+//!
+//! while equilibrium `W c = −f_ext` needs `w'(W c) = −w'f_ext`: impossible when
+//! `D = w'f_ext + ε tr Z > 0`. In words: the contacts cannot push the object along `−w`.
+//!
+//! The check is done afresh, not taken from the solver: `Z` is projected onto the PSD cone
+//! (`z` onto `z ≥ 0`), `g` and `w` are recomputed, and with the residual `r = g − Wᵀ w` the
+//! argument above shows that any balancing `c` has `‖c‖₂ ≥ D / ‖r‖₂`. The certificate is
+//! accepted when that bound exceeds `1/CERTIFICATE_TOLERANCE` times `1 + ‖c0‖₂` (the size of
+//! the least-norm equilibrium force).
+
+use faer::{Mat, Side};
+
+use crate::friction::{lmi_blocks, pyramid_matrix};
+use crate::model::Grasp;
+use crate::reduce::Reduction;
+use crate::vec3::norm;
+use crate::words;
+
+/// Accept a certificate when `‖r‖ (1 + ‖c0‖) / D ≤ CERTIFICATE_TOLERANCE` (module docs).
+pub const CERTIFICATE_TOLERANCE: f64 = 1e-6;
+
+/// A verified infeasible grasp: the contacts cannot balance the wrench.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InfeasibleGrasp {
+    /// Unit `w = [force; torque]` with `w'(W c) ≥ ε tr Z ≥ 0` for every admissible `c`, while
+    /// balancing needs `w'(W c) = −w'f_ext` below that: the contacts cannot push along `−w`.
+    pub wrench_direction: [f64; 6],
+    /// The reason in plain words.
+    pub description: String,
+    /// `‖r‖₂ (1 + ‖c0‖₂) / D` (module documentation); at most [`CERTIFICATE_TOLERANCE`].
+    pub certificate_residual: f64,
+    /// `w'f_ext`: how hard the external wrench pushes along `w`.
+    pub load: f64,
+    /// `ε tr Z` (normalised with `w`): the least component along `w` the contacts' wrench has
+    /// under the margin; 0 without a margin.
+    pub margin_bound: f64,
+    /// `D / ‖r‖₂`: any balancing contact forces would have at least this norm (∞ if `r = 0`).
+    pub min_force_norm: f64,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// The solver's summary.
+    pub info: ipm::Info,
+}
+
+fn psd_part(Z: &[f64], d: usize) -> Result<Vec<f64>, String> {
+    let S = Mat::<f64>::from_fn(d, d, |r, c| 0.5 * (Z[r + c * d] + Z[c + r * d]));
+    let evd = S
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|e| format!("eigen decomposition failed: {e:?}"))?;
+    let (Q, lam) = (evd.U(), evd.S().column_vector());
+    let mut out = vec![0.0; d * d];
+    for k in 0..d {
+        let l = lam[k].max(0.0);
+        if l > 0.0 {
+            for c in 0..d {
+                for r in 0..d {
+                    out[r + c * d] += l * Q[(r, k)] * Q[(c, k)];
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Interprets the friction-block part `z` of a certificate (the cone blocks of
+/// [`crate::reduce::Reduction::conic_problem`], i.e. every block but the Zero block of the full
+/// space form) and verifies it. `Err` says why it does not prove infeasibility.
+/// `iterations` and `info` of the result are left at zero for the caller to fill.
+pub fn interpret_certificate(
+    grasp: &Grasp,
+    red: &Reduction,
+    z: &[Vec<f64>],
+) -> Result<InfeasibleGrasp, String> {
+    let n = grasp.components();
+    let mut g = vec![0.0; n];
+    let mut margin_bound = 0.0;
+    if grasp.model.is_lp() {
+        let A = pyramid_matrix(grasp);
+        let zb = z.first().ok_or("the certificate has no friction block")?;
+        if zb.len() != A.nrows() {
+            return Err(format!(
+                "the certificate's LP block has {} entries, expected {}",
+                zb.len(),
+                A.nrows()
+            ));
+        }
+        for (r, &zr) in zb.iter().enumerate() {
+            let zr = zr.max(0.0);
+            for (j, gj) in g.iter_mut().enumerate() {
+                *gj += A[(r, j)] * zr;
+            }
+        }
+    } else {
+        let blocks = lmi_blocks(grasp);
+        if z.len() != blocks.len() {
+            return Err(format!(
+                "the certificate has {} friction blocks, expected {}",
+                z.len(),
+                blocks.len()
+            ));
+        }
+        for ((i, lmi), Zk) in blocks.iter().zip(z) {
+            let d = lmi.dim();
+            if Zk.len() != d * d {
+                return Err(format!(
+                    "a certificate block has {} entries, expected {}",
+                    Zk.len(),
+                    d * d
+                ));
+            }
+            let Zp = psd_part(Zk, d)?;
+            margin_bound += grasp.margin * (0..d).map(|r| Zp[r + r * d]).sum::<f64>();
+            let off = grasp.offset(*i);
+            for (t, v) in lmi.adjoint(&Zp).into_iter().enumerate() {
+                g[off + t] += v;
+            }
+        }
+    }
+    let mut w = red.wrench_least_squares(&g);
+    let s = norm(&w);
+    if !(s.is_finite() && s > 0.0) {
+        return Err("the certificate is zero on the friction blocks".to_string());
+    }
+    for x in w.iter_mut() {
+        *x /= s;
+    }
+    margin_bound /= s;
+    let W = red.W();
+    let r: Vec<f64> = (0..n)
+        .map(|j| g[j] / s - (0..6).map(|k| W[(k, j)] * w[k]).sum::<f64>())
+        .collect();
+    let load: f64 = w.iter().zip(&grasp.wrench).map(|(a, b)| a * b).sum();
+    let D = load + margin_bound;
+    if D.is_nan() || D <= 0.0 {
+        return Err(format!(
+            "the certificate does not separate: w'f_ext + eps tr Z = {D:e} is not positive (w = {})",
+            words::vec(&w)
+        ));
+    }
+    let rn = norm(&r);
+    let min_force_norm = if rn > 0.0 { D / rn } else { f64::INFINITY };
+    let certificate_residual = rn * (1.0 + norm(&red.c0)) / D;
+    if certificate_residual.is_nan() || certificate_residual > CERTIFICATE_TOLERANCE {
+        return Err(format!(
+            "the certificate is too inexact: residual {certificate_residual:e} > {CERTIFICATE_TOLERANCE:e} \
+             (balancing forces would need norm >= {min_force_norm:e})"
+        ));
+    }
+    Ok(InfeasibleGrasp {
+        wrench_direction: w,
+        description: describe(grasp, &w, load, margin_bound),
+        certificate_residual,
+        load,
+        margin_bound,
+        min_force_norm,
+        iterations: 0,
+        info: ipm::Info::default(),
+    })
+}
+
+/// The direction `u` (6-vector) as a motion: "push the object along (…)", "twist the object
+/// about (…)", or a general wrench.
+fn action(u: &[f64; 6]) -> String {
+    let (f, t) = ([u[0], u[1], u[2]], [u[3], u[4], u[5]]);
+    let (nf, nt) = (norm(&f), norm(&t));
+    if nt <= 1e-9 * (nf + nt) {
+        format!("push the object along {}", words::vec(&f.map(|x| x / nf)))
+    } else if nf <= 1e-9 * (nf + nt) {
+        format!("twist the object about {}", words::vec(&t.map(|x| x / nt)))
+    } else {
+        format!(
+            "produce the wrench direction force {}, torque {}",
+            words::vec(&f),
+            words::vec(&t)
+        )
+    }
+}
+
+fn describe(grasp: &Grasp, w: &[f64; 6], load: f64, margin_bound: f64) -> String {
+    let d = w.map(|x| -x);
+    if load > 0.0 {
+        format!(
+            "the contacts cannot {} with these friction limits, but balancing the external wrench needs \
+             {} in that direction",
+            action(&d),
+            words::num(load)
+        )
+    } else {
+        format!(
+            "with the margin eps = {}, the contacts must {} by at least {}, but balancing the external \
+             wrench allows only {}",
+            words::num(grasp.margin),
+            action(w),
+            words::num(margin_bound),
+            words::num(-load)
+        )
+    }
+}

@@ -1,0 +1,265 @@
+//! Friction constraints on the contact forces `c`, per model (PROBLEM.md §1's table).
+//!
+//! * point-pyramid (2.3), as LP rows (3.3): `A_i c_i ≥ 0` with the five rows
+//!   `c1 ≥ 0`, `μ/√2 c1 ± c2 ≥ 0`, `μ/√2 c1 ± c3 ≥ 0`; `A = diag(A_1, …, A_m)`.
+//! * the SDP models, as linear matrix inequalities `P_i(c_i) − ε I ⪰ 0`. Every block of the
+//!   table is an *arrow* matrix
+//!
+//!   ```text
+//!       P(c) = [ a(c) I   v(c) ]        a(c) = diag · c,   v_r(c) = arm_r · c,
+//!              [ v(c)ᵀ    a(c) ]
+//!   ```
+//!
+//!   linear in `c` (no constant part), with eigenvalues `a` (multiplicity `dim − 2`) and
+//!   `a ± ‖v‖`, so `λ_min = a − ‖v‖`:
+//!   - point-cone (2.2): `a = μ c1`, `v = (c2, c3)`, 3×3;
+//!   - soft-linear (2.4): two 3×3 blocks, `a = μ (c1 + c4/μ_t)` and `a = μ (c1 − c4/μ_t)`,
+//!     `v = (c2, c3)`;
+//!   - soft-elliptic (4.4): `a = c1`, `v = (c2/√μ, c3/√μ, c4/√μ_t)`, 4×4 (the book's model with
+//!     `μ`, `μ_t` unsquared).
+//!
+//! Because `P` is linear, `P(c0 + V_η φ) = P(c0) + Σ_j φ_j P(V_η[:, j])`: the reduction of
+//! PROBLEM.md §2 applies [`ArrowLmi::matrix`] to `c0` and to the columns of `V_η`.
+
+use faer::Mat;
+
+use crate::model::{Contact, FrictionModel, Grasp};
+use crate::vec3::norm;
+
+/// The five pyramid rows `A_i` of one contact (3.3), `A_i c_i ≥ 0`.
+pub fn pyramid_rows(mu: f64) -> [[f64; 3]; 5] {
+    let m = mu / std::f64::consts::SQRT_2;
+    [
+        [1.0, 0.0, 0.0],
+        [m, 1.0, 0.0],
+        [m, -1.0, 0.0],
+        [m, 0.0, 1.0],
+        [m, 0.0, -1.0],
+    ]
+}
+
+/// The block-diagonal `5m × 3m` pyramid matrix `A` of (3.3); only meaningful for the
+/// point-pyramid model (it reads `c_i1..c_i3` of each contact).
+pub fn pyramid_matrix(grasp: &Grasp) -> Mat<f64> {
+    let k = grasp.components_per_contact();
+    let mut A = Mat::<f64>::zeros(5 * grasp.contacts.len(), grasp.components());
+    for (i, c) in grasp.contacts.iter().enumerate() {
+        for (r, row) in pyramid_rows(c.mu).iter().enumerate() {
+            for (j, &v) in row.iter().enumerate() {
+                A[(5 * i + r, k * i + j)] = v;
+            }
+        }
+    }
+    A
+}
+
+/// One arrow LMI block `P(c) = [[a I, v], [vᵀ, a]]` of a contact, linear in the contact's
+/// force `c_i` (module documentation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArrowLmi {
+    /// Coefficients of `a(c) = diag · c`, one per force component.
+    pub diag: Vec<f64>,
+    /// Coefficients of the arm `v_r(c) = arm[r] · c`, `r = 0 .. dim − 1`.
+    pub arm: Vec<Vec<f64>>,
+}
+
+impl ArrowLmi {
+    /// Matrix order (`arm.len() + 1`).
+    pub fn dim(&self) -> usize {
+        self.arm.len() + 1
+    }
+
+    /// The diagonal value `a(c)`.
+    pub fn a(&self, c: &[f64]) -> f64 {
+        self.diag.iter().zip(c).map(|(d, x)| d * x).sum()
+    }
+
+    /// The arm `v(c)`.
+    pub fn v(&self, c: &[f64]) -> Vec<f64> {
+        self.arm
+            .iter()
+            .map(|row| row.iter().zip(c).map(|(d, x)| d * x).sum())
+            .collect()
+    }
+
+    /// `P(c)` as a dense `dim × dim` column-major matrix (both triangles), the layout of
+    /// `ipm::Block::b`.
+    pub fn matrix(&self, c: &[f64]) -> Vec<f64> {
+        let d = self.dim();
+        let (a, v) = (self.a(c), self.v(c));
+        let mut m = vec![0.0; d * d];
+        for r in 0..d {
+            m[r + r * d] = a;
+        }
+        for (r, &vr) in v.iter().enumerate() {
+            m[r + (d - 1) * d] = vr;
+            m[(d - 1) + r * d] = vr;
+        }
+        m
+    }
+
+    /// `λ_min(P(c)) = a − ‖v‖` (closed form for an arrow matrix with constant diagonal).
+    pub fn min_eig(&self, c: &[f64]) -> f64 {
+        self.a(c) - norm(&self.v(c))
+    }
+
+    /// The adjoint `P*(Z)`: the vector `g` with `g'c = ⟨P(c), Z⟩` for a symmetric `Z`
+    /// (column-major `dim × dim`; the two triangles are averaged).
+    pub fn adjoint(&self, Z: &[f64]) -> Vec<f64> {
+        let d = self.dim();
+        let trace: f64 = (0..d).map(|r| Z[r + r * d]).sum();
+        let mut g: Vec<f64> = self.diag.iter().map(|x| x * trace).collect();
+        for (r, row) in self.arm.iter().enumerate() {
+            let z = Z[r + (d - 1) * d] + Z[(d - 1) + r * d]; // 2 × the symmetric part
+            for (gk, a) in g.iter_mut().zip(row) {
+                *gk += a * z;
+            }
+        }
+        g
+    }
+}
+
+/// The LMI blocks of one contact under `model` (empty for the LP model).
+///
+/// # Panics
+/// For a soft model when `contact.mu_t` is `None` (a validated grasp always has it).
+pub fn contact_lmis(model: FrictionModel, contact: &Contact) -> Vec<ArrowLmi> {
+    let mu = contact.mu;
+    let mu_t = || {
+        contact
+            .mu_t
+            .expect("soft-finger model needs mu_t (validate the grasp first)")
+    };
+    match model {
+        FrictionModel::PointPyramid => Vec::new(),
+        FrictionModel::PointCone => {
+            vec![ArrowLmi {
+                diag: vec![mu, 0.0, 0.0],
+                arm: vec![vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0]],
+            }]
+        }
+        FrictionModel::SoftLinear => {
+            let r = mu / mu_t();
+            let arm = vec![vec![0.0, 1.0, 0.0, 0.0], vec![0.0, 0.0, 1.0, 0.0]];
+            vec![
+                ArrowLmi {
+                    diag: vec![mu, 0.0, 0.0, r],
+                    arm: arm.clone(),
+                },
+                ArrowLmi {
+                    diag: vec![mu, 0.0, 0.0, -r],
+                    arm,
+                },
+            ]
+        }
+        FrictionModel::SoftElliptic => {
+            let al = 1.0 / mu.sqrt();
+            let be = 1.0 / mu_t().sqrt();
+            vec![ArrowLmi {
+                diag: vec![1.0, 0.0, 0.0, 0.0],
+                arm: vec![
+                    vec![0.0, al, 0.0, 0.0],
+                    vec![0.0, 0.0, al, 0.0],
+                    vec![0.0, 0.0, 0.0, be],
+                ],
+            }]
+        }
+    }
+}
+
+/// All LMI blocks of the grasp, in contact order, each with its contact's index. This is
+/// the order of the PSD blocks in the conic problems of [`crate::reduce`].
+pub fn lmi_blocks(grasp: &Grasp) -> Vec<(usize, ArrowLmi)> {
+    grasp
+        .contacts
+        .iter()
+        .enumerate()
+        .flat_map(|(i, c)| {
+            contact_lmis(grasp.model, c)
+                .into_iter()
+                .map(move |b| (i, b))
+        })
+        .collect()
+}
+
+/// How far contact `i`'s force `c_i` is inside its friction constraint: `min(A_i c_i)` for
+/// the LP model, `min_blocks λ_min(P_i(c_i)) − ε` for the SDP models. Negative means violated.
+pub fn contact_margin(grasp: &Grasp, i: usize, c_i: &[f64]) -> f64 {
+    let contact = &grasp.contacts[i];
+    if grasp.model.is_lp() {
+        pyramid_rows(contact.mu)
+            .iter()
+            .map(|row| row.iter().zip(c_i).map(|(a, x)| a * x).sum::<f64>())
+            .fold(f64::INFINITY, f64::min)
+    } else {
+        contact_lmis(grasp.model, contact)
+            .iter()
+            .map(|b| b.min_eig(c_i) - grasp.margin)
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Side;
+
+    fn dense(m: &[f64], d: usize) -> Mat<f64> {
+        Mat::from_fn(d, d, |r, c| m[r + c * d])
+    }
+
+    #[test]
+    fn arrow_min_eig_matches_a_dense_eigensolver() {
+        let contact = Contact::new([0.0; 3], [0.0, 0.0, 1.0], 0.4).with_torsion(0.2f64.sqrt());
+        let c = [1.3, -0.2, 0.35, 0.1];
+        for model in [
+            FrictionModel::PointCone,
+            FrictionModel::SoftLinear,
+            FrictionModel::SoftElliptic,
+        ] {
+            for b in contact_lmis(model, &contact) {
+                let m = dense(&b.matrix(&c), b.dim());
+                let eig = m.self_adjoint_eigenvalues(Side::Lower).unwrap();
+                assert!(
+                    (eig[0] - b.min_eig(&c)).abs() < 1e-14,
+                    "{model}: {} vs {}",
+                    eig[0],
+                    b.min_eig(&c)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn lmis_are_the_cones_of_the_table() {
+        // PROBLEM.md §1: the elliptic LMI (4.4) holds iff (c2² + c3²)/μ + c4²/μ_t ≤ c1².
+        let (mu, mu_t) = (0.4, 0.2f64.sqrt());
+        let contact = Contact::new([0.0; 3], [0.0, 0.0, 1.0], mu).with_torsion(mu_t);
+        let c = [1.0, 0.5, 0.2, 0.3];
+        let lhs = (c[1] * c[1] + c[2] * c[2]) / mu + c[3] * c[3] / mu_t;
+        let b = &contact_lmis(FrictionModel::SoftElliptic, &contact)[0];
+        assert_eq!(lhs <= c[0] * c[0], b.min_eig(&c) >= 0.0);
+        // soft-linear: √(c2² + c3²) ≤ μ (c1 ± c4/μ_t)
+        let blocks = contact_lmis(FrictionModel::SoftLinear, &contact);
+        let t = (c[1] * c[1] + c[2] * c[2]).sqrt();
+        assert!((blocks[0].min_eig(&c) - (mu * (c[0] + c[3] / mu_t) - t)).abs() < 1e-15);
+        assert!((blocks[1].min_eig(&c) - (mu * (c[0] - c[3] / mu_t) - t)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn adjoint_is_the_trace_pairing() {
+        let contact = Contact::new([0.0; 3], [0.0, 0.0, 1.0], 0.7).with_torsion(0.3);
+        let c = [0.9, -0.4, 0.25, 0.05];
+        for b in contact_lmis(FrictionModel::SoftElliptic, &contact) {
+            let d = b.dim();
+            let Z: Vec<f64> = (0..d * d)
+                .map(|k| ((k / d) + (k % d)) as f64 * 0.1 + 0.3)
+                .collect();
+            let P = b.matrix(&c);
+            let pairing: f64 = P.iter().zip(&Z).map(|(p, z)| p * z).sum();
+            let g = b.adjoint(&Z);
+            let gc: f64 = g.iter().zip(&c).map(|(g, c)| g * c).sum();
+            assert!((pairing - gc).abs() < 1e-14);
+        }
+    }
+}

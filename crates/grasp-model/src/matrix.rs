@@ -1,0 +1,63 @@
+//! The grasp matrix `W` of PROBLEM.md §1, equation (2.1): `W c = −f_ext`.
+//!
+//! `W` is `6 × n` (`n = 3m` point contacts, `4m` soft fingers). Contact `i` contributes, in model
+//! order, the columns `[d; p_i × d]` for `d = n_i, t_i1, t_i2`, and for soft fingers the torsion
+//! column `[0; s n_i]` with `s = +1` (inward) or `−1` (outward, the book's `W`, PROBLEM.md §4).
+
+use faer::Mat;
+
+use crate::model::Grasp;
+use crate::vec3::cross;
+
+/// The `6 × n` grasp matrix `W` of `grasp`.
+pub fn grasp_matrix(grasp: &Grasp) -> Mat<f64> {
+    let k = grasp.components_per_contact();
+    let mut W = Mat::<f64>::zeros(6, grasp.components());
+    let s = grasp.torsion_axis.sign();
+    for (i, c) in grasp.contacts.iter().enumerate() {
+        for (j, d) in [c.normal, c.t1, c.t2].into_iter().enumerate() {
+            let m = cross(c.position, d);
+            for r in 0..3 {
+                W[(r, i * k + j)] = d[r];
+                W[(r + 3, i * k + j)] = m[r];
+            }
+        }
+        if k == 4 {
+            for r in 0..3 {
+                W[(r + 3, i * k + 3)] = s * c.normal[r];
+            }
+        }
+    }
+    W
+}
+
+/// `W c` for a stacked force vector `c` (the contacts' total wrench).
+pub fn contact_wrench(W: faer::MatRef<'_, f64>, c: &[f64]) -> [f64; 6] {
+    let mut out = [0.0; 6];
+    for (j, &cj) in c.iter().enumerate() {
+        for (r, o) in out.iter_mut().enumerate() {
+            *o += W[(r, j)] * cj;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference;
+
+    #[test]
+    fn example_2_torsion_columns_follow_the_thesis() {
+        // PROBLEM.md §4: with s = −1 the thesis' W^T has [0 0 0 0 −1 0] for contacts 1, 2 and
+        // [0 0 0 0 1 0] for contacts 3, 4.
+        let W = grasp_matrix(&reference::example2());
+        for (i, expect) in [(0, -1.0), (1, -1.0), (2, 1.0), (3, 1.0)] {
+            let col: Vec<f64> = (0..6).map(|r| W[(r, 4 * i + 3)]).collect();
+            assert_eq!(col, vec![0.0, 0.0, 0.0, 0.0, expect, 0.0]);
+        }
+        // Contact 1's normal column: n = (0, 1, 0) at p = (−0.1, −0.02, 0): p × n = (0, 0, −0.1).
+        let col: Vec<f64> = (0..6).map(|r| W[(r, 0)]).collect();
+        assert_eq!(col, vec![0.0, 1.0, 0.0, 0.0, 0.0, -0.1]);
+    }
+}

@@ -1,0 +1,542 @@
+//! The grasp model of PROBLEM.md §1: contacts, friction models, the external wrench.
+//!
+//! Contact `i` has a position `p_i` (object frame, origin at the centre of mass), an inward unit
+//! normal `n_i` and unit tangents `t_i1`, `t_i2` orthonormal with it. Its force `c_i` has the
+//! components `[c_i1, c_i2, c_i3]` (normal, tangent 1, tangent 2) for point contacts and
+//! `[c_i1, c_i2, c_i3, c_i4]` (plus the torsional moment about the normal) for soft fingers.
+//! Equilibrium with the external wrench `f_ext = [force; torque]` is `W c = −f_ext` (2.1), and the
+//! objective is `p = Σ_i w_i c_i1`.
+//!
+//! When a contact's tangents are not given they are computed by a fixed rule
+//! ([`default_tangents`]): `t1` is the coordinate axis least aligned with `n` (the first such
+//! axis on a tie), made orthogonal to `n` and normalised; `t2 = t1 × n`. For `n = (0, ±1, 0)`
+//! this gives `t1 = (1, 0, 0)`, `t2 = (0, 0, ±1)`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::spec::SpecError;
+use crate::vec3::{cross, dot, norm, scale, sub};
+
+/// Tolerance on `|‖n‖ − 1|`, `|‖t‖ − 1|` and on the pairwise dot products of `n, t1, t2`.
+pub const UNIT_TOLERANCE: f64 = 1e-9;
+
+/// The friction model, PROBLEM.md §1's table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrictionModel {
+    /// Point contact, linearised pyramid (2.3): `c1 ≥ 0`, `|c2|, |c3| ≤ μ/√2 c1`. An LP.
+    PointPyramid,
+    /// Point contact, exact cone (2.2): `√(c2² + c3²) ≤ μ c1`. One 3×3 LMI block.
+    PointCone,
+    /// Soft finger, linear model (2.4): `√(c2² + c3²) ≤ μ (c1 ± c4/μ_t)`. Two 3×3 LMI blocks.
+    SoftLinear,
+    /// Soft finger, elliptic model (2.5) as printed in the book, `μ` and `μ_t` unsquared:
+    /// `(c2² + c3²)/μ + c4²/μ_t ≤ c1²`, `c1 ≥ 0`. One 4×4 LMI block (4.4).
+    SoftElliptic,
+}
+
+impl FrictionModel {
+    /// All four models, in the order of PROBLEM.md §1.
+    pub const ALL: [FrictionModel; 4] = [
+        FrictionModel::PointPyramid,
+        FrictionModel::PointCone,
+        FrictionModel::SoftLinear,
+        FrictionModel::SoftElliptic,
+    ];
+
+    /// Force components per contact: 3 (point) or 4 (soft finger).
+    pub fn components(self) -> usize {
+        if self.is_soft() { 4 } else { 3 }
+    }
+
+    /// True for the soft-finger models (they need `μ_t` and have a torsion component).
+    pub fn is_soft(self) -> bool {
+        matches!(
+            self,
+            FrictionModel::SoftLinear | FrictionModel::SoftElliptic
+        )
+    }
+
+    /// True for the linear-programming model (the pyramid).
+    pub fn is_lp(self) -> bool {
+        self == FrictionModel::PointPyramid
+    }
+
+    /// The spec name: `point-pyramid`, `point-cone`, `soft-linear`, `soft-elliptic`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FrictionModel::PointPyramid => "point-pyramid",
+            FrictionModel::PointCone => "point-cone",
+            FrictionModel::SoftLinear => "soft-linear",
+            FrictionModel::SoftElliptic => "soft-elliptic",
+        }
+    }
+}
+
+impl std::fmt::Display for FrictionModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Which way the soft-finger torsion column `[0; s n_i]` points (PROBLEM.md §4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TorsionAxis {
+    /// `s = +1`: `c_i4` is a moment about the inward normal. The default.
+    #[default]
+    Inward,
+    /// `s = −1`: a moment about the outward normal, the book's `W`.
+    Outward,
+}
+
+impl TorsionAxis {
+    /// The sign `s` of the torsion column.
+    pub fn sign(self) -> f64 {
+        match self {
+            TorsionAxis::Inward => 1.0,
+            TorsionAxis::Outward => -1.0,
+        }
+    }
+}
+
+/// One contact (PROBLEM.md §1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Contact {
+    /// Display name (`"contact N"` by default, 1-based).
+    pub name: String,
+    /// Position `p_i` in the object frame (origin at the centre of mass).
+    pub position: [f64; 3],
+    /// Inward unit normal `n_i`.
+    pub normal: [f64; 3],
+    /// First unit tangent `t_i1`.
+    pub t1: [f64; 3],
+    /// Second unit tangent `t_i2`.
+    pub t2: [f64; 3],
+    /// Tangential friction coefficient `μ_i > 0`.
+    pub mu: f64,
+    /// Torsional friction coefficient `μ_ti > 0` (soft models only).
+    pub mu_t: Option<f64>,
+    /// Objective weight `w_i ≥ 0` on the normal component.
+    pub weight: f64,
+}
+
+/// The default tangents of a normal `n` (module documentation): `t1` = the coordinate axis
+/// least aligned with `n`, orthogonalised against `n` and normalised; `t2 = t1 × n`.
+/// `n` need not be exactly unit; a zero `n` gives zero tangents.
+pub fn default_tangents(n: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let len = norm(&n);
+    if len == 0.0 || !len.is_finite() {
+        return ([0.0; 3], [0.0; 3]);
+    }
+    let n = scale(1.0 / len, n);
+    let mut k = 0;
+    for j in 1..3 {
+        if n[j].abs() < n[k].abs() {
+            k = j;
+        }
+    }
+    let mut e = [0.0; 3];
+    e[k] = 1.0;
+    let t = sub(e, scale(dot(e, n), n));
+    let t1 = scale(1.0 / norm(&t), t);
+    (t1, cross(t1, n))
+}
+
+impl Contact {
+    /// A contact at `position` with inward unit `normal` and friction `mu`, default tangents,
+    /// no torsion coefficient, weight 1 and an empty name (the grasp builder names it).
+    pub fn new(position: [f64; 3], normal: [f64; 3], mu: f64) -> Contact {
+        let (t1, t2) = default_tangents(normal);
+        Contact {
+            name: String::new(),
+            position,
+            normal,
+            t1,
+            t2,
+            mu,
+            mu_t: None,
+            weight: 1.0,
+        }
+    }
+
+    /// Sets the name.
+    pub fn named(mut self, name: impl Into<String>) -> Contact {
+        self.name = name.into();
+        self
+    }
+
+    /// Sets the tangents (they must be orthonormal with the normal).
+    pub fn with_tangents(mut self, t1: [f64; 3], t2: [f64; 3]) -> Contact {
+        self.t1 = t1;
+        self.t2 = t2;
+        self
+    }
+
+    /// Sets the torsional friction coefficient `μ_t` (soft models).
+    pub fn with_torsion(mut self, mu_t: f64) -> Contact {
+        self.mu_t = Some(mu_t);
+        self
+    }
+
+    /// Sets the objective weight.
+    pub fn with_weight(mut self, weight: f64) -> Contact {
+        self.weight = weight;
+        self
+    }
+}
+
+/// A complete grasp: what the solver needs (PROBLEM.md §1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grasp {
+    /// Display name.
+    pub name: String,
+    /// Friction model, the same for all contacts.
+    pub model: FrictionModel,
+    /// Direction of the torsion columns (soft models).
+    pub torsion_axis: TorsionAxis,
+    /// The contacts, at least one.
+    pub contacts: Vec<Contact>,
+    /// External wrench `f_ext = [force; torque]` on the object, about the centre of mass.
+    pub wrench: [f64; 6],
+    /// Margin `ε ≥ 0`: `P(c) − ε I ⪰ 0` (SDP models; 0 for the LP).
+    pub margin: f64,
+}
+
+/// The label used in messages for contact `i` (0-based): `contact 2`, or `contact 2 ("thumb")`
+/// when it has a name of its own.
+pub(crate) fn contact_label(i: usize, name: &str) -> String {
+    let default = format!("contact {}", i + 1);
+    if name.is_empty() || name == default {
+        default
+    } else {
+        format!("{default} (\"{name}\")")
+    }
+}
+
+fn finite3(key: &str, v: [f64; 3]) -> Result<(), SpecError> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(SpecError::invalid(
+            key,
+            format!("{v:?}"),
+            "every entry must be a finite number",
+        ))
+    }
+}
+
+impl Grasp {
+    /// Starts a [`GraspBuilder`] for a grasp under `model`.
+    ///
+    /// ```
+    /// use grasp_model::{Contact, FrictionModel, Grasp};
+    /// let grasp = Grasp::builder(FrictionModel::PointCone)
+    ///     .force([0.0, 0.0, -1.0])
+    ///     .contact(Contact::new([0.0, -0.02, 0.0], [0.0, 1.0, 0.0], 0.5))
+    ///     .contact(Contact::new([0.0, 0.02, 0.0], [0.0, -1.0, 0.0], 0.5))
+    ///     .build()
+    ///     .unwrap();
+    /// assert_eq!(grasp.contacts[1].name, "contact 2");
+    /// assert_eq!(grasp.components(), 6);
+    /// ```
+    pub fn builder(model: FrictionModel) -> GraspBuilder {
+        GraspBuilder {
+            grasp: Grasp {
+                name: String::new(),
+                model,
+                torsion_axis: TorsionAxis::default(),
+                contacts: Vec::new(),
+                wrench: [0.0; 6],
+                margin: 0.0,
+            },
+        }
+    }
+
+    /// Force components per contact (3 or 4).
+    pub fn components_per_contact(&self) -> usize {
+        self.model.components()
+    }
+
+    /// Total number of force components `n` (3m or 4m), the columns of `W`.
+    pub fn components(&self) -> usize {
+        self.model.components() * self.contacts.len()
+    }
+
+    /// Index of contact `i`'s first component in the stacked force vector `c`.
+    pub fn offset(&self, i: usize) -> usize {
+        i * self.model.components()
+    }
+
+    /// The objective vector `w` over `c`: `w_i` on each normal component, 0 elsewhere.
+    pub fn objective_vector(&self) -> Vec<f64> {
+        let k = self.model.components();
+        let mut w = vec![0.0; self.components()];
+        for (i, contact) in self.contacts.iter().enumerate() {
+            w[i * k] = contact.weight;
+        }
+        w
+    }
+
+    /// The objective `p = Σ_i w_i c_i1`.
+    pub fn objective(&self, c: &[f64]) -> f64 {
+        let k = self.model.components();
+        self.contacts
+            .iter()
+            .enumerate()
+            .map(|(i, contact)| contact.weight * c[i * k])
+            .sum()
+    }
+
+    /// Splits a stacked force vector into per-contact forces (model order, normal first).
+    pub fn split_forces(&self, c: &[f64]) -> Vec<Vec<f64>> {
+        c.chunks(self.model.components())
+            .map(|chunk| chunk.to_vec())
+            .collect()
+    }
+
+    /// Checks every number against PROBLEM.md §1 and INTERFACE.md: at least one contact,
+    /// finite positions, unit normals, tangents orthonormal with the normal (tolerance
+    /// [`UNIT_TOLERANCE`]), `μ > 0`, `μ_t > 0` present for soft models, `w ≥ 0`, a finite
+    /// wrench, `ε ≥ 0` and `ε = 0` for the LP model.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        if self.contacts.is_empty() {
+            return Err(SpecError::NoContacts);
+        }
+        for (i, c) in self.contacts.iter().enumerate() {
+            let at = contact_label(i, &c.name);
+            finite3(&format!("{at}: position"), c.position)?;
+            finite3(&format!("{at}: normal"), c.normal)?;
+            let nn = norm(&c.normal);
+            if nn == 0.0 {
+                return Err(SpecError::invalid(
+                    format!("{at}: normal"),
+                    format!("{:?}", c.normal),
+                    "must not be zero",
+                ));
+            }
+            if (nn - 1.0).abs() > UNIT_TOLERANCE {
+                return Err(SpecError::invalid(
+                    format!("{at}: normal"),
+                    format!("{:?}", c.normal),
+                    format!(
+                        "must have unit length (its length is {nn:.12}, tolerance {UNIT_TOLERANCE:e})"
+                    ),
+                ));
+            }
+            let key = format!("{at}: tangents");
+            finite3(&key, c.t1)?;
+            finite3(&key, c.t2)?;
+            let value = format!("[{:?}, {:?}]", c.t1, c.t2);
+            for (label, t) in [("first", c.t1), ("second", c.t2)] {
+                let len = norm(&t);
+                if (len - 1.0).abs() > UNIT_TOLERANCE {
+                    return Err(SpecError::invalid(
+                        &key,
+                        &value,
+                        format!(
+                            "the {label} tangent must have unit length (its length is {len:.12})"
+                        ),
+                    ));
+                }
+            }
+            for (what, d) in [
+                ("the first tangent and the normal", dot(c.t1, c.normal)),
+                ("the second tangent and the normal", dot(c.t2, c.normal)),
+                ("the two tangents", dot(c.t1, c.t2)),
+            ] {
+                if d.abs() > UNIT_TOLERANCE {
+                    return Err(SpecError::invalid(
+                        &key,
+                        &value,
+                        format!(
+                            "{what} must be orthogonal (their dot product is {d:e}, tolerance {UNIT_TOLERANCE:e})"
+                        ),
+                    ));
+                }
+            }
+            if !(c.mu.is_finite() && c.mu > 0.0) {
+                return Err(SpecError::invalid(
+                    format!("{at}: friction"),
+                    c.mu,
+                    "must be > 0",
+                ));
+            }
+            match c.mu_t {
+                None if self.model.is_soft() => {
+                    return Err(SpecError::Missing {
+                        key: format!("{at}: torsion"),
+                        needed: format!(
+                            "the {} model needs torsion > 0 (give it on the contact or in [defaults])",
+                            self.model
+                        ),
+                    });
+                }
+                Some(t) if !(t.is_finite() && t > 0.0) => {
+                    return Err(SpecError::invalid(
+                        format!("{at}: torsion"),
+                        t,
+                        "must be > 0",
+                    ));
+                }
+                _ => {}
+            }
+            if !(c.weight.is_finite() && c.weight >= 0.0) {
+                return Err(SpecError::invalid(
+                    format!("{at}: weight"),
+                    c.weight,
+                    "must be a finite number >= 0",
+                ));
+            }
+        }
+        if self.wrench.iter().any(|v| !v.is_finite()) {
+            return Err(SpecError::invalid(
+                "wrench",
+                format!("{:?}", self.wrench),
+                "every entry must be a finite number",
+            ));
+        }
+        if !(self.margin.is_finite() && self.margin >= 0.0) {
+            return Err(SpecError::invalid(
+                "margin",
+                self.margin,
+                "must be a finite number >= 0",
+            ));
+        }
+        if self.model.is_lp() && self.margin != 0.0 {
+            return Err(SpecError::invalid(
+                "margin",
+                self.margin,
+                "the point-pyramid model (an LP) has no margin; use an SDP model or drop the key",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Builds a [`Grasp`] in code, without TOML; see [`Grasp::builder`].
+#[derive(Clone, Debug)]
+pub struct GraspBuilder {
+    grasp: Grasp,
+}
+
+impl GraspBuilder {
+    /// Sets the display name.
+    pub fn name(mut self, name: impl Into<String>) -> Self {
+        self.grasp.name = name.into();
+        self
+    }
+
+    /// Sets the torsion-axis convention (soft models).
+    pub fn torsion_axis(mut self, axis: TorsionAxis) -> Self {
+        self.grasp.torsion_axis = axis;
+        self
+    }
+
+    /// Sets the whole external wrench `[force; torque]`.
+    pub fn wrench(mut self, wrench: [f64; 6]) -> Self {
+        self.grasp.wrench = wrench;
+        self
+    }
+
+    /// Sets the external force (the first three wrench entries).
+    pub fn force(mut self, force: [f64; 3]) -> Self {
+        self.grasp.wrench[..3].copy_from_slice(&force);
+        self
+    }
+
+    /// Sets the external torque (the last three wrench entries).
+    pub fn torque(mut self, torque: [f64; 3]) -> Self {
+        self.grasp.wrench[3..].copy_from_slice(&torque);
+        self
+    }
+
+    /// Sets the margin `ε` (SDP models).
+    pub fn margin(mut self, eps: f64) -> Self {
+        self.grasp.margin = eps;
+        self
+    }
+
+    /// Adds a contact.
+    pub fn contact(mut self, contact: Contact) -> Self {
+        self.grasp.contacts.push(contact);
+        self
+    }
+
+    /// Adds several contacts.
+    pub fn contacts(mut self, contacts: impl IntoIterator<Item = Contact>) -> Self {
+        self.grasp.contacts.extend(contacts);
+        self
+    }
+
+    /// Names unnamed contacts `contact N`, then validates ([`Grasp::validate`]).
+    pub fn build(mut self) -> Result<Grasp, SpecError> {
+        for (i, c) in self.grasp.contacts.iter_mut().enumerate() {
+            if c.name.is_empty() {
+                c.name = format!("contact {}", i + 1);
+            }
+        }
+        self.grasp.validate()?;
+        Ok(self.grasp)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_tangents_are_orthonormal_and_match_example_1() {
+        // PROBLEM.md §3: n = (0, 1, 0) has t1 = (1, 0, 0), t2 = (0, 0, 1).
+        assert_eq!(
+            default_tangents([0.0, 1.0, 0.0]),
+            ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+        );
+        let s = 1.0 / 3f64.sqrt();
+        for n in [
+            [0.0, 0.0, 1.0],
+            [s, -s, s],
+            [0.6, 0.8, 0.0],
+            [-1.0, 0.0, 0.0],
+        ] {
+            let (t1, t2) = default_tangents(n);
+            assert!((norm(&t1) - 1.0).abs() < 1e-15 && (norm(&t2) - 1.0).abs() < 1e-15);
+            assert!(
+                dot(t1, n).abs() < 1e-15 && dot(t2, n).abs() < 1e-15 && dot(t1, t2).abs() < 1e-15
+            );
+        }
+    }
+
+    #[test]
+    fn builder_rejects_bad_numbers() {
+        let base = || Grasp::builder(FrictionModel::SoftElliptic).force([0.0, 0.0, -1.0]);
+        let err = base()
+            .contact(Contact::new([0.0; 3], [0.0, 1.0, 0.0], -0.4))
+            .build()
+            .unwrap_err();
+        assert_eq!(err.to_string(), "contact 1: friction = -0.4: must be > 0");
+        let err = base()
+            .contact(Contact::new([0.0; 3], [0.0, 1.0, 0.0], 0.4))
+            .build()
+            .unwrap_err();
+        assert!(
+            err.to_string().starts_with("contact 1: torsion is missing"),
+            "{err}"
+        );
+        let err = base()
+            .contact(Contact::new([0.0; 3], [0.0, 2.0, 0.0], 0.4).with_torsion(0.3))
+            .build()
+            .unwrap_err();
+        assert!(err.to_string().contains("unit length"), "{err}");
+        let err = Grasp::builder(FrictionModel::PointPyramid)
+            .margin(0.05)
+            .contact(Contact::new([0.0; 3], [0.0, 1.0, 0.0], 0.4))
+            .build()
+            .unwrap_err();
+        assert!(err.to_string().starts_with("margin = 0.05"), "{err}");
+        assert!(matches!(
+            Grasp::builder(FrictionModel::PointCone).build(),
+            Err(SpecError::NoContacts)
+        ));
+    }
+}

@@ -1,0 +1,464 @@
+//! The reduction to the free parameter `φ` (PROBLEM.md §2) and the conic problems for `ipm`.
+//!
+//! With the SVD `W = U S Vᵀ` and `rank W = 6`, every solution of `W c = −f_ext` (2.1) is
+//!
+//! ```text
+//!     c = c0 + V_η φ,    c0 = −W⁺ f_ext = −V_6 S⁻¹ Uᵀ f_ext,    V_η = V[:, 6..n]
+//! ```
+//!
+//! and the problems in `φ` are, in `ipm`'s form `min q'x s.t. A x + s = b, s ∈ K`:
+//!
+//! * LP (3.10): `min (V_ηᵀ w)ᵀ φ  s.t.  −A V_η φ ≤ A c0` (one NonNeg block, `A` of (3.3));
+//! * SDP (4.7): `min (V_ηᵀ w)ᵀ φ  s.t.  P(c0) − ε I − Σ_j φ_j (−P(V_η[:, j])) ⪰ 0`, one PSD
+//!   block per LMI block of [`crate::friction::lmi_blocks`], i.e. `B = P_i(c0) − ε I` and
+//!   `A_j = −P_i(V_η[:, j])`, so that `B − Σ_j φ_j A_j = P_i(c0 + V_η φ) − ε I`.
+//!
+//! The back-map is `c* = c0 + V_η φ*` (3.11); the objective is `p = w'c0 + (V_ηᵀ w)'φ`.
+//!
+//! [`full_space_problem`] is the same optimum in the variables `c` themselves: a Zero block
+//! `W c = −f_ext` and the friction blocks with `c0 = 0`, `V_η = I`.
+//!
+//! If `rank W < 6` the left null space of `W` (the last columns of `U`) holds the motions of the
+//! object that no contact force opposes; [`GraspSvd::deficiency`] describes them in words.
+
+use faer::{Mat, MatRef};
+use ipm::{Block, ConeKind, ConicProblem, Entry};
+
+use crate::error::GraspError;
+use crate::friction::{lmi_blocks, pyramid_matrix};
+use crate::model::{Grasp, contact_label};
+use crate::vec3::{cross, dot, norm, scale, sub};
+use crate::words;
+
+/// The rank tolerance: `σ_i` counts when `σ_i > 1e-10 · σ_max · max(n, 6)`.
+pub fn rank_tolerance(sigma_max: f64, n: usize) -> f64 {
+    1e-10 * sigma_max * n.max(6) as f64
+}
+
+/// The grasp matrix and its full SVD `W = U S Vᵀ`.
+#[derive(Clone, Debug)]
+pub struct GraspSvd {
+    /// `W`, `6 × n`.
+    pub W: Mat<f64>,
+    /// `U`, `6 × 6`.
+    pub U: Mat<f64>,
+    /// Singular values, nonincreasing, `min(6, n)` of them.
+    pub sigma: Vec<f64>,
+    /// `V`, `n × n`.
+    pub V: Mat<f64>,
+    /// Numerical rank ([`rank_tolerance`]).
+    pub rank: usize,
+    /// The tolerance the rank was decided with.
+    pub tolerance: f64,
+}
+
+impl GraspSvd {
+    /// Forms `W` ([`crate::matrix::grasp_matrix`]) and its SVD.
+    pub fn new(grasp: &Grasp) -> Result<GraspSvd, GraspError> {
+        let W = crate::matrix::grasp_matrix(grasp);
+        let svd = W
+            .svd()
+            .map_err(|e| GraspError::LinearAlgebra(format!("SVD of W: {e:?}")))?;
+        let sigma: Vec<f64> = svd.S().column_vector().iter().copied().collect();
+        let smax = sigma.first().copied().unwrap_or(0.0);
+        let tolerance = rank_tolerance(smax, W.ncols());
+        let rank = sigma.iter().filter(|&&s| s > tolerance).count();
+        Ok(GraspSvd {
+            U: svd.U().to_owned(),
+            V: svd.V().to_owned(),
+            W,
+            sigma,
+            rank,
+            tolerance,
+        })
+    }
+
+    /// When `rank W < 6`: an orthonormal basis of the left null space of `W` (each `[v; ω]`)
+    /// and its description in words; `None` when the rank is full.
+    ///
+    /// A left null vector `u = [v; ω]` satisfies `uᵀ[d; p × d] = d · (v + ω × p) = 0` for every
+    /// wrench column: it is a rigid motion (velocity `v` of the centre of mass, angular velocity
+    /// `ω`) that moves no contact along any of its force directions. The basis is rotated so
+    /// that pure translations (`ω = 0`, "force along …") come apart from rotations ("torque
+    /// about the axis …"); a rotation axis is named by the contacts it passes through.
+    pub fn deficiency(&self, grasp: &Grasp) -> Option<(Vec<[f64; 6]>, String)> {
+        if self.rank >= 6 {
+            return None;
+        }
+        let k = 6 - self.rank;
+        let N = self.U.as_ref().subcols(self.rank, k);
+        // Split translations from rotations: the right singular vectors of N's ω rows.
+        let Nw = N.subrows(3, 3).to_owned();
+        let (rot_basis, sv) = match Nw.svd() {
+            Ok(s) => (
+                s.V().to_owned(),
+                s.S().column_vector().iter().copied().collect::<Vec<_>>(),
+            ),
+            Err(_) => (Mat::<f64>::identity(k, k), vec![1.0; k.min(3)]),
+        };
+        let Y = N * &rot_basis;
+        let mut directions = Vec::with_capacity(k);
+        let mut rotations = Vec::new();
+        let mut translations = Vec::new();
+        for j in 0..k {
+            let u: [f64; 6] = std::array::from_fn(|r| Y[(r, j)]);
+            directions.push(u);
+            if sv.get(j).copied().unwrap_or(0.0) > 1e-8 {
+                rotations.push(u);
+            } else {
+                translations.push([u[0], u[1], u[2]]);
+            }
+        }
+        let mut parts = describe_rotations(grasp, &rotations);
+        match translations.len() {
+            0 => {}
+            1 => parts.push(format!(
+                "force along {}",
+                words::vec(&canonical_sign(unit(translations[0])))
+            )),
+            2 => {
+                let n = unit(cross(translations[0], translations[1]));
+                parts.push(format!(
+                    "force in any direction perpendicular to {}",
+                    words::vec(&canonical_sign(n))
+                ));
+            }
+            _ => parts.push("force in any direction".to_string()),
+        }
+        Some((directions, parts.join("; ")))
+    }
+}
+
+fn unit(a: [f64; 3]) -> [f64; 3] {
+    let l = norm(&a);
+    if l > 0.0 { scale(1.0 / l, a) } else { a }
+}
+
+/// Flips `a` so that its largest entry is positive (an axis has no preferred sign).
+fn canonical_sign(a: [f64; 3]) -> [f64; 3] {
+    let mut k = 0;
+    for j in 1..3 {
+        if a[j].abs() > a[k].abs() + 1e-12 {
+            k = j;
+        }
+    }
+    if a[k] < 0.0 { scale(-1.0, a) } else { a }
+}
+
+struct Axis {
+    a: [f64; 3],
+    point: [f64; 3],
+    pitch: f64,
+    on_axis: Vec<usize>,
+}
+
+fn describe_rotations(grasp: &Grasp, rotations: &[[f64; 6]]) -> Vec<String> {
+    let scale_len = 1.0
+        + grasp
+            .contacts
+            .iter()
+            .map(|c| norm(&c.position))
+            .fold(0.0, f64::max);
+    let tol = 1e-6 * scale_len;
+    let axes: Vec<Axis> = rotations
+        .iter()
+        .map(|u| {
+            let (v, w) = ([u[0], u[1], u[2]], [u[3], u[4], u[5]]);
+            let ww = dot(w, w);
+            let a = canonical_sign(unit(w));
+            let point = scale(1.0 / ww, cross(w, v));
+            let pitch = dot(w, v) / ww;
+            let on_axis = (0..grasp.contacts.len())
+                .filter(|&i| norm(&cross(sub(grasp.contacts[i].position, point), a)) <= tol)
+                .collect();
+            Axis {
+                a,
+                point,
+                pitch,
+                on_axis,
+            }
+        })
+        .collect();
+    let names = |idx: &[usize]| -> String {
+        let labels: Vec<String> = idx
+            .iter()
+            .map(|&i| contact_label(i, &grasp.contacts[i].name))
+            .collect();
+        words::and_list(&labels)
+    };
+    // Several rotations about axes through the same contacts: say so once.
+    if axes.len() >= 2
+        && axes
+            .iter()
+            .all(|x| x.pitch.abs() <= tol && !x.on_axis.is_empty() && x.on_axis == axes[0].on_axis)
+    {
+        let through = names(&axes[0].on_axis);
+        return vec![if axes.len() == 3 {
+            format!("torque about any axis through {through}")
+        } else {
+            let n = canonical_sign(unit(cross(axes[0].a, axes[1].a)));
+            format!(
+                "torque about any axis through {through} perpendicular to {}",
+                words::vec(&n)
+            )
+        }];
+    }
+    axes.iter()
+        .map(|x| {
+            let dir = words::vec(&x.a);
+            let place = match x.on_axis.len() {
+                0 if norm(&x.point) <= tol => format!("the axis {dir} through the centre of mass"),
+                0 => format!("the axis {dir} through the point {}", words::vec(&x.point)),
+                1 => format!("the axis {dir} through {}", names(&x.on_axis)),
+                _ => format!("the axis through {}", names(&x.on_axis)),
+            };
+            if x.pitch.abs() <= tol {
+                format!("torque about {place}")
+            } else {
+                format!(
+                    "torque about {place} combined with force along it (pitch {})",
+                    words::num(x.pitch)
+                )
+            }
+        })
+        .collect()
+}
+
+/// The reduction of PROBLEM.md §2 for a grasp with `rank W = 6`.
+#[derive(Clone, Debug)]
+pub struct Reduction {
+    /// `W` and its SVD.
+    pub svd: GraspSvd,
+    /// `c0 = −W⁺ f_ext`, the least-norm solution of (2.1).
+    pub c0: Vec<f64>,
+    /// `V_η = V[:, 6..n]`, an orthonormal basis of the null space of `W`.
+    pub V_eta: Mat<f64>,
+}
+
+impl Reduction {
+    /// Forms `W`, its SVD, `c0` and `V_η`; [`GraspError::RankDeficient`] when `rank W < 6`.
+    pub fn new(grasp: &Grasp) -> Result<Reduction, GraspError> {
+        let svd = GraspSvd::new(grasp)?;
+        if let Some((directions, description)) = svd.deficiency(grasp) {
+            return Err(GraspError::RankDeficient {
+                rank: svd.rank,
+                directions,
+                description,
+            });
+        }
+        let n = svd.W.ncols();
+        let f = &grasp.wrench;
+        // c0 = −V_6 S⁻¹ Uᵀ f_ext
+        let y: Vec<f64> = (0..6)
+            .map(|k| -(0..6).map(|r| svd.U[(r, k)] * f[r]).sum::<f64>() / svd.sigma[k])
+            .collect();
+        let c0: Vec<f64> = (0..n)
+            .map(|i| (0..6).map(|k| svd.V[(i, k)] * y[k]).sum())
+            .collect();
+        let V_eta = svd.V.as_ref().subcols(6, n - 6).to_owned();
+        Ok(Reduction { svd, c0, V_eta })
+    }
+
+    /// `W`.
+    pub fn W(&self) -> MatRef<'_, f64> {
+        self.svd.W.as_ref()
+    }
+
+    /// Number of free parameters `n − 6`.
+    pub fn free_parameters(&self) -> usize {
+        self.V_eta.ncols()
+    }
+
+    /// `c = c0 + V_η φ` (3.11).
+    pub fn back_map(&self, phi: &[f64]) -> Vec<f64> {
+        (0..self.c0.len())
+            .map(|i| {
+                self.c0[i]
+                    + (0..self.V_eta.ncols())
+                        .map(|j| self.V_eta[(i, j)] * phi[j])
+                        .sum::<f64>()
+            })
+            .collect()
+    }
+
+    /// `φ = V_ηᵀ (c − c0)`: the parameters of the point of the equilibrium set nearest `c`.
+    pub fn phi_of(&self, c: &[f64]) -> Vec<f64> {
+        (0..self.V_eta.ncols())
+            .map(|j| {
+                (0..c.len())
+                    .map(|i| self.V_eta[(i, j)] * (c[i] - self.c0[i]))
+                    .sum()
+            })
+            .collect()
+    }
+
+    /// The least-squares `w` of `Wᵀ w ≈ g`: `w = U S⁻¹ V_6ᵀ g`.
+    pub fn wrench_least_squares(&self, g: &[f64]) -> [f64; 6] {
+        let svd = &self.svd;
+        let y: Vec<f64> = (0..6)
+            .map(|k| (0..g.len()).map(|i| svd.V[(i, k)] * g[i]).sum::<f64>() / svd.sigma[k])
+            .collect();
+        std::array::from_fn(|r| (0..6).map(|k| svd.U[(r, k)] * y[k]).sum())
+    }
+
+    /// The reduced problem in `φ` (module documentation), in `ipm`'s form. The constraint
+    /// blocks are: one NonNeg block of `5m` rows (LP), or one PSD block per LMI block of
+    /// [`crate::friction::lmi_blocks`], in that order.
+    pub fn conic_problem(&self, grasp: &Grasp) -> ConicProblem {
+        let k = self.free_parameters();
+        let n = self.c0.len();
+        let w = grasp.objective_vector();
+        let q: Vec<f64> = (0..k)
+            .map(|j| (0..n).map(|i| self.V_eta[(i, j)] * w[i]).sum())
+            .collect();
+        let mut problem = ConicProblem::new(q);
+        if grasp.model.is_lp() {
+            let A = pyramid_matrix(grasp);
+            let G = &A * &self.V_eta;
+            let b: Vec<f64> = (0..A.nrows())
+                .map(|r| (0..n).map(|i| A[(r, i)] * self.c0[i]).sum())
+                .collect();
+            let mut a = Vec::new();
+            for r in 0..G.nrows() {
+                for j in 0..k {
+                    if G[(r, j)] != 0.0 {
+                        a.push(Entry {
+                            row: r,
+                            col: 0,
+                            var: j,
+                            val: -G[(r, j)],
+                        });
+                    }
+                }
+            }
+            problem.blocks.push(Block {
+                kind: ConeKind::NonNeg,
+                dim: b.len(),
+                b,
+                a,
+            });
+            return problem;
+        }
+        let kk = grasp.components_per_contact();
+        for (i, lmi) in lmi_blocks(grasp) {
+            let off = grasp.offset(i);
+            let d = lmi.dim();
+            let mut b = lmi.matrix(&self.c0[off..off + kk]);
+            for r in 0..d {
+                b[r + r * d] -= grasp.margin;
+            }
+            let mut a = Vec::new();
+            for j in 0..k {
+                let col: Vec<f64> = (0..kk).map(|t| self.V_eta[(off + t, j)]).collect();
+                let m = lmi.matrix(&col);
+                for c in 0..d {
+                    for r in 0..=c {
+                        let v = m[r + c * d];
+                        if v != 0.0 {
+                            a.push(Entry {
+                                row: r,
+                                col: c,
+                                var: j,
+                                val: -v,
+                            });
+                        }
+                    }
+                }
+            }
+            problem.blocks.push(Block {
+                kind: ConeKind::Psd,
+                dim: d,
+                b,
+                a,
+            });
+        }
+        problem
+    }
+}
+
+/// The full-space problem in `c` (module documentation): block 0 is the Zero block
+/// `W c = −f_ext`; then the friction blocks in the order of [`Reduction::conic_problem`].
+pub fn full_space_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
+    let n = grasp.components();
+    let mut problem = ConicProblem::new(grasp.objective_vector());
+    let mut a = Vec::new();
+    for r in 0..6 {
+        for j in 0..n {
+            if W[(r, j)] != 0.0 {
+                a.push(Entry {
+                    row: r,
+                    col: 0,
+                    var: j,
+                    val: W[(r, j)],
+                });
+            }
+        }
+    }
+    problem.blocks.push(Block {
+        kind: ConeKind::Zero,
+        dim: 6,
+        b: grasp.wrench.iter().map(|f| -f).collect(),
+        a,
+    });
+    if grasp.model.is_lp() {
+        let A = pyramid_matrix(grasp);
+        let mut a = Vec::new();
+        for r in 0..A.nrows() {
+            for j in 0..n {
+                if A[(r, j)] != 0.0 {
+                    a.push(Entry {
+                        row: r,
+                        col: 0,
+                        var: j,
+                        val: -A[(r, j)],
+                    });
+                }
+            }
+        }
+        problem.blocks.push(Block {
+            kind: ConeKind::NonNeg,
+            dim: A.nrows(),
+            b: vec![0.0; A.nrows()],
+            a,
+        });
+        return problem;
+    }
+    for (i, lmi) in lmi_blocks(grasp) {
+        let off = grasp.offset(i);
+        let d = lmi.dim();
+        let mut b = vec![0.0; d * d];
+        for r in 0..d {
+            b[r + r * d] = -grasp.margin;
+        }
+        let mut a = Vec::new();
+        for (t, &coef) in lmi.diag.iter().enumerate() {
+            if coef != 0.0 {
+                a.extend((0..d).map(|r| Entry {
+                    row: r,
+                    col: r,
+                    var: off + t,
+                    val: -coef,
+                }));
+            }
+        }
+        for (r, row) in lmi.arm.iter().enumerate() {
+            for (t, &coef) in row.iter().enumerate() {
+                if coef != 0.0 {
+                    a.push(Entry {
+                        row: r,
+                        col: d - 1,
+                        var: off + t,
+                        val: -coef,
+                    });
+                }
+            }
+        }
+        problem.blocks.push(Block {
+            kind: ConeKind::Psd,
+            dim: d,
+            b,
+            a,
+        });
+    }
+    problem
+}

@@ -1,0 +1,290 @@
+//! The facade the CLI calls: grasp → conic problem → `ipm::solve` → verified answer.
+//!
+//! 1. [`Reduction::new`] forms `W`, checks `rank W = 6` (PROBLEM.md §2) and computes `c0`, `V_η`.
+//! 2. The problem is the reduced one in `φ` ((3.10) / (4.7)) or the full-space one in `c`.
+//! 3. `ipm::solve`; its status decides the outcome:
+//!    * `Optimal`: `c* = c0 + V_η φ*` (3.11); the residuals of [`crate::verify`] must be within
+//!      tolerance, else the answer is [`GraspError::Unverified`], never reported;
+//!    * `AlmostOptimal`: accepted only when it passes the same checks, else
+//!      [`GraspError::NotConverged`];
+//!    * `PrimalInfeasible`: the certificate becomes a wrench direction
+//!      ([`crate::certificate`]) and must verify, else [`GraspError::Unverified`];
+//!    * anything else: [`GraspError::NotConverged`].
+
+use ipm::{ConeKind, ConicProblem, Settings, Solution, Status};
+
+use crate::certificate::{InfeasibleGrasp, interpret_certificate};
+use crate::error::GraspError;
+use crate::model::{FrictionModel, Grasp};
+use crate::reduce::{GraspSvd, Reduction, full_space_problem};
+use crate::verify::{Residuals, check_feasible, contact_margins, residuals};
+
+/// Which conic problem is handed to the solver.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Formulation {
+    /// The thesis' reduced problem in `φ` (PROBLEM.md §2). The default.
+    #[default]
+    Reduced,
+    /// The full-space problem in `c` with the equality block `W c = −f_ext`.
+    FullSpace,
+}
+
+/// A verified optimal force distribution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraspSolution {
+    /// Per contact, the force components in model order (normal first).
+    pub forces: Vec<Vec<f64>>,
+    /// The stacked force vector `c*`.
+    pub c: Vec<f64>,
+    /// `p* = Σ_i w_i c_i1`.
+    pub objective: f64,
+    /// Per contact, the friction margin `m_i` of [`crate::verify::contact_margins`].
+    pub contact_margins: Vec<f64>,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Residuals of `c*`.
+    pub residuals: Residuals,
+    /// Which formulation was solved.
+    pub formulation: Formulation,
+    /// The solver's status (`Optimal`, or `AlmostOptimal` that passed verification).
+    pub status: Status,
+    /// The solver's summary.
+    pub info: ipm::Info,
+}
+
+/// The answer for a grasp: optimal forces, or a verified proof that none exist.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GraspOutcome {
+    /// The optimal force distribution.
+    Optimal(GraspSolution),
+    /// No contact forces within the friction limits balance the wrench.
+    Infeasible(InfeasibleGrasp),
+}
+
+/// The tolerance answers are verified with: `max(1e-8, 10 tol_feas)`, scaled by the data as
+/// in [`crate::verify::check_feasible`].
+pub fn verify_tolerance(settings: &Settings) -> f64 {
+    (10.0 * settings.tol_feas).max(1e-8)
+}
+
+/// Solves the grasp with the reduced formulation.
+pub fn solve(grasp: &Grasp, settings: &Settings) -> Result<GraspOutcome, GraspError> {
+    solve_with(grasp, settings, Formulation::Reduced)
+}
+
+/// Solves the grasp with the chosen formulation.
+pub fn solve_with(
+    grasp: &Grasp,
+    settings: &Settings,
+    formulation: Formulation,
+) -> Result<GraspOutcome, GraspError> {
+    grasp.validate()?;
+    let red = Reduction::new(grasp)?;
+    let problem = build_problem(grasp, &red, formulation);
+    let solution = ipm::solve(&problem, settings)?;
+    interpret(grasp, &red, formulation, &solution, settings)
+}
+
+/// The conic problem of `formulation` ([`Reduction::conic_problem`] or
+/// [`crate::reduce::full_space_problem`]).
+pub fn build_problem(grasp: &Grasp, red: &Reduction, formulation: Formulation) -> ConicProblem {
+    match formulation {
+        Formulation::Reduced => red.conic_problem(grasp),
+        Formulation::FullSpace => full_space_problem(grasp, red.W()),
+    }
+}
+
+/// Turns a solver answer for [`build_problem`]`(grasp, red, formulation)` into an outcome,
+/// verifying it (module documentation).
+pub fn interpret(
+    grasp: &Grasp,
+    red: &Reduction,
+    formulation: Formulation,
+    solution: &Solution,
+    settings: &Settings,
+) -> Result<GraspOutcome, GraspError> {
+    let info = solution.info.clone();
+    let unverified = |reason: String| GraspError::Unverified {
+        status: solution.status,
+        reason,
+        info: info.clone(),
+    };
+    let not_converged = |reason: String| GraspError::NotConverged {
+        status: solution.status,
+        reason,
+        info: info.clone(),
+    };
+    match solution.status {
+        Status::Optimal => optimal(grasp, red, formulation, solution, settings)
+            .map(GraspOutcome::Optimal)
+            .map_err(unverified),
+        // Reduced accuracy by the solver's own measure: accepted only if it passes the same
+        // verification as an optimum; otherwise it did not converge.
+        Status::AlmostOptimal => optimal(grasp, red, formulation, solution, settings)
+            .map(GraspOutcome::Optimal)
+            .map_err(|why| {
+                not_converged(format!(
+                    "the solver reached only its reduced accuracy after {} iterations, and the \
+                     answer fails verification: {why}",
+                    info.iterations
+                ))
+            }),
+        Status::PrimalInfeasible => {
+            let cones = match formulation {
+                Formulation::Reduced => &solution.z[..],
+                Formulation::FullSpace => solution.z.get(1..).unwrap_or(&[]),
+            };
+            let mut cert = interpret_certificate(grasp, red, cones).map_err(unverified)?;
+            cert.iterations = info.iterations;
+            cert.info = info;
+            Ok(GraspOutcome::Infeasible(cert))
+        }
+        Status::DualInfeasible => Err(not_converged(
+            "the solver reports the objective unbounded below, impossible with weights >= 0 and \
+             nonnegative normal forces: numerical trouble"
+                .to_string(),
+        )),
+        Status::MaxIterations => Err(not_converged(format!(
+            "iteration limit reached after {} iterations (relative gap {:e}, primal residual {:e}, dual residual {:e})",
+            info.iterations, info.gap_rel, info.primal_residual, info.dual_residual
+        ))),
+        Status::Stalled => Err(not_converged(format!(
+            "progress stalled after {} iterations (step lengths collapsed; relative gap {:e})",
+            info.iterations, info.gap_rel
+        ))),
+        Status::NumericalError => Err(not_converged(format!(
+            "numerical error after {} iterations (a linear system could not be solved)",
+            info.iterations
+        ))),
+    }
+}
+
+/// Builds and verifies the optimal answer from `solution.x` (module documentation).
+fn optimal(
+    grasp: &Grasp,
+    red: &Reduction,
+    formulation: Formulation,
+    solution: &Solution,
+    settings: &Settings,
+) -> Result<GraspSolution, String> {
+    let info = &solution.info;
+    let expected = match formulation {
+        Formulation::Reduced => red.free_parameters(),
+        Formulation::FullSpace => grasp.components(),
+    };
+    if solution.x.len() != expected {
+        return Err(format!(
+            "x has {} entries, expected {expected}",
+            solution.x.len()
+        ));
+    }
+    let c = match formulation {
+        Formulation::Reduced => red.back_map(&solution.x),
+        Formulation::FullSpace => solution.x.clone(),
+    };
+    let objective = grasp.objective(&c);
+    let res = residuals(grasp, red.W(), &c, info.gap_abs);
+    check_feasible(grasp, &c, &res, verify_tolerance(settings))?;
+    let scale = 1f64
+        .max(info.primal_objective.abs())
+        .max(info.dual_objective.abs())
+        .max(objective.abs());
+    let gap_tol = 10.0 * (settings.tol_gap_abs + settings.tol_gap_rel * scale);
+    if info.gap_abs.is_nan() || info.gap_abs > gap_tol {
+        return Err(format!(
+            "duality gap {:e} exceeds {gap_tol:e}",
+            info.gap_abs
+        ));
+    }
+    Ok(GraspSolution {
+        forces: grasp.split_forces(&c),
+        contact_margins: contact_margins(grasp, &c),
+        c,
+        objective,
+        iterations: info.iterations,
+        residuals: res,
+        formulation,
+        status: solution.status,
+        info: info.clone(),
+    })
+}
+
+/// Sizes of a conic problem, for `grasp check`.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ProblemSize {
+    /// Number of variables.
+    pub variables: usize,
+    /// Equality rows (Zero blocks).
+    pub equalities: usize,
+    /// Inequality rows (NonNeg blocks).
+    pub inequalities: usize,
+    /// Orders of the PSD blocks.
+    pub psd_orders: Vec<usize>,
+}
+
+impl ProblemSize {
+    /// The sizes of `problem`.
+    pub fn of(problem: &ConicProblem) -> ProblemSize {
+        let mut s = ProblemSize {
+            variables: problem.n,
+            ..ProblemSize::default()
+        };
+        for b in &problem.blocks {
+            match b.kind {
+                ConeKind::Zero => s.equalities += b.dim,
+                ConeKind::NonNeg => s.inequalities += b.dim,
+                ConeKind::Psd => s.psd_orders.push(b.dim),
+            }
+        }
+        s
+    }
+}
+
+/// What `grasp check` prints: `W`'s rank and the problems' sizes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckReport {
+    /// Friction model.
+    pub model: FrictionModel,
+    /// Number of contacts `m`.
+    pub contacts: usize,
+    /// Number of force components `n`.
+    pub components: usize,
+    /// Numerical rank of `W`.
+    pub rank: usize,
+    /// Singular values of `W`, nonincreasing.
+    pub singular_values: Vec<f64>,
+    /// The rank tolerance used.
+    pub rank_tolerance: f64,
+    /// When `rank W < 6`: the unresisted directions and their description (see
+    /// [`GraspError::RankDeficient`]).
+    pub deficiency: Option<(Vec<[f64; 6]>, String)>,
+    /// The reduced problem's size (`None` when `rank W < 6`).
+    pub reduced: Option<ProblemSize>,
+    /// The full-space problem's size.
+    pub full_space: ProblemSize,
+}
+
+/// Validates the grasp and reports `W`'s rank and the problem sizes, without solving.
+pub fn check(grasp: &Grasp) -> Result<CheckReport, GraspError> {
+    grasp.validate()?;
+    let svd = GraspSvd::new(grasp)?;
+    let full_space = ProblemSize::of(&full_space_problem(grasp, svd.W.as_ref()));
+    let deficiency = svd.deficiency(grasp);
+    let reduced = match deficiency {
+        None => Some(ProblemSize::of(
+            &Reduction::new(grasp)?.conic_problem(grasp),
+        )),
+        Some(_) => None,
+    };
+    Ok(CheckReport {
+        model: grasp.model,
+        contacts: grasp.contacts.len(),
+        components: grasp.components(),
+        rank: svd.rank,
+        singular_values: svd.sigma.clone(),
+        rank_tolerance: svd.tolerance,
+        deficiency,
+        reduced,
+        full_space,
+    })
+}

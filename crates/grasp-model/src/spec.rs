@@ -1,0 +1,602 @@
+//! The TOML grasp spec of INTERFACE.md: serde types, parsing and validation.
+//!
+//! The spec describes the data of PROBLEM.md §1 (contacts `p_i, n_i, t_i1, t_i2, μ_i, μ_ti, w_i`,
+//! the wrench `f_ext`, the margin `ε`) and the uncertain parameters of §5 (intervals
+//! `[lo, hi]`). Unknown keys and wrong types are rejected by the TOML parser, whose message keeps
+//! the line and column; every other rule of INTERFACE.md's bad-input list is checked by
+//! [`Spec::validate`], whose messages name the key path, the value and what is allowed, e.g.
+//! `contact 2: friction = -0.4: must be > 0`.
+
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::{Contact, FrictionModel, Grasp, TorsionAxis, contact_label};
+
+/// At most this many `[[uncertain]]` entries (`2^20` vertices) are accepted.
+pub const MAX_UNCERTAIN_PARAMETERS: usize = 20;
+
+/// What was wrong with a spec.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpecError {
+    /// The TOML did not parse or did not fit the schema (unknown key, wrong type, missing
+    /// field). The message starts `TOML parse error at line L, column C`; prefix the file name.
+    #[error(transparent)]
+    Toml(#[from] toml::de::Error),
+    /// A value outside what is allowed: `{key} = {value}: {allowed}`.
+    #[error("{key} = {value}: {allowed}")]
+    Invalid {
+        /// Key path, e.g. `contact 2: friction`.
+        key: String,
+        /// The offending value as written.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// A required value is absent.
+    #[error("{key} is missing: {needed}")]
+    Missing {
+        /// Key path.
+        key: String,
+        /// Why it is needed and where to give it.
+        needed: String,
+    },
+    /// The spec has no `[[contact]]`.
+    #[error("no contacts: give at least one [[contact]] table")]
+    NoContacts,
+    /// A parameter name that does not follow INTERFACE.md's grammar or names nothing.
+    #[error("unknown parameter \"{name}\": {reason}")]
+    UnknownParameter {
+        /// The name given.
+        name: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// More `[[uncertain]]` entries than [`MAX_UNCERTAIN_PARAMETERS`].
+    #[error(
+        "{count} [[uncertain]] parameters would give 2^{count} vertices; at most {max} parameters are allowed"
+    )]
+    TooManyVertices {
+        /// Entries given.
+        count: usize,
+        /// The limit.
+        max: usize,
+    },
+}
+
+impl SpecError {
+    /// An [`SpecError::Invalid`] from its parts.
+    pub fn invalid(
+        key: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> SpecError {
+        SpecError::Invalid {
+            key: key.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+}
+
+/// A grasp spec as written in TOML (INTERFACE.md). Serialises back to the same TOML.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// Optional display name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Friction model.
+    pub model: FrictionModel,
+    /// Optional margin `ε ≥ 0` (SDP models; `0` is accepted for the LP).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+    /// Torsion-axis convention (soft models), default inward.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torsion_axis: Option<TorsionAxis>,
+    /// The external wrench.
+    pub wrench: WrenchSpec,
+    /// Defaults for all contacts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub defaults: Option<DefaultsSpec>,
+    /// The `[[contact]]` tables.
+    #[serde(rename = "contact", default)]
+    pub contacts: Vec<ContactSpec>,
+    /// The `[[uncertain]]` tables.
+    #[serde(rename = "uncertain", default, skip_serializing_if = "Vec::is_empty")]
+    pub uncertain: Vec<UncertainSpec>,
+}
+
+/// `[wrench]`: external force and torque (each defaults to zero).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WrenchSpec {
+    /// Force on the object, object frame.
+    #[serde(default)]
+    pub force: [f64; 3],
+    /// Torque about the centre of mass, object frame.
+    #[serde(default)]
+    pub torque: [f64; 3],
+}
+
+/// `[defaults]`: values used by contacts that do not give their own.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DefaultsSpec {
+    /// Default `μ`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// Default `μ_t`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torsion: Option<f64>,
+    /// Default weight.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight: Option<f64>,
+}
+
+/// One `[[contact]]` table.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Optional name, default `contact N`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Position in the object frame.
+    pub position: [f64; 3],
+    /// Inward unit normal.
+    pub normal: [f64; 3],
+    /// Optional tangents `[t1, t2]`, orthonormal with the normal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tangents: Option<[[f64; 3]; 2]>,
+    /// `μ > 0` (or from `[defaults]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// `μ_t > 0`, soft models (or from `[defaults]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torsion: Option<f64>,
+    /// Objective weight `≥ 0` (or from `[defaults]`, else 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight: Option<f64>,
+}
+
+/// One `[[uncertain]]` table: a parameter and exactly one interval form.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertainSpec {
+    /// Parameter name ([`Parameter`]).
+    pub parameter: String,
+    /// `s ≥ 0`: the interval `[v − |v| s, v + |v| s]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative: Option<f64>,
+    /// `d ≥ 0`: the interval `[v − d, v + d]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub absolute: Option<f64>,
+    /// `[lo, hi]`, `lo ≤ hi`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interval: Option<[f64; 2]>,
+}
+
+/// One scalar of the spec that `[[uncertain]]` can vary (INTERFACE.md's grammar). Contact
+/// indices here are 0-based; names are 1-based.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Parameter {
+    /// `contact.N.position.{x,y,z}`.
+    Position {
+        /// 0-based contact index.
+        contact: usize,
+        /// 0, 1, 2 for x, y, z.
+        axis: usize,
+    },
+    /// `contact.N.friction`.
+    Friction {
+        /// 0-based contact index.
+        contact: usize,
+    },
+    /// `contact.N.torsion`.
+    Torsion {
+        /// 0-based contact index.
+        contact: usize,
+    },
+    /// `contact.N.weight`.
+    Weight {
+        /// 0-based contact index.
+        contact: usize,
+    },
+    /// `wrench.force.{x,y,z}`.
+    Force {
+        /// 0, 1, 2 for x, y, z.
+        axis: usize,
+    },
+    /// `wrench.torque.{x,y,z}`.
+    Torque {
+        /// 0, 1, 2 for x, y, z.
+        axis: usize,
+    },
+}
+
+const GRAMMAR: &str = "expected contact.N.position.{x,y,z}, contact.N.friction, contact.N.torsion, \
+                       contact.N.weight, wrench.force.{x,y,z} or wrench.torque.{x,y,z}";
+
+fn axis_of(s: &str) -> Option<usize> {
+    match s {
+        "x" => Some(0),
+        "y" => Some(1),
+        "z" => Some(2),
+        _ => None,
+    }
+}
+
+impl Parameter {
+    /// Parses a parameter name for a spec with `contacts` contacts.
+    pub fn parse(name: &str, contacts: usize) -> Result<Parameter, SpecError> {
+        let unknown = |reason: String| SpecError::UnknownParameter {
+            name: name.to_string(),
+            reason,
+        };
+        let parts: Vec<&str> = name.split('.').collect();
+        match parts.as_slice() {
+            ["wrench", kind @ ("force" | "torque"), a] => {
+                let axis = axis_of(a)
+                    .ok_or_else(|| unknown(format!("the axis must be x, y or z, not \"{a}\"")))?;
+                Ok(if *kind == "force" {
+                    Parameter::Force { axis }
+                } else {
+                    Parameter::Torque { axis }
+                })
+            }
+            ["contact", n, rest @ ..] => {
+                let index: usize = n
+                    .parse()
+                    .map_err(|_| unknown(format!("\"{n}\" is not a contact number (1-based)")))?;
+                if index == 0 || index > contacts {
+                    return Err(unknown(format!(
+                        "contact {index} does not exist: the spec has {contacts} contacts, numbered from 1"
+                    )));
+                }
+                let contact = index - 1;
+                match rest {
+                    ["position", a] => {
+                        let axis = axis_of(a).ok_or_else(|| {
+                            unknown(format!("the axis must be x, y or z, not \"{a}\""))
+                        })?;
+                        Ok(Parameter::Position { contact, axis })
+                    }
+                    ["friction"] => Ok(Parameter::Friction { contact }),
+                    ["torsion"] => Ok(Parameter::Torsion { contact }),
+                    ["weight"] => Ok(Parameter::Weight { contact }),
+                    _ => Err(unknown(GRAMMAR.to_string())),
+                }
+            }
+            _ => Err(unknown(GRAMMAR.to_string())),
+        }
+    }
+}
+
+impl fmt::Display for Parameter {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        match *self {
+            Parameter::Position { contact, axis } => {
+                write!(f, "contact.{}.position.{}", contact + 1, AXES[axis])
+            }
+            Parameter::Friction { contact } => write!(f, "contact.{}.friction", contact + 1),
+            Parameter::Torsion { contact } => write!(f, "contact.{}.torsion", contact + 1),
+            Parameter::Weight { contact } => write!(f, "contact.{}.weight", contact + 1),
+            Parameter::Force { axis } => write!(f, "wrench.force.{}", AXES[axis]),
+            Parameter::Torque { axis } => write!(f, "wrench.torque.{}", AXES[axis]),
+        }
+    }
+}
+
+/// An `[[uncertain]]` entry resolved to its interval.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UncertainParameter {
+    /// Which scalar.
+    pub parameter: Parameter,
+    /// Lower end of the interval.
+    pub lower: f64,
+    /// Upper end of the interval.
+    pub upper: f64,
+}
+
+/// Parses and validates a spec (`toml` text): [`Spec::validate`] runs before it is returned.
+///
+/// ```
+/// let spec = grasp_model::parse_spec(r#"
+///     model = "point-cone"
+///     [wrench]
+///     force = [0.0, 0.0, -1.0]
+///     [[contact]]
+///     position = [0.0, -0.02, 0.0]
+///     normal = [0.0, 1.0, 0.0]
+///     friction = 0.5
+/// "#).unwrap();
+/// assert_eq!(spec.contacts.len(), 1);
+/// let err = grasp_model::parse_spec("model = \"point-cone\"\nfriction = 1\n").unwrap_err();
+/// assert!(err.to_string().contains("line 2"));
+/// ```
+pub fn parse_spec(text: &str) -> Result<Spec, SpecError> {
+    let spec: Spec = toml::from_str(text)?;
+    spec.validate()?;
+    Ok(spec)
+}
+
+fn check_positive(key: &str, v: Option<f64>) -> Result<(), SpecError> {
+    match v {
+        Some(v) if !(v.is_finite() && v > 0.0) => Err(SpecError::invalid(key, v, "must be > 0")),
+        _ => Ok(()),
+    }
+}
+
+fn check_weight(key: &str, v: Option<f64>) -> Result<(), SpecError> {
+    match v {
+        Some(v) if !(v.is_finite() && v >= 0.0) => {
+            Err(SpecError::invalid(key, v, "must be a finite number >= 0"))
+        }
+        _ => Ok(()),
+    }
+}
+
+impl Spec {
+    /// Serialises back to TOML (parsing the result gives an equal `Spec`).
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
+        toml::to_string(self)
+    }
+
+    /// Checks every rule of INTERFACE.md's bad-input list that the TOML schema does not
+    /// already enforce (see [`Grasp::validate`] for the numeric rules, plus `[defaults]`
+    /// values, the `[[uncertain]]` entries and the vertex limit).
+    pub fn validate(&self) -> Result<(), SpecError> {
+        if let Some(d) = &self.defaults {
+            check_positive("defaults: friction", d.friction)?;
+            check_positive("defaults: torsion", d.torsion)?;
+            check_weight("defaults: weight", d.weight)?;
+        }
+        if let Some(eps) = self.margin
+            && !(eps.is_finite() && eps >= 0.0)
+        {
+            return Err(SpecError::invalid(
+                "margin",
+                eps,
+                "must be a finite number >= 0",
+            ));
+        }
+        for (i, c) in self.contacts.iter().enumerate() {
+            let at = contact_label(i, c.name.as_deref().unwrap_or(""));
+            check_positive(&format!("{at}: friction"), c.friction)?;
+            check_positive(&format!("{at}: torsion"), c.torsion)?;
+            check_weight(&format!("{at}: weight"), c.weight)?;
+        }
+        self.build_grasp()?.validate()?;
+        self.uncertain_parameters()?;
+        Ok(())
+    }
+
+    /// The grasp the spec describes, defaults resolved and tangents filled in, unvalidated.
+    pub(crate) fn build_grasp(&self) -> Result<Grasp, SpecError> {
+        if self.contacts.is_empty() {
+            return Err(SpecError::NoContacts);
+        }
+        let defaults = self.defaults.clone().unwrap_or_default();
+        let mut contacts = Vec::with_capacity(self.contacts.len());
+        for (i, c) in self.contacts.iter().enumerate() {
+            let name = c
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("contact {}", i + 1));
+            let mu = c
+                .friction
+                .or(defaults.friction)
+                .ok_or_else(|| SpecError::Missing {
+                    key: format!("{}: friction", contact_label(i, &name)),
+                    needed: "give friction > 0 on the contact or in [defaults]".to_string(),
+                })?;
+            let mut contact = Contact::new(c.position, c.normal, mu).named(name);
+            if let Some([t1, t2]) = c.tangents {
+                contact = contact.with_tangents(t1, t2);
+            }
+            contact.mu_t = c.torsion.or(defaults.torsion);
+            contact.weight = c.weight.or(defaults.weight).unwrap_or(1.0);
+            contacts.push(contact);
+        }
+        let f = self.wrench.force;
+        let t = self.wrench.torque;
+        Ok(Grasp {
+            name: self.name.clone().unwrap_or_default(),
+            model: self.model,
+            torsion_axis: self.torsion_axis.unwrap_or_default(),
+            contacts,
+            wrench: [f[0], f[1], f[2], t[0], t[1], t[2]],
+            margin: self.margin.unwrap_or(0.0),
+        })
+    }
+
+    /// The value of one parameter (defaults resolved).
+    pub fn get(&self, p: Parameter) -> Result<f64, SpecError> {
+        let defaults = self.defaults.clone().unwrap_or_default();
+        let missing = |what: &str| SpecError::Missing {
+            key: format!("{p}"),
+            needed: format!(
+                "the spec gives no {what} for this contact (neither on it nor in [defaults])"
+            ),
+        };
+        match p {
+            Parameter::Position { contact, axis } => Ok(self.contacts[contact].position[axis]),
+            Parameter::Friction { contact } => self.contacts[contact]
+                .friction
+                .or(defaults.friction)
+                .ok_or_else(|| missing("friction")),
+            Parameter::Torsion { contact } => {
+                if !self.model.is_soft() {
+                    return Err(SpecError::UnknownParameter {
+                        name: p.to_string(),
+                        reason: format!("the {} model has no torsion", self.model),
+                    });
+                }
+                self.contacts[contact]
+                    .torsion
+                    .or(defaults.torsion)
+                    .ok_or_else(|| missing("torsion"))
+            }
+            Parameter::Weight { contact } => Ok(self.contacts[contact]
+                .weight
+                .or(defaults.weight)
+                .unwrap_or(1.0)),
+            Parameter::Force { axis } => Ok(self.wrench.force[axis]),
+            Parameter::Torque { axis } => Ok(self.wrench.torque[axis]),
+        }
+    }
+
+    /// Sets one parameter on the spec (a contact's own value overrides `[defaults]`). The
+    /// value must be allowed for that parameter (finite; `μ, μ_t > 0`; weight `≥ 0`).
+    pub fn set(&mut self, p: Parameter, value: f64) -> Result<(), SpecError> {
+        let key = p.to_string();
+        if !value.is_finite() {
+            return Err(SpecError::invalid(key, value, "must be a finite number"));
+        }
+        match p {
+            Parameter::Position { contact, axis } => self.contacts[contact].position[axis] = value,
+            Parameter::Friction { contact } => {
+                check_positive(&key, Some(value))?;
+                self.contacts[contact].friction = Some(value);
+            }
+            Parameter::Torsion { contact } => {
+                self.get(p)?; // the model must have torsion
+                check_positive(&key, Some(value))?;
+                self.contacts[contact].torsion = Some(value);
+            }
+            Parameter::Weight { contact } => {
+                check_weight(&key, Some(value))?;
+                self.contacts[contact].weight = Some(value);
+            }
+            Parameter::Force { axis } => self.wrench.force[axis] = value,
+            Parameter::Torque { axis } => self.wrench.torque[axis] = value,
+        }
+        Ok(())
+    }
+
+    /// The value of the parameter named `name` (INTERFACE.md's grammar).
+    pub fn get_parameter(&self, name: &str) -> Result<f64, SpecError> {
+        self.get(Parameter::parse(name, self.contacts.len())?)
+    }
+
+    /// Sets the parameter named `name`, e.g. to move the spec to a vertex of the box.
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), SpecError> {
+        self.set(Parameter::parse(name, self.contacts.len())?, value)
+    }
+
+    /// The `[[uncertain]]` entries resolved to intervals, validated: a known parameter, used
+    /// once, exactly one interval form, `relative, absolute ≥ 0`, `lo ≤ hi`, both ends allowed
+    /// values of the parameter, at most [`MAX_UNCERTAIN_PARAMETERS`] entries.
+    pub fn uncertain_parameters(&self) -> Result<Vec<UncertainParameter>, SpecError> {
+        if self.uncertain.len() > MAX_UNCERTAIN_PARAMETERS {
+            return Err(SpecError::TooManyVertices {
+                count: self.uncertain.len(),
+                max: MAX_UNCERTAIN_PARAMETERS,
+            });
+        }
+        let mut out: Vec<UncertainParameter> = Vec::with_capacity(self.uncertain.len());
+        for (k, u) in self.uncertain.iter().enumerate() {
+            let at = format!("uncertain {}", k + 1);
+            let parameter =
+                Parameter::parse(&u.parameter, self.contacts.len()).map_err(|e| match e {
+                    SpecError::UnknownParameter { reason, .. } => SpecError::invalid(
+                        format!("{at}: parameter"),
+                        format!("\"{}\"", u.parameter),
+                        reason,
+                    ),
+                    other => other,
+                })?;
+            if let Some(j) = out.iter().position(|o| o.parameter == parameter) {
+                return Err(SpecError::invalid(
+                    format!("{at}: parameter"),
+                    format!("\"{}\"", u.parameter),
+                    format!("already made uncertain by uncertain {}", j + 1),
+                ));
+            }
+            let v = self.get(parameter).map_err(|e| match e {
+                SpecError::UnknownParameter { reason, .. } => SpecError::invalid(
+                    format!("{at}: parameter"),
+                    format!("\"{}\"", u.parameter),
+                    reason,
+                ),
+                other => other,
+            })?;
+            let forms = [
+                u.relative.is_some(),
+                u.absolute.is_some(),
+                u.interval.is_some(),
+            ];
+            let count = forms.iter().filter(|&&b| b).count();
+            if count != 1 {
+                return Err(SpecError::invalid(
+                    at,
+                    format!("{count} interval forms"),
+                    "give exactly one of relative, absolute or interval",
+                ));
+            }
+            let (lower, upper) = if let Some(s) = u.relative {
+                if !(s.is_finite() && s >= 0.0) {
+                    return Err(SpecError::invalid(
+                        format!("{at}: relative"),
+                        s,
+                        "must be a finite number >= 0",
+                    ));
+                }
+                (v - v.abs() * s, v + v.abs() * s)
+            } else if let Some(d) = u.absolute {
+                if !(d.is_finite() && d >= 0.0) {
+                    return Err(SpecError::invalid(
+                        format!("{at}: absolute"),
+                        d,
+                        "must be a finite number >= 0",
+                    ));
+                }
+                (v - d, v + d)
+            } else {
+                let [lo, hi] = u.interval.unwrap_or_default();
+                if !(lo.is_finite() && hi.is_finite()) {
+                    return Err(SpecError::invalid(
+                        format!("{at}: interval"),
+                        format!("[{lo}, {hi}]"),
+                        "must be finite",
+                    ));
+                }
+                if lo > hi {
+                    return Err(SpecError::invalid(
+                        format!("{at}: interval"),
+                        format!("[{lo}, {hi}]"),
+                        "needs lo <= hi",
+                    ));
+                }
+                (lo, hi)
+            };
+            let allowed = match parameter {
+                Parameter::Friction { .. } | Parameter::Torsion { .. } => lower > 0.0,
+                Parameter::Weight { .. } => lower >= 0.0,
+                _ => true,
+            };
+            if !allowed {
+                return Err(SpecError::invalid(
+                    at,
+                    format!("[{lower}, {upper}] for {parameter}"),
+                    "the whole interval must be allowed values (friction and torsion > 0, weight >= 0)",
+                ));
+            }
+            out.push(UncertainParameter {
+                parameter,
+                lower,
+                upper,
+            });
+        }
+        Ok(out)
+    }
+}
+
+impl Grasp {
+    /// The grasp a spec describes, after [`Spec::validate`].
+    pub fn from_spec(spec: &Spec) -> Result<Grasp, SpecError> {
+        spec.validate()?;
+        spec.build_grasp()
+    }
+}

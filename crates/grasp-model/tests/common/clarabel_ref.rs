@@ -1,0 +1,214 @@
+//! A dev-only reference: a [`Grasp`] solved in the full space with Clarabel's LP/SOC cones,
+//! written from PROBLEM.md §1's table independently of `grasp_model::friction`:
+//!
+//! * equilibrium `W c = −f_ext`: `ZeroConeT(6)`;
+//! * point-pyramid: `NonnegativeConeT(5)` per contact on `c1, μ/√2 c1 ± c2, μ/√2 c1 ± c3` (3.3);
+//! * point-cone: `SecondOrderConeT(3)` on `(μ c1 − ε, c2, c3)`;
+//! * soft-linear: two `SecondOrderConeT(3)` on `(μ (c1 + c4/μ_t) − ε, c2, c3)` and
+//!   `(μ (c1 − c4/μ_t) − ε, c2, c3)`;
+//! * soft-elliptic: `SecondOrderConeT(4)` on `(c1 − ε, c2/√μ, c3/√μ, c4/√μ_t)`.
+//!
+//! The margin is exact: an arrow matrix `[[a I, v], [vᵀ, a]] − ε I ⪰ 0` iff `‖v‖ ≤ a − ε`.
+//! The SOC duals map onto LMI duals `Z` of the same pairing ([`lmi_duals`]), so Clarabel's
+//! answers can be fed through `grasp_model::solve::interpret` as if `ipm` had produced them.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+    SupportedConeT::{NonnegativeConeT, SecondOrderConeT, ZeroConeT},
+};
+use grasp_model::matrix::grasp_matrix;
+use grasp_model::{FrictionModel, Grasp};
+
+/// What Clarabel found.
+#[derive(Clone, Debug)]
+pub struct RefAnswer {
+    /// Clarabel's status.
+    pub status: SolverStatus,
+    /// `c` (or the dual-infeasibility certificate).
+    pub c: Vec<f64>,
+    /// All duals `z`, Clarabel's row order (6 equality rows first).
+    pub z: Vec<f64>,
+    /// Primal objective.
+    pub objective: f64,
+    /// Absolute duality gap.
+    pub gap_abs: f64,
+    /// Iterations.
+    pub iterations: u32,
+}
+
+impl RefAnswer {
+    /// Solved to full accuracy.
+    pub fn solved(&self) -> bool {
+        self.status == SolverStatus::Solved
+    }
+
+    /// Solved, possibly to reduced accuracy.
+    pub fn almost_solved(&self) -> bool {
+        matches!(
+            self.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        )
+    }
+
+    /// Primal infeasible (possibly reduced accuracy).
+    pub fn infeasible(&self) -> bool {
+        matches!(
+            self.status,
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible
+        )
+    }
+}
+
+/// The cone sizes in row order after the 6 equality rows, one entry per cone.
+fn cone_dims(grasp: &Grasp) -> Vec<usize> {
+    let per: &[usize] = match grasp.model {
+        FrictionModel::PointPyramid => &[5],
+        FrictionModel::PointCone => &[3],
+        FrictionModel::SoftLinear => &[3, 3],
+        FrictionModel::SoftElliptic => &[4],
+    };
+    grasp
+        .contacts
+        .iter()
+        .flat_map(|_| per.iter().copied())
+        .collect()
+}
+
+/// Solves `grasp` with Clarabel at tolerance `tol` (gap and feasibility).
+pub fn solve(grasp: &Grasp, tol: f64) -> RefAnswer {
+    let n = grasp.components();
+    let k = grasp.components_per_contact();
+    let W = grasp_matrix(grasp);
+    let eps = grasp.margin;
+    let (mut I, mut J, mut V) = (Vec::new(), Vec::new(), Vec::new());
+    let mut b: Vec<f64> = grasp.wrench.iter().map(|f| -f).collect();
+    for r in 0..6 {
+        for j in 0..n {
+            if W[(r, j)] != 0.0 {
+                I.push(r);
+                J.push(j);
+                V.push(W[(r, j)]);
+            }
+        }
+    }
+    let mut cones: Vec<SupportedConeT<f64>> = vec![ZeroConeT(6)];
+    // s = b − A c: each row below pushes the entries of −(cone argument's linear part).
+    let mut row = 6;
+    let mut push_row = |coeffs: &[(usize, f64)], rhs: f64, b: &mut Vec<f64>| {
+        for &(j, v) in coeffs {
+            I.push(row);
+            J.push(j);
+            V.push(-v);
+        }
+        b.push(rhs);
+        row += 1;
+    };
+    for (i, c) in grasp.contacts.iter().enumerate() {
+        let o = i * k;
+        let mu = c.mu;
+        match grasp.model {
+            FrictionModel::PointPyramid => {
+                let m = mu / 2f64.sqrt();
+                push_row(&[(o, 1.0)], 0.0, &mut b);
+                push_row(&[(o, m), (o + 1, 1.0)], 0.0, &mut b);
+                push_row(&[(o, m), (o + 1, -1.0)], 0.0, &mut b);
+                push_row(&[(o, m), (o + 2, 1.0)], 0.0, &mut b);
+                push_row(&[(o, m), (o + 2, -1.0)], 0.0, &mut b);
+                cones.push(NonnegativeConeT(5));
+            }
+            FrictionModel::PointCone => {
+                push_row(&[(o, mu)], -eps, &mut b);
+                push_row(&[(o + 1, 1.0)], 0.0, &mut b);
+                push_row(&[(o + 2, 1.0)], 0.0, &mut b);
+                cones.push(SecondOrderConeT(3));
+            }
+            FrictionModel::SoftLinear => {
+                let mt = c.mu_t.unwrap();
+                for sign in [1.0, -1.0] {
+                    push_row(&[(o, mu), (o + 3, sign * mu / mt)], -eps, &mut b);
+                    push_row(&[(o + 1, 1.0)], 0.0, &mut b);
+                    push_row(&[(o + 2, 1.0)], 0.0, &mut b);
+                    cones.push(SecondOrderConeT(3));
+                }
+            }
+            FrictionModel::SoftElliptic => {
+                let mt = c.mu_t.unwrap();
+                push_row(&[(o, 1.0)], -eps, &mut b);
+                push_row(&[(o + 1, 1.0 / mu.sqrt())], 0.0, &mut b);
+                push_row(&[(o + 2, 1.0 / mu.sqrt())], 0.0, &mut b);
+                push_row(&[(o + 3, 1.0 / mt.sqrt())], 0.0, &mut b);
+                cones.push(SecondOrderConeT(4));
+            }
+        }
+    }
+    let m = b.len();
+    let A = CscMatrix::new_from_triplets(m, n, I, J, V);
+    let P = CscMatrix::<f64>::zeros((n, n));
+    let q = grasp.objective_vector();
+    let settings = DefaultSettings::<f64> {
+        verbose: false,
+        tol_gap_abs: tol,
+        tol_gap_rel: tol,
+        tol_feas: tol,
+        tol_ktratio: tol.max(1e-10),
+        max_iter: 400,
+        ..DefaultSettings::default()
+    };
+    let mut solver = DefaultSolver::new(&P, &q, &A, &b, &cones, settings).expect("clarabel setup");
+    solver.solve();
+    let s = &solver.solution;
+    RefAnswer {
+        status: s.status,
+        c: s.x.clone(),
+        z: s.z.clone(),
+        objective: s.obj_val,
+        gap_abs: (s.obj_val - s.obj_val_dual).abs(),
+        iterations: s.iterations,
+    }
+}
+
+/// Maps Clarabel's cone duals (after the 6 equality rows) onto the duals of
+/// `grasp_model`'s friction blocks: the NonNeg rows as they are (same order), each SOC dual
+/// `y = (y0, ȳ)` onto the arrow-LMI dual
+/// `Z = (y0/2)(ē ēᵀ + e_d e_dᵀ) + (‖ȳ‖/2)(ē e_dᵀ + e_d ēᵀ)`, `ē = [ȳ/‖ȳ‖; 0]`, which is PSD iff
+/// `y0 ≥ ‖ȳ‖` and has `⟨Arrow(a, v), Z⟩ = a y0 + v·ȳ` (the same pairing).
+pub fn lmi_duals(grasp: &Grasp, z: &[f64]) -> Vec<Vec<f64>> {
+    let dims = cone_dims(grasp);
+    if grasp.model.is_lp() {
+        return vec![z[6..].to_vec()];
+    }
+    let mut out = Vec::new();
+    let mut at = 6;
+    for d in dims {
+        let y = &z[at..at + d];
+        at += d;
+        let rho = y[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut Z = vec![0.0; d * d];
+        let last = d - 1;
+        Z[last + last * d] = y[0] / 2.0;
+        for r in 0..last {
+            let er = if rho > 0.0 {
+                y[1 + r] / rho
+            } else if r == 0 {
+                1.0
+            } else {
+                0.0
+            };
+            for c in 0..last {
+                let ec = if rho > 0.0 {
+                    y[1 + c] / rho
+                } else if c == 0 {
+                    1.0
+                } else {
+                    0.0
+                };
+                Z[r + c * d] = y[0] / 2.0 * er * ec;
+            }
+            Z[r + last * d] = rho / 2.0 * er;
+            Z[last + r * d] = rho / 2.0 * er;
+        }
+        out.push(Z);
+    }
+    out
+}

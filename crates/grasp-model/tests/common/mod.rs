@@ -1,0 +1,112 @@
+//! Shared test helpers: the Clarabel reference solver and small evaluators.
+#![allow(dead_code)]
+
+pub mod clarabel_ref;
+
+use ipm::{ConeKind, ConicProblem};
+
+/// The slack `s = b − A x` of every block of `problem` (PSD blocks column-major, both
+/// triangles), evaluated from the problem data alone.
+pub fn slacks(problem: &ConicProblem, x: &[f64]) -> Vec<Vec<f64>> {
+    problem
+        .blocks
+        .iter()
+        .map(|blk| {
+            let mut s = blk.b.clone();
+            for e in &blk.a {
+                match blk.kind {
+                    ConeKind::Psd => {
+                        let d = blk.dim;
+                        s[e.row + e.col * d] -= e.val * x[e.var];
+                        if e.row != e.col {
+                            s[e.col + e.row * d] -= e.val * x[e.var];
+                        }
+                    }
+                    _ => s[e.row] -= e.val * x[e.var],
+                }
+            }
+            s
+        })
+        .collect()
+}
+
+/// How far `s` is inside block `k`'s cone: `−max|s|` for Zero blocks (0 is exact), `min s` for
+/// NonNeg, `λ_min` for PSD.
+pub fn cone_margin(problem: &ConicProblem, k: usize, s: &[f64]) -> f64 {
+    let blk = &problem.blocks[k];
+    match blk.kind {
+        ConeKind::Zero => -s.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+        ConeKind::NonNeg => s.iter().copied().fold(f64::INFINITY, f64::min),
+        ConeKind::Psd => {
+            let d = blk.dim;
+            let m = faer::Mat::<f64>::from_fn(d, d, |r, c| s[r + c * d]);
+            m.self_adjoint_eigenvalues(faer::Side::Lower).unwrap()[0]
+        }
+    }
+}
+
+/// `q'x`.
+pub fn objective(problem: &ConicProblem, x: &[f64]) -> f64 {
+    problem.q.iter().zip(x).map(|(a, b)| a * b).sum()
+}
+
+/// Relative difference `|a − b| / max(1, |b|)`.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1.0)
+}
+
+use grasp_model::solve::{Formulation, GraspOutcome, interpret};
+use grasp_model::{Grasp, GraspError, Reduction};
+
+/// Runs Clarabel ([`clarabel_ref::solve`]) in place of `ipm` and passes its answer, translated
+/// into an `ipm::Solution` for `formulation`, through `grasp_model::solve::interpret` — the
+/// same path `grasp_model::solve` takes with our solver.
+pub fn clarabel_outcome(
+    grasp: &Grasp,
+    formulation: Formulation,
+    tol: f64,
+) -> (clarabel_ref::RefAnswer, Result<GraspOutcome, GraspError>) {
+    let red = match Reduction::new(grasp) {
+        Ok(r) => r,
+        Err(e) => return (clarabel_ref::solve(grasp, tol), Err(e)),
+    };
+    let ans = clarabel_ref::solve(grasp, tol);
+    let status = if ans.almost_solved() {
+        ipm::Status::Optimal
+    } else if ans.infeasible() {
+        ipm::Status::PrimalInfeasible
+    } else {
+        ipm::Status::MaxIterations
+    };
+    let blocks = clarabel_ref::lmi_duals(grasp, &ans.z);
+    let (x, z) = match formulation {
+        Formulation::Reduced => (red.phi_of(&ans.c), blocks),
+        Formulation::FullSpace => {
+            let mut z = vec![ans.z[..6].to_vec()];
+            z.extend(blocks);
+            (ans.c.clone(), z)
+        }
+    };
+    let info = ipm::Info {
+        iterations: ans.iterations as usize,
+        primal_objective: ans.objective,
+        dual_objective: ans.objective,
+        gap_abs: ans.gap_abs,
+        ..ipm::Info::default()
+    };
+    let solution = ipm::Solution {
+        status,
+        x,
+        s: Vec::new(),
+        z,
+        info,
+    };
+    let out = interpret(
+        grasp,
+        &red,
+        formulation,
+        &solution,
+        &ipm::Settings::default(),
+    );
+    (ans, out)
+}
