@@ -1,0 +1,259 @@
+//! What the commands print: tables for people, JSON for programs (INTERFACE.md).
+//! Numbers are printed only for answers that converged and verified.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use grasp_model::{CheckReport, Grasp, GraspError, GraspSolution, InfeasibleGrasp};
+use serde_json::{Value, json};
+
+fn to_string(v: &Value) -> String {
+    let mut s = serde_json::to_string_pretty(v).expect("JSON values always serialise");
+    s.push('\n');
+    s
+}
+
+/// Column headings of a contact's components, in model order.
+fn component_names(grasp: &Grasp) -> &'static [&'static str] {
+    if grasp.components_per_contact() == 4 {
+        &["normal", "tangent 1", "tangent 2", "torsion"]
+    } else {
+        &["normal", "tangent 1", "tangent 2"]
+    }
+}
+
+fn contact_name(grasp: &Grasp, i: usize) -> &str {
+    &grasp.contacts[i].name
+}
+
+/// `grasp solve`: per contact its components, then p* (like the thesis' answers).
+pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool) -> String {
+    if json {
+        let contacts: Vec<Value> = sol
+            .forces
+            .iter()
+            .enumerate()
+            .map(|(i, f)| json!({ "name": contact_name(grasp, i), "force": f }))
+            .collect();
+        return to_string(&json!({
+            "status": "optimal",
+            "name": grasp.name,
+            "model": grasp.model.as_str(),
+            "objective": sol.objective,
+            "iterations": sol.iterations,
+            "contacts": contacts,
+            "residuals": {
+                "equilibrium": sol.residuals.equilibrium,
+                "friction": sol.residuals.friction,
+                "gap": sol.residuals.gap,
+            },
+        }));
+    }
+    let mut s = String::new();
+    if !grasp.name.is_empty() {
+        let _ = writeln!(s, "{}", grasp.name);
+    }
+    let _ = writeln!(
+        s,
+        "model {}, {} contacts: optimal after {} iterations\n",
+        grasp.model.as_str(),
+        grasp.contacts.len(),
+        sol.iterations
+    );
+    let names = component_names(grasp);
+    let width = (0..grasp.contacts.len())
+        .map(|i| contact_name(grasp, i).len())
+        .max()
+        .unwrap_or(7)
+        .max(7);
+    let _ = write!(s, "{:<width$}", "contact");
+    for n in names {
+        let _ = write!(s, " {n:>13}");
+    }
+    s.push('\n');
+    for (i, f) in sol.forces.iter().enumerate() {
+        let _ = write!(s, "{:<width$}", contact_name(grasp, i));
+        for v in f {
+            // Below half the last printed digit a value is zero to the precision shown, and
+            // "-0.000000" would read as a sign (JSON keeps the raw values).
+            let v = if v.abs() < 5e-7 { 0.0 } else { *v };
+            let _ = write!(s, " {v:>13.6}");
+        }
+        s.push('\n');
+    }
+    let _ = writeln!(s, "\np* = {:.10}", sol.objective);
+    let _ = writeln!(
+        s,
+        "residuals: equilibrium {:.1e}, friction {:.1e}, gap {:.1e}",
+        sol.residuals.equilibrium, sol.residuals.friction, sol.residuals.gap
+    );
+    s
+}
+
+/// `grasp solve --format json` for an infeasible grasp.
+pub fn infeasible_json(grasp: &Grasp, inf: &InfeasibleGrasp) -> String {
+    to_string(&json!({
+        "status": "infeasible",
+        "name": grasp.name,
+        "model": grasp.model.as_str(),
+        "reason": inf.description,
+        "wrench_direction": inf.wrench_direction,
+        "iterations": inf.iterations,
+        "certificate_residual": inf.certificate_residual,
+    }))
+}
+
+/// `grasp solve --format json` when no answer could be given.
+pub fn error_json(grasp: &Grasp, e: &GraspError) -> String {
+    let status = match e {
+        GraspError::RankDeficient { .. } => "rank_deficient",
+        GraspError::NotConverged { .. } => "not_converged",
+        GraspError::Unverified { .. } => "unverified",
+        _ => "error",
+    };
+    let mut v = json!({
+        "status": status,
+        "name": grasp.name,
+        "model": grasp.model.as_str(),
+        "reason": e.to_string(),
+    });
+    if let GraspError::RankDeficient {
+        rank, directions, ..
+    } = e
+    {
+        v["rank"] = json!(rank);
+        v["unresisted_directions"] = json!(directions);
+    }
+    if let GraspError::NotConverged { status, info, .. }
+    | GraspError::Unverified { status, info, .. } = e
+    {
+        v["solver_status"] = json!(status.as_str());
+        v["iterations"] = json!(info.iterations);
+    }
+    to_string(&v)
+}
+
+/// `grasp check`.
+pub fn check(grasp: &Grasp, rep: &CheckReport, json: bool) -> String {
+    let size = |p: &grasp_model::solve::ProblemSize| {
+        json!({
+            "variables": p.variables,
+            "equalities": p.equalities,
+            "inequalities": p.inequalities,
+            "psd_blocks": p.psd_orders,
+        })
+    };
+    if json {
+        return to_string(&json!({
+            "valid": true,
+            "name": grasp.name,
+            "model": rep.model.as_str(),
+            "contacts": rep.contacts,
+            "components": rep.components,
+            "rank": rep.rank,
+            "singular_values": rep.singular_values,
+            "rank_tolerance": rep.rank_tolerance,
+            "unresisted": rep.deficiency.as_ref().map(|(_, d)| d.clone()),
+            "reduced_problem": rep.reduced.as_ref().map(size),
+            "full_space_problem": size(&rep.full_space),
+        }));
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: valid spec",
+        if grasp.name.is_empty() {
+            "grasp"
+        } else {
+            &grasp.name
+        }
+    );
+    let _ = writeln!(
+        s,
+        "model {}, {} contacts, {} force components",
+        rep.model.as_str(),
+        rep.contacts,
+        rep.components
+    );
+    let sv: Vec<String> = rep
+        .singular_values
+        .iter()
+        .map(|v| format!("{v:.4e}"))
+        .collect();
+    let _ = writeln!(
+        s,
+        "rank W = {} (singular values {}; tolerance {:.1e})",
+        rep.rank,
+        sv.join(", "),
+        rep.rank_tolerance
+    );
+    let describe = |p: &grasp_model::solve::ProblemSize| {
+        let psd: Vec<String> = p.psd_orders.iter().map(|d| d.to_string()).collect();
+        format!(
+            "{} variables, {} equalities, {} inequalities, {} PSD blocks{}",
+            p.variables,
+            p.equalities,
+            p.inequalities,
+            p.psd_orders.len(),
+            if psd.is_empty() {
+                String::new()
+            } else {
+                format!(" of order {}", psd.join(", "))
+            }
+        )
+    };
+    match (&rep.reduced, &rep.deficiency) {
+        (Some(r), _) => {
+            let _ = writeln!(s, "reduced problem in phi: {}", describe(r));
+        }
+        (None, Some((_, d))) => {
+            let _ = writeln!(s, "no reduced problem: the contacts cannot resist {d}");
+        }
+        (None, None) => {}
+    }
+    let _ = writeln!(s, "full-space problem in c: {}", describe(&rep.full_space));
+    s
+}
+
+/// A status in words, for messages.
+pub fn status_words(status: ipm::Status) -> &'static str {
+    match status {
+        ipm::Status::Optimal => "optimal",
+        ipm::Status::PrimalInfeasible => "primal infeasible: no point satisfies the constraints",
+        ipm::Status::DualInfeasible => "dual infeasible: the objective is unbounded below",
+        ipm::Status::AlmostOptimal => "almost optimal: only the reduced tolerance was reached",
+        ipm::Status::MaxIterations => "iteration limit reached",
+        ipm::Status::Stalled => "progress stalled",
+        ipm::Status::NumericalError => "numerical error",
+    }
+}
+
+/// `grasp lp` / `grasp sdp`: status, objective (only when optimal), iterations, residuals.
+pub fn conic(file: &Path, sol: &ipm::Solution, objective: f64, json: bool) -> String {
+    let i = &sol.info;
+    let optimal = sol.status == ipm::Status::Optimal;
+    if json {
+        return to_string(&json!({
+            "file": file.display().to_string(),
+            "status": sol.status.as_str(),
+            "objective": if optimal { json!(objective) } else { Value::Null },
+            "iterations": i.iterations,
+            "gap_rel": if optimal { json!(i.gap_rel) } else { Value::Null },
+            "primal_residual": if optimal { json!(i.primal_residual) } else { Value::Null },
+            "dual_residual": if optimal { json!(i.dual_residual) } else { Value::Null },
+        }));
+    }
+    let mut s = String::new();
+    let _ = writeln!(s, "{}: {}", file.display(), status_words(sol.status));
+    if optimal {
+        let _ = writeln!(s, "objective  {objective:.10e}");
+        let _ = writeln!(
+            s,
+            "iterations {}, relative gap {:.1e}, primal residual {:.1e}, dual residual {:.1e}",
+            i.iterations, i.gap_rel, i.primal_residual, i.dual_residual
+        );
+    } else {
+        let _ = writeln!(s, "iterations {}", i.iterations);
+    }
+    s
+}
