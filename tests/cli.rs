@@ -1,0 +1,204 @@
+//! The `grasp` command line: exit statuses and JSON fields as INTERFACE.md says, on the
+//! examples and on bad input. Reference optima: PROBLEM.md §3 (Example 1, 2.5·sqrt(2)) and §4
+//! (Example 2, 6.3964687; the box table), SDPLIB/Netlib optima.tsv for `sdp`/`lp`.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn grasp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_grasp")).args(args).current_dir(root()).output().expect("grasp runs")
+}
+
+fn json_of(out: &Output) -> Value {
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!("stdout is not JSON ({e}): {}", String::from_utf8_lossy(&out.stdout))
+    })
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// A spec file under the target directory, for bad-input tests.
+fn temp_spec(name: &str, text: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn solve_thesis_lp_json() {
+    let out = grasp(&["solve", "examples/thesis-lp.toml", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = json_of(&out);
+    assert_eq!(v["status"], "optimal");
+    assert_eq!(v["model"], "point-pyramid");
+    let p = v["objective"].as_f64().unwrap();
+    assert!(rel(p, 2.5 * 2f64.sqrt()) < 1e-8, "p* = {p}");
+    assert!(v["iterations"].as_u64().unwrap() > 0);
+    let contacts = v["contacts"].as_array().unwrap();
+    assert_eq!(contacts.len(), 4);
+    assert_eq!(contacts[0]["force"].as_array().unwrap().len(), 3);
+    for key in ["equilibrium", "friction", "gap"] {
+        assert!(v["residuals"][key].as_f64().unwrap() <= 1e-8, "{key}");
+    }
+}
+
+#[test]
+fn solve_thesis_sdp_json_reaches_the_true_optimum() {
+    let out = grasp(&["solve", "examples/thesis-sdp.toml", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = json_of(&out);
+    assert_eq!(v["status"], "optimal");
+    assert_eq!(v["model"], "soft-elliptic");
+    let p = v["objective"].as_f64().unwrap();
+    assert!(rel(p, 6.3964687356) < 1e-7, "p* = {p} (PROBLEM.md §4)");
+    let forces: Vec<Vec<f64>> = v["contacts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["force"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
+        .collect();
+    assert_eq!(forces[0].len(), 4);
+    // PROBLEM.md §4: C1* = (2.698234, -1.631621, 0.5, 0), C2* = C4* = 0.
+    assert!((forces[0][0] - 2.698234).abs() < 1e-5 && (forces[0][1] + 1.631621).abs() < 1e-5);
+    assert!(forces[1].iter().chain(&forces[3]).all(|x| x.abs() < 1e-6));
+}
+
+#[test]
+fn solve_table_lists_contacts_and_p_star() {
+    let out = grasp(&["solve", "examples/thesis-sdp.toml"]);
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("finger 1") && text.contains("torsion"), "{text}");
+    assert!(text.contains("p* = 6.39646873"), "{text}");
+}
+
+#[test]
+fn box_examples_match_the_reference_table() {
+    // PROBLEM.md §4, column f_ext = [1,1,-1,0,0.5,0.5] (Clarabel at 1e-11).
+    for (file, reference) in [
+        ("examples/box-point-pyramid.toml", 29.840144117),
+        ("examples/box-point-cone.toml", 23.128749745),
+        ("examples/box-point-cone-margin.toml", 23.725556132),
+        ("examples/box-soft-linear.toml", 6.718117177),
+        ("examples/box-soft-elliptic.toml", 6.396468736),
+    ] {
+        let out = grasp(&["solve", file, "--format", "json"]);
+        assert_eq!(out.status.code(), Some(0), "{file}: {}", stderr(&out));
+        let p = json_of(&out)["objective"].as_f64().unwrap();
+        assert!(rel(p, reference) < 1e-7, "{file}: {p} vs {reference}");
+    }
+}
+
+#[test]
+fn infeasible_grasp_exits_1_with_the_wrench_direction() {
+    let out = grasp(&["solve", "examples/infeasible-floor.toml", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let v = json_of(&out);
+    assert_eq!(v["status"], "infeasible");
+    let w: Vec<f64> = v["wrench_direction"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    // the floor contacts can only push up (+z): the certificate is the force direction z
+    assert!((w[2].abs() - 1.0).abs() < 1e-6, "{w:?}");
+    let msg = stderr(&out);
+    assert!(msg.contains("infeasible") && msg.lines().count() == 1, "{msg}");
+}
+
+#[test]
+fn rank_deficient_grasp_names_the_axis() {
+    let out = grasp(&["solve", "examples/rank-deficient-two-fingers.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+    let msg = stderr(&out);
+    assert!(msg.contains("rank 5") && msg.contains("torque about the axis through contact 1"), "{msg}");
+    let out = grasp(&["check", "examples/rank-deficient-two-fingers.toml"]);
+    assert_eq!(out.status.code(), Some(1));
+}
+
+#[test]
+fn check_reports_rank_and_sizes() {
+    let out = grasp(&["check", "examples/thesis-sdp.toml", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0));
+    let v = json_of(&out);
+    assert_eq!(v["rank"], 6);
+    assert_eq!(v["reduced_problem"]["variables"], 10); // n - 6 = 16 - 6 (PROBLEM.md §2)
+    let out = grasp(&["check", "examples/thesis-lp.toml", "--format", "json"]);
+    assert_eq!(json_of(&out)["reduced_problem"]["variables"], 6);
+}
+
+#[test]
+fn bad_input_exits_2_with_a_clear_message() {
+    let base = std::fs::read_to_string(root().join("examples/thesis-lp.toml")).unwrap();
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("unknown-key.toml", format!("colour = \"red\"\n{base}"), "unknown field"),
+        ("bad-friction.toml", base.replacen("friction = 0.4", "friction = -0.4", 1), "friction"),
+        ("bad-normal.toml", base.replacen("normal   = [0.0, 1.0, 0.0]", "normal   = [0.0, 2.0, 0.0]", 1), "normal"),
+        ("not-toml.toml", "this is [not toml".to_string(), "line 1"),
+        ("empty.toml", String::new(), ""),
+    ];
+    for (name, text, fragment) in cases {
+        assert_ne!(text, base, "{name}: the case must change the spec");
+        let path = temp_spec(name, &text);
+        let out = grasp(&["solve", path.to_str().unwrap()]);
+        let msg = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{name}: {msg}");
+        assert!(msg.contains(fragment), "{name}: {msg}");
+        assert!(msg.contains(name), "{name}: message names the file: {msg}");
+        assert!(!msg.contains("panicked"), "{name}: {msg}");
+        assert!(out.stdout.is_empty(), "{name}: nothing on stdout");
+    }
+    let out = grasp(&["solve", "no/such/file.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = grasp(&["solve"]);
+    assert_eq!(out.status.code(), Some(2), "usage error");
+    let out = grasp(&["solve", "examples/thesis-lp.toml", "--gamma", "1.5"]);
+    assert_eq!(out.status.code(), Some(2), "invalid setting");
+}
+
+#[test]
+fn sdp_and_lp_commands_on_public_instances() {
+    // SDPLIB truss1: -8.999996 (optima.tsv); Netlib afiro: -464.75314286 (optima.tsv)
+    let out = grasp(&["sdp", "crates/ipm/tests/data/sdplib/truss1.dat-s", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = json_of(&out);
+    assert_eq!(v["status"], "optimal");
+    assert!(rel(v["objective"].as_f64().unwrap(), -8.999996) < 1e-6);
+    let out = grasp(&["lp", "crates/ipm/tests/data/netlib/afiro.mps", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(rel(json_of(&out)["objective"].as_f64().unwrap(), -4.6475314286e2) < 1e-6);
+    // infeasible instances exit 1 and say which side
+    let out = grasp(&["sdp", "crates/ipm/tests/data/sdplib/infp1.dat-s", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(json_of(&out)["status"], "primal_infeasible");
+    assert!(json_of(&out)["objective"].is_null(), "no number from a run without an optimum");
+    let out = grasp(&["sdp", "crates/ipm/tests/data/sdplib/infd1.dat-s", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(json_of(&out)["status"], "dual_infeasible");
+}
+
+#[test]
+fn iteration_limit_is_a_solver_failure_without_numbers() {
+    let out = grasp(&["solve", "examples/thesis-sdp.toml", "--max-iter", "2", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    let v = json_of(&out);
+    assert_eq!(v["status"], "not_converged");
+    assert!(v.get("objective").is_none() && v.get("contacts").is_none());
+}
+
+#[test]
+fn basic_variant_reaches_the_same_optimum() {
+    let out = grasp(&["solve", "examples/thesis-sdp.toml", "--variant", "basic", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let p = json_of(&out)["objective"].as_f64().unwrap();
+    assert!(rel(p, 6.3964687356) < 1e-7, "{p}");
+}
