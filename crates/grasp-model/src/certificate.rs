@@ -4,48 +4,55 @@
 //! `z` defines the linear functional `g'c = Σ_k ⟨P_k(c), Z_k⟩` (SDP; `g = P*(Z)`, the adjoint of
 //! [`crate::friction::ArrowLmi`]) or `g'c = (Aᵀz)ᵀc` (LP, (3.3)). `Aᵀz = 0` says `g ⟂ null(W)`
 //! (reduced form: `V_ηᵀ g = 0`; full space: `g = Wᵀ z_0`), so `g = Wᵀ w`; `w` is recovered by least
-//! squares. Then for every `c` with `P(c) ⪰ ε I`
+//! squares and normalised.
+//!
+//! The claim is then checked for `w` itself, not taken from the solver. With `h = Wᵀ w` and the
+//! closed-form dual margins `d_i` of [`crate::friction::dual_margin`] (`h_i'c_i ≥ d_i c_i1` on
+//! contact `i`'s cone), every admissible `c` has
 //!
 //! ```text
-//!     w'(W c) = g'c = Σ_k ⟨P_k(c) − ε I, Z_k⟩ + ε tr Z ≥ ε tr Z ≥ 0,
+//!     w'(W c) = Σ_i h_i'c_i ≥ Σ_{d_i ≥ 0} d_i c_i1,min − Σ_{d_i < 0} |d_i| c_i1
 //! ```
 //!
-//! while equilibrium `W c = −f_ext` needs `w'(W c) = −w'f_ext`: impossible when
-//! `D = w'f_ext + ε tr Z > 0`. In words: the contacts cannot push the object along `−w`.
-//!
-//! The check is done afresh, not taken from the solver: `Z` is projected onto the PSD cone
-//! (`z` onto `z ≥ 0`), `g` and `w` are recomputed, and with the residual `r = g − Wᵀ w` the
-//! argument above shows that any balancing `c` has `‖c‖₂ ≥ D / ‖r‖₂`. The certificate is
-//! accepted when that bound exceeds `1/CERTIFICATE_TOLERANCE` times `1 + ‖c0‖₂` (the size of
-//! the least-norm equilibrium force).
+//! (`c_i1,min` = the least normal force the margin `ε` allows). Equilibrium needs
+//! `w'(W c) = −w'f_ext`, so with `D = w'f_ext + Σ_{d_i ≥ 0} d_i c_i1,min > 0` no balancing `c`
+//! exists unless some `c_i1 ≥ D / Σ_{d_i<0} |d_i|`. In words (`ε = 0`, all `d_i ≥ 0`): every
+//! contact wrench has a nonnegative component along `w`, the load needs a negative one — the
+//! contacts cannot push the object along `−w`. The certificate is accepted when
+//! `Σ_{d_i<0} |d_i| (1 + ‖c0‖₂) / D ≤ CERTIFICATE_TOLERANCE`; `w` is first tried with its entries
+//! below `1e-3 ‖w‖∞` set to zero, which usually gives a plainer direction that verifies as well.
 
 use faer::{Mat, Side};
 
-use crate::friction::{lmi_blocks, pyramid_matrix};
+use crate::friction::{dual_margin, lmi_blocks, min_normal_force, pyramid_matrix};
 use crate::model::Grasp;
 use crate::reduce::Reduction;
 use crate::vec3::norm;
 use crate::words;
 
-/// Accept a certificate when `‖r‖ (1 + ‖c0‖) / D ≤ CERTIFICATE_TOLERANCE` (module docs).
+/// Accept a certificate when `Σ_{d_i<0} |d_i| (1 + ‖c0‖) / D ≤ CERTIFICATE_TOLERANCE` (module
+/// documentation).
 pub const CERTIFICATE_TOLERANCE: f64 = 1e-6;
 
 /// A verified infeasible grasp: the contacts cannot balance the wrench.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InfeasibleGrasp {
-    /// Unit `w = [force; torque]` with `w'(W c) ≥ ε tr Z ≥ 0` for every admissible `c`, while
-    /// balancing needs `w'(W c) = −w'f_ext` below that: the contacts cannot push along `−w`.
+    /// Unit `w = [force; torque]` with `w'(W c) ≥ margin_bound ≥ 0` for every admissible `c`
+    /// (up to the residual), while balancing needs `w'(W c) = −w'f_ext` below that: the
+    /// contacts cannot push the object along `−w`.
     pub wrench_direction: [f64; 6],
     /// The reason in plain words.
     pub description: String,
-    /// `‖r‖₂ (1 + ‖c0‖₂) / D` (module documentation); at most [`CERTIFICATE_TOLERANCE`].
+    /// `Σ_{d_i<0} |d_i| (1 + ‖c0‖₂) / D` (module documentation); at most
+    /// [`CERTIFICATE_TOLERANCE`], 0 when `Wᵀ w` is exactly in the dual cones.
     pub certificate_residual: f64,
     /// `w'f_ext`: how hard the external wrench pushes along `w`.
     pub load: f64,
-    /// `ε tr Z` (normalised with `w`): the least component along `w` the contacts' wrench has
+    /// `Σ_{d_i ≥ 0} d_i c_i1,min`: the least component along `w` the contacts' wrench has
     /// under the margin; 0 without a margin.
     pub margin_bound: f64,
-    /// `D / ‖r‖₂`: any balancing contact forces would have at least this norm (∞ if `r = 0`).
+    /// `D / Σ_{d_i<0} |d_i|`: any balancing forces would need a normal force at least this
+    /// large (∞ when every `d_i ≥ 0`).
     pub min_force_norm: f64,
     /// Solver iterations.
     pub iterations: usize,
@@ -84,7 +91,6 @@ pub fn interpret_certificate(
 ) -> Result<InfeasibleGrasp, String> {
     let n = grasp.components();
     let mut g = vec![0.0; n];
-    let mut margin_bound = 0.0;
     if grasp.model.is_lp() {
         let A = pyramid_matrix(grasp);
         let zb = z.first().ok_or("the certificate has no friction block")?;
@@ -120,7 +126,6 @@ pub fn interpret_certificate(
                 ));
             }
             let Zp = psd_part(Zk, d)?;
-            margin_bound += grasp.margin * (0..d).map(|r| Zp[r + r * d]).sum::<f64>();
             let off = grasp.offset(*i);
             for (t, v) in lmi.adjoint(&Zp).into_iter().enumerate() {
                 g[off + t] += v;
@@ -128,38 +133,70 @@ pub fn interpret_certificate(
         }
     }
     let mut w = red.wrench_least_squares(&g);
-    let s = norm(&w);
-    if !(s.is_finite() && s > 0.0) {
+    let scale = w.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(scale.is_finite() && scale > 0.0) {
         return Err("the certificate is zero on the friction blocks".to_string());
     }
-    for x in w.iter_mut() {
-        *x /= s;
-    }
-    margin_bound /= s;
+    let n = norm(&w);
+    w.iter_mut().for_each(|x| *x /= n);
+    let mut plain = w.map(|x| if x.abs() < 1e-3 * scale / n { 0.0 } else { x });
+    let np = norm(&plain);
+    plain.iter_mut().for_each(|x| *x /= np);
+    let first = check_direction(grasp, red, &plain);
+    let checked = if plain != w && first.is_err() {
+        check_direction(grasp, red, &w)
+    } else {
+        first
+    };
+    let mut inf = checked?;
+    inf.description = describe(grasp, &inf.wrench_direction, inf.load, inf.margin_bound);
+    Ok(inf)
+}
+
+/// Verifies the unit direction `w` with the closed-form dual margins (module documentation).
+fn check_direction(
+    grasp: &Grasp,
+    red: &Reduction,
+    w: &[f64; 6],
+) -> Result<InfeasibleGrasp, String> {
     let W = red.W();
-    let r: Vec<f64> = (0..n)
-        .map(|j| g[j] / s - (0..6).map(|k| W[(k, j)] * w[k]).sum::<f64>())
-        .collect();
+    let k = grasp.components_per_contact();
+    let (mut margin_bound, mut negative) = (0.0, 0.0);
+    for (i, contact) in grasp.contacts.iter().enumerate() {
+        let h: Vec<f64> = (0..k)
+            .map(|t| (0..6).map(|r| W[(r, i * k + t)] * w[r]).sum())
+            .collect();
+        let d = dual_margin(grasp.model, contact, &h);
+        if d >= 0.0 {
+            margin_bound += d * min_normal_force(grasp.model, contact, grasp.margin);
+        } else {
+            negative -= d;
+        }
+    }
     let load: f64 = w.iter().zip(&grasp.wrench).map(|(a, b)| a * b).sum();
     let D = load + margin_bound;
     if D.is_nan() || D <= 0.0 {
         return Err(format!(
-            "the certificate does not separate: w'f_ext + eps tr Z = {D:e} is not positive (w = {})",
-            words::vec(&w)
+            "the certificate does not separate: w'f_ext + margin bound = {D:e} is not positive (w = {})",
+            words::vec(w)
         ));
     }
-    let rn = norm(&r);
-    let min_force_norm = if rn > 0.0 { D / rn } else { f64::INFINITY };
-    let certificate_residual = rn * (1.0 + norm(&red.c0)) / D;
+    let min_force_norm = if negative > 0.0 {
+        D / negative
+    } else {
+        f64::INFINITY
+    };
+    let certificate_residual = negative * (1.0 + norm(&red.c0)) / D;
     if certificate_residual.is_nan() || certificate_residual > CERTIFICATE_TOLERANCE {
         return Err(format!(
             "the certificate is too inexact: residual {certificate_residual:e} > {CERTIFICATE_TOLERANCE:e} \
-             (balancing forces would need norm >= {min_force_norm:e})"
+             (balancing forces would need a normal force >= {min_force_norm:e}; w = {})",
+            words::vec(w)
         ));
     }
     Ok(InfeasibleGrasp {
-        wrench_direction: w,
-        description: describe(grasp, &w, load, margin_bound),
+        wrench_direction: *w,
+        description: String::new(),
         certificate_residual,
         load,
         margin_bound,

@@ -199,6 +199,45 @@ pub fn contact_margin(grasp: &Grasp, i: usize, c_i: &[f64]) -> f64 {
     }
 }
 
+/// How far `h` (a linear functional on contact `i`'s force, `h'c_i`) is inside the dual cone
+/// of the contact's friction cone `K_i`: `d_i` with `h'c_i ≥ d_i c_i1` for every `c_i ∈ K_i`,
+/// and `h ∈ K_i*` iff `d_i ≥ 0`. Closed forms (dual norms of the cones of the table):
+///
+/// * point-pyramid: `d = h1 − μ/√2 (|h2| + |h3|)`;
+/// * point-cone: `d = h1 − μ ‖(h2, h3)‖`;
+/// * soft-linear (`‖(c2, c3)‖ + (μ/μ_t)|c4| ≤ μ c1`): `d = h1 − max(μ ‖(h2, h3)‖, μ_t |h4|)`;
+/// * soft-elliptic: `d = h1 − ‖(√μ h2, √μ h3, √μ_t h4)‖`.
+pub fn dual_margin(model: FrictionModel, contact: &Contact, h: &[f64]) -> f64 {
+    let mu = contact.mu;
+    let mu_t = || {
+        contact
+            .mu_t
+            .expect("soft-finger model needs mu_t (validate the grasp first)")
+    };
+    match model {
+        FrictionModel::PointPyramid => {
+            h[0] - mu / std::f64::consts::SQRT_2 * (h[1].abs() + h[2].abs())
+        }
+        FrictionModel::PointCone => h[0] - mu * h[1].hypot(h[2]),
+        FrictionModel::SoftLinear => h[0] - (mu * h[1].hypot(h[2])).max(mu_t() * h[3].abs()),
+        FrictionModel::SoftElliptic => {
+            let (s, st) = (mu.sqrt(), mu_t().sqrt());
+            h[0] - norm(&[s * h[1], s * h[2], st * h[3]])
+        }
+    }
+}
+
+/// The least normal force `c_i1` that the margin `ε` allows: `ε/μ` (point-cone,
+/// soft-linear), `ε` (soft-elliptic), 0 (LP). The set `{P_i(c) ⪰ ε I}` is the cone shifted to
+/// the apex `(c_i1 = this, 0, …)`.
+pub fn min_normal_force(model: FrictionModel, contact: &Contact, eps: f64) -> f64 {
+    match model {
+        FrictionModel::PointPyramid => 0.0,
+        FrictionModel::PointCone | FrictionModel::SoftLinear => eps / contact.mu,
+        FrictionModel::SoftElliptic => eps,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -261,5 +300,59 @@ mod tests {
             let gc: f64 = g.iter().zip(&c).map(|(g, c)| g * c).sum();
             assert!((pairing - gc).abs() < 1e-14);
         }
+    }
+
+    #[test]
+    fn dual_margin_is_the_minimum_over_the_cone() {
+        // Sample c on the boundary of K (c1 = 1) and compare min h'c with d·1.
+        let contact = Contact::new([0.0; 3], [0.0, 0.0, 1.0], 0.6).with_torsion(0.35);
+        let h = [1.0, 0.3, -0.7, 0.9];
+        for model in FrictionModel::ALL {
+            let k = model.components();
+            let mut best = f64::INFINITY;
+            for a in 0..720 {
+                let th = a as f64 * std::f64::consts::PI / 360.0;
+                for b in 0..=40 {
+                    let t = -1.0 + b as f64 / 20.0; // torsion share
+                    let c: Vec<f64> = match model {
+                        FrictionModel::PointPyramid => {
+                            let m = 0.6 / std::f64::consts::SQRT_2;
+                            let (x, y) = (th.cos(), th.sin());
+                            let s = m / x.abs().max(y.abs());
+                            vec![1.0, s * x, s * y]
+                        }
+                        FrictionModel::PointCone => vec![1.0, 0.6 * th.cos(), 0.6 * th.sin()],
+                        FrictionModel::SoftLinear => {
+                            let c4 = t * 0.35; // |c4| ≤ μ_t c1
+                            let rho = 0.6 - 0.6 / 0.35 * c4.abs();
+                            vec![1.0, rho * th.cos(), rho * th.sin(), c4]
+                        }
+                        FrictionModel::SoftElliptic => {
+                            let c4 = t * 0.35f64.sqrt();
+                            let rho = ((1.0 - c4 * c4 / 0.35) * 0.6).max(0.0).sqrt();
+                            vec![1.0, rho * th.cos(), rho * th.sin(), c4]
+                        }
+                    };
+                    assert!(
+                        contact_margin_of(model, &contact, &c) > -1e-12,
+                        "{model}: {c:?}"
+                    );
+                    best = best.min(h[..k].iter().zip(&c).map(|(a, b)| a * b).sum());
+                }
+            }
+            let d = dual_margin(model, &contact, &h[..k]);
+            assert!(
+                best >= d - 1e-12 && best - d < 2e-3,
+                "{model}: min h'c = {best}, d = {d}"
+            );
+        }
+    }
+
+    fn contact_margin_of(model: FrictionModel, contact: &Contact, c: &[f64]) -> f64 {
+        let g = Grasp::builder(model)
+            .contact(contact.clone())
+            .build()
+            .unwrap();
+        contact_margin(&g, 0, c)
     }
 }

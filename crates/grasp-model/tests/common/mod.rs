@@ -1,5 +1,5 @@
 //! Shared test helpers: the Clarabel reference solver and small evaluators.
-#![allow(dead_code)]
+#![allow(dead_code, non_snake_case)]
 
 pub mod clarabel_ref;
 
