@@ -1,0 +1,132 @@
+//! PROBLEM.md §4's table solved with our solver (`ipm`), reduced and full-space formulations.
+//!
+//! Reference values: PROBLEM.md §4 (Clarabel at 1e-11, cross-checked); the Clarabel
+//! reference of `common::clarabel_ref` for the forces.
+
+mod common;
+
+use common::{clarabel_ref, rel};
+use grasp_model::reference::{
+    self, EXAMPLE1_WRENCH, EXAMPLE2_WRENCH, REFERENCE_MARGIN, REFERENCE_OPTIMA,
+};
+use grasp_model::solve::{Formulation, GraspOutcome, GraspSolution, solve_with};
+use grasp_model::{Grasp, solve};
+
+fn optimum(grasp: &Grasp, settings: &ipm::Settings, formulation: Formulation) -> GraspSolution {
+    match solve_with(grasp, settings, formulation) {
+        Ok(GraspOutcome::Optimal(sol)) => sol,
+        other => panic!(
+            "{} eps={} {formulation:?}: {other:?}",
+            grasp.name, grasp.margin
+        ),
+    }
+}
+
+/// Tolerances one decade tighter than the defaults: the residuals asked of the answers are
+/// absolute (1e-9), the solver's are relative to the data (`‖b‖∞` up to ~20 here), and with
+/// the defaults the friction residual reaches 4e-9 (soft-linear, Example 2's wrench).
+fn tight() -> ipm::Settings {
+    ipm::Settings {
+        tol_feas: 1e-10,
+        tol_gap_rel: 1e-10,
+        tol_gap_abs: 1e-10,
+        ..ipm::Settings::default()
+    }
+}
+
+#[test]
+fn reference_table_with_our_solver() {
+    let settings = tight();
+    for formulation in [Formulation::Reduced, Formulation::FullSpace] {
+        for (model, p1, p2, p_eps) in REFERENCE_OPTIMA {
+            let mut cases = vec![
+                (reference::box_grasp(model, EXAMPLE1_WRENCH, 0.0), p1, 1e-8),
+                (reference::box_grasp(model, EXAMPLE2_WRENCH, 0.0), p2, 1e-8),
+            ];
+            if let Some(p) = p_eps {
+                cases.push((
+                    reference::box_grasp(model, EXAMPLE2_WRENCH, REFERENCE_MARGIN),
+                    p,
+                    1e-7,
+                ));
+            }
+            for (grasp, p_ref, tol) in cases {
+                let sol = optimum(&grasp, &settings, formulation);
+                assert!(
+                    rel(sol.objective, p_ref) < tol,
+                    "{model} eps={} {formulation:?}: p = {:.10} vs {p_ref}",
+                    grasp.margin,
+                    sol.objective
+                );
+                let r = sol.residuals;
+                assert!(
+                    r.equilibrium <= 1e-9 && r.friction <= 1e-9,
+                    "{model} {formulation:?}: {r:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn reference_table_with_default_settings_verifies() {
+    // Default tolerances: p* to 1e-8 and the crate's own verification (scaled 1e-8) passed,
+    // or the outcome would not be Optimal.
+    for (model, p1, p2, _) in REFERENCE_OPTIMA {
+        for (wrench, p_ref) in [(EXAMPLE1_WRENCH, p1), (EXAMPLE2_WRENCH, p2)] {
+            let grasp = reference::box_grasp(model, wrench, 0.0);
+            let sol = optimum(&grasp, &ipm::Settings::default(), Formulation::Reduced);
+            assert!(
+                rel(sol.objective, p_ref) < 1e-8,
+                "{model}: {}",
+                sol.objective
+            );
+            assert!(sol.residuals.friction <= 1e-8 && sol.residuals.equilibrium <= 1e-12);
+        }
+    }
+}
+
+#[test]
+fn example_1_exact_optimum() {
+    // PROBLEM.md §3: p* = 2.5 √2, and the (non-unique) minimiser is feasible.
+    let sol = match solve(&reference::example1(), &ipm::Settings::default()) {
+        Ok(GraspOutcome::Optimal(sol)) => sol,
+        other => panic!("{other:?}"),
+    };
+    assert!((sol.objective - 2.5 * 2f64.sqrt()).abs() < 1e-8 * 3.6);
+    assert!(sol.contact_margins.iter().all(|&m| m >= -1e-9));
+    assert_eq!(sol.forces.len(), 4);
+}
+
+#[test]
+fn example_2_forces_match_the_clarabel_reference() {
+    // PROBLEM.md §4: C2* = C4* = 0 (cones at their apex) — the degenerate optimum. The
+    // forces are known only to ~√gap along the torsion exchange (see reference_clarabel.rs).
+    let grasp = reference::example2();
+    let reference = clarabel_ref::solve(&grasp, 1e-10);
+    for formulation in [Formulation::Reduced, Formulation::FullSpace] {
+        let sol = optimum(&grasp, &ipm::Settings::default(), formulation);
+        for (a, b) in sol.c.iter().zip(&reference.c) {
+            assert!((a - b).abs() < 1e-5, "{formulation:?}: {:?}", sol.forces);
+        }
+        assert!(rel(sol.objective, 6.396468736) < 1e-8);
+    }
+}
+
+#[test]
+fn the_thesis_basic_method_also_solves_the_examples() {
+    // Antoniou & Lu Algorithm 14.1 (PROBLEM.md §7) via ipm's basic variant.
+    let settings = ipm::Settings::basic(0.5, 0.9);
+    for (grasp, p_ref) in [
+        (reference::example1(), REFERENCE_OPTIMA[0].1),
+        (reference::example2(), REFERENCE_OPTIMA[3].2),
+    ] {
+        let sol = optimum(&grasp, &settings, Formulation::Reduced);
+        assert!(
+            rel(sol.objective, p_ref) < 1e-7,
+            "{}: {}",
+            grasp.name,
+            sol.objective
+        );
+    }
+}
