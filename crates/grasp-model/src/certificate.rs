@@ -8,15 +8,16 @@
 //!
 //! The claim is then checked for `w` itself, not taken from the solver. With `h = Wᵀ w` and the
 //! closed-form dual margins `d_i` of [`crate::friction::dual_margin`] (`h_i'c_i ≥ d_i c_i1` on
-//! contact `i`'s cone), every admissible `c` has
+//! contact `i`'s cone `K_i`), and since the margin's cone is `K_i` shifted to its apex
+//! `a_i = (c_i1,min, 0, …)` ([`crate::friction::min_normal_force`]), every admissible `c` has
 //!
 //! ```text
-//!     w'(W c) = Σ_i h_i'c_i ≥ Σ_{d_i ≥ 0} d_i c_i1,min − Σ_{d_i < 0} |d_i| c_i1
+//!     w'(W c) = Σ_i h_i'c_i ≥ Σ_i h_i1 c_i1,min − Σ_{d_i < 0} |d_i| (c_i1 − c_i1,min)
 //! ```
 //!
-//! (`c_i1,min` = the least normal force the margin `ε` allows). Equilibrium needs
-//! `w'(W c) = −w'f_ext`, so with `D = w'f_ext + Σ_{d_i ≥ 0} d_i c_i1,min > 0` no balancing `c`
-//! exists unless some `c_i1 ≥ D / Σ_{d_i<0} |d_i|`. In words (`ε = 0`, all `d_i ≥ 0`): every
+//! (the first sum is exact: the minimum over the shifted cones when all `d_i ≥ 0`).
+//! Equilibrium needs `w'(W c) = −w'f_ext`, so with `D = w'f_ext + Σ_i h_i1 c_i1,min > 0` no
+//! balancing `c` exists unless some `c_i1 ≥ D / Σ_{d_i<0} |d_i|`. In words (`ε = 0`, all `d_i ≥ 0`): every
 //! contact wrench has a nonnegative component along `w`, the load needs a negative one — the
 //! contacts cannot push the object along `−w`. The certificate is accepted when
 //! `Σ_{d_i<0} |d_i| (1 + ‖c0‖₂) / D ≤ CERTIFICATE_TOLERANCE`; `w` is first tried with its entries
@@ -48,8 +49,8 @@ pub struct InfeasibleGrasp {
     pub certificate_residual: f64,
     /// `w'f_ext`: how hard the external wrench pushes along `w`.
     pub load: f64,
-    /// `Σ_{d_i ≥ 0} d_i c_i1,min`: the least component along `w` the contacts' wrench has
-    /// under the margin; 0 without a margin.
+    /// `Σ_i h_i1 c_i1,min`: the least component along `w` the contacts' wrench has under the
+    /// margin; 0 without a margin.
     pub margin_bound: f64,
     /// `D / Σ_{d_i<0} |d_i|`: any balancing forces would need a normal force at least this
     /// large (∞ when every `d_i ≥ 0`).
@@ -166,12 +167,8 @@ fn check_direction(
         let h: Vec<f64> = (0..k)
             .map(|t| (0..6).map(|r| W[(r, i * k + t)] * w[r]).sum())
             .collect();
-        let d = dual_margin(grasp.model, contact, &h);
-        if d >= 0.0 {
-            margin_bound += d * min_normal_force(grasp.model, contact, grasp.margin);
-        } else {
-            negative -= d;
-        }
+        margin_bound += h[0] * min_normal_force(grasp.model, contact, grasp.margin);
+        negative += (-dual_margin(grasp.model, contact, &h)).max(0.0);
     }
     let load: f64 = w.iter().zip(&grasp.wrench).map(|(a, b)| a * b).sum();
     let D = load + margin_bound;

@@ -75,97 +75,134 @@ fn cone_dims(grasp: &Grasp) -> Vec<usize> {
         .collect()
 }
 
-/// Solves `grasp` with Clarabel at tolerance `tol` (gap and feasibility).
-pub fn solve(grasp: &Grasp, tol: f64) -> RefAnswer {
-    let n = grasp.components();
-    let k = grasp.components_per_contact();
-    let W = grasp_matrix(grasp);
-    let eps = grasp.margin;
-    let (mut I, mut J, mut V) = (Vec::new(), Vec::new(), Vec::new());
-    let mut b: Vec<f64> = grasp.wrench.iter().map(|f| -f).collect();
-    for r in 0..6 {
-        for j in 0..n {
-            if W[(r, j)] != 0.0 {
-                I.push(r);
-                J.push(j);
-                V.push(W[(r, j)]);
-            }
-        }
-    }
-    let mut cones: Vec<SupportedConeT<f64>> = vec![ZeroConeT(6)];
-    // s = b − A c: each row below pushes the entries of −(cone argument's linear part).
-    let mut row = 6;
-    let mut push_row = |coeffs: &[(usize, f64)], rhs: f64, b: &mut Vec<f64>| {
+/// Triplets, right-hand side and cones of `s = b − A c ∈ K`, built row by row.
+#[derive(Default)]
+struct Rows {
+    I: Vec<usize>,
+    J: Vec<usize>,
+    V: Vec<f64>,
+    b: Vec<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+}
+
+impl Rows {
+    /// One row whose slack is `rhs + Σ coeff·c_j` (so `A` gets `−coeff`).
+    fn push(&mut self, coeffs: &[(usize, f64)], rhs: f64) {
+        let row = self.b.len();
         for &(j, v) in coeffs {
-            I.push(row);
-            J.push(j);
-            V.push(-v);
+            self.I.push(row);
+            self.J.push(j);
+            self.V.push(-v);
         }
-        b.push(rhs);
-        row += 1;
-    };
-    for (i, c) in grasp.contacts.iter().enumerate() {
-        let o = i * k;
-        let mu = c.mu;
-        match grasp.model {
-            FrictionModel::PointPyramid => {
-                let m = mu / 2f64.sqrt();
-                push_row(&[(o, 1.0)], 0.0, &mut b);
-                push_row(&[(o, m), (o + 1, 1.0)], 0.0, &mut b);
-                push_row(&[(o, m), (o + 1, -1.0)], 0.0, &mut b);
-                push_row(&[(o, m), (o + 2, 1.0)], 0.0, &mut b);
-                push_row(&[(o, m), (o + 2, -1.0)], 0.0, &mut b);
-                cones.push(NonnegativeConeT(5));
-            }
-            FrictionModel::PointCone => {
-                push_row(&[(o, mu)], -eps, &mut b);
-                push_row(&[(o + 1, 1.0)], 0.0, &mut b);
-                push_row(&[(o + 2, 1.0)], 0.0, &mut b);
-                cones.push(SecondOrderConeT(3));
-            }
-            FrictionModel::SoftLinear => {
-                let mt = c.mu_t.unwrap();
-                for sign in [1.0, -1.0] {
-                    push_row(&[(o, mu), (o + 3, sign * mu / mt)], -eps, &mut b);
-                    push_row(&[(o + 1, 1.0)], 0.0, &mut b);
-                    push_row(&[(o + 2, 1.0)], 0.0, &mut b);
-                    cones.push(SecondOrderConeT(3));
+        self.b.push(rhs);
+    }
+
+    /// The friction cones of every contact (module documentation), margin included.
+    fn friction(&mut self, grasp: &Grasp) {
+        let k = grasp.components_per_contact();
+        let eps = grasp.margin;
+        for (i, c) in grasp.contacts.iter().enumerate() {
+            let o = i * k;
+            let mu = c.mu;
+            match grasp.model {
+                FrictionModel::PointPyramid => {
+                    let m = mu / 2f64.sqrt();
+                    self.push(&[(o, 1.0)], 0.0);
+                    self.push(&[(o, m), (o + 1, 1.0)], 0.0);
+                    self.push(&[(o, m), (o + 1, -1.0)], 0.0);
+                    self.push(&[(o, m), (o + 2, 1.0)], 0.0);
+                    self.push(&[(o, m), (o + 2, -1.0)], 0.0);
+                    self.cones.push(NonnegativeConeT(5));
+                }
+                FrictionModel::PointCone => {
+                    self.push(&[(o, mu)], -eps);
+                    self.push(&[(o + 1, 1.0)], 0.0);
+                    self.push(&[(o + 2, 1.0)], 0.0);
+                    self.cones.push(SecondOrderConeT(3));
+                }
+                FrictionModel::SoftLinear => {
+                    let mt = c.mu_t.unwrap();
+                    for sign in [1.0, -1.0] {
+                        self.push(&[(o, mu), (o + 3, sign * mu / mt)], -eps);
+                        self.push(&[(o + 1, 1.0)], 0.0);
+                        self.push(&[(o + 2, 1.0)], 0.0);
+                        self.cones.push(SecondOrderConeT(3));
+                    }
+                }
+                FrictionModel::SoftElliptic => {
+                    let mt = c.mu_t.unwrap();
+                    self.push(&[(o, 1.0)], -eps);
+                    self.push(&[(o + 1, 1.0 / mu.sqrt())], 0.0);
+                    self.push(&[(o + 2, 1.0 / mu.sqrt())], 0.0);
+                    self.push(&[(o + 3, 1.0 / mt.sqrt())], 0.0);
+                    self.cones.push(SecondOrderConeT(4));
                 }
             }
-            FrictionModel::SoftElliptic => {
-                let mt = c.mu_t.unwrap();
-                push_row(&[(o, 1.0)], -eps, &mut b);
-                push_row(&[(o + 1, 1.0 / mu.sqrt())], 0.0, &mut b);
-                push_row(&[(o + 2, 1.0 / mu.sqrt())], 0.0, &mut b);
-                push_row(&[(o + 3, 1.0 / mt.sqrt())], 0.0, &mut b);
-                cones.push(SecondOrderConeT(4));
-            }
         }
     }
-    let m = b.len();
-    let A = CscMatrix::new_from_triplets(m, n, I, J, V);
-    let P = CscMatrix::<f64>::zeros((n, n));
-    let q = grasp.objective_vector();
-    let settings = DefaultSettings::<f64> {
-        verbose: false,
-        tol_gap_abs: tol,
-        tol_gap_rel: tol,
-        tol_feas: tol,
-        tol_ktratio: tol.max(1e-10),
-        max_iter: 400,
-        ..DefaultSettings::default()
-    };
-    let mut solver = DefaultSolver::new(&P, &q, &A, &b, &cones, settings).expect("clarabel setup");
-    solver.solve();
-    let s = &solver.solution;
-    RefAnswer {
-        status: s.status,
-        c: s.x.clone(),
-        z: s.z.clone(),
-        objective: s.obj_val,
-        gap_abs: (s.obj_val - s.obj_val_dual).abs(),
-        iterations: s.iterations,
+
+    fn solve(self, q: &[f64], tol: f64) -> RefAnswer {
+        let n = q.len();
+        let A = CscMatrix::new_from_triplets(self.b.len(), n, self.I, self.J, self.V);
+        let P = CscMatrix::<f64>::zeros((n, n));
+        let settings = DefaultSettings::<f64> {
+            verbose: false,
+            tol_gap_abs: tol,
+            tol_gap_rel: tol,
+            tol_feas: tol,
+            tol_ktratio: tol.max(1e-10),
+            max_iter: 400,
+            ..DefaultSettings::default()
+        };
+        let mut solver =
+            DefaultSolver::new(&P, q, &A, &self.b, &self.cones, settings).expect("clarabel setup");
+        solver.solve();
+        let s = &solver.solution;
+        RefAnswer {
+            status: s.status,
+            c: s.x.clone(),
+            z: s.z.clone(),
+            objective: s.obj_val,
+            gap_abs: (s.obj_val - s.obj_val_dual).abs(),
+            iterations: s.iterations,
+        }
     }
+}
+
+/// Solves `grasp` with Clarabel at tolerance `tol` (gap and feasibility).
+pub fn solve(grasp: &Grasp, tol: f64) -> RefAnswer {
+    let W = grasp_matrix(grasp);
+    let mut rows = Rows::default();
+    // Equilibrium W c + s = −f_ext, s = 0.
+    for r in 0..6 {
+        let coeffs: Vec<(usize, f64)> = (0..W.ncols())
+            .filter(|&j| W[(r, j)] != 0.0)
+            .map(|j| (j, -W[(r, j)]))
+            .collect();
+        rows.push(&coeffs, -grasp.wrench[r]);
+    }
+    rows.cones.push(ZeroConeT(6));
+    rows.friction(grasp);
+    rows.solve(&grasp.objective_vector(), tol)
+}
+
+/// An independent check of an infeasibility direction `w`: the minimum of
+/// `w'(W c) + w'f_ext` over the friction cones (margin included) with `Σ_i c_i1 ≤ bound`.
+/// A positive minimum means no balancing forces exist in that bounded set.
+pub fn min_separation(grasp: &Grasp, w: &[f64; 6], bound: f64) -> RefAnswer {
+    let W = grasp_matrix(grasp);
+    let q: Vec<f64> = (0..W.ncols())
+        .map(|j| (0..6).map(|r| W[(r, j)] * w[r]).sum())
+        .collect();
+    let mut rows = Rows::default();
+    let k = grasp.components_per_contact();
+    let normals: Vec<(usize, f64)> = (0..grasp.contacts.len()).map(|i| (i * k, -1.0)).collect();
+    rows.push(&normals, bound);
+    rows.cones.push(NonnegativeConeT(1));
+    rows.friction(grasp);
+    let mut ans = rows.solve(&q, 1e-10);
+    ans.objective += w.iter().zip(&grasp.wrench).map(|(a, b)| a * b).sum::<f64>();
+    ans
 }
 
 /// Maps Clarabel's cone duals (after the 6 equality rows) onto the duals of
