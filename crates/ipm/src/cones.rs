@@ -10,7 +10,13 @@
 //!
 //! The Jordan product is `u ∘ v = u .* v` (orthant) and `(uv + vu)/2` (PSD); in the scaled space
 //! `λ` is diagonal, so `λ \ d` is `d_ij · 2/(λ_i + λ_j)`.
+//!
+//! Storage is allocated once per block ([`Scaling::new`]) and updated in place every iteration.
+//! Blocks up to order [`dense::SMALL`] use the hand-written kernels of `dense.rs` (one-sided
+//! Jacobi SVD, Jacobi eigenvalues) and never allocate; larger blocks go through faer.
 
+use crate::ConeKind;
+use crate::dense::{self, SMALL};
 use faer::linalg::matmul::matmul;
 use faer::prelude::*;
 use faer::{Accum, Side};
@@ -23,24 +29,31 @@ pub(crate) fn mat_mut(v: &mut [f64], d: usize) -> MatMut<'_, f64> {
     MatMut::from_column_major_slice_mut(v, d, d)
 }
 
-/// `out = aᵀ u a` (or `a u aᵀ` when `transpose_left` is false) for square `a`.
-fn congruence(a: MatRef<'_, f64>, u: MatRef<'_, f64>, out: &mut [f64], a_transposed_left: bool) {
-    let d = a.nrows();
-    let mut t = Mat::<f64>::zeros(d, d);
-    let mut o = mat_mut(out, d);
-    if a_transposed_left {
-        matmul(t.as_mut(), Accum::Replace, u, a, 1.0, Par::Seq);
-        matmul(
-            o.rb_mut(),
-            Accum::Replace,
-            a.transpose(),
-            t.as_ref(),
-            1.0,
-            Par::Seq,
-        );
+/// `c = a b` (`ta`: use `aᵀ`; `tb`: use `bᵀ`), square `d × d`.
+fn mul(a: &[f64], b: &[f64], c: &mut [f64], d: usize, ta: bool, tb: bool) {
+    if d <= SMALL {
+        match (ta, tb) {
+            (false, false) => dense::matmul(a, b, c, d),
+            (true, false) => dense::matmul_tn(a, b, c, d),
+            (false, true) => dense::matmul_nt(a, b, c, d),
+            (true, true) => unreachable!("not needed"),
+        }
     } else {
-        matmul(t.as_mut(), Accum::Replace, u, a.transpose(), 1.0, Par::Seq);
-        matmul(o.rb_mut(), Accum::Replace, a, t.as_ref(), 1.0, Par::Seq);
+        let (a, b) = (mat_ref(a, d), mat_ref(b, d));
+        let a = if ta { a.transpose() } else { a };
+        let b = if tb { b.transpose() } else { b };
+        matmul(mat_mut(c, d), Accum::Replace, a, b, 1.0, Par::Seq);
+    }
+}
+
+/// `out = aᵀ u a` (`left_t`) or `out = a u aᵀ`, symmetrised; `tmp` has `d²` entries.
+fn congruence(a: &[f64], u: &[f64], out: &mut [f64], tmp: &mut [f64], d: usize, left_t: bool) {
+    if left_t {
+        mul(u, a, tmp, d, false, false);
+        mul(a, tmp, out, d, true, false);
+    } else {
+        mul(u, a, tmp, d, false, true);
+        mul(a, tmp, out, d, false, false);
     }
     symmetrise(out, d);
 }
@@ -55,187 +68,267 @@ pub(crate) fn symmetrise(v: &mut [f64], d: usize) {
     }
 }
 
-/// Smallest eigenvalue of a symmetric matrix (column-major).
-pub(crate) fn min_eig(v: &[f64], d: usize) -> Option<f64> {
+/// Smallest eigenvalue of a symmetric matrix (column-major); `scratch` has `d²` entries.
+pub(crate) fn min_eig(v: &[f64], d: usize, scratch: &mut [f64]) -> Option<f64> {
     if d == 0 {
         return Some(f64::INFINITY);
     }
-    let m = mat_ref(v, d);
-    m.self_adjoint_eigenvalues(Side::Lower).ok().map(|e| e[0])
-}
-
-/// The NT scaling of one block.
-#[derive(Clone, Debug)]
-#[allow(clippy::large_enum_variant)] // one per block, built once per iteration
-pub(crate) enum Scaling {
-    /// Zero cone: no scaling (`s = 0`, `z` free).
-    Zero,
-    NonNeg {
-        w: Vec<f64>,
-        lambda: Vec<f64>,
-    },
-    Psd {
-        d: usize,
-        r: Mat<f64>,
-        rinv: Mat<f64>,
-        /// `G = r rᵀ`.
-        G: Mat<f64>,
-        /// `Q = G^{-1}`.
-        Q: Mat<f64>,
-        lambda: Vec<f64>,
-    },
+    if d <= SMALL {
+        scratch[..d * d].copy_from_slice(&v[..d * d]);
+        let e = dense::min_eig_jacobi(&mut scratch[..d * d], d);
+        return e.is_finite().then_some(e);
+    }
+    mat_ref(v, d)
+        .self_adjoint_eigenvalues(Side::Lower)
+        .ok()
+        .map(|e| e[0])
 }
 
 /// A block whose `s` or `z` is not in the interior (Cholesky or SVD failed).
 #[derive(Debug)]
 pub(crate) struct NotInterior;
 
+/// The NT scaling of one block, with its storage.
+#[derive(Clone, Debug)]
+pub(crate) struct Scaling {
+    pub kind: ConeKind,
+    pub d: usize,
+    /// NonNeg: `w = sqrt(s/z)`.
+    w: Vec<f64>,
+    /// `λ` (NonNeg and PSD).
+    pub lambda: Vec<f64>,
+    /// PSD: `r`, `r^{-1}`, `G = r rᵀ`, `Q = G^{-1}`, column-major `d × d`.
+    r: Vec<f64>,
+    rinv: Vec<f64>,
+    G: Vec<f64>,
+    pub Q: Vec<f64>,
+    /// PSD scratch: `L_s`, `L_z`, `V`, `U` (`4 d²`).
+    work: Vec<f64>,
+}
+
 impl Scaling {
-    /// The scaling `W = I` (used for the initial point).
-    pub fn identity(kind: crate::ConeKind, d: usize) -> Scaling {
-        match kind {
-            crate::ConeKind::Zero => Scaling::Zero,
-            crate::ConeKind::NonNeg => Scaling::NonNeg {
-                w: vec![1.0; d],
-                lambda: vec![1.0; d],
-            },
-            crate::ConeKind::Psd => Scaling::Psd {
-                d,
-                r: Mat::identity(d, d),
-                rinv: Mat::identity(d, d),
-                G: Mat::identity(d, d),
-                Q: Mat::identity(d, d),
-                lambda: vec![1.0; d],
-            },
+    /// Storage for a block, initialised to `W = I` (the scaling of the initial point).
+    pub fn new(kind: ConeKind, d: usize) -> Scaling {
+        let (nw, nm) = match kind {
+            ConeKind::Zero => (0, 0),
+            ConeKind::NonNeg => (d, 0),
+            ConeKind::Psd => (0, d * d),
+        };
+        let nl = if kind == ConeKind::Zero { 0 } else { d };
+        let mut sc = Scaling {
+            kind,
+            d,
+            w: vec![1.0; nw],
+            lambda: vec![1.0; nl],
+            r: vec![0.0; nm],
+            rinv: vec![0.0; nm],
+            G: vec![0.0; nm],
+            Q: vec![0.0; nm],
+            work: vec![0.0; 4 * nm],
+        };
+        sc.set_identity();
+        sc
+    }
+
+    /// `W = I`.
+    pub fn set_identity(&mut self) {
+        self.w.fill(1.0);
+        self.lambda.fill(1.0);
+        let d = self.d;
+        for m in [&mut self.r, &mut self.rinv, &mut self.G, &mut self.Q] {
+            m.fill(0.0);
+            if self.kind == ConeKind::Psd {
+                for i in 0..d {
+                    m[i + i * d] = 1.0;
+                }
+            }
         }
     }
 
-    pub fn nonneg(s: &[f64], z: &[f64]) -> Result<Scaling, NotInterior> {
-        if s.iter()
-            .chain(z)
-            .any(|&v| v.is_nan() || v <= 0.0 || !v.is_finite())
-        {
+    /// NonNeg: `w[i]² = s_i/z_i`.
+    pub fn w2(&self, i: usize) -> f64 {
+        self.w[i] * self.w[i]
+    }
+
+    /// Recomputes the scaling at `(s, z)`.
+    pub fn update(&mut self, s: &[f64], z: &[f64]) -> Result<(), NotInterior> {
+        match self.kind {
+            ConeKind::Zero => Ok(()),
+            ConeKind::NonNeg => {
+                for i in 0..self.d {
+                    let (si, zi) = (s[i], z[i]);
+                    if !(si.is_finite() && zi.is_finite()) || si <= 0.0 || zi <= 0.0 {
+                        return Err(NotInterior);
+                    }
+                    self.w[i] = (si / zi).sqrt();
+                    self.lambda[i] = (si * zi).sqrt();
+                }
+                Ok(())
+            }
+            ConeKind::Psd if self.d <= SMALL => self.update_psd_small(s, z),
+            ConeKind::Psd => self.update_psd_faer(s, z),
+        }
+    }
+
+    fn update_psd_small(&mut self, s: &[f64], z: &[f64]) -> Result<(), NotInterior> {
+        let d = self.d;
+        let n2 = d * d;
+        let (Ls, rest) = self.work.split_at_mut(n2);
+        let (Lz, rest) = rest.split_at_mut(n2);
+        let (V, U) = rest.split_at_mut(n2);
+        Ls.copy_from_slice(&s[..n2]);
+        Lz.copy_from_slice(&z[..n2]);
+        if !dense::cholesky(Ls, d) || !dense::cholesky(Lz, d) {
             return Err(NotInterior);
         }
-        let w = s.iter().zip(z).map(|(s, z)| (s / z).sqrt()).collect();
-        let lambda = s.iter().zip(z).map(|(s, z)| (s * z).sqrt()).collect();
-        Ok(Scaling::NonNeg { w, lambda })
+        // U ← L_zᵀ L_s, then its SVD in place.
+        dense::matmul_tn(Lz, Ls, U, d);
+        if !dense::svd_jacobi(U, V, &mut self.lambda, d) {
+            return Err(NotInterior);
+        }
+        self.finish_psd()
     }
 
-    pub fn psd(s: &[f64], z: &[f64], d: usize) -> Result<Scaling, NotInterior> {
+    fn update_psd_faer(&mut self, s: &[f64], z: &[f64]) -> Result<(), NotInterior> {
+        let d = self.d;
+        let n2 = d * d;
         let Ls = mat_ref(s, d).llt(Side::Lower).map_err(|_| NotInterior)?;
         let Lz = mat_ref(z, d).llt(Side::Lower).map_err(|_| NotInterior)?;
         let (Ls, Lz) = (Ls.L(), Lz.L());
         let prod = Lz.transpose() * Ls;
         let svd = prod.thin_svd().map_err(|_| NotInterior)?;
-        let lambda: Vec<f64> = (0..d).map(|i| svd.S()[i]).collect();
-        if lambda
-            .iter()
-            .any(|&l| l.is_nan() || l <= 0.0 || !l.is_finite())
-        {
+        for i in 0..d {
+            self.lambda[i] = svd.S()[i];
+        }
+        let (wLs, rest) = self.work.split_at_mut(n2);
+        let (wLz, rest) = rest.split_at_mut(n2);
+        let (wV, wU) = rest.split_at_mut(n2);
+        for c in 0..d {
+            for r in 0..d {
+                wLs[r + c * d] = Ls[(r, c)];
+                wLz[r + c * d] = Lz[(r, c)];
+                wV[r + c * d] = svd.V()[(r, c)];
+                wU[r + c * d] = svd.U()[(r, c)];
+            }
+        }
+        self.finish_psd()
+    }
+
+    /// From `L_s, L_z, V, U, λ` in `work`: `r`, `r^{-1}`, `G`, `Q`.
+    fn finish_psd(&mut self) -> Result<(), NotInterior> {
+        let d = self.d;
+        let n2 = d * d;
+        let (Ls, rest) = self.work.split_at_mut(n2);
+        let (Lz, rest) = rest.split_at_mut(n2);
+        let (V, U) = rest.split_at_mut(n2);
+        if self.lambda.iter().any(|&l| !l.is_finite() || l <= 0.0) {
             return Err(NotInterior);
         }
-        let isq = |i: usize| 1.0 / lambda[i].sqrt();
         // r = L_s V Λ^{-1/2}
-        let mut r = Ls * svd.V();
+        mul(Ls, V, &mut self.r, d, false, false);
         for j in 0..d {
-            let f = isq(j);
-            r.col_mut(j).iter_mut().for_each(|v| *v *= f);
+            let f = 1.0 / self.lambda[j].sqrt();
+            for i in 0..d {
+                self.r[i + j * d] *= f;
+            }
         }
-        // r^{-1} = Λ^{-1/2} Uᵀ L_zᵀ
-        let mut rinv = svd.U().transpose() * Lz.transpose();
-        for i in 0..d {
-            let f = isq(i);
-            rinv.row_mut(i).iter_mut().for_each(|v| *v *= f);
+        // r^{-1} = Λ^{-1/2} Uᵀ L_zᵀ  (stored via its transpose L_z U Λ^{-1/2})
+        mul(Lz, U, V, d, false, false); // V ← L_z U (V is no longer needed)
+        for j in 0..d {
+            let f = 1.0 / self.lambda[j].sqrt();
+            for i in 0..d {
+                V[i + j * d] *= f;
+            }
         }
-        let G = &r * r.transpose();
-        let Q = rinv.transpose() * &rinv;
-        Ok(Scaling::Psd {
-            d,
-            r,
-            rinv,
-            G,
-            Q,
-            lambda,
-        })
+        for j in 0..d {
+            for i in 0..d {
+                self.rinv[i + j * d] = V[j + i * d];
+            }
+        }
+        // G = r rᵀ, Q = r^{-T} r^{-1} = V Vᵀ
+        mul(&self.r, &self.r, &mut self.G, d, false, true);
+        mul(V, V, &mut self.Q, d, false, true);
+        symmetrise(&mut self.G, d);
+        symmetrise(&mut self.Q, d);
+        Ok(())
     }
 
     /// `out = W u`.
-    pub fn w(&self, u: &[f64], out: &mut [f64]) {
-        match self {
-            Scaling::Zero => out.fill(0.0),
-            Scaling::NonNeg { w, .. } => {
-                for i in 0..u.len() {
-                    out[i] = u[i] * w[i];
+    pub fn w(&self, u: &[f64], out: &mut [f64], tmp: &mut [f64]) {
+        match self.kind {
+            ConeKind::Zero => out.fill(0.0),
+            ConeKind::NonNeg => {
+                for i in 0..self.d {
+                    out[i] = u[i] * self.w[i];
                 }
             }
-            Scaling::Psd { d, r, .. } => congruence(r.as_ref(), mat_ref(u, *d), out, true),
+            ConeKind::Psd => congruence(&self.r, u, out, tmp, self.d, true),
         }
     }
 
     /// `out = W^{-T} u`.
-    pub fn w_inv_t(&self, u: &[f64], out: &mut [f64]) {
-        match self {
-            Scaling::Zero => out.fill(0.0),
-            Scaling::NonNeg { w, .. } => {
-                for i in 0..u.len() {
-                    out[i] = u[i] / w[i];
+    pub fn w_inv_t(&self, u: &[f64], out: &mut [f64], tmp: &mut [f64]) {
+        match self.kind {
+            ConeKind::Zero => out.fill(0.0),
+            ConeKind::NonNeg => {
+                for i in 0..self.d {
+                    out[i] = u[i] / self.w[i];
                 }
             }
-            Scaling::Psd { d, rinv, .. } => congruence(rinv.as_ref(), mat_ref(u, *d), out, false),
+            ConeKind::Psd => congruence(&self.rinv, u, out, tmp, self.d, false),
         }
     }
 
     /// `out = Wᵀ u`.
-    pub fn w_t(&self, u: &[f64], out: &mut [f64]) {
-        match self {
-            Scaling::Zero => out.fill(0.0),
-            Scaling::NonNeg { w, .. } => {
-                for i in 0..u.len() {
-                    out[i] = u[i] * w[i];
+    pub fn w_t(&self, u: &[f64], out: &mut [f64], tmp: &mut [f64]) {
+        match self.kind {
+            ConeKind::Zero => out.fill(0.0),
+            ConeKind::NonNeg => {
+                for i in 0..self.d {
+                    out[i] = u[i] * self.w[i];
                 }
             }
-            Scaling::Psd { d, r, .. } => congruence(r.as_ref(), mat_ref(u, *d), out, false),
+            ConeKind::Psd => congruence(&self.r, u, out, tmp, self.d, false),
         }
     }
 
     /// `out = H u = WᵀW u`.
-    pub fn h(&self, u: &[f64], out: &mut [f64]) {
-        match self {
-            Scaling::Zero => out.fill(0.0),
-            Scaling::NonNeg { w, .. } => {
-                for i in 0..u.len() {
-                    out[i] = u[i] * w[i] * w[i];
+    pub fn h(&self, u: &[f64], out: &mut [f64], tmp: &mut [f64]) {
+        match self.kind {
+            ConeKind::Zero => out.fill(0.0),
+            ConeKind::NonNeg => {
+                for i in 0..self.d {
+                    out[i] = u[i] * self.w[i] * self.w[i];
                 }
             }
-            Scaling::Psd { d, G, .. } => congruence(G.as_ref(), mat_ref(u, *d), out, false),
+            ConeKind::Psd => congruence(&self.G, u, out, tmp, self.d, false),
         }
     }
 
     /// `out = H^{-1} u`.
-    pub fn h_inv(&self, u: &[f64], out: &mut [f64]) {
-        match self {
-            Scaling::Zero => out.fill(0.0),
-            Scaling::NonNeg { w, .. } => {
-                for i in 0..u.len() {
-                    out[i] = u[i] / (w[i] * w[i]);
+    pub fn h_inv(&self, u: &[f64], out: &mut [f64], tmp: &mut [f64]) {
+        match self.kind {
+            ConeKind::Zero => out.fill(0.0),
+            ConeKind::NonNeg => {
+                for i in 0..self.d {
+                    out[i] = u[i] / (self.w[i] * self.w[i]);
                 }
             }
-            Scaling::Psd { d, Q, .. } => congruence(Q.as_ref(), mat_ref(u, *d), out, false),
+            ConeKind::Psd => congruence(&self.Q, u, out, tmp, self.d, false),
         }
     }
 
     /// `out = λ \ u` (inverse Jordan product with λ).
     pub fn lambda_div(&self, u: &[f64], out: &mut [f64]) {
-        match self {
-            Scaling::Zero => out.fill(0.0),
-            Scaling::NonNeg { lambda, .. } => {
-                for i in 0..u.len() {
+        let (d, lambda) = (self.d, &self.lambda);
+        match self.kind {
+            ConeKind::Zero => out.fill(0.0),
+            ConeKind::NonNeg => {
+                for i in 0..d {
                     out[i] = u[i] / lambda[i];
                 }
             }
-            Scaling::Psd { d, lambda, .. } => {
-                let d = *d;
+            ConeKind::Psd => {
                 for c in 0..d {
                     for r in 0..d {
                         out[r + c * d] = 2.0 * u[r + c * d] / (lambda[r] + lambda[c]);
@@ -247,45 +340,56 @@ impl Scaling {
 
     /// `out = λ ∘ λ`.
     pub fn lambda_sq(&self, out: &mut [f64]) {
-        match self {
-            Scaling::Zero => out.fill(0.0),
-            Scaling::NonNeg { lambda, .. } => {
-                for i in 0..lambda.len() {
+        let (d, lambda) = (self.d, &self.lambda);
+        match self.kind {
+            ConeKind::Zero => out.fill(0.0),
+            ConeKind::NonNeg => {
+                for i in 0..d {
                     out[i] = lambda[i] * lambda[i];
                 }
             }
-            Scaling::Psd { d, lambda, .. } => {
+            ConeKind::Psd => {
                 out.fill(0.0);
-                for i in 0..*d {
+                for i in 0..d {
                     out[i + i * d] = lambda[i] * lambda[i];
                 }
             }
         }
     }
 
-    /// Largest `α` with `λ + α Δ ⪰ 0` for a scaled direction `Δ` (∞ if none binds).
-    pub fn max_step(&self, delta: &[f64]) -> f64 {
-        match self {
-            Scaling::Zero => f64::INFINITY,
-            Scaling::NonNeg { lambda, .. } => {
+    /// Largest `α` with `λ + α Δ ⪰ 0` for a scaled direction `Δ` (∞ if none binds);
+    /// `tmp` has `d²` entries.
+    pub fn max_step(&self, delta: &[f64], tmp: &mut [f64]) -> f64 {
+        let (d, lambda) = (self.d, &self.lambda);
+        match self.kind {
+            ConeKind::Zero => f64::INFINITY,
+            ConeKind::NonNeg => {
                 let mut a = f64::INFINITY;
-                for i in 0..lambda.len() {
+                for i in 0..d {
                     if delta[i] < 0.0 {
                         a = a.min(-lambda[i] / delta[i]);
                     }
                 }
                 a
             }
-            Scaling::Psd { d, lambda, .. } => {
-                let d = *d;
-                let mut t = vec![0.0; d * d];
+            ConeKind::Psd => {
+                let t = &mut tmp[..d * d];
                 for c in 0..d {
                     for r in 0..d {
                         t[r + c * d] = delta[r + c * d] / (lambda[r] * lambda[c]).sqrt();
                     }
                 }
-                symmetrise(&mut t, d);
-                match min_eig(&t, d) {
+                symmetrise(t, d);
+                let e = if d <= SMALL {
+                    let e = dense::min_eig_jacobi(t, d);
+                    e.is_finite().then_some(e)
+                } else {
+                    mat_ref(t, d)
+                        .self_adjoint_eigenvalues(Side::Lower)
+                        .ok()
+                        .map(|e| e[0])
+                };
+                match e {
                     Some(e) if e < 0.0 => -1.0 / e,
                     Some(_) => f64::INFINITY,
                     None => 0.0,
@@ -295,20 +399,28 @@ impl Scaling {
     }
 }
 
-/// `out = u ∘ v` for one block of the given kind.
-pub(crate) fn jordan(kind: crate::ConeKind, d: usize, u: &[f64], v: &[f64], out: &mut [f64]) {
+/// `out = u ∘ v` for one block; `tmp` has `d²` entries.
+pub(crate) fn jordan(
+    kind: ConeKind,
+    d: usize,
+    u: &[f64],
+    v: &[f64],
+    out: &mut [f64],
+    tmp: &mut [f64],
+) {
     match kind {
-        crate::ConeKind::Zero => out.fill(0.0),
-        crate::ConeKind::NonNeg => {
+        ConeKind::Zero => out.fill(0.0),
+        ConeKind::NonNeg => {
             for i in 0..d {
                 out[i] = u[i] * v[i];
             }
         }
-        crate::ConeKind::Psd => {
-            let (a, b) = (mat_ref(u, d), mat_ref(v, d));
-            let mut o = mat_mut(out, d);
-            matmul(o.rb_mut(), Accum::Replace, a, b, 0.5, Par::Seq);
-            matmul(o.rb_mut(), Accum::Add, b, a, 0.5, Par::Seq);
+        ConeKind::Psd => {
+            mul(u, v, out, d, false, false);
+            mul(v, u, tmp, d, false, false);
+            for k in 0..d * d {
+                out[k] = 0.5 * (out[k] + tmp[k]);
+            }
         }
     }
 }

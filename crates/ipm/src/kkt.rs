@@ -1,5 +1,4 @@
-//! The Newton system of the interior-point method, reduced to a small dense saddle-point
-//! system (docs/ipm.md §4).
+//! The Newton system of the interior-point method, reduced to a small system (docs/ipm.md §4).
 //!
 //! The KKT system in `(Δx, Δz)` is
 //!
@@ -16,78 +15,294 @@
 //! ```
 //!
 //! with `M` assembled block by block: a NonNeg row `a` adds `a aᵀ / w_i²`; a PSD block adds
-//! `M_ij = ⟨A_i, Q A_j Q⟩`. The saddle matrix gets a small static regularisation
-//! (`+δ` on `M`, `−δ` on the equality rows), is factored by Bunch-Kaufman (`lblt`, which does not
-//! fail on indefinite or singular matrices), and each solve is refined iteratively against the
-//! unregularised matrix.
+//! `M_ij = ⟨A_i, Q A_j Q⟩`. Two ways to solve it:
+//!
+//! * **Dense**: the saddle matrix is equilibrated (Ruiz), regularised (`±δ`) and factored
+//!   `LDLᵀ` with dynamic regularisation (quasi-definite, as Clarabel/QDLDL).
+//! * **Separable**: when every cone block touches its own group of variables (the
+//!   full-space grasp problem: one group per contact), `M` is block diagonal; each group's
+//!   block is factored on its own and the equality rows are solved through the small Schur
+//!   complement `A_eq M^{-1} A_eqᵀ` (6 × 6 for a grasp, whatever the number of contacts).
+//!
+//! Either way each solve is refined against the full, unregularised KKT system. All storage
+//! is allocated in [`Kkt::new`]; assembling, factoring and solving do not allocate (dense
+//! factorisations above order [`DENSE_OWN`] go through faer with preallocated scratch).
 
 use crate::ConeKind;
 use crate::cones::Scaling;
 use crate::data::{Data, norm_inf};
-use faer::Accum;
+use crate::dense;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt;
-use faer::linalg::matmul::matmul;
 use faer::prelude::*;
+
+/// Saddle matrices up to this order are factored by the hand-written `LDLᵀ`.
+const DENSE_OWN: usize = 96;
+/// Dynamic regularisation: pivots below `EPS` (relative) become `±DELTA` (relative).
+const EPS: f64 = 1e-13;
+const DELTA: f64 = 1e-7;
+
+/// Which reduced system to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum KktMethod {
+    /// Separable when the structure allows it and it is cheaper, dense otherwise.
+    #[default]
+    Auto,
+    /// Always the dense saddle system.
+    Dense,
+    /// The block-diagonal Schur complement (falls back to dense if the structure is absent).
+    Separable,
+}
+
+/// A group of variables whose cone blocks touch no other variable.
+#[derive(Clone, Debug)]
+struct Group {
+    vars: Vec<usize>,
+    /// Offset of the group's `k × k` factor in `Kkt::mg`.
+    off: usize,
+}
+
+enum Mode {
+    Dense {
+        dim: usize,
+        /// Factor of `S K S` (`L` below the diagonal, `D` on it).
+        K: Vec<f64>,
+        /// Ruiz equilibration.
+        S: Vec<f64>,
+        faer_mem: Option<MemBuffer>,
+    },
+    Separable {
+        groups: Vec<Group>,
+        /// `var → (group, local index)`.
+        local: Vec<(usize, usize)>,
+        /// Per-group factors, concatenated.
+        mg: Vec<f64>,
+        /// Per-group Jacobi scaling of `M_g` (by variable).
+        js: Vec<f64>,
+        /// Equality rows, dense `m_eq × n` (row-major).
+        E: Vec<f64>,
+        /// `Y = M^{-1} Eᵀ`, `n × m_eq` column-major.
+        Y: Vec<f64>,
+        /// Factor of `E M^{-1} Eᵀ + δI` (`m_eq × m_eq`) and its Jacobi scaling.
+        sch: Vec<f64>,
+        ss: Vec<f64>,
+    },
+}
 
 pub(crate) struct Kkt {
     n: usize,
-    /// `L D Lᵀ` of the regularised matrix: unit `L` below the diagonal, `D` on it.
-    factor: Mat<f64>,
-    /// The equilibration `S` (the factored matrix is `S K S`).
-    S: Vec<f64>,
-    /// Pivots that the factorisation had to replace (dynamic regularisation).
+    m_eq: usize,
+    mode: Mode,
+    /// Pivots the last factorisation had to replace.
     pub regularised_pivots: usize,
     refine_steps: usize,
+    static_reg: f64,
+    // buffers
+    rhs: Vec<f64>,
+    t: Vec<f64>,
+    at: Vec<f64>,
+    adx: Vec<f64>,
+    ex: Vec<f64>,
+    ez: Vec<f64>,
+    cx: Vec<f64>,
+    cz: Vec<f64>,
+    hz: Vec<f64>,
+    tmp: Vec<f64>,
+    T: Vec<f64>,
+    Aj: Vec<f64>,
+    QA: Vec<f64>,
+    u: Vec<f64>,
+}
+
+/// Groups of variables connected through cone blocks (union-find), if every variable is in
+/// some cone block and there are at least two groups.
+/// Groups and, per variable, its `(group, local index)`.
+type Grouping = (Vec<Group>, Vec<(usize, usize)>);
+
+fn find_groups(data: &Data) -> Option<Grouping> {
+    let n = data.n;
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    let mut covered = vec![false; n];
+    for blk in data.blocks.iter().filter(|b| b.kind != ConeKind::Zero) {
+        let mut first: Option<usize> = None;
+        let mut join = |v: usize, parent: &mut Vec<usize>| {
+            covered[v] = true;
+            match first {
+                None => first = Some(v),
+                Some(f) => {
+                    let (a, b) = (root(parent, f), root(parent, v));
+                    if a != b {
+                        parent[a] = b;
+                    }
+                }
+            }
+        };
+        for row in &blk.rows {
+            for &(v, _) in row {
+                join(v, &mut parent);
+            }
+        }
+        for col in &blk.cols {
+            join(col.var, &mut parent);
+        }
+    }
+    if covered.iter().any(|c| !c) {
+        return None;
+    }
+    let mut id = vec![usize::MAX; n];
+    let mut groups: Vec<Group> = Vec::new();
+    let mut local = vec![(0, 0); n];
+    for v in 0..n {
+        let r = root(&mut parent, v);
+        if id[r] == usize::MAX {
+            id[r] = groups.len();
+            groups.push(Group {
+                vars: Vec::new(),
+                off: 0,
+            });
+        }
+        let g = id[r];
+        local[v] = (g, groups[g].vars.len());
+        groups[g].vars.push(v);
+    }
+    if groups.len() < 2 {
+        return None;
+    }
+    let mut off = 0;
+    for g in &mut groups {
+        g.off = off;
+        off += g.vars.len() * g.vars.len();
+    }
+    Some((groups, local))
 }
 
 impl Kkt {
-    pub fn assemble(
-        data: &Data,
-        scalings: &[Scaling],
-        static_reg: f64,
-        refine_steps: usize,
-    ) -> Kkt {
+    pub fn new(data: &Data, method: KktMethod, static_reg: f64, refine_steps: usize) -> Kkt {
         let n = data.n;
-        let dim = n + data.m_eq;
-        let mut K0 = Mat::<f64>::zeros(dim, dim);
-        for (blk, sc) in data.blocks.iter().zip(scalings) {
-            match (blk.kind, sc) {
-                (ConeKind::Zero, _) => {
+        let m_eq = data.m_eq;
+        let dim = n + m_eq;
+        let maxd = data
+            .blocks
+            .iter()
+            .filter(|b| b.kind == ConeKind::Psd)
+            .map(|b| b.dim)
+            .max()
+            .unwrap_or(0);
+        let groups = match method {
+            KktMethod::Dense => None,
+            KktMethod::Auto | KktMethod::Separable => find_groups(data).filter(|(g, _)| {
+                let kmax = g.iter().map(|g| g.vars.len()).max().unwrap_or(0);
+                method == KktMethod::Separable || 2 * kmax <= n
+            }),
+        };
+        let mode = match groups {
+            Some((groups, local)) => {
+                let size: usize = groups.iter().map(|g| g.vars.len() * g.vars.len()).sum();
+                let mut E = vec![0.0; m_eq * n];
+                for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
                     for (i, row) in blk.rows.iter().enumerate() {
-                        let r = n + blk.eq_off + i;
-                        for &(var, val) in row {
-                            K0[(r, var)] += val;
-                            K0[(var, r)] += val;
+                        for &(v, val) in row {
+                            E[(blk.eq_off + i) * n + v] += val;
                         }
                     }
                 }
-                (ConeKind::NonNeg, Scaling::NonNeg { w, .. }) => {
+                Mode::Separable {
+                    groups,
+                    local,
+                    mg: vec![0.0; size],
+                    js: vec![1.0; n],
+                    E,
+                    Y: vec![0.0; n * m_eq],
+                    sch: vec![0.0; m_eq * m_eq],
+                    ss: vec![1.0; m_eq],
+                }
+            }
+            None => Mode::Dense {
+                dim,
+                K: vec![0.0; dim * dim],
+                S: vec![1.0; dim],
+                faer_mem: (dim > DENSE_OWN).then(|| {
+                    MemBuffer::new(ldlt::factor::cholesky_in_place_scratch::<f64>(
+                        dim,
+                        Par::Seq,
+                        Default::default(),
+                    ))
+                }),
+            },
+        };
+        let len = data.len;
+        Kkt {
+            n,
+            m_eq,
+            mode,
+            regularised_pivots: 0,
+            refine_steps,
+            static_reg,
+            rhs: vec![0.0; dim],
+            t: vec![0.0; len],
+            at: vec![0.0; n],
+            adx: vec![0.0; len],
+            ex: vec![0.0; n],
+            ez: vec![0.0; len],
+            cx: vec![0.0; n],
+            cz: vec![0.0; len],
+            hz: vec![0.0; len],
+            tmp: vec![0.0; maxd * maxd],
+            T: vec![0.0; maxd * maxd],
+            Aj: vec![0.0; maxd * maxd],
+            QA: vec![0.0; maxd * maxd],
+            u: vec![0.0; n.max(m_eq)],
+        }
+    }
+
+    /// True when the separable (block-diagonal) method is in use.
+    pub fn is_separable(&self) -> bool {
+        matches!(self.mode, Mode::Separable { .. })
+    }
+
+    /// Adds the cone blocks' contributions to `M`; `put(i, j, v)` adds `v` at `M_ij`.
+    fn accumulate_m(
+        data: &Data,
+        scalings: &[Scaling],
+        bufs: (&mut [f64], &mut [f64], &mut [f64]),
+        mut put: impl FnMut(usize, usize, f64),
+    ) {
+        let (T, Aj, QA) = bufs;
+        for (blk, sc) in data.blocks.iter().zip(scalings) {
+            match blk.kind {
+                ConeKind::Zero => {}
+                ConeKind::NonNeg => {
                     for (i, row) in blk.rows.iter().enumerate() {
-                        let h = 1.0 / (w[i] * w[i]);
+                        let h = 1.0 / sc.w2(i);
                         for &(p, ap) in row {
                             for &(q, aq) in row {
-                                K0[(p, q)] += h * ap * aq;
+                                put(p, q, h * ap * aq);
                             }
                         }
                     }
                 }
-                (ConeKind::Psd, Scaling::Psd { d, Q, .. }) => {
-                    let d = *d;
-                    let mut Aj = Mat::<f64>::zeros(d, d);
-                    let mut T = Mat::<f64>::zeros(d, d);
-                    let mut QA = Mat::<f64>::zeros(d, d);
+                ConeKind::Psd => {
+                    let d = blk.dim;
+                    let Q = &sc.Q;
+                    let (T, Aj, QA) = (&mut T[..d * d], &mut Aj[..d * d], &mut QA[..d * d]);
                     for cj in &blk.cols {
                         // T = Q A_j Q, by rank-2 updates when A_j is sparse.
                         if cj.entries.len() < d {
                             T.fill(0.0);
                             for &(k, l, v) in &cj.entries {
                                 for c in 0..d {
-                                    let (qlc, qkc) = (Q[(l, c)], Q[(k, c)]);
+                                    let (qlc, qkc) = (Q[l + c * d], Q[k + c * d]);
                                     for r in 0..d {
-                                        T[(r, c)] += v * Q[(r, k)] * qlc;
+                                        T[r + c * d] += v * Q[r + k * d] * qlc;
                                         if k != l {
-                                            T[(r, c)] += v * Q[(r, l)] * qkc;
+                                            T[r + c * d] += v * Q[r + l * d] * qkc;
                                         }
                                     }
                                 }
@@ -95,122 +310,324 @@ impl Kkt {
                         } else {
                             Aj.fill(0.0);
                             for &(k, l, v) in &cj.entries {
-                                Aj[(k, l)] += v;
+                                Aj[k + l * d] += v;
                                 if k != l {
-                                    Aj[(l, k)] += v;
+                                    Aj[l + k * d] += v;
                                 }
                             }
-                            matmul(
-                                QA.as_mut(),
-                                Accum::Replace,
-                                Q.as_ref(),
-                                Aj.as_ref(),
-                                1.0,
-                                Par::Seq,
-                            );
-                            matmul(
-                                T.as_mut(),
-                                Accum::Replace,
-                                QA.as_ref(),
-                                Q.as_ref(),
-                                1.0,
-                                Par::Seq,
-                            );
+                            if d <= dense::SMALL {
+                                dense::matmul(Q, Aj, QA, d);
+                                dense::matmul(QA, Q, T, d);
+                            } else {
+                                use crate::cones::{mat_mut, mat_ref};
+                                use faer::Accum;
+                                use faer::linalg::matmul::matmul;
+                                matmul(
+                                    mat_mut(QA, d),
+                                    Accum::Replace,
+                                    mat_ref(Q, d),
+                                    mat_ref(Aj, d),
+                                    1.0,
+                                    Par::Seq,
+                                );
+                                matmul(
+                                    mat_mut(T, d),
+                                    Accum::Replace,
+                                    mat_ref(QA, d),
+                                    mat_ref(Q, d),
+                                    1.0,
+                                    Par::Seq,
+                                );
+                            }
                         }
                         for ci in &blk.cols {
                             let mut m = 0.0;
                             for &(k, l, v) in &ci.entries {
                                 m += if k == l {
-                                    v * T[(k, l)]
+                                    v * T[k + l * d]
                                 } else {
-                                    v * (T[(k, l)] + T[(l, k)])
+                                    v * (T[k + l * d] + T[l + k * d])
                                 };
                             }
-                            K0[(ci.var, cj.var)] += m;
+                            put(ci.var, cj.var, m);
                         }
                     }
                 }
-                _ => unreachable!("scaling kind matches block kind"),
             }
-        }
-        // Symmetrise M (PSD contributions are symmetric only up to rounding).
-        for c in 0..n {
-            for r in 0..c {
-                let m = 0.5 * (K0[(r, c)] + K0[(c, r)]);
-                K0[(r, c)] = m;
-                K0[(c, r)] = m;
-            }
-        }
-        // Ruiz equilibration: K̃ = S K S with S diagonal, so that every row of K̃ has unit
-        // max-norm. Near the end the Schur complement mixes entries of order 1/μ (blocks at
-        // their apex) with entries of order 1; regularisation thresholds are only meaningful
-        // on the equilibrated matrix.
-        let mut S = vec![1.0f64; dim];
-        let mut K = K0.clone();
-        for _ in 0..8 {
-            let mut done = true;
-            for i in 0..dim {
-                let r = (0..dim).fold(0.0f64, |m, j| m.max(K[(i, j)].abs()));
-                let f = if r > 0.0 && r.is_finite() {
-                    1.0 / r.sqrt()
-                } else {
-                    1.0
-                };
-                if (f - 1.0).abs() > 1e-2 {
-                    done = false;
-                }
-                S[i] *= f;
-                for j in 0..dim {
-                    K[(i, j)] *= f;
-                    K[(j, i)] *= f;
-                }
-            }
-            if done {
-                break;
-            }
-        }
-        for i in 0..dim {
-            K[(i, i)] += if i < n { static_reg } else { -static_reg };
-        }
-        // Quasi-definite LDLᵀ with the expected pivot signs (+ on M, − on equality rows); a
-        // pivot that is tiny or has the wrong sign is replaced (dynamic regularisation, as
-        // Clarabel does with QDLDL).
-        let signs: Vec<i8> = (0..dim).map(|i| if i < n { 1 } else { -1 }).collect();
-        let par = Par::Seq;
-        let mut mem = MemBuffer::new(ldlt::factor::cholesky_in_place_scratch::<f64>(
-            dim,
-            par,
-            Default::default(),
-        ));
-        let info = ldlt::factor::cholesky_in_place(
-            K.as_mut(),
-            ldlt::factor::LdltRegularization {
-                dynamic_regularization_signs: Some(&signs),
-                dynamic_regularization_delta: 1e-7,
-                dynamic_regularization_epsilon: 1e-13,
-            },
-            par,
-            MemStack::new(&mut mem),
-            Default::default(),
-        );
-        let regularised_pivots = match info {
-            Ok(i) => i.dynamic_regularization_count,
-            Err(_) => dim,
-        };
-        Kkt {
-            n,
-            factor: K,
-            S,
-            regularised_pivots,
-            refine_steps,
         }
     }
 
+    /// Assembles and factors the reduced system at the given scalings.
+    pub fn factor(&mut self, data: &Data, scalings: &[Scaling]) {
+        let (n, m_eq) = (self.n, self.m_eq);
+        let bufs = (&mut self.T[..], &mut self.Aj[..], &mut self.QA[..]);
+        let reg = self.static_reg;
+        match &mut self.mode {
+            Mode::Dense {
+                dim,
+                K,
+                S,
+                faer_mem,
+            } => {
+                let dim = *dim;
+                K.fill(0.0);
+                for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+                    for (i, row) in blk.rows.iter().enumerate() {
+                        let r = n + blk.eq_off + i;
+                        for &(var, val) in row {
+                            K[r + var * dim] += val;
+                            K[var + r * dim] += val;
+                        }
+                    }
+                }
+                Self::accumulate_m(data, scalings, bufs, |i, j, v| K[i + j * dim] += v);
+                for c in 0..n {
+                    for r in 0..c {
+                        let m = 0.5 * (K[r + c * dim] + K[c + r * dim]);
+                        K[r + c * dim] = m;
+                        K[c + r * dim] = m;
+                    }
+                }
+                // Ruiz equilibration: S K S with unit row max-norms. Near the end the Schur
+                // complement mixes entries of order 1/μ (blocks at their apex) with entries
+                // of order 1; regularisation thresholds only mean something after it.
+                S.fill(1.0);
+                for _ in 0..8 {
+                    let mut done = true;
+                    for i in 0..dim {
+                        let r = (0..dim).fold(0.0f64, |m, j| m.max(K[i + j * dim].abs()));
+                        let f = if r > 0.0 && r.is_finite() {
+                            1.0 / r.sqrt()
+                        } else {
+                            1.0
+                        };
+                        if (f - 1.0).abs() > 1e-2 {
+                            done = false;
+                        }
+                        S[i] *= f;
+                        for j in 0..dim {
+                            K[i + j * dim] *= f;
+                            K[j + i * dim] *= f;
+                        }
+                    }
+                    if done {
+                        break;
+                    }
+                }
+                for i in 0..dim {
+                    K[i + i * dim] += if i < n { reg } else { -reg };
+                }
+                self.regularised_pivots = match faer_mem {
+                    None => dense::ldlt(K, dim, |i| if i < n { 1.0 } else { -1.0 }, EPS, DELTA),
+                    Some(mem) => {
+                        let signs: Vec<i8> = (0..dim).map(|i| if i < n { 1 } else { -1 }).collect();
+                        let info = ldlt::factor::cholesky_in_place(
+                            MatMut::from_column_major_slice_mut(K, dim, dim),
+                            ldlt::factor::LdltRegularization {
+                                dynamic_regularization_signs: Some(&signs),
+                                dynamic_regularization_delta: DELTA,
+                                dynamic_regularization_epsilon: EPS,
+                            },
+                            Par::Seq,
+                            MemStack::new(mem),
+                            Default::default(),
+                        );
+                        info.map(|i| i.dynamic_regularization_count).unwrap_or(dim)
+                    }
+                };
+            }
+            Mode::Separable {
+                groups,
+                local,
+                mg,
+                js,
+                E,
+                Y,
+                sch,
+                ss,
+            } => {
+                mg.fill(0.0);
+                let (groups, local) = (&*groups, &*local);
+                Self::accumulate_m(data, scalings, bufs, |i, j, v| {
+                    let ((g, a), (_, b)) = (local[i], local[j]);
+                    let k = groups[g].vars.len();
+                    mg[groups[g].off + a + b * k] += v;
+                });
+                let mut count = 0;
+                for g in groups {
+                    let k = g.vars.len();
+                    let m = &mut mg[g.off..g.off + k * k];
+                    // Jacobi scaling, then LDLᵀ with positive pivots.
+                    for a in 0..k {
+                        let d = m[a + a * k];
+                        js[g.vars[a]] = if d > 0.0 && d.is_finite() {
+                            1.0 / d.sqrt()
+                        } else {
+                            1.0
+                        };
+                    }
+                    for b in 0..k {
+                        for a in 0..k {
+                            m[a + b * k] *= js[g.vars[a]] * js[g.vars[b]];
+                        }
+                        m[b + b * k] += reg;
+                    }
+                    count += dense::ldlt(m, k, |_| 1.0, EPS, DELTA);
+                }
+                // Y = M^{-1} Eᵀ, then S = E Y.
+                for i in 0..m_eq {
+                    let y = &mut Y[i * n..(i + 1) * n];
+                    y.copy_from_slice(&E[i * n..(i + 1) * n]);
+                    Self::solve_m(groups, mg, js, y, &mut self.u);
+                }
+                for j in 0..m_eq {
+                    for i in 0..m_eq {
+                        let e = &E[i * n..(i + 1) * n];
+                        sch[i + j * m_eq] = dense_dot(e, &Y[j * n..(j + 1) * n]);
+                    }
+                }
+                for i in 0..m_eq {
+                    let d = sch[i + i * m_eq];
+                    ss[i] = if d > 0.0 && d.is_finite() {
+                        1.0 / d.sqrt()
+                    } else {
+                        1.0
+                    };
+                }
+                for j in 0..m_eq {
+                    for i in 0..m_eq {
+                        sch[i + j * m_eq] *= ss[i] * ss[j];
+                    }
+                    sch[j + j * m_eq] += reg;
+                }
+                count += dense::ldlt(sch, m_eq, |_| 1.0, EPS, DELTA);
+                self.regularised_pivots = count;
+            }
+        }
+    }
+
+    /// `y ← M^{-1} y` with the per-group factors (`u` is scratch).
+    fn solve_m(groups: &[Group], mg: &[f64], js: &[f64], y: &mut [f64], u: &mut [f64]) {
+        for g in groups {
+            let k = g.vars.len();
+            let u = &mut u[..k];
+            for (a, &v) in g.vars.iter().enumerate() {
+                u[a] = y[v] * js[v];
+            }
+            dense::ldlt_solve(&mg[g.off..g.off + k * k], k, u);
+            for (a, &v) in g.vars.iter().enumerate() {
+                y[v] = u[a] * js[v];
+            }
+        }
+    }
+
+    /// Solves the reduced system in place: `v` holds `[r1; r2]` on entry, `[Δx; Δz_eq]` on exit.
+    fn solve_saddle(&mut self, v: &mut [f64]) {
+        let (n, m_eq) = (self.n, self.m_eq);
+        match &mut self.mode {
+            Mode::Dense { dim, K, S, .. } => {
+                let dim = *dim;
+                for i in 0..dim {
+                    v[i] *= S[i];
+                }
+                if dim > DENSE_OWN {
+                    let L = MatRef::from_column_major_slice(K, dim, dim);
+                    ldlt::solve::solve_in_place(
+                        L,
+                        L.diagonal(),
+                        MatMut::from_column_major_slice_mut(&mut v[..dim], dim, 1),
+                        Par::Seq,
+                        MemStack::new(&mut []),
+                    );
+                } else {
+                    dense::ldlt_solve(K, dim, &mut v[..dim]);
+                }
+                for i in 0..dim {
+                    v[i] *= S[i];
+                }
+            }
+            Mode::Separable {
+                groups,
+                mg,
+                js,
+                E,
+                Y,
+                sch,
+                ss,
+                ..
+            } => {
+                // u = M^{-1} r1;  (E M^{-1} Eᵀ) Δy = E u − r2;  Δx = u − Y Δy.
+                let (x, y) = v.split_at_mut(n);
+                Self::solve_m(groups, mg, js, x, &mut self.u);
+                for i in 0..m_eq {
+                    y[i] = (dense_dot(&E[i * n..(i + 1) * n], x) - y[i]) * ss[i];
+                }
+                dense::ldlt_solve(sch, m_eq, y);
+                for i in 0..m_eq {
+                    y[i] *= ss[i];
+                    let yi = y[i];
+                    let col = &Y[i * n..(i + 1) * n];
+                    for k in 0..n {
+                        x[k] -= col[k] * yi;
+                    }
+                }
+            }
+        }
+    }
+
+    /// One solve through the reduced system (no refinement).
+    fn solve_reduced(
+        &mut self,
+        data: &Data,
+        scalings: &[Scaling],
+        rx: &[f64],
+        rz: &[f64],
+        dx: &mut [f64],
+        dz: &mut [f64],
+    ) {
+        let n = self.n;
+        // t = H^{-1} r_z on cone blocks, 0 on Zero blocks.
+        for (blk, sc) in data.blocks.iter().zip(scalings) {
+            let rng = blk.off..blk.off + blk.len();
+            if blk.kind == ConeKind::Zero {
+                self.t[rng].fill(0.0);
+            } else {
+                sc.h_inv(&rz[rng.clone()], &mut self.t[rng], &mut self.tmp);
+            }
+        }
+        data.at_mul(&self.t, &mut self.at);
+        let mut rhs = std::mem::take(&mut self.rhs);
+        for i in 0..n {
+            rhs[i] = rx[i] + self.at[i];
+        }
+        for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+            for i in 0..blk.dim {
+                rhs[n + blk.eq_off + i] = rz[blk.off + i];
+            }
+        }
+        self.solve_saddle(&mut rhs);
+        dx.copy_from_slice(&rhs[..n]);
+        data.a_mul(dx, &mut self.adx);
+        for (blk, sc) in data.blocks.iter().zip(scalings) {
+            let rng = blk.off..blk.off + blk.len();
+            if blk.kind == ConeKind::Zero {
+                for i in 0..blk.dim {
+                    dz[blk.off + i] = rhs[n + blk.eq_off + i];
+                }
+            } else {
+                sc.h_inv(&self.adx[rng.clone()], &mut dz[rng.clone()], &mut self.tmp);
+                for k in rng {
+                    dz[k] -= self.t[k];
+                }
+            }
+        }
+        self.rhs = rhs;
+    }
+
     /// Solves the KKT system for `(Δx, Δz)` given `(r_x, r_z)` (flat `r_z`), refining the
-    /// answer against the full, unregularised system: the reduced system loses accuracy when
-    /// `H` is ill-conditioned (a block near its apex), the full residual says by how much.
+    /// answer against the full, unregularised system.
     pub fn solve(
-        &self,
+        &mut self,
         data: &Data,
         scalings: &[Scaling],
         rx: &[f64],
@@ -221,12 +638,9 @@ impl Kkt {
         self.solve_reduced(data, scalings, rx, rz, dx, dz);
         let n = self.n;
         let scale = 1.0 + norm_inf(rx).max(norm_inf(rz));
-        let mut ex = vec![0.0; n];
-        let mut ez = vec![0.0; data.len];
-        let mut cx = vec![0.0; n];
-        let mut cz = vec![0.0; data.len];
-        let mut hz = vec![0.0; data.len];
         let mut last = f64::INFINITY;
+        let (mut ex, mut ez) = (std::mem::take(&mut self.ex), std::mem::take(&mut self.ez));
+        let (mut cx, mut cz) = (std::mem::take(&mut self.cx), std::mem::take(&mut self.cz));
         for _ in 0..self.refine_steps {
             // e_x = r_x − AᵀΔz,  e_z = r_z − (AΔx − HΔz)
             data.at_mul(dz, &mut ex);
@@ -237,16 +651,17 @@ impl Kkt {
             for (blk, sc) in data.blocks.iter().zip(scalings) {
                 let rng = blk.off..blk.off + blk.len();
                 if blk.kind != ConeKind::Zero {
-                    sc.h(&dz[rng.clone()], &mut hz[rng.clone()]);
+                    sc.h(&dz[rng.clone()], &mut self.hz[rng.clone()], &mut self.tmp);
                 } else {
-                    hz[rng].fill(0.0);
+                    self.hz[rng].fill(0.0);
                 }
             }
             for k in 0..data.len {
-                ez[k] = rz[k] - (ez[k] - hz[k]);
+                ez[k] = rz[k] - (ez[k] - self.hz[k]);
             }
             let e = norm_inf(&ex).max(norm_inf(&ez));
-            if e.is_nan() || e >= last || e <= 1e-15 * scale {
+            // Stop at rounding level, or when a step no longer halves the residual.
+            if e.is_nan() || e >= 0.5 * last || e <= 1e-14 * scale {
                 break;
             }
             last = e;
@@ -258,75 +673,10 @@ impl Kkt {
                 dz[k] += cz[k];
             }
         }
+        (self.ex, self.ez, self.cx, self.cz) = (ex, ez, cx, cz);
     }
+}
 
-    fn factor_solve(&self, v: &mut Col<f64>) {
-        let L = self.factor.as_ref();
-        for (i, s) in self.S.iter().enumerate() {
-            v[i] *= s;
-        }
-        ldlt::solve::solve_in_place(
-            L,
-            L.diagonal(),
-            v.as_mat_mut(),
-            Par::Seq,
-            MemStack::new(&mut []),
-        );
-        for (i, s) in self.S.iter().enumerate() {
-            v[i] *= s;
-        }
-    }
-
-    /// One solve through the reduced system (no refinement).
-    fn solve_reduced(
-        &self,
-        data: &Data,
-        scalings: &[Scaling],
-        rx: &[f64],
-        rz: &[f64],
-        dx: &mut [f64],
-        dz: &mut [f64],
-    ) {
-        let n = self.n;
-        // t = H^{-1} r_z on cone blocks, 0 on Zero blocks.
-        let mut t = vec![0.0; data.len];
-        for (blk, sc) in data.blocks.iter().zip(scalings) {
-            if blk.kind != ConeKind::Zero {
-                let rng = blk.off..blk.off + blk.len();
-                sc.h_inv(&rz[rng.clone()], &mut t[rng]);
-            }
-        }
-        let mut at = vec![0.0; n];
-        data.at_mul(&t, &mut at);
-        let dim = n + data.m_eq;
-        let mut rhs = Col::<f64>::zeros(dim);
-        for i in 0..n {
-            rhs[i] = rx[i] + at[i];
-        }
-        for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
-            for i in 0..blk.dim {
-                rhs[n + blk.eq_off + i] = rz[blk.off + i];
-            }
-        }
-        let mut v = rhs.clone();
-        self.factor_solve(&mut v);
-        for i in 0..n {
-            dx[i] = v[i];
-        }
-        let mut adx = vec![0.0; data.len];
-        data.a_mul(dx, &mut adx);
-        for (blk, sc) in data.blocks.iter().zip(scalings) {
-            let rng = blk.off..blk.off + blk.len();
-            if blk.kind == ConeKind::Zero {
-                for i in 0..blk.dim {
-                    dz[blk.off + i] = v[n + blk.eq_off + i];
-                }
-            } else {
-                sc.h_inv(&adx[rng.clone()], &mut dz[rng.clone()]);
-                for k in rng {
-                    dz[k] -= t[k];
-                }
-            }
-        }
-    }
+fn dense_dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

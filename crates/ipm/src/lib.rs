@@ -15,6 +15,7 @@
 
 mod cones;
 mod data;
+mod dense;
 pub mod io;
 mod kkt;
 pub mod problem;
@@ -22,7 +23,8 @@ pub mod settings;
 pub mod solution;
 mod solver;
 
+pub use kkt::KktMethod;
 pub use problem::{Block, ConeKind, ConicProblem, Entry, ProblemError};
 pub use settings::{Settings, SettingsError, Variant};
 pub use solution::{Info, Solution, Status};
-pub use solver::{SolveError, solve};
+pub use solver::{SolveError, solve, solve_warm};

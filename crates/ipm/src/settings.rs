@@ -43,6 +43,9 @@ pub struct Settings {
     /// Reduced tolerance: a run that stalls or hits the iteration limit at a point whose
     /// residuals and relative gap are all below this is reported `AlmostOptimal` (default 1e-6).
     pub tol_reduced: f64,
+    /// How the reduced KKT system is solved (default: separable when the cone blocks split
+    /// the variables into groups, as in the full-space grasp problem; dense otherwise).
+    pub kkt: crate::KktMethod,
     /// Print a per-iteration table to stderr (default false).
     pub verbose: bool,
 }
@@ -60,6 +63,7 @@ impl Default for Settings {
             static_reg: 1e-13,
             refine_steps: 10,
             tol_reduced: 1e-6,
+            kkt: crate::KktMethod::Auto,
             verbose: false,
         }
     }

@@ -14,6 +14,9 @@
 //! `Δτ` from the last two equations. Mehrotra predictor-corrector by default; the thesis' basic
 //! method (fixed `σ`, Antoniou & Lu Algorithm 14.1) on request. One step length `α` for all
 //! variables (the embedding couples them through `τ`), `α = min(1, γ α_max)`.
+//!
+//! Every buffer is allocated once in [`Work::new`]; the iterations themselves do not allocate
+//! for problems whose PSD blocks have order ≤ `dense::SMALL` (all grasp models).
 
 use crate::cones::{Scaling, jordan, min_eig};
 use crate::data::{Data, dot, norm_inf};
@@ -32,6 +35,9 @@ pub enum SolveError {
     /// A setting is out of range.
     #[error(transparent)]
     Settings(#[from] SettingsError),
+    /// A warm start whose sizes do not match the problem.
+    #[error("warm start does not fit the problem: {0}")]
+    WarmStart(String),
 }
 
 /// Solves `problem` and reports how the solve ended in [`Solution::status`].
@@ -49,7 +55,51 @@ pub fn solve(problem: &ConicProblem, settings: &Settings) -> Result<Solution, So
     problem.validate()?;
     settings.validate()?;
     let data = Data::new(problem);
-    Ok(Ipm::new(&data, settings).run())
+    let mut ipm = Ipm::new(&data, settings);
+    Ok(ipm.run(None))
+}
+
+/// Solves `problem` starting from a previous solution of a problem of the same shape (a
+/// neighbouring vertex of an uncertainty sweep, the previous control cycle): `x`, `s` and `z`
+/// are taken over and pushed back into the interior of the cone, `τ = κ = 1`. Falls back to
+/// nothing: if the start does not fit, it is an error.
+pub fn solve_warm(
+    problem: &ConicProblem,
+    settings: &Settings,
+    start: &Solution,
+) -> Result<Solution, SolveError> {
+    problem.validate()?;
+    settings.validate()?;
+    let data = Data::new(problem);
+    if start.x.len() != data.n
+        || start.s.len() != data.blocks.len()
+        || start.z.len() != data.blocks.len()
+        || data
+            .blocks
+            .iter()
+            .zip(&start.s)
+            .any(|(b, s)| s.len() != b.len())
+        || data
+            .blocks
+            .iter()
+            .zip(&start.z)
+            .any(|(b, z)| z.len() != b.len())
+    {
+        return Err(SolveError::WarmStart("sizes differ".into()));
+    }
+    let flat = |v: &[Vec<f64>]| v.iter().flatten().copied().collect::<Vec<f64>>();
+    let p = Point {
+        x: start.x.clone(),
+        s: flat(&start.s),
+        z: flat(&start.z),
+        tau: 1.0,
+        kappa: 1.0,
+    };
+    if !p.x.iter().chain(&p.s).chain(&p.z).all(|v| v.is_finite()) {
+        return Err(SolveError::WarmStart("non-finite values".into()));
+    }
+    let mut ipm = Ipm::new(&data, settings);
+    Ok(ipm.run(Some(p)))
 }
 
 /// The iterate of the embedding.
@@ -83,15 +133,9 @@ impl Direction {
     }
 }
 
-struct Ipm<'a> {
-    data: &'a Data,
-    st: &'a Settings,
-}
-
 /// Residuals and objectives at the current point, normalised by τ.
+#[derive(Default)]
 struct Measures {
-    rx: Vec<f64>,
-    rz: Vec<f64>,
     rtau: f64,
     pobj: f64,
     dobj: f64,
@@ -100,6 +144,87 @@ struct Measures {
     gap_abs: f64,
     gap_rel: f64,
     mu: f64,
+}
+
+/// All buffers of one solve.
+struct Work {
+    scal: Vec<Scaling>,
+    kkt: Kkt,
+    rx: Vec<f64>,
+    rz: Vec<f64>,
+    x1: Vec<f64>,
+    z1: Vec<f64>,
+    x2: Vec<f64>,
+    z2: Vec<f64>,
+    mq: Vec<f64>,
+    srx: Vec<f64>,
+    srz: Vec<f64>,
+    wl: Vec<f64>,
+    tmp: Vec<f64>,
+    tmp2: Vec<f64>,
+    ds: Vec<f64>,
+    s_t: Vec<f64>,
+    z_t: Vec<f64>,
+    blk: Vec<f64>,
+    dir: Direction,
+    aff: Direction,
+    best: Point,
+    best_info: Info,
+    best_merit: f64,
+}
+
+impl Work {
+    fn new(data: &Data, st: &Settings) -> Work {
+        let (n, len) = (data.n, data.len);
+        let maxd = data
+            .blocks
+            .iter()
+            .filter(|b| b.kind == ConeKind::Psd)
+            .map(|b| b.dim)
+            .max()
+            .unwrap_or(0);
+        let z = || vec![0.0; len];
+        Work {
+            scal: data
+                .blocks
+                .iter()
+                .map(|b| Scaling::new(b.kind, b.dim))
+                .collect(),
+            kkt: Kkt::new(data, st.kkt, st.static_reg, st.refine_steps),
+            rx: vec![0.0; n],
+            rz: z(),
+            x1: vec![0.0; n],
+            z1: z(),
+            x2: vec![0.0; n],
+            z2: z(),
+            mq: data.q.iter().map(|v| -v).collect(),
+            srx: vec![0.0; n],
+            srz: z(),
+            wl: z(),
+            tmp: z(),
+            tmp2: z(),
+            ds: z(),
+            s_t: z(),
+            z_t: z(),
+            blk: vec![0.0; maxd * maxd],
+            dir: Direction::zeros(n, len),
+            aff: Direction::zeros(n, len),
+            best: Point {
+                x: vec![0.0; n],
+                s: z(),
+                z: z(),
+                tau: 1.0,
+                kappa: 1.0,
+            },
+            best_info: Info::default(),
+            best_merit: f64::INFINITY,
+        }
+    }
+}
+
+struct Ipm<'a> {
+    data: &'a Data,
+    st: &'a Settings,
 }
 
 impl<'a> Ipm<'a> {
@@ -130,13 +255,15 @@ impl<'a> Ipm<'a> {
     }
 
     /// Smallest eigenvalue of `v` over the cone blocks (∞ when there are none).
-    fn min_eig(&self, v: &[f64]) -> f64 {
+    fn min_eig(&self, v: &[f64], scratch: &mut [f64]) -> f64 {
         let mut m = f64::INFINITY;
         for (kind, d, rng) in self.kinds() {
             match kind {
                 ConeKind::Zero => {}
                 ConeKind::NonNeg => m = v[rng].iter().fold(m, |a, &x| a.min(x)),
-                ConeKind::Psd => m = m.min(min_eig(&v[rng], d).unwrap_or(f64::NEG_INFINITY)),
+                ConeKind::Psd => {
+                    m = m.min(min_eig(&v[rng], d, scratch).unwrap_or(f64::NEG_INFINITY))
+                }
             }
         }
         m
@@ -144,36 +271,45 @@ impl<'a> Ipm<'a> {
 
     /// Pushes `v` into the interior of `K` the way CVXOPT does: if it is not clearly inside,
     /// add `(1 + t) e` with `t = −λ_min`.
-    fn shift_into_cone(&self, v: &mut [f64]) {
-        let t = -self.min_eig(v);
+    fn shift_into_cone(&self, v: &mut [f64], scratch: &mut [f64]) {
+        let t = -self.min_eig(v, scratch);
         if t.is_finite() && t >= -1e-8 * norm_inf(v).max(1.0) {
             self.add_identity(v, 1.0 + t);
         }
     }
 
-    fn initial_point(&self) -> Option<Point> {
+    /// Moves a warm start's `s` and `z` into the interior: `+ ω e` with `ω` a small fraction
+    /// of their size, or more if they are outside.
+    fn recentre_warm(&self, v: &mut [f64], scratch: &mut [f64]) {
+        let omega = 1e-2 * (1.0 + norm_inf(v)).sqrt();
+        let t = -self.min_eig(v, scratch);
+        if t.is_finite() {
+            self.add_identity(v, omega + t.max(0.0));
+        }
+    }
+
+    fn initial_point(&self, w: &mut Work) -> Option<Point> {
         let d = self.data;
-        let scal: Vec<Scaling> = self
-            .kinds()
-            .map(|(k, dim, _)| Scaling::identity(k, dim))
-            .collect();
-        let kkt = Kkt::assemble(d, &scal, self.st.static_reg, self.st.refine_steps);
+        for sc in &mut w.scal {
+            sc.set_identity();
+        }
+        w.kkt.factor(d, &w.scal);
         let mut x = vec![0.0; d.n];
         let mut z = vec![0.0; d.len];
         // min ½‖s‖² s.t. A x + s = b:  [0 Aᵀ; A −I][x; z] = [0; b],  s = −z.
-        kkt.solve(d, &scal, &vec![0.0; d.n], &d.b, &mut x, &mut z);
+        w.srx.fill(0.0);
+        w.kkt.solve(d, &w.scal, &w.srx, &d.b, &mut x, &mut z);
         let mut s: Vec<f64> = z.iter().map(|v| -v).collect();
         for (kind, _, rng) in self.kinds() {
             if kind == ConeKind::Zero {
                 s[rng].fill(0.0);
             }
         }
-        self.shift_into_cone(&mut s);
+        self.shift_into_cone(&mut s, &mut w.blk);
         // min ½‖z‖² s.t. Aᵀz + q = 0:  [0 Aᵀ; A −I][x; z] = [−q; 0].
-        let mq: Vec<f64> = d.q.iter().map(|v| -v).collect();
-        let mut xt = vec![0.0; d.n];
-        kkt.solve(d, &scal, &mq, &vec![0.0; d.len], &mut xt, &mut z);
-        self.shift_into_cone(&mut z);
+        w.srz.fill(0.0);
+        w.kkt.solve(d, &w.scal, &w.mq, &w.srz, &mut w.x2, &mut z);
+        self.shift_into_cone(&mut z, &mut w.blk);
         let ok = x.iter().chain(&s).chain(&z).all(|v| v.is_finite());
         ok.then_some(Point {
             x,
@@ -184,15 +320,13 @@ impl<'a> Ipm<'a> {
         })
     }
 
-    fn measures(&self, p: &Point) -> Measures {
+    fn measures(&self, p: &Point, rx: &mut [f64], rz: &mut [f64]) -> Measures {
         let d = self.data;
-        let mut rx = vec![0.0; d.n];
-        d.at_mul(&p.z, &mut rx);
+        d.at_mul(&p.z, rx);
         for i in 0..d.n {
             rx[i] += d.q[i] * p.tau;
         }
-        let mut rz = vec![0.0; d.len];
-        d.a_mul(&p.x, &mut rz);
+        d.a_mul(&p.x, rz);
         for i in 0..d.len {
             rz[i] += p.s[i] - d.b[i] * p.tau;
         }
@@ -206,14 +340,12 @@ impl<'a> Ipm<'a> {
             norm_inf(&p.s) / p.tau,
             norm_inf(&p.z) / p.tau,
         );
-        let pres = norm_inf(&rz) / p.tau / (1.0 + norm_inf(&d.b) + nx + ns);
-        let dres = norm_inf(&rx) / p.tau / (1.0 + norm_inf(&d.q) + nx + nz);
+        let pres = norm_inf(rz) / p.tau / (1.0 + norm_inf(&d.b) + nx + ns);
+        let dres = norm_inf(rx) / p.tau / (1.0 + norm_inf(&d.q) + nx + nz);
         let gap_abs = (pobj - dobj).abs();
         let gap_rel = gap_abs / pobj.abs().min(dobj.abs()).max(1.0);
         let mu = (dot(&p.s, &p.z) + p.tau * p.kappa) / (d.degree as f64 + 1.0);
         Measures {
-            rx,
-            rz,
             rtau,
             pobj,
             dobj,
@@ -225,98 +357,80 @@ impl<'a> Ipm<'a> {
         }
     }
 
-    fn scalings(&self, p: &Point) -> Option<Vec<Scaling>> {
+    fn update_scalings(&self, p: &Point, scal: &mut [Scaling]) -> bool {
         self.kinds()
-            .map(|(kind, d, rng)| match kind {
-                ConeKind::Zero => Some(Scaling::Zero),
-                ConeKind::NonNeg => Scaling::nonneg(&p.s[rng.clone()], &p.z[rng]).ok(),
-                ConeKind::Psd => Scaling::psd(&p.s[rng.clone()], &p.z[rng], d).ok(),
-            })
-            .collect()
+            .zip(scal)
+            .all(|((_, _, rng), sc)| sc.update(&p.s[rng.clone()], &p.z[rng]).is_ok())
     }
 
-    /// Solves the linearised embedding for the right-hand sides `(d_x, d_z, d_τ, d_s, d_κ)`:
+    /// Solves the linearised embedding for the right-hand sides `(d_x, d_z, d_τ, d_s, d_κ)`
+    /// (`w.srx`, `w.srz`, `dtau`, `w.ds`, `dkappa`) into `out`:
     ///
     /// ```text
     ///   Aᵀ Δz + q Δτ = −d_x,   A Δx + Δs − b Δτ = −d_z,   q'Δx + b'Δz + Δκ = −d_τ,
     ///   λ ∘ (W Δz + W^{-T} Δs) = −d_s,   κ Δτ + τ Δκ = −d_κ.
     /// ```
-    #[allow(clippy::too_many_arguments)]
-    fn newton(
-        &self,
-        p: &Point,
-        kkt: &Kkt,
-        scal: &[Scaling],
-        x1: &[f64],
-        z1: &[f64],
-        dx: &[f64],
-        dzr: &[f64],
-        dtau: f64,
-        ds: &[f64],
-        dkappa: f64,
-        out: &mut Direction,
-    ) {
+    fn newton(&self, p: &Point, w: &mut Work, dtau: f64, dkappa: f64, affine: bool) {
         let d = self.data;
-        // W ᵀ(λ \ d_s) per block.
-        let mut wl = vec![0.0; d.len];
-        let mut tmp = vec![0.0; d.len];
-        let _ = &wl;
-        for ((_, _, rng), sc) in self.kinds().zip(scal) {
-            sc.lambda_div(&ds[rng.clone()], &mut tmp[rng.clone()]);
-            sc.w_t(&tmp[rng.clone()], &mut wl[rng]);
+        // r_z = −d_z + Wᵀ(λ \ d_s), r_x = −d_x.
+        for ((_, _, rng), sc) in self.kinds().zip(&w.scal) {
+            sc.lambda_div(&w.ds[rng.clone()], &mut w.tmp[rng.clone()]);
+            sc.w_t(&w.tmp[rng.clone()], &mut w.wl[rng], &mut w.blk);
         }
-        let rx: Vec<f64> = dx.iter().map(|v| -v).collect();
-        let rz: Vec<f64> = dzr.iter().zip(&wl).map(|(a, b)| -a + b).collect();
-        let mut x2 = vec![0.0; d.n];
-        let mut z2 = vec![0.0; d.len];
-        kkt.solve(d, scal, &rx, &rz, &mut x2, &mut z2);
-        let num = -dtau + dkappa / p.tau - dot(&d.q, &x2) - dot(&d.b, &z2);
-        let den = dot(&d.q, x1) + dot(&d.b, z1) - p.kappa / p.tau;
+        for k in 0..d.len {
+            w.tmp2[k] = -w.srz[k] + w.wl[k];
+        }
+        for i in 0..d.n {
+            w.srx[i] = -w.srx[i];
+        }
+        w.kkt
+            .solve(d, &w.scal, &w.srx, &w.tmp2, &mut w.x2, &mut w.z2);
+        for i in 0..d.n {
+            w.srx[i] = -w.srx[i];
+        }
+        let num = -dtau + dkappa / p.tau - dot(&d.q, &w.x2) - dot(&d.b, &w.z2);
+        let den = dot(&d.q, &w.x1) + dot(&d.b, &w.z1) - p.kappa / p.tau;
         let t = num / den;
+        let out = if affine { &mut w.aff } else { &mut w.dir };
         out.tau = t;
         for i in 0..d.n {
-            out.x[i] = x2[i] + t * x1[i];
+            out.x[i] = w.x2[i] + t * w.x1[i];
         }
         for i in 0..d.len {
-            out.z[i] = z2[i] + t * z1[i];
+            out.z[i] = w.z2[i] + t * w.z1[i];
         }
         // Δs from the primal equation, Δs = −d_z − AΔx + bΔτ, rather than from the
         // complementarity row (−Wᵀ(λ \ d_s) − HΔz, equal in exact arithmetic): the primal
         // residual then shrinks exactly as the step says even when the KKT solve is inexact,
         // and the error goes into complementarity, which the next iteration re-centres
         // (as SDPT3 does for its dual slack).
-        d.a_mul(&out.x, &mut tmp);
+        d.a_mul(&out.x, &mut w.tmp);
         for (kind, _, rng) in self.kinds() {
             for k in rng {
                 out.s[k] = if kind == ConeKind::Zero {
                     0.0
                 } else {
-                    -dzr[k] - tmp[k] + d.b[k] * t
+                    -w.srz[k] - w.tmp[k] + d.b[k] * t
                 };
             }
         }
         out.kappa = -(dkappa + p.kappa * t) / p.tau;
     }
 
-    /// Scaled directions `W^{-T}Δs`, `WΔz` and the largest step keeping the point interior.
-    fn max_step(
-        &self,
-        p: &Point,
-        scal: &[Scaling],
-        dir: &Direction,
-        s_t: &mut [f64],
-        z_t: &mut [f64],
-    ) -> f64 {
+    /// Scaled directions `W^{-T}Δs`, `WΔz` (into `w.s_t`, `w.z_t`) and the largest step
+    /// keeping the point interior.
+    fn max_step(&self, p: &Point, w: &mut Work, affine: bool) -> f64 {
+        let dir = if affine { &w.aff } else { &w.dir };
         let mut a = f64::INFINITY;
-        for ((kind, _, rng), sc) in self.kinds().zip(scal) {
+        for ((kind, _, rng), sc) in self.kinds().zip(&w.scal) {
             if kind == ConeKind::Zero {
                 continue;
             }
-            sc.w_inv_t(&dir.s[rng.clone()], &mut s_t[rng.clone()]);
-            sc.w(&dir.z[rng.clone()], &mut z_t[rng.clone()]);
+            sc.w_inv_t(&dir.s[rng.clone()], &mut w.s_t[rng.clone()], &mut w.blk);
+            sc.w(&dir.z[rng.clone()], &mut w.z_t[rng.clone()], &mut w.blk);
             a = a
-                .min(sc.max_step(&s_t[rng.clone()]))
-                .min(sc.max_step(&z_t[rng]));
+                .min(sc.max_step(&w.s_t[rng.clone()], &mut w.blk))
+                .min(sc.max_step(&w.z_t[rng], &mut w.blk));
         }
         if dir.tau < 0.0 {
             a = a.min(-p.tau / dir.tau);
@@ -327,17 +441,40 @@ impl<'a> Ipm<'a> {
         a
     }
 
-    fn run(&self) -> Solution {
+    fn run(&mut self, warm: Option<Point>) -> Solution {
         let d = self.data;
         let st = self.st;
+        let mut w = Work::new(d, st);
         let mut info = Info::default();
-        let Some(mut p) = self.initial_point() else {
+        let start = match warm {
+            Some(mut p) => {
+                for (kind, _, rng) in self.kinds() {
+                    if kind == ConeKind::Zero {
+                        p.s[rng].fill(0.0);
+                    }
+                }
+                self.recentre_warm(&mut p.s, &mut w.blk);
+                self.recentre_warm(&mut p.z, &mut w.blk);
+                Some(p)
+            }
+            None => self.initial_point(&mut w),
+        };
+        let Some(mut p) = start else {
             return self.finish(None, Status::NumericalError, info);
         };
         if st.verbose {
             eprintln!(
-                "ipm: n = {}, cone rows = {}, equality rows = {}, degree = {}, variant = {:?}",
-                d.n, d.len, d.m_eq, d.degree, st.variant
+                "ipm: n = {}, cone rows = {}, equality rows = {}, degree = {}, variant = {:?}, kkt = {}",
+                d.n,
+                d.len,
+                d.m_eq,
+                d.degree,
+                st.variant,
+                if w.kkt.is_separable() {
+                    "separable"
+                } else {
+                    "dense"
+                }
             );
             eprintln!(
                 "{:>4} {:>14} {:>14} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7}",
@@ -354,17 +491,11 @@ impl<'a> Ipm<'a> {
                 "sigma"
             );
         }
-        let mut dir = Direction::zeros(d.n, d.len);
-        let mut aff = Direction::zeros(d.n, d.len);
-        let (mut s_t, mut z_t) = (vec![0.0; d.len], vec![0.0; d.len]);
-        let (mut s_ta, mut z_ta) = (vec![0.0; d.len], vec![0.0; d.len]);
-        let mut ds = vec![0.0; d.len];
-        let mut tmp = vec![0.0; d.len];
         let mut small_steps = 0;
-        let mut best: Option<(f64, Point, Info)> = None;
+        let mut have_best = false;
         let (mut last_step, mut last_sigma) = (f64::NAN, f64::NAN);
         for iter in 0..=st.max_iter {
-            let m = self.measures(&p);
+            let m = self.measures(&p, &mut w.rx, &mut w.rz);
             info.iterations = iter;
             info.primal_objective = m.pobj;
             info.dual_objective = m.dobj;
@@ -393,11 +524,14 @@ impl<'a> Ipm<'a> {
                 .iter()
                 .all(|v| v.is_finite())
             {
-                return self.give_up(best, Status::NumericalError, info);
+                return self.give_up(&w, have_best, Status::NumericalError, info);
             }
             let merit = m.pres.max(m.dres).max(m.gap_rel.min(m.gap_abs));
-            if best.as_ref().is_none_or(|b| merit < b.0) {
-                best = Some((merit, p.clone(), info.clone()));
+            if merit < w.best_merit {
+                w.best_merit = merit;
+                clone_point(&p, &mut w.best);
+                w.best_info = info.clone();
+                have_best = true;
             }
             if m.pres <= st.tol_feas
                 && m.dres <= st.tol_feas
@@ -405,166 +539,132 @@ impl<'a> Ipm<'a> {
             {
                 return self.finish(Some(p), Status::Optimal, info);
             }
-            if let Some(status) = self.infeasibility(&p) {
+            if let Some(status) = self.infeasibility(&p, &mut w) {
                 return self.finish(Some(p), status, info);
             }
             if iter == st.max_iter {
                 break;
             }
-            let Some(scal) = self.scalings(&p) else {
-                return self.give_up(best, Status::NumericalError, info);
-            };
-            let kkt = Kkt::assemble(d, &scal, st.static_reg, st.refine_steps);
-            if kkt.regularised_pivots > 0 {
+            if !self.update_scalings(&p, &mut w.scal) {
+                return self.give_up(&w, have_best, Status::NumericalError, info);
+            }
+            w.kkt.factor(d, &w.scal);
+            if w.kkt.regularised_pivots > 0 {
                 info.regularised_factorisations += 1;
             }
             // Constant system K [x1; z1] = [−q; b].
-            let mq: Vec<f64> = d.q.iter().map(|v| -v).collect();
-            let (mut x1, mut z1) = (vec![0.0; d.n], vec![0.0; d.len]);
-            kkt.solve(d, &scal, &mq, &d.b, &mut x1, &mut z1);
+            w.kkt.solve(d, &w.scal, &w.mq, &d.b, &mut w.x1, &mut w.z1);
 
             let mu = m.mu;
-            let sigma;
-            // λ ∘ λ per block.
-            for ((_, _, rng), sc) in self.kinds().zip(&scal) {
-                sc.lambda_sq(&mut ds[rng]);
+            // d_s = λ ∘ λ per block.
+            for ((_, _, rng), sc) in self.kinds().zip(&w.scal) {
+                sc.lambda_sq(&mut w.ds[rng]);
             }
-            match st.variant {
+            let sigma = match st.variant {
                 Variant::Mehrotra => {
-                    self.newton(
-                        &p,
-                        &kkt,
-                        &scal,
-                        &x1,
-                        &z1,
-                        &m.rx,
-                        &m.rz,
-                        m.rtau,
-                        &ds,
-                        p.tau * p.kappa,
-                        &mut aff,
-                    );
-                    let a_aff = self
-                        .max_step(&p, &scal, &aff, &mut s_ta, &mut z_ta)
-                        .min(1.0);
-                    sigma = (1.0 - a_aff).powi(3);
+                    w.srx.copy_from_slice(&w.rx);
+                    w.srz.copy_from_slice(&w.rz);
+                    self.newton(&p, &mut w, m.rtau, p.tau * p.kappa, true);
+                    let a_aff = self.max_step(&p, &mut w, true).min(1.0);
+                    let sigma = (1.0 - a_aff).powi(3);
                     // d_s = λ∘λ + (W^{-T}Δs_a) ∘ (W Δz_a) − σ μ e
                     for (kind, dim, rng) in self.kinds() {
                         jordan(
                             kind,
                             dim,
-                            &s_ta[rng.clone()],
-                            &z_ta[rng.clone()],
-                            &mut tmp[rng.clone()],
+                            &w.s_t[rng.clone()],
+                            &w.z_t[rng.clone()],
+                            &mut w.tmp[rng.clone()],
+                            &mut w.blk,
                         );
                         for k in rng {
-                            ds[k] += tmp[k];
+                            w.ds[k] += w.tmp[k];
                         }
                     }
-                    self.add_identity(&mut ds, -sigma * mu);
-                    let f = 1.0 - sigma;
-                    let rx: Vec<f64> = m.rx.iter().map(|v| f * v).collect();
-                    let rz: Vec<f64> = m.rz.iter().map(|v| f * v).collect();
-                    let dk = p.tau * p.kappa + aff.tau * aff.kappa - sigma * mu;
-                    self.newton(
-                        &p,
-                        &kkt,
-                        &scal,
-                        &x1,
-                        &z1,
-                        &rx,
-                        &rz,
-                        f * m.rtau,
-                        &ds,
-                        dk,
-                        &mut dir,
-                    );
+                    self.add_identity(&mut w.ds, -sigma * mu);
+                    let dk = p.tau * p.kappa + w.aff.tau * w.aff.kappa - sigma * mu;
+                    self.combined(&p, &mut w, &m, sigma, dk);
+                    sigma
                 }
-                Variant::Basic { sigma: s } => {
-                    sigma = s;
-                    self.add_identity(&mut ds, -sigma * mu);
-                    let f = 1.0 - sigma;
-                    let rx: Vec<f64> = m.rx.iter().map(|v| f * v).collect();
-                    let rz: Vec<f64> = m.rz.iter().map(|v| f * v).collect();
+                Variant::Basic { sigma } => {
+                    self.add_identity(&mut w.ds, -sigma * mu);
                     let dk = p.tau * p.kappa - sigma * mu;
-                    self.newton(
-                        &p,
-                        &kkt,
-                        &scal,
-                        &x1,
-                        &z1,
-                        &rx,
-                        &rz,
-                        f * m.rtau,
-                        &ds,
-                        dk,
-                        &mut dir,
-                    );
+                    self.combined(&p, &mut w, &m, sigma, dk);
+                    sigma
                 }
-            }
-            let a_max = self.max_step(&p, &scal, &dir, &mut s_t, &mut z_t);
+            };
+            let a_max = self.max_step(&p, &mut w, false);
             let alpha = (st.gamma * a_max).min(1.0);
-            if !alpha.is_finite() || !dir.tau.is_finite() {
-                return self.give_up(best, Status::NumericalError, info);
+            if !alpha.is_finite() || !w.dir.tau.is_finite() {
+                return self.give_up(&w, have_best, Status::NumericalError, info);
             }
             for i in 0..d.n {
-                p.x[i] += alpha * dir.x[i];
+                p.x[i] += alpha * w.dir.x[i];
             }
             for i in 0..d.len {
-                p.s[i] += alpha * dir.s[i];
-                p.z[i] += alpha * dir.z[i];
+                p.s[i] += alpha * w.dir.s[i];
+                p.z[i] += alpha * w.dir.z[i];
             }
-            p.tau += alpha * dir.tau;
-            p.kappa += alpha * dir.kappa;
+            p.tau += alpha * w.dir.tau;
+            p.kappa += alpha * w.dir.kappa;
             info.step = (alpha, alpha);
             last_step = alpha;
             last_sigma = sigma;
             small_steps = if alpha < 1e-8 { small_steps + 1 } else { 0 };
             if small_steps >= 5 {
-                return self.give_up(best, Status::Stalled, info);
+                return self.give_up(&w, have_best, Status::Stalled, info);
             }
         }
-        self.give_up(best, Status::MaxIterations, info)
+        self.give_up(&w, have_best, Status::MaxIterations, info)
+    }
+
+    /// The direction towards `σμ` with residuals scaled by `1 − σ` into `w.dir`.
+    fn combined(&self, p: &Point, w: &mut Work, m: &Measures, sigma: f64, dkappa: f64) {
+        let f = 1.0 - sigma;
+        for i in 0..self.data.n {
+            w.srx[i] = f * w.rx[i];
+        }
+        for k in 0..self.data.len {
+            w.srz[k] = f * w.rz[k];
+        }
+        self.newton(p, w, f * m.rtau, dkappa, false);
     }
 
     /// Ends a run that did not converge: returns the best point seen, `AlmostOptimal` if it
     /// meets the reduced tolerance, `status` otherwise (with the iteration count so far).
-    fn give_up(&self, best: Option<(f64, Point, Info)>, status: Status, last: Info) -> Solution {
-        match best {
-            Some((merit, p, mut info)) => {
-                info.iterations = last.iterations;
-                info.regularised_factorisations = last.regularised_factorisations;
-                let st = if merit <= self.st.tol_reduced {
-                    Status::AlmostOptimal
-                } else {
-                    status
-                };
-                self.finish(Some(p), st, info)
-            }
-            None => self.finish(None, status, last),
+    fn give_up(&self, w: &Work, have_best: bool, status: Status, last: Info) -> Solution {
+        if !have_best {
+            return self.finish(None, status, last);
         }
+        let mut info = w.best_info.clone();
+        info.iterations = last.iterations;
+        info.regularised_factorisations = last.regularised_factorisations;
+        let st = if w.best_merit <= self.st.tol_reduced {
+            Status::AlmostOptimal
+        } else {
+            status
+        };
+        self.finish(Some(w.best.clone()), st, info)
     }
 
     /// Tests the current point for a certificate of primal or dual infeasibility.
-    fn infeasibility(&self, p: &Point) -> Option<Status> {
+    fn infeasibility(&self, p: &Point, w: &mut Work) -> Option<Status> {
         let d = self.data;
         let tol = self.st.tol_infeas;
         let bz = dot(&d.b, &p.z);
         if bz < 0.0 {
-            let mut atz = vec![0.0; d.n];
-            d.at_mul(&p.z, &mut atz);
-            if norm_inf(&atz) <= tol * -bz {
+            d.at_mul(&p.z, &mut w.x2);
+            if norm_inf(&w.x2) <= tol * -bz {
                 return Some(Status::PrimalInfeasible);
             }
         }
         let qx = dot(&d.q, &p.x);
         if qx < 0.0 {
-            let mut ax = vec![0.0; d.len];
-            d.a_mul(&p.x, &mut ax);
+            d.a_mul(&p.x, &mut w.tmp);
             for i in 0..d.len {
-                ax[i] += p.s[i];
+                w.tmp[i] += p.s[i];
             }
-            if norm_inf(&ax) <= tol * -qx {
+            if norm_inf(&w.tmp) <= tol * -qx {
                 return Some(Status::DualInfeasible);
             }
         }
@@ -610,4 +710,12 @@ impl<'a> Ipm<'a> {
             info,
         }
     }
+}
+
+fn clone_point(from: &Point, to: &mut Point) {
+    to.x.copy_from_slice(&from.x);
+    to.s.copy_from_slice(&from.s);
+    to.z.copy_from_slice(&from.z);
+    to.tau = from.tau;
+    to.kappa = from.kappa;
 }

@@ -1,0 +1,298 @@
+//! Hand-written kernels for the small dense matrices of the grasp problems (3×3 and 4×4
+//! friction blocks, Schur complements of order 6-16), where faer's fixed cost per call
+//! (about a microsecond, `notes/faer-small-matrix-costs.md`) exceeds the arithmetic. All
+//! matrices are column-major slices; nothing here allocates. Larger matrices go to faer.
+
+/// Order up to which the hand-written kernels are used instead of faer.
+pub(crate) const SMALL: usize = 12;
+
+/// `c = a b` for `n × n` matrices.
+pub(crate) fn matmul(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
+    for j in 0..n {
+        for i in 0..n {
+            let mut s = 0.0;
+            for k in 0..n {
+                s += a[i + k * n] * b[k + j * n];
+            }
+            c[i + j * n] = s;
+        }
+    }
+}
+
+/// `c = aᵀ b`.
+pub(crate) fn matmul_tn(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
+    for j in 0..n {
+        for i in 0..n {
+            let mut s = 0.0;
+            for k in 0..n {
+                s += a[k + i * n] * b[k + j * n];
+            }
+            c[i + j * n] = s;
+        }
+    }
+}
+
+/// `c = a bᵀ`.
+pub(crate) fn matmul_nt(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
+    for j in 0..n {
+        for i in 0..n {
+            let mut s = 0.0;
+            for k in 0..n {
+                s += a[i + k * n] * b[j + k * n];
+            }
+            c[i + j * n] = s;
+        }
+    }
+}
+
+/// Cholesky `a = L Lᵀ` in place (lower triangle; the strict upper triangle is zeroed).
+/// Returns false when a pivot is not positive.
+pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j + j * n];
+        for k in 0..j {
+            d -= a[j + k * n] * a[j + k * n];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j + j * n] = d;
+        for i in j + 1..n {
+            let mut s = a[i + j * n];
+            for k in 0..j {
+                s -= a[i + k * n] * a[j + k * n];
+            }
+            a[i + j * n] = s / d;
+        }
+        for i in 0..j {
+            a[i + j * n] = 0.0;
+        }
+    }
+    true
+}
+
+/// Unpivoted `LDLᵀ` in place with dynamic regularisation: a pivot whose sign differs from
+/// `sign(i)` or whose magnitude is below `eps` becomes `sign(i) · delta`. `L` (unit) is stored
+/// below the diagonal, `D` on it. Returns the number of replaced pivots.
+pub(crate) fn ldlt(
+    a: &mut [f64],
+    n: usize,
+    sign: impl Fn(usize) -> f64,
+    eps: f64,
+    delta: f64,
+) -> usize {
+    let mut count = 0;
+    for j in 0..n {
+        let mut d = a[j + j * n];
+        for k in 0..j {
+            let l = a[j + k * n];
+            d -= l * l * a[k + k * n];
+        }
+        let sg = sign(j);
+        if d.is_nan() || d * sg <= eps {
+            d = sg * delta;
+            count += 1;
+        }
+        a[j + j * n] = d;
+        for i in j + 1..n {
+            let mut s = a[i + j * n];
+            for k in 0..j {
+                s -= a[i + k * n] * a[j + k * n] * a[k + k * n];
+            }
+            a[i + j * n] = s / d;
+        }
+    }
+    count
+}
+
+/// Solves `L D Lᵀ x = b` in place with the factor of [`ldlt`].
+pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
+    for j in 0..n {
+        let xj = x[j];
+        for i in j + 1..n {
+            x[i] -= f[i + j * n] * xj;
+        }
+    }
+    for j in 0..n {
+        x[j] /= f[j + j * n];
+    }
+    for j in (0..n).rev() {
+        let mut s = x[j];
+        for i in j + 1..n {
+            s -= f[i + j * n] * x[i];
+        }
+        x[j] = s;
+    }
+}
+
+/// One-sided Jacobi SVD `b = U diag(σ) Vᵀ` of a square `n × n` matrix (Hestenes): rotations
+/// orthogonalise the columns of `b`, which becomes `U diag(σ)`; `v` accumulates them. High
+/// relative accuracy for tiny singular values, which the NT scaling of a block near its apex
+/// needs. On return `b` holds `U`, `sigma` the singular values (unsorted). Returns false if
+/// a singular value is zero or the sweeps did not converge.
+pub(crate) fn svd_jacobi(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) -> bool {
+    v.fill(0.0);
+    for i in 0..n {
+        v[i + i * n] = 1.0;
+    }
+    let mut converged = false;
+    for _sweep in 0..60 {
+        let mut off = 0.0f64;
+        for p in 0..n {
+            for q in p + 1..n {
+                let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
+                for i in 0..n {
+                    let (x, y) = (b[i + p * n], b[i + q * n]);
+                    alpha += x * x;
+                    beta += y * y;
+                    gamma += x * y;
+                }
+                if gamma == 0.0 {
+                    continue;
+                }
+                let c0 = gamma.abs() / (alpha * beta).sqrt();
+                off = off.max(c0);
+                if c0 <= 1e-15 {
+                    continue;
+                }
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let t = if zeta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                for i in 0..n {
+                    let (x, y) = (b[i + p * n], b[i + q * n]);
+                    b[i + p * n] = c * x - s * y;
+                    b[i + q * n] = s * x + c * y;
+                    let (x, y) = (v[i + p * n], v[i + q * n]);
+                    v[i + p * n] = c * x - s * y;
+                    v[i + q * n] = s * x + c * y;
+                }
+            }
+        }
+        if off <= 1e-15 {
+            converged = true;
+            break;
+        }
+    }
+    for j in 0..n {
+        let nrm = (0..n)
+            .map(|i| b[i + j * n] * b[i + j * n])
+            .sum::<f64>()
+            .sqrt();
+        sigma[j] = nrm;
+        if nrm.is_nan() || nrm <= 0.0 {
+            return false;
+        }
+        for i in 0..n {
+            b[i + j * n] /= nrm;
+        }
+    }
+    converged
+}
+
+/// Smallest eigenvalue of a symmetric `n × n` matrix by cyclic Jacobi rotations; `a` is
+/// destroyed.
+pub(crate) fn min_eig_jacobi(a: &mut [f64], n: usize) -> f64 {
+    if n == 1 {
+        return a[0];
+    }
+    let scale = (0..n * n).fold(0.0f64, |m, k| m.max(a[k].abs()));
+    if scale == 0.0 {
+        return 0.0;
+    }
+    for _sweep in 0..50 {
+        let mut off = 0.0f64;
+        for p in 0..n {
+            for q in p + 1..n {
+                off = off.max(a[p + q * n].abs());
+            }
+        }
+        if off <= 1e-17 * scale {
+            break;
+        }
+        for p in 0..n {
+            for q in p + 1..n {
+                let apq = a[p + q * n];
+                if apq.abs() <= 1e-300 {
+                    continue;
+                }
+                let theta = (a[q + q * n] - a[p + p * n]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let (akp, akq) = (a[k + p * n], a[k + q * n]);
+                    a[k + p * n] = c * akp - s * akq;
+                    a[k + q * n] = s * akp + c * akq;
+                }
+                for k in 0..n {
+                    let (apk, aqk) = (a[p + k * n], a[q + k * n]);
+                    a[p + k * n] = c * apk - s * aqk;
+                    a[q + k * n] = s * apk + c * aqk;
+                }
+            }
+        }
+    }
+    (0..n).fold(f64::INFINITY, |m, i| m.min(a[i + i * n]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn a_faer_min(a: &[f64], n: usize) -> f64 {
+        faer::MatRef::from_column_major_slice(a, n, n)
+            .self_adjoint_eigenvalues(faer::Side::Lower)
+            .unwrap()[0]
+    }
+
+    #[test]
+    fn svd_reconstructs_and_min_eig_matches() {
+        let n = 4;
+        let b0: Vec<f64> = (0..16)
+            .map(|k| ((k * 7 + 3) % 11) as f64 - 5.0 + if k % 5 == 0 { 9.0 } else { 0.0 })
+            .collect();
+        let mut u = b0.clone();
+        let (mut v, mut s) = (vec![0.0; 16], vec![0.0; 4]);
+        assert!(svd_jacobi(&mut u, &mut v, &mut s, n));
+        let mut us = u.clone();
+        for j in 0..n {
+            for i in 0..n {
+                us[i + j * n] *= s[j];
+            }
+        }
+        let mut r = vec![0.0; 16];
+        matmul_nt(&us, &v, &mut r, n);
+        for k in 0..16 {
+            assert!((r[k] - b0[k]).abs() < 1e-12, "{k}: {} vs {}", r[k], b0[k]);
+        }
+        // symmetric: a = b0 + b0ᵀ; compare with faer
+        let mut a = vec![0.0; 16];
+        for j in 0..n {
+            for i in 0..n {
+                a[i + j * n] = b0[i + j * n] + b0[j + i * n];
+            }
+        }
+        let faer_min = a_faer_min(&a, n);
+        let mut a2 = a.clone();
+        assert!((min_eig_jacobi(&mut a2, n) - faer_min).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ldlt_solves_a_quasi_definite_system() {
+        // [[4, 1, 1], [1, 3, 0], [1, 0, -2]] x = 1
+        let a0 = [4.0, 1.0, 1.0, 1.0, 3.0, 0.0, 1.0, 0.0, -2.0];
+        let mut f = a0;
+        let count = ldlt(&mut f, 3, |i| if i < 2 { 1.0 } else { -1.0 }, 1e-13, 1e-7);
+        assert_eq!(count, 0);
+        let mut x = [1.0, 1.0, 1.0];
+        ldlt_solve(&f, 3, &mut x);
+        for i in 0..3 {
+            let r: f64 = (0..3).map(|j| a0[i + j * 3] * x[j]).sum();
+            assert!((r - 1.0).abs() < 1e-14);
+        }
+    }
+}
