@@ -214,7 +214,7 @@ fn action(u: &[f64; 6]) -> String {
         format!("twist the object about {}", words::vec(&t.map(|x| x / nt)))
     } else {
         format!(
-            "produce the wrench direction force {}, torque {}",
+            "produce any wrench with a positive component along force {}, torque {}",
             words::vec(&f),
             words::vec(&t)
         )

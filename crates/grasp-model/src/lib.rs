@@ -9,8 +9,8 @@
 //! * [`reduce`]: the reduction `c = c0 + V_η φ` and the `ipm::ConicProblem`s (§2);
 //! * [`verify`]: residuals of an answer;
 //! * [`certificate`]: an infeasibility certificate turned into a wrench direction;
-//! * [`solve`]: the facade the CLI calls;
-//! * [`reference`]: the thesis' box grasps of PROBLEM.md §3–4.
+//! * [`solve`](mod@solve): the facade the CLI calls;
+//! * [`reference`](mod@reference): the thesis' box grasps of PROBLEM.md §3–4.
 //!
 //! The crate knows nothing about how the solver iterates; it builds `ipm::ConicProblem`s and
 //! reads `ipm::Solution`s.
