@@ -3,13 +3,18 @@
 //!
 //! For a block with `s, z` in the interior the NT scaling `W` satisfies `W z = W^{-T} s = λ`.
 //! * NonNeg: `W = diag(w)`, `w = sqrt(s ./ z)`, `λ = sqrt(s .* z)`.
+//! * SOC (`J = diag(1, −I)`, `‖u‖_J = sqrt(u₀² − ‖u₁‖²)`): `s̄ = s/‖s‖_J`, `z̄ = z/‖z‖_J`,
+//!   `γ = sqrt((1 + s̄ᵀz̄)/2)`, the scaling point `w̄ = (s̄ + J z̄)/(2γ)` and `η = sqrt(‖s‖_J/‖z‖_J)`;
+//!   `W = η [[w̄₀, w̄₁ᵀ], [w̄₁, I + w̄₁w̄₁ᵀ/(1 + w̄₀)]]` (symmetric, `W² = η²(2w̄w̄ᵀ − J)`),
+//!   `W^{-1} = J W J / η²`, `H = W²`.
 //! * PSD: `s = L_s L_sᵀ`, `z = L_z L_zᵀ`, `L_zᵀ L_s = U Λ Vᵀ` (SVD); `r = L_s V Λ^{-1/2}`,
 //!   `r^{-1} = Λ^{-1/2} Uᵀ L_zᵀ`; `W(u) = rᵀ u r`, `W^{-T}(u) = r^{-1} u r^{-T}`, `λ = diag(Λ)`.
 //!   Then `H = WᵀW: u ↦ G u G` with `G = r rᵀ` the NT scaling point (`G z G = s`), and
 //!   `H^{-1}: u ↦ Q u Q` with `Q = G^{-1} = L_z U Λ^{-1} Uᵀ L_zᵀ`.
 //!
-//! The Jordan product is `u ∘ v = u .* v` (orthant) and `(uv + vu)/2` (PSD); in the scaled space
-//! `λ` is diagonal, so `λ \ d` is `d_ij · 2/(λ_i + λ_j)`.
+//! The Jordan product is `u ∘ v = u .* v` (orthant), `(uᵀv, u₀v₁ + v₀u₁)` (SOC) and
+//! `(uv + vu)/2` (PSD); in the scaled space `λ` is diagonal on PSD blocks, so `λ \ d` is
+//! `d_ij · 2/(λ_i + λ_j)`.
 //!
 //! Storage is allocated once per block ([`Scaling::new`]) and updated in place every iteration.
 //! Blocks up to order [`dense::SMALL`] use the hand-written kernels of `dense.rs` (one-sided
@@ -93,8 +98,10 @@ pub(crate) struct NotInterior;
 pub(crate) struct Scaling {
     pub kind: ConeKind,
     pub d: usize,
-    /// NonNeg: `w = sqrt(s/z)`.
+    /// NonNeg: `w = sqrt(s/z)`; SOC: the scaling point `w̄`.
     w: Vec<f64>,
+    /// SOC: `η`.
+    eta: f64,
     /// `λ` (NonNeg and PSD).
     pub lambda: Vec<f64>,
     /// PSD: `r`, `r^{-1}`, `G = r rᵀ`, `Q = G^{-1}`, column-major `d × d`.
@@ -111,7 +118,7 @@ impl Scaling {
     pub fn new(kind: ConeKind, d: usize) -> Scaling {
         let (nw, nm) = match kind {
             ConeKind::Zero => (0, 0),
-            ConeKind::NonNeg => (d, 0),
+            ConeKind::NonNeg | ConeKind::Soc => (d, 0),
             ConeKind::Psd => (0, d * d),
         };
         let nl = if kind == ConeKind::Zero { 0 } else { d };
@@ -119,6 +126,7 @@ impl Scaling {
             kind,
             d,
             w: vec![1.0; nw],
+            eta: 1.0,
             lambda: vec![1.0; nl],
             r: vec![0.0; nm],
             rinv: vec![0.0; nm],
@@ -134,6 +142,16 @@ impl Scaling {
     pub fn set_identity(&mut self) {
         self.w.fill(1.0);
         self.lambda.fill(1.0);
+        self.eta = 1.0;
+        if self.kind == ConeKind::Soc {
+            // w̄ = e = (1, 0), λ = e
+            self.w.fill(0.0);
+            self.lambda.fill(0.0);
+            if self.d > 0 {
+                self.w[0] = 1.0;
+                self.lambda[0] = 1.0;
+            }
+        }
         let d = self.d;
         for m in [&mut self.r, &mut self.rinv, &mut self.G, &mut self.Q] {
             m.fill(0.0);
@@ -165,8 +183,48 @@ impl Scaling {
                 }
                 Ok(())
             }
+            ConeKind::Soc => self.update_soc(s, z),
             ConeKind::Psd if self.d <= SMALL => self.update_psd_small(s, z),
             ConeKind::Psd => self.update_psd_faer(s, z),
+        }
+    }
+
+    fn update_soc(&mut self, s: &[f64], z: &[f64]) -> Result<(), NotInterior> {
+        let d = self.d;
+        let (ns, nz) = (soc_jnorm(&s[..d]), soc_jnorm(&z[..d]));
+        if !(ns > 0.0 && nz > 0.0 && s[0] > 0.0 && z[0] > 0.0) {
+            return Err(NotInterior);
+        }
+        let dot_sz: f64 = (0..d).map(|i| s[i] * z[i]).sum::<f64>() / (ns * nz);
+        let gamma = ((1.0 + dot_sz) / 2.0).sqrt();
+        self.w[0] = (s[0] / ns + z[0] / nz) / (2.0 * gamma);
+        for i in 1..d {
+            self.w[i] = (s[i] / ns - z[i] / nz) / (2.0 * gamma);
+        }
+        self.eta = (ns / nz).sqrt();
+        if !(self.eta.is_finite() && self.w.iter().all(|v| v.is_finite())) {
+            return Err(NotInterior);
+        }
+        let mut lam = std::mem::take(&mut self.lambda);
+        self.soc_w(z, &mut lam, false);
+        self.lambda = lam;
+        Ok(())
+    }
+
+    /// SOC: `out = W u` (`inverse`: `W^{-1} u`).
+    fn soc_w(&self, u: &[f64], out: &mut [f64], inverse: bool) {
+        let d = self.d;
+        let w = &self.w;
+        let w1u1: f64 = (1..d).map(|i| w[i] * u[i]).sum();
+        let (sign, f) = if inverse {
+            (-1.0, 1.0 / self.eta)
+        } else {
+            (1.0, self.eta)
+        };
+        out[0] = f * (w[0] * u[0] + sign * w1u1);
+        let c = sign * u[0] + w1u1 / (1.0 + w[0]);
+        for i in 1..d {
+            out[i] = f * (u[i] + c * w[i]);
         }
     }
 
@@ -262,6 +320,7 @@ impl Scaling {
                     out[i] = u[i] * self.w[i];
                 }
             }
+            ConeKind::Soc => self.soc_w(u, out, false),
             ConeKind::Psd => congruence(&self.r, u, out, tmp, self.d, true),
         }
     }
@@ -275,6 +334,7 @@ impl Scaling {
                     out[i] = u[i] / self.w[i];
                 }
             }
+            ConeKind::Soc => self.soc_w(u, out, true),
             ConeKind::Psd => congruence(&self.rinv, u, out, tmp, self.d, false),
         }
     }
@@ -288,6 +348,7 @@ impl Scaling {
                     out[i] = u[i] * self.w[i];
                 }
             }
+            ConeKind::Soc => self.soc_w(u, out, false),
             ConeKind::Psd => congruence(&self.r, u, out, tmp, self.d, false),
         }
     }
@@ -300,6 +361,10 @@ impl Scaling {
                 for i in 0..self.d {
                     out[i] = u[i] * self.w[i] * self.w[i];
                 }
+            }
+            ConeKind::Soc => {
+                self.soc_w(u, tmp, false);
+                self.soc_w(tmp, out, false);
             }
             ConeKind::Psd => congruence(&self.G, u, out, tmp, self.d, false),
         }
@@ -314,6 +379,10 @@ impl Scaling {
                     out[i] = u[i] / (self.w[i] * self.w[i]);
                 }
             }
+            ConeKind::Soc => {
+                self.soc_w(u, tmp, true);
+                self.soc_w(tmp, out, true);
+            }
             ConeKind::Psd => congruence(&self.Q, u, out, tmp, self.d, false),
         }
     }
@@ -326,6 +395,15 @@ impl Scaling {
             ConeKind::NonNeg => {
                 for i in 0..d {
                     out[i] = u[i] / lambda[i];
+                }
+            }
+            ConeKind::Soc => {
+                let l1u1: f64 = (1..d).map(|i| lambda[i] * u[i]).sum();
+                let det = soc_jnorm(lambda).powi(2);
+                let x0 = (lambda[0] * u[0] - l1u1) / det;
+                out[0] = x0;
+                for i in 1..d {
+                    out[i] = (u[i] - x0 * lambda[i]) / lambda[0];
                 }
             }
             ConeKind::Psd => {
@@ -346,6 +424,12 @@ impl Scaling {
             ConeKind::NonNeg => {
                 for i in 0..d {
                     out[i] = lambda[i] * lambda[i];
+                }
+            }
+            ConeKind::Soc => {
+                out[0] = lambda.iter().map(|l| l * l).sum();
+                for i in 1..d {
+                    out[i] = 2.0 * lambda[0] * lambda[i];
                 }
             }
             ConeKind::Psd => {
@@ -372,6 +456,7 @@ impl Scaling {
                 }
                 a
             }
+            ConeKind::Soc => soc_max_step(lambda, &delta[..d]),
             ConeKind::Psd => {
                 let t = &mut tmp[..d * d];
                 for c in 0..d {
@@ -415,6 +500,12 @@ pub(crate) fn jordan(
                 out[i] = u[i] * v[i];
             }
         }
+        ConeKind::Soc => {
+            out[0] = (0..d).map(|i| u[i] * v[i]).sum();
+            for i in 1..d {
+                out[i] = u[0] * v[i] + v[0] * u[i];
+            }
+        }
         ConeKind::Psd => {
             mul(u, v, out, d, false, false);
             mul(v, u, tmp, d, false, false);
@@ -422,5 +513,88 @@ pub(crate) fn jordan(
                 out[k] = 0.5 * (out[k] + tmp[k]);
             }
         }
+    }
+}
+
+/// `‖u‖_J = sqrt(u₀² − ‖u₁‖²)` (0 when `u` is outside the cone), computed as
+/// `sqrt((u₀ − ‖u₁‖)(u₀ + ‖u₁‖))` for accuracy near the boundary.
+pub(crate) fn soc_jnorm(u: &[f64]) -> f64 {
+    let n1 = u[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+    let p = (u[0] - n1) * (u[0] + n1);
+    if p > 0.0 { p.sqrt() } else { 0.0 }
+}
+
+/// The smallest "eigenvalue" `u₀ − ‖u₁‖` of an SOC element.
+pub(crate) fn soc_min(u: &[f64]) -> f64 {
+    u[0] - u[1..].iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+/// Largest `α` with `x + α y ∈ SOC` for `x` in the interior: the smallest positive root of
+/// `‖x + αy‖_J² = a α² + b α + c` (`a = ‖y‖_J²`, `b = 2 xᵀJy`, `c = ‖x‖_J²`), if the first
+/// component stays positive.
+fn soc_max_step(x: &[f64], y: &[f64]) -> f64 {
+    let d = x.len();
+    let a = y[0] * y[0] - (1..d).map(|i| y[i] * y[i]).sum::<f64>();
+    let b = 2.0 * (x[0] * y[0] - (1..d).map(|i| x[i] * y[i]).sum::<f64>());
+    let c = soc_jnorm(x).powi(2);
+    // the first component: x0 + α y0 >= 0
+    let lin = if y[0] < 0.0 {
+        -x[0] / y[0]
+    } else {
+        f64::INFINITY
+    };
+    let disc = b * b - 4.0 * a * c;
+    let quad = if c <= 0.0 {
+        0.0
+    } else if a.abs() <= 1e-300 {
+        if b < 0.0 { -c / b } else { f64::INFINITY }
+    } else if disc < 0.0 {
+        f64::INFINITY
+    } else {
+        let t = -(b + b.signum() * disc.sqrt()) / 2.0;
+        let (r1, r2) = (t / a, if t != 0.0 { c / t } else { f64::INFINITY });
+        [r1, r2]
+            .into_iter()
+            .filter(|r| *r > 0.0)
+            .fold(f64::INFINITY, f64::min)
+    };
+    quad.min(lin)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn soc_scaling_identities() {
+        let s = [3.0, 1.0, -0.5, 0.7];
+        let z = [2.0, -0.3, 0.9, 0.2];
+        let mut sc = Scaling::new(ConeKind::Soc, 4);
+        sc.update(&s, &z).unwrap();
+        let (mut a, mut b, mut t) = ([0.0; 4], [0.0; 4], [0.0; 16]);
+        sc.w(&z, &mut a, &mut t);
+        sc.w_inv_t(&s, &mut b, &mut t);
+        for i in 0..4 {
+            assert!((a[i] - b[i]).abs() < 1e-12, "W z = W^-T s: {a:?} {b:?}");
+            assert!((a[i] - sc.lambda[i]).abs() < 1e-12);
+        }
+        // H z = s
+        sc.h(&z, &mut a, &mut t);
+        for i in 0..4 {
+            assert!((a[i] - s[i]).abs() < 1e-12, "H z = s: {a:?}");
+        }
+        // λ \ (λ ∘ u) = u
+        let u = [0.3, -1.0, 2.0, 0.5];
+        let mut lu = [0.0; 4];
+        jordan(ConeKind::Soc, 4, &sc.lambda.clone(), &u, &mut lu, &mut t);
+        sc.lambda_div(&lu, &mut a);
+        for i in 0..4 {
+            assert!((a[i] - u[i]).abs() < 1e-12, "{a:?}");
+        }
+        // max step: x + α y on the boundary
+        let y = [-1.0, 0.5, 0.2, -0.1];
+        let alpha = soc_max_step(&s, &y);
+        let p: Vec<f64> = (0..4).map(|i| s[i] + alpha * y[i]).collect();
+        assert!(soc_min(&p).abs() < 1e-12, "{alpha} {p:?}");
     }
 }

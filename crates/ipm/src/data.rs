@@ -82,7 +82,7 @@ impl Data {
                 eq_off: m_eq,
             };
             match blk.kind {
-                ConeKind::Zero | ConeKind::NonNeg => {
+                ConeKind::Zero | ConeKind::NonNeg | ConeKind::Soc => {
                     info.rows = vec![Vec::new(); d];
                     for (&(var, row, _), &val) in &summed {
                         if val != 0.0 {
@@ -93,6 +93,16 @@ impl Data {
                                 var,
                                 val,
                             });
+                            // SOC blocks are scaled as a whole: keep their columns too.
+                            if blk.kind == ConeKind::Soc {
+                                match info.cols.last_mut() {
+                                    Some(col) if col.var == var => col.entries.push((row, 0, val)),
+                                    _ => info.cols.push(PsdColumn {
+                                        var,
+                                        entries: vec![(row, 0, val)],
+                                    }),
+                                }
+                            }
                         }
                     }
                 }

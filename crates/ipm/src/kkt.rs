@@ -195,6 +195,10 @@ impl Kkt {
             .map(|b| b.dim)
             .max()
             .unwrap_or(0);
+        // SOC blocks need `cols × dim` for W^{-1} A_k and `dim` for one column.
+        let soc = data.blocks.iter().filter(|b| b.kind == ConeKind::Soc);
+        let soc_t = soc.clone().map(|b| b.cols.len() * b.dim).max().unwrap_or(0);
+        let soc_d = soc.map(|b| b.dim).max().unwrap_or(0);
         let groups = match method {
             KktMethod::Dense => None,
             KktMethod::Auto | KktMethod::Separable => find_groups(data).filter(|(g, _)| {
@@ -254,10 +258,10 @@ impl Kkt {
             cx: vec![0.0; n],
             cz: vec![0.0; len],
             hz: vec![0.0; len],
-            tmp: vec![0.0; maxd * maxd],
-            T: vec![0.0; maxd * maxd],
-            Aj: vec![0.0; maxd * maxd],
-            QA: vec![0.0; maxd * maxd],
+            tmp: vec![0.0; (maxd * maxd).max(soc_d)],
+            T: vec![0.0; (maxd * maxd).max(soc_t)],
+            Aj: vec![0.0; (maxd * maxd).max(soc_d)],
+            QA: vec![0.0; (maxd * maxd).max(soc_d)],
             u: vec![0.0; n.max(m_eq)],
         }
     }
@@ -285,6 +289,26 @@ impl Kkt {
                             for &(q, aq) in row {
                                 put(p, q, h * ap * aq);
                             }
+                        }
+                    }
+                }
+                ConeKind::Soc => {
+                    // M += (W^{-1} A_k)ᵀ (W^{-1} A_k), column by column.
+                    let d = blk.dim;
+                    let nc = blk.cols.len();
+                    let B = &mut T[..nc * d];
+                    for (c, col) in blk.cols.iter().enumerate() {
+                        let a = &mut Aj[..d];
+                        a.fill(0.0);
+                        for &(row, _, v) in &col.entries {
+                            a[row] += v;
+                        }
+                        sc.w_inv_t(a, &mut B[c * d..(c + 1) * d], QA);
+                    }
+                    for (ci, coli) in blk.cols.iter().enumerate() {
+                        for (cj, colj) in blk.cols.iter().enumerate() {
+                            let m: f64 = (0..d).map(|k| B[ci * d + k] * B[cj * d + k]).sum();
+                            put(coli.var, colj.var, m);
                         }
                     }
                 }

@@ -8,6 +8,8 @@
 //! Each block `K_k` is one of
 //! * [`ConeKind::Zero`]: `s_k = 0` (equality rows `A_k x = b_k`),
 //! * [`ConeKind::NonNeg`]: `s_k ≥ 0` (inequality rows `A_k x ≤ b_k`),
+//! * [`ConeKind::Soc`]: `s_k = (t, u)` with `‖u‖₂ ≤ t` (a second-order cone of dimension `dim`,
+//!   equivalently the arrow matrix `[[t I, u], [uᵀ, t]] ⪰ 0`),
 //! * [`ConeKind::Psd`]: `S_k ⪰ 0`, where the block is a symmetric matrix of order `dim`:
 //!   `S_k = B_k − Σ_j x_j A_{k,j} ⪰ 0` (a linear matrix inequality).
 //!
@@ -29,6 +31,8 @@ pub enum ConeKind {
     Zero,
     /// `s ≥ 0` componentwise: LP inequality rows.
     NonNeg,
+    /// `(t, u)` with `‖u‖₂ ≤ t`: a second-order (Lorentz) cone; `dim = 1 + len(u)`.
+    Soc,
     /// `S ⪰ 0`: a symmetric positive semidefinite matrix block.
     Psd,
 }
@@ -80,10 +84,11 @@ impl Block {
     }
 
     /// Degree of the cone (its contribution to the barrier parameter): `dim` for NonNeg and
-    /// Psd, 0 for Zero.
+    /// Psd, 1 for Soc, 0 for Zero.
     pub fn degree(&self) -> usize {
         match self.kind {
             ConeKind::Zero => 0,
+            ConeKind::Soc => 1,
             _ => self.dim,
         }
     }
@@ -180,6 +185,12 @@ impl ConicProblem {
             b: b.to_vec(),
             a,
         });
+    }
+
+    /// Appends the second-order cone constraint `b_k − A_k x ∈ SOC` given as dense rows
+    /// (the first row is the cone's `t`).
+    pub fn push_soc(&mut self, rows: &[Vec<f64>], b: &[f64]) {
+        self.push_dense_vector_block(ConeKind::Soc, rows, b);
     }
 
     /// Appends the LMI `B − Σ_j x_j A_j ⪰ 0` from dense symmetric `dim × dim` matrices

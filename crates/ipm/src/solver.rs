@@ -179,7 +179,7 @@ impl Work {
         let maxd = data
             .blocks
             .iter()
-            .filter(|b| b.kind == ConeKind::Psd)
+            .filter(|b| b.kind != ConeKind::Zero)
             .map(|b| b.dim)
             .max()
             .unwrap_or(0);
@@ -245,6 +245,7 @@ impl<'a> Ipm<'a> {
             match kind {
                 ConeKind::Zero => {}
                 ConeKind::NonNeg => v[rng].iter_mut().for_each(|x| *x += t),
+                ConeKind::Soc => v[rng.start] += t,
                 ConeKind::Psd => {
                     for i in 0..d {
                         v[rng.start + i + i * d] += t;
@@ -261,6 +262,7 @@ impl<'a> Ipm<'a> {
             match kind {
                 ConeKind::Zero => {}
                 ConeKind::NonNeg => m = v[rng].iter().fold(m, |a, &x| a.min(x)),
+                ConeKind::Soc => m = m.min(crate::cones::soc_min(&v[rng])),
                 ConeKind::Psd => {
                     m = m.min(min_eig(&v[rng], d, scratch).unwrap_or(f64::NEG_INFINITY))
                 }

@@ -13,8 +13,8 @@ use std::path::PathBuf;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
-    ZeroConeT,
+    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT, SolverStatus,
+    SupportedConeT, ZeroConeT,
 };
 use ipm::io::mps::{MpsProblem, read_mps};
 use ipm::{ConeKind, ConicProblem, Settings, Status};
@@ -117,7 +117,8 @@ fn solve_with_clarabel(p: &ConicProblem) -> (SolverStatus, Vec<f64>) {
         cones.push(match blk.kind {
             ConeKind::Zero => ZeroConeT(blk.dim),
             ConeKind::NonNeg => NonnegativeConeT(blk.dim),
-            ConeKind::Psd => panic!("solve_with_clarabel handles Zero and NonNeg blocks only"),
+            ConeKind::Soc => SecondOrderConeT(blk.dim),
+            ConeKind::Psd => panic!("solve_with_clarabel handles Zero, NonNeg and Soc blocks only"),
         });
     }
     let a = CscMatrix::new_from_triplets(b.len(), p.n, rows, cols, vals);

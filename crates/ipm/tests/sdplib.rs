@@ -165,6 +165,13 @@ fn assert_in_cone(p: &ConicProblem, v: &[Vec<f64>], tol: f64, zero_must_vanish: 
                     "{what}: block {k} (nonneg) min {min:e} < -{tol:e}"
                 );
             }
+            ConeKind::Soc => {
+                let min = vk[0] - vk[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+                assert!(
+                    min >= -tol,
+                    "{what}: block {k} (soc) margin {min:e} < -{tol:e}"
+                );
+            }
             ConeKind::Psd => {
                 let min = min_eigenvalue(vk, blk.dim);
                 assert!(

@@ -315,3 +315,73 @@ fn lp_nonunique_verbose() {
     let s = ipm::solve(&p, &st).unwrap();
     eprintln!("{:?} {:?} {:?}", s.status, s.info, s.x);
 }
+
+/// SOC: min t s.t. ‖(3, 4)‖ ≤ t (t − ‖u‖ ≥ 0 with u fixed): optimum 5 (by hand).
+#[test]
+fn soc_norm_minimisation() {
+    // x = (t, u1, u2); SOC on (t, u1, u2): b − A x with A = −I; equalities u = (3, 4).
+    let mut p = ConicProblem::new(vec![1.0, 0.0, 0.0]);
+    p.push_equalities(&[vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0]], &[3.0, 4.0]);
+    p.push_soc(
+        &[
+            vec![-1.0, 0.0, 0.0],
+            vec![0.0, -1.0, 0.0],
+            vec![0.0, 0.0, -1.0],
+        ],
+        &[0.0; 3],
+    );
+    let s = solve(&p);
+    assert_eq!(s.status, Status::Optimal);
+    assert!(
+        rel(s.info.primal_objective, 5.0) < 1e-9,
+        "{}",
+        s.info.primal_objective
+    );
+}
+
+/// Example 2 with each 4×4 elliptic LMI written as the equivalent SOC
+/// (c1, c2/sqrt(mu), c3/sqrt(mu), c4/sqrt(mu_t)) (PROBLEM.md §1): same optimum 6.3964687.
+#[test]
+fn example2_as_socp_matches_the_sdp() {
+    let sdp = example2();
+    let mut p = ConicProblem::new(sdp.q.clone());
+    p.blocks.push(sdp.blocks[0].clone()); // W c = −f_ext
+    let (al, be) = (1.0 / 0.4f64.sqrt(), 1.0 / 0.2f64.sqrt().sqrt());
+    for i in 0..4 {
+        let mut rows = vec![vec![0.0; 16]; 4];
+        rows[0][4 * i] = -1.0;
+        rows[1][4 * i + 1] = -al;
+        rows[2][4 * i + 2] = -al;
+        rows[3][4 * i + 3] = -be;
+        p.push_soc(&rows, &[0.0; 4]);
+    }
+    let s = solve(&p);
+    assert_eq!(s.status, Status::Optimal);
+    assert!(
+        rel(s.info.primal_objective, 6.396468736) < 1e-8,
+        "{}",
+        s.info.primal_objective
+    );
+}
+
+#[test]
+#[ignore]
+fn soc_verbose() {
+    let mut p = ConicProblem::new(vec![1.0, 0.0, 0.0]);
+    p.push_equalities(&[vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0]], &[3.0, 4.0]);
+    p.push_soc(
+        &[
+            vec![-1.0, 0.0, 0.0],
+            vec![0.0, -1.0, 0.0],
+            vec![0.0, 0.0, -1.0],
+        ],
+        &[0.0; 3],
+    );
+    let st = Settings {
+        verbose: true,
+        variant: Variant::Basic { sigma: 0.5 },
+        ..Settings::default()
+    };
+    let s = ipm::solve(&p, &st).unwrap();
+    eprintln!("{:?} {:?}", s.status, s.x);
+}
