@@ -31,6 +31,10 @@ enum Command {
         out: OutputArgs,
         #[command(flatten)]
         solver: SolverArgs,
+        /// Solve N times in-process and report the median and minimum time of the whole solve
+        /// (model, reduction, interior-point method, back-map) in the output.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=10_000_000))]
+        repeat: Option<u32>,
     },
     /// Validate a grasp spec; print W's rank and the reduced problem's size.
     Check {
@@ -175,15 +179,23 @@ fn grasp_failure(path: &Path, e: &GraspError) -> Failure {
 
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
-        Command::Solve { spec, out, solver } => {
+        Command::Solve {
+            spec,
+            out,
+            solver,
+            repeat,
+        } => {
             let grasp = load_grasp(&spec)?;
             let st = solver.settings()?;
-            match grasp_model::solve(&grasp, &st) {
+            let outcome = grasp_model::solve(&grasp, &st);
+            let timing = match (&outcome, repeat) {
+                (Ok(GraspOutcome::Optimal(_)), Some(n)) => Some(time_solves(&spec, &st, n)?),
+                _ => None,
+            };
+            match outcome {
                 Ok(GraspOutcome::Optimal(sol)) => {
-                    print!(
-                        "{}",
-                        report::solution(&grasp, &sol, out.format == Format::Json)
-                    );
+                    let json = out.format == Format::Json;
+                    print!("{}", report::solution(&grasp, &sol, json, timing.as_ref()));
                     Ok(())
                 }
                 Ok(GraspOutcome::Infeasible(inf)) => {
@@ -244,6 +256,38 @@ fn run(cli: Cli) -> Result<(), Failure> {
             finish_conic(&file, &sol, objective, out.format == Format::Json)
         }
     }
+}
+
+/// Times `n` whole solves of the spec at `path` (parse excluded: model, reduction, IPM,
+/// back-map and verification included), in microseconds.
+fn time_solves(path: &Path, st: &ipm::Settings, n: u32) -> Result<report::Timing, Failure> {
+    let text = read_text(path)?;
+    let spec = grasp_model::parse_spec(&text)
+        .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
+    let quiet = ipm::Settings {
+        verbose: false,
+        ..st.clone()
+    };
+    let mut times = Vec::with_capacity(n as usize);
+    for _ in 0..n {
+        let t = std::time::Instant::now();
+        let grasp = Grasp::from_spec(&spec).map_err(|e| Failure::usage(e.to_string()))?;
+        let r = grasp_model::solve(&grasp, &quiet);
+        let dt = t.elapsed();
+        std::hint::black_box(&r);
+        times.push(dt.as_secs_f64() * 1e6);
+    }
+    times.sort_by(f64::total_cmp);
+    let median = if n % 2 == 1 {
+        times[times.len() / 2]
+    } else {
+        0.5 * (times[times.len() / 2 - 1] + times[times.len() / 2])
+    };
+    Ok(report::Timing {
+        repeats: n,
+        median_us: median,
+        min_us: times[0],
+    })
 }
 
 fn finish_conic(

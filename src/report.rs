@@ -26,8 +26,16 @@ fn contact_name(grasp: &Grasp, i: usize) -> &str {
     &grasp.contacts[i].name
 }
 
+/// Wall-clock times of repeated whole solves (`grasp solve --repeat N`).
+#[derive(Clone, Debug)]
+pub struct Timing {
+    pub repeats: u32,
+    pub median_us: f64,
+    pub min_us: f64,
+}
+
 /// `grasp solve`: per contact its components, then p* (like the thesis' answers).
-pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool) -> String {
+pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&Timing>) -> String {
     if json {
         let contacts: Vec<Value> = sol
             .forces
@@ -35,7 +43,7 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool) -> String {
             .enumerate()
             .map(|(i, f)| json!({ "name": contact_name(grasp, i), "force": f }))
             .collect();
-        return to_string(&json!({
+        let mut v = json!({
             "status": "optimal",
             "name": grasp.name,
             "model": grasp.model.as_str(),
@@ -47,7 +55,12 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool) -> String {
                 "friction": sol.residuals.friction,
                 "gap": sol.residuals.gap,
             },
-        }));
+        });
+        if let Some(t) = timing {
+            v["timing"] =
+                json!({ "repeats": t.repeats, "median_us": t.median_us, "min_us": t.min_us });
+        }
+        return to_string(&v);
     }
     let mut s = String::new();
     if !grasp.name.is_empty() {
@@ -87,6 +100,13 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool) -> String {
         "residuals: equilibrium {:.1e}, friction {:.1e}, gap {:.1e}",
         sol.residuals.equilibrium, sol.residuals.friction, sol.residuals.gap
     );
+    if let Some(t) = timing {
+        let _ = writeln!(
+            s,
+            "timing: {} solves, median {:.1} us, min {:.1} us (model, reduction, IPM, back-map)",
+            t.repeats, t.median_us, t.min_us
+        );
+    }
     s
 }
 

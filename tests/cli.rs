@@ -12,12 +12,19 @@ fn root() -> PathBuf {
 }
 
 fn grasp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grasp")).args(args).current_dir(root()).output().expect("grasp runs")
+    Command::new(env!("CARGO_BIN_EXE_grasp"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("grasp runs")
 }
 
 fn json_of(out: &Output) -> Value {
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!("stdout is not JSON ({e}): {}", String::from_utf8_lossy(&out.stdout))
+        panic!(
+            "stdout is not JSON ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
     })
 }
 
@@ -68,7 +75,14 @@ fn solve_thesis_sdp_json_reaches_the_true_optimum() {
         .as_array()
         .unwrap()
         .iter()
-        .map(|c| c["force"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
+        .map(|c| {
+            c["force"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        })
         .collect();
     assert_eq!(forces[0].len(), 4);
     // PROBLEM.md §4: C1* = (2.698234, -1.631621, 0.5, 0), C2* = C4* = 0.
@@ -81,7 +95,10 @@ fn solve_table_lists_contacts_and_p_star() {
     let out = grasp(&["solve", "examples/thesis-sdp.toml"]);
     assert_eq!(out.status.code(), Some(0));
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("finger 1") && text.contains("torsion"), "{text}");
+    assert!(
+        text.contains("finger 1") && text.contains("torsion"),
+        "{text}"
+    );
     assert!(text.contains("p* = 6.39646873"), "{text}");
 }
 
@@ -104,15 +121,28 @@ fn box_examples_match_the_reference_table() {
 
 #[test]
 fn infeasible_grasp_exits_1_with_the_wrench_direction() {
-    let out = grasp(&["solve", "examples/infeasible-floor.toml", "--format", "json"]);
+    let out = grasp(&[
+        "solve",
+        "examples/infeasible-floor.toml",
+        "--format",
+        "json",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     let v = json_of(&out);
     assert_eq!(v["status"], "infeasible");
-    let w: Vec<f64> = v["wrench_direction"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let w: Vec<f64> = v["wrench_direction"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
     // the floor contacts can only push up (+z): the certificate is the force direction z
     assert!((w[2].abs() - 1.0).abs() < 1e-6, "{w:?}");
     let msg = stderr(&out);
-    assert!(msg.contains("infeasible") && msg.lines().count() == 1, "{msg}");
+    assert!(
+        msg.contains("infeasible") && msg.lines().count() == 1,
+        "{msg}"
+    );
 }
 
 #[test]
@@ -120,7 +150,10 @@ fn rank_deficient_grasp_names_the_axis() {
     let out = grasp(&["solve", "examples/rank-deficient-two-fingers.toml"]);
     assert_eq!(out.status.code(), Some(1));
     let msg = stderr(&out);
-    assert!(msg.contains("rank 5") && msg.contains("torque about the axis through contact 1"), "{msg}");
+    assert!(
+        msg.contains("rank 5") && msg.contains("torque about the axis through contact 1"),
+        "{msg}"
+    );
     let out = grasp(&["check", "examples/rank-deficient-two-fingers.toml"]);
     assert_eq!(out.status.code(), Some(1));
 }
@@ -140,9 +173,25 @@ fn check_reports_rank_and_sizes() {
 fn bad_input_exits_2_with_a_clear_message() {
     let base = std::fs::read_to_string(root().join("examples/thesis-lp.toml")).unwrap();
     let cases: Vec<(&str, String, &str)> = vec![
-        ("unknown-key.toml", format!("colour = \"red\"\n{base}"), "unknown field"),
-        ("bad-friction.toml", base.replacen("friction = 0.4", "friction = -0.4", 1), "friction"),
-        ("bad-normal.toml", base.replacen("normal   = [0.0, 1.0, 0.0]", "normal   = [0.0, 2.0, 0.0]", 1), "normal"),
+        (
+            "unknown-key.toml",
+            format!("colour = \"red\"\n{base}"),
+            "unknown field",
+        ),
+        (
+            "bad-friction.toml",
+            base.replacen("friction = 0.4", "friction = -0.4", 1),
+            "friction",
+        ),
+        (
+            "bad-normal.toml",
+            base.replacen(
+                "normal   = [0.0, 1.0, 0.0]",
+                "normal   = [0.0, 2.0, 0.0]",
+                1,
+            ),
+            "normal",
+        ),
         ("not-toml.toml", "this is [not toml".to_string(), "line 1"),
         ("empty.toml", String::new(), ""),
     ];
@@ -168,27 +217,62 @@ fn bad_input_exits_2_with_a_clear_message() {
 #[test]
 fn sdp_and_lp_commands_on_public_instances() {
     // SDPLIB truss1: -8.999996 (optima.tsv); Netlib afiro: -464.75314286 (optima.tsv)
-    let out = grasp(&["sdp", "crates/ipm/tests/data/sdplib/truss1.dat-s", "--format", "json"]);
+    let out = grasp(&[
+        "sdp",
+        "crates/ipm/tests/data/sdplib/truss1.dat-s",
+        "--format",
+        "json",
+    ]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let v = json_of(&out);
     assert_eq!(v["status"], "optimal");
     assert!(rel(v["objective"].as_f64().unwrap(), -8.999996) < 1e-6);
-    let out = grasp(&["lp", "crates/ipm/tests/data/netlib/afiro.mps", "--format", "json"]);
+    let out = grasp(&[
+        "lp",
+        "crates/ipm/tests/data/netlib/afiro.mps",
+        "--format",
+        "json",
+    ]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
-    assert!(rel(json_of(&out)["objective"].as_f64().unwrap(), -4.6475314286e2) < 1e-6);
+    assert!(
+        rel(
+            json_of(&out)["objective"].as_f64().unwrap(),
+            -4.6475314286e2
+        ) < 1e-6
+    );
     // infeasible instances exit 1 and say which side
-    let out = grasp(&["sdp", "crates/ipm/tests/data/sdplib/infp1.dat-s", "--format", "json"]);
+    let out = grasp(&[
+        "sdp",
+        "crates/ipm/tests/data/sdplib/infp1.dat-s",
+        "--format",
+        "json",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     assert_eq!(json_of(&out)["status"], "primal_infeasible");
-    assert!(json_of(&out)["objective"].is_null(), "no number from a run without an optimum");
-    let out = grasp(&["sdp", "crates/ipm/tests/data/sdplib/infd1.dat-s", "--format", "json"]);
+    assert!(
+        json_of(&out)["objective"].is_null(),
+        "no number from a run without an optimum"
+    );
+    let out = grasp(&[
+        "sdp",
+        "crates/ipm/tests/data/sdplib/infd1.dat-s",
+        "--format",
+        "json",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     assert_eq!(json_of(&out)["status"], "dual_infeasible");
 }
 
 #[test]
 fn iteration_limit_is_a_solver_failure_without_numbers() {
-    let out = grasp(&["solve", "examples/thesis-sdp.toml", "--max-iter", "2", "--format", "json"]);
+    let out = grasp(&[
+        "solve",
+        "examples/thesis-sdp.toml",
+        "--max-iter",
+        "2",
+        "--format",
+        "json",
+    ]);
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
     let v = json_of(&out);
     assert_eq!(v["status"], "not_converged");
@@ -197,8 +281,47 @@ fn iteration_limit_is_a_solver_failure_without_numbers() {
 
 #[test]
 fn basic_variant_reaches_the_same_optimum() {
-    let out = grasp(&["solve", "examples/thesis-sdp.toml", "--variant", "basic", "--format", "json"]);
+    let out = grasp(&[
+        "solve",
+        "examples/thesis-sdp.toml",
+        "--variant",
+        "basic",
+        "--format",
+        "json",
+    ]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let p = json_of(&out)["objective"].as_f64().unwrap();
     assert!(rel(p, 6.3964687356) < 1e-7, "{p}");
+}
+
+#[test]
+fn repeat_adds_timing_to_the_json() {
+    let out = grasp(&[
+        "solve",
+        "examples/thesis-lp.toml",
+        "--format",
+        "json",
+        "--repeat",
+        "5",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = json_of(&out);
+    assert_eq!(v["timing"]["repeats"], 5);
+    let (med, min) = (
+        v["timing"]["median_us"].as_f64().unwrap(),
+        v["timing"]["min_us"].as_f64().unwrap(),
+    );
+    assert!(min > 0.0 && min <= med, "{min} {med}");
+    assert!(
+        json_of(&grasp(&[
+            "solve",
+            "examples/thesis-lp.toml",
+            "--format",
+            "json"
+        ]))
+        .get("timing")
+        .is_none()
+    );
+    let out = grasp(&["solve", "examples/thesis-lp.toml", "--repeat", "0"]);
+    assert_eq!(out.status.code(), Some(2));
 }
