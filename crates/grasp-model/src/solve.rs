@@ -220,6 +220,8 @@ pub struct ProblemSize {
     pub inequalities: usize,
     /// Orders of the PSD blocks.
     pub psd_orders: Vec<usize>,
+    /// Dimensions of blocks of any other cone kind (none in the problems built here).
+    pub other_cones: Vec<usize>,
 }
 
 impl ProblemSize {
@@ -234,6 +236,9 @@ impl ProblemSize {
                 ConeKind::Zero => s.equalities += b.dim,
                 ConeKind::NonNeg => s.inequalities += b.dim,
                 ConeKind::Psd => s.psd_orders.push(b.dim),
+                // Cone kinds this crate does not build (e.g. second-order cones).
+                #[allow(unreachable_patterns)]
+                _ => s.other_cones.push(b.dim),
             }
         }
         s

@@ -42,6 +42,9 @@ pub fn cone_margin(problem: &ConicProblem, k: usize, s: &[f64]) -> f64 {
             let m = faer::Mat::<f64>::from_fn(d, d, |r, c| s[r + c * d]);
             m.self_adjoint_eigenvalues(faer::Side::Lower).unwrap()[0]
         }
+        // A second-order cone (t, u): t − ‖u‖.
+        #[allow(unreachable_patterns)]
+        _ => s[0] - s[1..].iter().map(|v| v * v).sum::<f64>().sqrt(),
     }
 }
 
