@@ -49,6 +49,12 @@ use crate::problem::{Block, ConeKind, ConicProblem, Entry};
 /// Largest block order accepted (keeps `dim²` well inside `usize`).
 const MAX_BLOCK_SIZE: i64 = 1 << 24;
 
+/// Most matrix entries accepted over all blocks (`dim²` per PSD block, `dim` per diagonal
+/// block): `2^26` entries are 512 MiB of `f64` for the right-hand side alone. SDPLIB's largest
+/// instance (maxG60, one block of order 7000) has 4.9e7. A few header bytes must not make
+/// [`SdpaProblem::to_conic`] ask for more memory than any machine has.
+pub const MAX_MATRIX_ENTRIES: u64 = 1 << 26;
+
 /// One nonzero of an SDPA matrix, 0-based and in the upper triangle (`i ≤ j`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SdpaEntry {
@@ -207,6 +213,7 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
 
     // block sizes
     let mut block_sizes: Vec<i64> = Vec::new();
+    let mut entries: u64 = 0;
     while block_sizes.len() < nblocks {
         let Some((line, toks)) = lines.next_tokens() else {
             return Err(ReadError::new(
@@ -245,6 +252,22 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
                 ));
             }
             block_sizes.push(s);
+            // Checked per block, so the running total stays far from overflowing.
+            entries += if s > 0 {
+                s.unsigned_abs() * s.unsigned_abs()
+            } else {
+                s.unsigned_abs()
+            };
+            if entries > MAX_MATRIX_ENTRIES {
+                return Err(ReadError::new(
+                    line,
+                    format!(
+                        "blocks 1..={} have {entries} matrix entries in all, more than the \
+                         limit {MAX_MATRIX_ENTRIES} (2^26)",
+                        block_sizes.len()
+                    ),
+                ));
+            }
         }
     }
 
