@@ -38,6 +38,8 @@ use faer::prelude::*;
 
 /// Saddle matrices up to this order are factored by the hand-written `LDLᵀ`.
 const DENSE_OWN: usize = 96;
+/// `KktMethod::Auto` uses the separable method only above this saddle order.
+const AUTO_SEPARABLE: usize = 64;
 /// Dynamic regularisation: pivots below `EPS` (relative) become `±DELTA` (relative).
 const EPS: f64 = 1e-13;
 const DELTA: f64 = 1e-7;
@@ -77,13 +79,15 @@ enum Mode {
         local: Vec<(usize, usize)>,
         /// Per-group factors, concatenated.
         mg: Vec<f64>,
-        /// Per-group Jacobi scaling of `M_g` (by variable).
+        /// Ruiz scaling of the variables (`R`).
         js: Vec<f64>,
-        /// Equality rows, dense `m_eq × n` (row-major).
+        /// Equality rows, dense `m_eq × n` (row-major), and their scaled copy `Ẽ = D E R`.
         E: Vec<f64>,
+        Es: Vec<f64>,
         /// `Y = M^{-1} Eᵀ`, `n × m_eq` column-major.
         Y: Vec<f64>,
-        /// Factor of `E M^{-1} Eᵀ + δI` (`m_eq × m_eq`) and its Jacobi scaling.
+        /// Factor of `Ẽ M̃^{-1} Ẽᵀ + δI` (`m_eq × m_eq`) and the Ruiz scaling of the equality
+        /// rows (`D`).
         sch: Vec<f64>,
         ss: Vec<f64>,
     },
@@ -199,8 +203,13 @@ impl Kkt {
         let soc = data.blocks.iter().filter(|b| b.kind == ConeKind::Soc);
         let soc_t = soc.clone().map(|b| b.cols.len() * b.dim).max().unwrap_or(0);
         let soc_d = soc.map(|b| b.dim).max().unwrap_or(0);
+        // Auto: separable only where the dense factorisation starts to cost (order above
+        // AUTO_SEPARABLE): on small problems the dense saddle factorisation is as fast and,
+        // when every cone sits at its boundary (Example 1's pure vertical load), a few
+        // iterations shorter (measured: 9 vs 15 iterations on the point-cone box).
         let groups = match method {
             KktMethod::Dense => None,
+            KktMethod::Auto if dim <= AUTO_SEPARABLE => None,
             KktMethod::Auto | KktMethod::Separable => find_groups(data).filter(|(g, _)| {
                 let kmax = g.iter().map(|g| g.vars.len()).max().unwrap_or(0);
                 method == KktMethod::Separable || 2 * kmax <= n
@@ -222,6 +231,7 @@ impl Kkt {
                     local,
                     mg: vec![0.0; size],
                     js: vec![1.0; n],
+                    Es: E.clone(),
                     E,
                     Y: vec![0.0; n * m_eq],
                     sch: vec![0.0; m_eq * m_eq],
@@ -466,6 +476,7 @@ impl Kkt {
                 mg,
                 js,
                 E,
+                Es,
                 Y,
                 sch,
                 ss,
@@ -477,50 +488,81 @@ impl Kkt {
                     let k = groups[g].vars.len();
                     mg[groups[g].off + a + b * k] += v;
                 });
+                // Ruiz equilibration of the (implicit) saddle matrix [M Eᵀ; E 0], as in the
+                // dense mode: variables scaled by `js`, equality rows by `ss`, so that every
+                // row of the scaled saddle matrix has unit max-norm. Without it the Schur
+                // complement loses the directions where M is small (cones at their boundary).
+                js.fill(1.0);
+                ss.fill(1.0);
+                Es.copy_from_slice(E);
+                for _ in 0..8 {
+                    let mut done = true;
+                    let mut fix = |f: f64| {
+                        if (f - 1.0).abs() > 1e-2 {
+                            done = false;
+                        }
+                    };
+                    // variable rows: max over M_g's row and E's column
+                    for g in groups {
+                        let k = g.vars.len();
+                        let m = &mut mg[g.off..g.off + k * k];
+                        for a in 0..k {
+                            let v = g.vars[a];
+                            let mut r = (0..k).fold(0.0f64, |acc, b| acc.max(m[a + b * k].abs()));
+                            for i in 0..m_eq {
+                                r = r.max(Es[i * n + v].abs());
+                            }
+                            let f = if r > 0.0 && r.is_finite() {
+                                1.0 / r.sqrt()
+                            } else {
+                                1.0
+                            };
+                            fix(f);
+                            js[v] *= f;
+                            for b in 0..k {
+                                m[a + b * k] *= f;
+                                m[b + a * k] *= f;
+                            }
+                            for i in 0..m_eq {
+                                Es[i * n + v] *= f;
+                            }
+                        }
+                    }
+                    for i in 0..m_eq {
+                        let row = &mut Es[i * n..(i + 1) * n];
+                        let r = row.iter().fold(0.0f64, |acc, x| acc.max(x.abs()));
+                        let f = if r > 0.0 && r.is_finite() {
+                            1.0 / r.sqrt()
+                        } else {
+                            1.0
+                        };
+                        fix(f);
+                        ss[i] *= f;
+                        row.iter_mut().for_each(|x| *x *= f);
+                    }
+                    if done {
+                        break;
+                    }
+                }
                 let mut count = 0;
                 for g in groups {
                     let k = g.vars.len();
                     let m = &mut mg[g.off..g.off + k * k];
-                    // Jacobi scaling, then LDLᵀ with positive pivots.
-                    for a in 0..k {
-                        let d = m[a + a * k];
-                        js[g.vars[a]] = if d > 0.0 && d.is_finite() {
-                            1.0 / d.sqrt()
-                        } else {
-                            1.0
-                        };
-                    }
                     for b in 0..k {
-                        for a in 0..k {
-                            m[a + b * k] *= js[g.vars[a]] * js[g.vars[b]];
-                        }
                         m[b + b * k] += reg;
                     }
                     count += dense::ldlt(m, k, |_| 1.0, EPS, DELTA);
                 }
-                // Y = M^{-1} Eᵀ, then S = E Y.
+                // Ỹ = M̃^{-1} Ẽᵀ, then S̃ = Ẽ Ỹ (+ δ I).
                 for i in 0..m_eq {
                     let y = &mut Y[i * n..(i + 1) * n];
-                    y.copy_from_slice(&E[i * n..(i + 1) * n]);
-                    Self::solve_m(groups, mg, js, y, &mut self.u);
+                    y.copy_from_slice(&Es[i * n..(i + 1) * n]);
+                    Self::solve_m(groups, mg, y, &mut self.u);
                 }
                 for j in 0..m_eq {
                     for i in 0..m_eq {
-                        let e = &E[i * n..(i + 1) * n];
+                        let e = &Es[i * n..(i + 1) * n];
                         sch[i + j * m_eq] = dense_dot(e, &Y[j * n..(j + 1) * n]);
-                    }
-                }
-                for i in 0..m_eq {
-                    let d = sch[i + i * m_eq];
-                    ss[i] = if d > 0.0 && d.is_finite() {
-                        1.0 / d.sqrt()
-                    } else {
-                        1.0
-                    };
-                }
-                for j in 0..m_eq {
-                    for i in 0..m_eq {
-                        sch[i + j * m_eq] *= ss[i] * ss[j];
                     }
                     sch[j + j * m_eq] += reg;
                 }
@@ -530,17 +572,17 @@ impl Kkt {
         }
     }
 
-    /// `y ← M^{-1} y` with the per-group factors (`u` is scratch).
-    fn solve_m(groups: &[Group], mg: &[f64], js: &[f64], y: &mut [f64], u: &mut [f64]) {
+    /// `y ← M̃^{-1} y` with the per-group factors of the scaled `M̃` (`u` is scratch).
+    fn solve_m(groups: &[Group], mg: &[f64], y: &mut [f64], u: &mut [f64]) {
         for g in groups {
             let k = g.vars.len();
             let u = &mut u[..k];
             for (a, &v) in g.vars.iter().enumerate() {
-                u[a] = y[v] * js[v];
+                u[a] = y[v];
             }
             dense::ldlt_solve(&mg[g.off..g.off + k * k], k, u);
             for (a, &v) in g.vars.iter().enumerate() {
-                y[v] = u[a] * js[v];
+                y[v] = u[a];
             }
         }
     }
@@ -574,26 +616,33 @@ impl Kkt {
                 groups,
                 mg,
                 js,
-                E,
+                Es,
                 Y,
                 sch,
                 ss,
                 ..
             } => {
-                // u = M^{-1} r1;  (E M^{-1} Eᵀ) Δy = E u − r2;  Δx = u − Y Δy.
+                // Scaled: ũ = M̃^{-1} R r1;  S̃ Δỹ = Ẽ ũ − D r2;  Δx̃ = ũ − Ỹ Δỹ;
+                // then Δx = R Δx̃, Δy = D Δỹ (R = diag(js), D = diag(ss)).
                 let (x, y) = v.split_at_mut(n);
-                Self::solve_m(groups, mg, js, x, &mut self.u);
+                for k in 0..n {
+                    x[k] *= js[k];
+                }
+                Self::solve_m(groups, mg, x, &mut self.u);
                 for i in 0..m_eq {
-                    y[i] = (dense_dot(&E[i * n..(i + 1) * n], x) - y[i]) * ss[i];
+                    y[i] = dense_dot(&Es[i * n..(i + 1) * n], x) - y[i] * ss[i];
                 }
                 dense::ldlt_solve(sch, m_eq, y);
                 for i in 0..m_eq {
-                    y[i] *= ss[i];
                     let yi = y[i];
                     let col = &Y[i * n..(i + 1) * n];
                     for k in 0..n {
                         x[k] -= col[k] * yi;
                     }
+                    y[i] *= ss[i];
+                }
+                for k in 0..n {
+                    x[k] *= js[k];
                 }
             }
         }
