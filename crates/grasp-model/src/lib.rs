@@ -10,6 +10,8 @@
 //! * [`verify`]: residuals of an answer;
 //! * [`certificate`]: an infeasibility certificate turned into a wrench direction;
 //! * [`solve`](mod@solve): the facade the CLI calls;
+//! * [`sweep`]: what an uncertainty sweep needs: specs with many `[[uncertain]]` entries,
+//!   warm-started chained solves, the optimal face of an LP;
 //! * [`reference`](mod@reference): the thesis' box grasps of PROBLEM.md §3–4.
 //!
 //! The crate knows nothing about how the solver iterates; it builds `ipm::ConicProblem`s and
@@ -25,6 +27,7 @@ pub mod reduce;
 pub mod reference;
 pub mod solve;
 pub mod spec;
+pub mod sweep;
 mod vec3;
 pub mod verify;
 mod words;

@@ -1,0 +1,329 @@
+//! What an uncertainty sweep (many solves of one grasp at nearby parameter values, PROBLEM.md §5)
+//! needs from this crate beyond [`crate::solve`]:
+//!
+//! * [`parse_sweep_spec`]: a spec with any number of `[[uncertain]]` entries (the sweep decides
+//!   how many vertices it accepts, [`crate::spec::MAX_UNCERTAIN_PARAMETERS`] does not);
+//! * [`solve_chained`]: the reduced problem solved from the answer at a neighbouring vertex.
+//!   The neighbour's `c*` is mapped to this grasp's `φ = V_ηᵀ (c − c0)` ([`Reduction::phi_of`];
+//!   `V_η` is not unique, so the neighbour's `φ` itself means nothing here), and its slacks and
+//!   duals are reused as they are: they live in the friction blocks, whose shapes do not change
+//!   with the parameters. A warm start that does not end in a verified optimum is discarded and
+//!   the grasp solved again from the solver's own starting point; only that cold answer counts
+//!   (an infeasible vertex is always decided by a cold solve).
+//! * [`optimal_face`]: for the LP model, the range of every force component over the whole
+//!   optimal face `{c : W c = −f_ext, A c ≥ 0, w'c ≤ p* + δ}` (2n extra LPs, PROBLEM.md §3: the
+//!   minimiser is not unique, so the one point a solver returns says little about the others).
+
+use ipm::{ConicProblem, Settings, Solution, Status};
+
+use crate::error::GraspError;
+use crate::model::Grasp;
+use crate::reduce::Reduction;
+use crate::solve::{Formulation, GraspOutcome, interpret, verify_tolerance};
+use crate::spec::{Spec, SpecError, UncertainParameter};
+use crate::verify::{check_feasible, residuals};
+
+/// Parses a spec like [`crate::parse_spec`] but accepts any number of `[[uncertain]]`
+/// entries; every entry is validated as [`Spec::uncertain_parameters`] does (same messages,
+/// same numbering). Returns the spec (entries kept) and the resolved intervals in order.
+///
+/// ```
+/// let mut text = String::from("model = \"point-cone\"\n[wrench]\nforce = [0.0, 0.0, -1.0]\n");
+/// let mut names = vec![];
+/// for i in 1..=3 {
+///     text += "[[contact]]\nposition = [0.0, -0.02, 0.0]\nnormal = [0.0, 1.0, 0.0]\nfriction = 0.5\n";
+///     for p in ["position.x", "position.y", "position.z", "friction", "weight"] {
+///         names.push(format!("contact.{i}.{p}"));
+///     }
+/// }
+/// for a in ["x", "y", "z"] {
+///     names.push(format!("wrench.force.{a}"));
+///     names.push(format!("wrench.torque.{a}"));
+/// }
+/// for name in &names {
+///     text += &format!("[[uncertain]]\nparameter = \"{name}\"\nabsolute = 0.01\n");
+/// }
+/// // 21 entries: more than parse_spec accepts.
+/// assert!(grasp_model::parse_spec(&text).is_err());
+/// let (_, params) = grasp_model::sweep::parse_sweep_spec(&text).unwrap();
+/// assert_eq!(params.len(), names.len());
+/// // The same parameter twice is still refused, with the entry's own number.
+/// text += "[[uncertain]]\nparameter = \"contact.2.weight\"\nrelative = 0.1\n";
+/// let e = grasp_model::sweep::parse_sweep_spec(&text).unwrap_err();
+/// assert!(e.to_string().contains("uncertain 22: parameter"), "{e}");
+/// ```
+pub fn parse_sweep_spec(text: &str) -> Result<(Spec, Vec<UncertainParameter>), SpecError> {
+    let spec: Spec = toml::from_str(text)?;
+    let mut base = spec.clone();
+    base.uncertain.clear();
+    base.validate()?;
+    let mut out: Vec<UncertainParameter> = Vec::with_capacity(spec.uncertain.len());
+    for (j, entry) in spec.uncertain.iter().enumerate() {
+        let mut one = base.clone();
+        one.uncertain = vec![entry.clone()];
+        let p = one
+            .uncertain_parameters()
+            .map_err(|e| renumber(e, j + 1))?
+            .remove(0);
+        if let Some(i) = out.iter().position(|o| o.parameter == p.parameter) {
+            return Err(SpecError::invalid(
+                format!("uncertain {}: parameter", j + 1),
+                format!("\"{}\"", entry.parameter),
+                format!("already made uncertain by uncertain {}", i + 1),
+            ));
+        }
+        out.push(p);
+    }
+    Ok((spec, out))
+}
+
+/// An error about the single entry of a one-entry spec, renumbered to entry `number`.
+fn renumber(e: SpecError, number: usize) -> SpecError {
+    match e {
+        SpecError::Invalid {
+            key,
+            value,
+            allowed,
+        } => SpecError::Invalid {
+            key: match key.strip_prefix("uncertain 1") {
+                Some(rest) => format!("uncertain {number}{rest}"),
+                None => key,
+            },
+            value,
+            allowed,
+        },
+        other => other,
+    }
+}
+
+/// The part of an optimal answer that starts the next solve of a chain: `c*` in the original
+/// variables and the solver's slacks and duals on the friction blocks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainState {
+    /// The stacked optimal forces `c*`.
+    pub c: Vec<f64>,
+    /// Slacks per block of the reduced problem.
+    pub s: Vec<Vec<f64>>,
+    /// Duals per block of the reduced problem.
+    pub z: Vec<Vec<f64>>,
+}
+
+/// How a chained solve started.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StartUsed {
+    /// From the solver's own starting point (no previous answer was given).
+    Cold,
+    /// From the previous answer, and that solve is the answer.
+    Warm,
+    /// From the previous answer, which did not end in a verified optimum after
+    /// `warm_iterations`; the answer is the cold solve that followed.
+    WarmDiscarded {
+        /// Iterations spent on the discarded warm solve.
+        warm_iterations: usize,
+    },
+}
+
+/// The answer of [`solve_chained`].
+#[derive(Clone, Debug)]
+pub struct ChainedSolve {
+    /// The outcome exactly as [`crate::solve`] would report it (verified).
+    pub outcome: Result<GraspOutcome, GraspError>,
+    /// The state for the next solve of the chain, when the outcome is optimal.
+    pub next: Option<ChainState>,
+    /// Iterations of every solve made (a discarded warm solve included).
+    pub iterations: usize,
+    /// How the answer was started.
+    pub start: StartUsed,
+}
+
+/// Solves `grasp` (reduced formulation) from `previous`, the state of an earlier solve of a
+/// grasp of the same shape (same model and number of contacts), or cold when `None` (module
+/// documentation). Without `previous` the outcome equals [`crate::solve`]'s.
+pub fn solve_chained(
+    grasp: &Grasp,
+    settings: &Settings,
+    previous: Option<&ChainState>,
+) -> ChainedSolve {
+    let failed = |e: GraspError| ChainedSolve {
+        outcome: Err(e),
+        next: None,
+        iterations: 0,
+        start: StartUsed::Cold,
+    };
+    if let Err(e) = grasp.validate() {
+        return failed(e.into());
+    }
+    let red = match Reduction::new(grasp) {
+        Ok(r) => r,
+        Err(e) => return failed(e),
+    };
+    let problem = red.conic_problem(grasp);
+    let mut spent = 0;
+    if let Some(prev) = previous
+        && prev.c.len() == grasp.components()
+    {
+        let start = Solution {
+            status: Status::Optimal,
+            x: red.phi_of(&prev.c),
+            s: prev.s.clone(),
+            z: prev.z.clone(),
+            info: ipm::Info::default(),
+        };
+        if let Ok(sol) = ipm::solve_warm(&problem, settings, &start) {
+            let outcome = interpret(grasp, &red, Formulation::Reduced, &sol, settings);
+            if let Ok(GraspOutcome::Optimal(ref opt)) = outcome {
+                return ChainedSolve {
+                    next: Some(ChainState {
+                        c: opt.c.clone(),
+                        s: sol.s,
+                        z: sol.z,
+                    }),
+                    iterations: sol.info.iterations,
+                    start: StartUsed::Warm,
+                    outcome,
+                };
+            }
+            spent = sol.info.iterations;
+        }
+    }
+    let start = if previous.is_some() {
+        StartUsed::WarmDiscarded {
+            warm_iterations: spent,
+        }
+    } else {
+        StartUsed::Cold
+    };
+    match ipm::solve(&problem, settings) {
+        Ok(sol) => {
+            let outcome = interpret(grasp, &red, Formulation::Reduced, &sol, settings);
+            let next = match &outcome {
+                Ok(GraspOutcome::Optimal(opt)) => Some(ChainState {
+                    c: opt.c.clone(),
+                    s: sol.s,
+                    z: sol.z,
+                }),
+                _ => None,
+            };
+            ChainedSolve {
+                outcome,
+                next,
+                iterations: spent + sol.info.iterations,
+                start,
+            }
+        }
+        Err(e) => ChainedSolve {
+            outcome: Err(e.into()),
+            next: None,
+            iterations: spent,
+            start,
+        },
+    }
+}
+
+/// The range of each force component over the optimal face of an LP grasp.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaceRanges {
+    /// Per stacked component, its least value on the face.
+    pub min: Vec<f64>,
+    /// Per stacked component, its greatest value on the face.
+    pub max: Vec<f64>,
+    /// The objective slack `δ` the face was taken with.
+    pub slack: f64,
+    /// Iterations of all `2n` LPs.
+    pub iterations: usize,
+}
+
+/// The objective slack of [`optimal_face`]: `δ = 1e-7 max(1, |p*|)`. The solver's `p*` is
+/// accurate to about `tol_gap` ≈ 1e-9; fixing `w'c = p*` exactly would leave an LP with an empty
+/// interior (or, for a `p*` a hair low, none at all), so the face is `w'c ≤ p* + δ`. The ranges
+/// are then wider than the exact face's by `O(δ)` times the face's conditioning.
+pub fn face_slack(objective: f64) -> f64 {
+    1e-7 * objective.abs().max(1.0)
+}
+
+/// For the LP model (the pyramid): at the optimum `objective = p*` of `grasp`, the least and
+/// greatest value of every force component `c_j` over `{c : W c = −f_ext, A c ≥ 0, w'c ≤ p* + δ}`
+/// ([`face_slack`]). Each of the `2n` LPs is the reduced LP (3.10) with the objective row added
+/// as one more inequality and the objective `± e_jᵀ (c0 + V_η φ)`. Every answer is checked for
+/// equilibrium and friction like [`crate::solve`]'s; a solve that is not `Optimal` or fails the
+/// check is [`GraspError::NotConverged`] or [`GraspError::Unverified`].
+pub fn optimal_face(
+    grasp: &Grasp,
+    objective: f64,
+    settings: &Settings,
+) -> Result<FaceRanges, GraspError> {
+    if !grasp.model.is_lp() {
+        return Err(GraspError::Spec(SpecError::invalid(
+            "model",
+            grasp.model,
+            "the optimal face is computed for the LP model (point-pyramid) only",
+        )));
+    }
+    grasp.validate()?;
+    let red = Reduction::new(grasp)?;
+    let base = red.conic_problem(grasp);
+    let n = grasp.components();
+    let kf = red.free_parameters();
+    let slack = face_slack(objective);
+    // w'(c0 + V_η φ) ≤ p* + δ  ⇔  (V_ηᵀ w)'φ ≤ p* + δ − w'c0.
+    let w = grasp.objective_vector();
+    let wc0: f64 = w.iter().zip(&red.c0).map(|(a, b)| a * b).sum();
+    let mut faced: ConicProblem = base.clone();
+    faced.push_inequalities(std::slice::from_ref(&base.q), &[objective + slack - wc0]);
+    let tol = verify_tolerance(settings);
+    let mut out = FaceRanges {
+        min: vec![0.0; n],
+        max: vec![0.0; n],
+        slack,
+        iterations: 0,
+    };
+    for j in 0..n {
+        let row: Vec<f64> = (0..kf).map(|t| red.V_eta[(j, t)]).collect();
+        for sign in [1.0, -1.0] {
+            let mut p = faced.clone();
+            p.q = row.iter().map(|v| sign * v).collect();
+            let sol = ipm::solve(&p, settings)?;
+            out.iterations += sol.info.iterations;
+            if sol.status != Status::Optimal {
+                return Err(GraspError::NotConverged {
+                    status: sol.status,
+                    reason: format!(
+                        "the optimal-face LP for component {} ({}) ended {} after {} iterations",
+                        j + 1,
+                        if sign > 0.0 { "min" } else { "max" },
+                        sol.status,
+                        sol.info.iterations
+                    ),
+                    info: sol.info,
+                });
+            }
+            let c = red.back_map(&sol.x);
+            let res = residuals(grasp, red.W(), &c, 0.0);
+            let p_c = grasp.objective(&c);
+            let check = check_feasible(grasp, &c, &res, tol).and_then(|()| {
+                let limit = objective + slack + tol * (1.0 + objective.abs());
+                if p_c <= limit {
+                    Ok(())
+                } else {
+                    Err(format!(
+                        "its objective {p_c} exceeds p* + δ = {}",
+                        objective + slack
+                    ))
+                }
+            });
+            if let Err(reason) = check {
+                return Err(GraspError::Unverified {
+                    status: sol.status,
+                    reason: format!("optimal-face LP for component {}: {reason}", j + 1),
+                    info: sol.info,
+                });
+            }
+            if sign > 0.0 {
+                out.min[j] = c[j];
+            } else {
+                out.max[j] = c[j];
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,482 @@
+//! The vertex sweep (PROBLEM.md §5): a solve at every vertex of the box, in Gray-code order,
+//! in fixed chunks, and the bounds over the results.
+//!
+//! The `2^k` vertices are cut into chunks of [`SweepOptions::chunk`] consecutive vertex numbers.
+//! Inside a chunk each solve may start from the previous vertex's answer (one parameter away,
+//! [`grasp_model::sweep::solve_chained`]); a chunk's first vertex is solved cold. The chunks are
+//! the unit of work: they are solved on any number of threads (rayon) or split across
+//! machines ([`Shard`]), and since a vertex's warm-start chain depends only on its chunk, every
+//! vertex gets the same answer, bit for bit, however the chunks are scheduled. The per-chunk
+//! [`Tally`]s are combined exactly ([`crate::bounds`]).
+//!
+//! Memory is `O(k + n)` per worker: a chunk keeps one previous answer and one tally.
+//!
+//! Interior samples (`--samples`) are points `lo + u (hi − lo)` with `u` drawn uniformly in the
+//! open unit cube from a SplitMix64 stream per sample (`seed`, sample number), solved cold; the
+//! vertex bounds are only an inner approximation of the forces over the box (the optimum is not
+//! monotone in the parameters), and the samples' bounds show where it falls short.
+
+use grasp_model::sweep::{ChainState, StartUsed, optimal_face, solve_chained};
+use grasp_model::{GraspError, GraspOutcome};
+use ipm::Settings;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::UncertaintyError;
+use crate::bounds::{Tally, Work};
+use crate::vertices::UncertainBox;
+
+/// The default chunk length: vertices per warm-start chain.
+pub const DEFAULT_CHUNK: u64 = 64;
+
+/// When a vertex's solve starts from the previous vertex's answer.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarmStart {
+    /// For the SDP models, not for the LP (the default). An LP's minimiser is not unique
+    /// (PROBLEM.md §3): a cold path-following solve ends near the analytic centre of the
+    /// optimal face, a warm one near wherever the previous vertex's answer pointed, so warm
+    /// starts would make the LP's per-force bounds depend on the chunking. An SDP grasp's
+    /// optimum is unique, and a warm start only saves iterations.
+    #[default]
+    Auto,
+    /// Always (inside a chunk).
+    On,
+    /// Never: every vertex is solved cold.
+    Off,
+}
+
+impl WarmStart {
+    /// Whether solves of a grasp under `model` are warm started.
+    pub fn applies(self, model: grasp_model::FrictionModel) -> bool {
+        match self {
+            WarmStart::Auto => !model.is_lp(),
+            WarmStart::On => true,
+            WarmStart::Off => false,
+        }
+    }
+}
+
+/// Part `index` (0-based) of `count` equal parts of a sweep's chunks (and of its samples).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// 0-based part number, `< count`.
+    pub index: u64,
+    /// Number of parts, `≥ 1`.
+    pub count: u64,
+}
+
+impl Shard {
+    /// The whole sweep.
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    /// Parses `I/N` with `1 ≤ I ≤ N` (1-based, as Slurm's `--array=1-N` and GNU parallel's
+    /// `{#}` count).
+    ///
+    /// ```
+    /// use uncertainty::Shard;
+    /// assert_eq!(Shard::parse("2/8").unwrap(), Shard { index: 1, count: 8 });
+    /// assert!(Shard::parse("0/8").is_err());
+    /// assert!(Shard::parse("9/8").is_err());
+    /// ```
+    pub fn parse(text: &str) -> Result<Shard, UncertaintyError> {
+        let bad = |why: &str| UncertaintyError::Shard(format!("--shard {text}: {why}"));
+        let (i, n) = text
+            .split_once('/')
+            .ok_or_else(|| bad("expected I/N, e.g. 3/16"))?;
+        let i: u64 = i
+            .trim()
+            .parse()
+            .map_err(|_| bad("I is not a whole number"))?;
+        let n: u64 = n
+            .trim()
+            .parse()
+            .map_err(|_| bad("N is not a whole number"))?;
+        if n == 0 {
+            return Err(bad("N must be at least 1"));
+        }
+        if i == 0 || i > n {
+            return Err(bad(
+                "I must be between 1 and N (shards are numbered from 1)",
+            ));
+        }
+        Ok(Shard {
+            index: i - 1,
+            count: n,
+        })
+    }
+
+    /// This part of `0..total`: `[⌊index·total/count⌋, ⌊(index+1)·total/count⌋)`.
+    pub fn range(&self, total: u64) -> (u64, u64) {
+        let at = |i: u64| ((i as u128 * total as u128) / self.count as u128) as u64;
+        (at(self.index), at(self.index + 1))
+    }
+}
+
+/// What a sweep computes. Every field is part of the result's definition: two runs with equal
+/// options give equal results, serial or parallel; shards must agree on all but `shard` to be
+/// merged.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepOptions {
+    /// Vertices per warm-start chain ([`DEFAULT_CHUNK`]).
+    pub chunk: u64,
+    /// Whether each solve of a chunk (but the first) starts from the previous vertex's answer.
+    pub warm_start: WarmStart,
+    /// For LP grasps: also the range of each component over every vertex's optimal face.
+    pub face: bool,
+    /// Interior sample points to solve as well.
+    pub samples: u64,
+    /// Seed of the samples.
+    pub seed: u64,
+    /// Which part of the sweep to run.
+    pub shard: Shard,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions {
+            chunk: DEFAULT_CHUNK,
+            warm_start: WarmStart::Auto,
+            face: false,
+            samples: 0,
+            seed: 0,
+            shard: Shard::WHOLE,
+        }
+    }
+}
+
+/// The answer at the nominal parameter values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Nominal {
+    /// The optimal forces.
+    Optimal {
+        /// Per contact, its components (normal first).
+        forces: Vec<Vec<f64>>,
+        /// `p*`.
+        objective: f64,
+        /// Solver iterations.
+        iterations: u64,
+    },
+    /// The grasp cannot hold at the nominal values.
+    Infeasible {
+        /// Why.
+        reason: String,
+    },
+    /// The solver gave no trustworthy answer.
+    Failed {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// The result of a sweep (or of one shard of it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepResult {
+    /// Number of uncertain parameters `k`.
+    pub k: usize,
+    /// All vertices of the box, `2^k` (not only this shard's).
+    pub vertices: u64,
+    /// The options the sweep ran with.
+    pub options: SweepOptions,
+    /// The vertex numbers covered, `[start, end)`.
+    pub vertex_range: (u64, u64),
+    /// The sample numbers covered, `[start, end)`.
+    pub sample_range: (u64, u64),
+    /// The nominal answer.
+    pub nominal: Nominal,
+    /// The vertices.
+    pub vertex: Tally,
+    /// The interior samples (empty without samples).
+    pub sample: Tally,
+}
+
+/// How one point ended.
+enum PointEnd {
+    Optimal {
+        c: Vec<f64>,
+        objective: f64,
+        face: Option<(Vec<f64>, Vec<f64>)>,
+    },
+    Infeasible(String),
+    Failed(String),
+}
+
+/// An error at a point: an unresistable wrench (`rank W < 6`) means the grasp cannot hold
+/// there (infeasible); anything else is a failure.
+fn classify(e: GraspError) -> PointEnd {
+    match e {
+        GraspError::RankDeficient { .. } => PointEnd::Infeasible(e.to_string()),
+        other => PointEnd::Failed(other.to_string()),
+    }
+}
+
+/// Solves the point `values` from `warm`; returns how it ended, the work, the next state.
+fn solve_point(
+    b: &UncertainBox,
+    values: &[f64],
+    settings: &Settings,
+    warm: Option<&ChainState>,
+    face: bool,
+) -> (PointEnd, Work, Option<ChainState>) {
+    let mut work = Work {
+        solves: 1,
+        ..Work::default()
+    };
+    let grasp = match b.grasp_at(values) {
+        Ok(g) => g,
+        Err(e) => return (classify(e), work, None),
+    };
+    let r = solve_chained(&grasp, settings, warm);
+    work.iterations = r.iterations as u64;
+    match r.start {
+        StartUsed::Warm => work.warm_kept = 1,
+        StartUsed::WarmDiscarded { .. } => work.warm_discarded = 1,
+        StartUsed::Cold => {}
+    }
+    let end = match r.outcome {
+        Ok(GraspOutcome::Optimal(sol)) => {
+            let face = if face {
+                match optimal_face(&grasp, sol.objective, settings) {
+                    Ok(f) => {
+                        work.face_iterations = f.iterations as u64;
+                        Some((f.min, f.max))
+                    }
+                    Err(e) => return (PointEnd::Failed(e.to_string()), work, None),
+                }
+            } else {
+                None
+            };
+            PointEnd::Optimal {
+                c: sol.c,
+                objective: sol.objective,
+                face,
+            }
+        }
+        Ok(GraspOutcome::Infeasible(inf)) => PointEnd::Infeasible(inf.description),
+        Err(e) => classify(e),
+    };
+    (end, work, r.next)
+}
+
+fn record(tally: &mut Tally, point: u64, end: PointEnd, work: Work) {
+    tally.add_work(work);
+    match end {
+        PointEnd::Optimal { c, objective, face } => {
+            tally.add_optimal(point, &c, objective);
+            if let Some((lo, hi)) = face {
+                tally.add_face(point, &lo, &hi, objective);
+            }
+        }
+        PointEnd::Infeasible(why) => tally.add_infeasible(point, why),
+        PointEnd::Failed(why) => tally.add_failed(point, why),
+    }
+}
+
+/// Solves the vertices `[start, end)` as one warm-start chain.
+fn vertex_chunk(
+    b: &UncertainBox,
+    settings: &Settings,
+    o: &SweepOptions,
+    warm_start: bool,
+    start: u64,
+    end: u64,
+) -> Tally {
+    let mut tally = Tally::default();
+    let mut prev: Option<ChainState> = None;
+    for v in start..end {
+        let values = b.vertex_values(v);
+        let warm = if warm_start { prev.as_ref() } else { None };
+        let (result, work, next) = solve_point(b, &values, settings, warm, o.face);
+        if next.is_some() {
+            prev = next;
+        }
+        record(&mut tally, v, result, work);
+    }
+    tally
+}
+
+/// SplitMix64 (Steele, Lea & Flood 2014): a small, fixed, portable generator, so that a seed
+/// gives the same samples everywhere.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in the open interval `(0, 1)`.
+    fn open01(&mut self) -> f64 {
+        ((self.next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+}
+
+/// The fractions `u ∈ (0, 1)^k` of sample number `i` for `seed` (module documentation).
+pub fn sample_fractions(seed: u64, i: u64, k: usize) -> Vec<f64> {
+    let mut g = SplitMix64(seed ^ i.wrapping_mul(0xD1B5_4A32_D192_ED03));
+    // Discard one output so that neighbouring streams decorrelate.
+    g.next();
+    (0..k).map(|_| g.open01()).collect()
+}
+
+fn sample_chunk(
+    b: &UncertainBox,
+    settings: &Settings,
+    o: &SweepOptions,
+    start: u64,
+    end: u64,
+) -> Tally {
+    let mut tally = Tally::default();
+    for i in start..end {
+        let values = b.interior_values(&sample_fractions(o.seed, i, b.k()));
+        let (result, work, _) = solve_point(b, &values, settings, None, o.face);
+        record(&mut tally, i, result, work);
+    }
+    tally
+}
+
+/// Runs `each` over the chunks of `[start, end)` (serially or on rayon's pool), calls
+/// `progress` with the points of each finished chunk, and combines the tallies.
+fn over_chunks<F>(
+    start: u64,
+    end: u64,
+    chunk: u64,
+    parallel: bool,
+    progress: &(dyn Fn(u64) + Sync),
+    each: F,
+) -> Tally
+where
+    F: Fn(u64, u64) -> Tally + Sync,
+{
+    let first = start / chunk;
+    let last = end.div_ceil(chunk);
+    let run = |c: u64| {
+        let (a, z) = ((c * chunk).max(start), ((c + 1) * chunk).min(end));
+        let t = each(a, z);
+        progress(z - a);
+        t
+    };
+    if parallel {
+        (first..last)
+            .into_par_iter()
+            .map(run)
+            .reduce(Tally::default, Tally::combine)
+    } else {
+        (first..last)
+            .map(run)
+            .fold(Tally::default(), Tally::combine)
+    }
+}
+
+/// The nominal answer (a cold solve at the spec's own values).
+pub fn nominal(b: &UncertainBox, settings: &Settings) -> Nominal {
+    let grasp = match b.nominal_grasp() {
+        Ok(g) => g,
+        Err(e) => {
+            return Nominal::Failed {
+                reason: e.to_string(),
+            };
+        }
+    };
+    match grasp_model::solve(&grasp, settings) {
+        Ok(GraspOutcome::Optimal(sol)) => Nominal::Optimal {
+            forces: sol.forces,
+            objective: sol.objective,
+            iterations: sol.iterations as u64,
+        },
+        Ok(GraspOutcome::Infeasible(inf)) => Nominal::Infeasible {
+            reason: inf.description,
+        },
+        Err(e @ GraspError::RankDeficient { .. }) => Nominal::Infeasible {
+            reason: e.to_string(),
+        },
+        Err(e) => Nominal::Failed {
+            reason: e.to_string(),
+        },
+    }
+}
+
+/// Runs the sweep (or the shard `options.shard` of it): the nominal solve, the vertices of
+/// the shard's chunks, the shard's samples; on rayon's thread pool when `parallel` (the
+/// result is the same, bit for bit). `progress` is called with the number of points (vertices
+/// and samples) each finished chunk held, from whichever thread finished it.
+pub fn run(
+    b: &UncertainBox,
+    settings: &Settings,
+    options: &SweepOptions,
+    parallel: bool,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<SweepResult, UncertaintyError> {
+    settings
+        .validate()
+        .map_err(|e| UncertaintyError::Settings(e.to_string()))?;
+    if options.chunk == 0 {
+        return Err(UncertaintyError::Options(
+            "the chunk length must be at least 1".into(),
+        ));
+    }
+    if options.shard.count == 0 || options.shard.index >= options.shard.count {
+        return Err(UncertaintyError::Shard(format!(
+            "shard {} of {} does not exist",
+            options.shard.index + 1,
+            options.shard.count
+        )));
+    }
+    let nominal_grasp = b.nominal_grasp().map_err(|e| {
+        UncertaintyError::Spec(match e {
+            GraspError::Spec(s) => s,
+            other => grasp_model::SpecError::invalid("spec", "", other.to_string()),
+        })
+    })?;
+    if options.face && !nominal_grasp.model.is_lp() {
+        return Err(UncertaintyError::FaceNeedsLp(
+            nominal_grasp.model.to_string(),
+        ));
+    }
+    let warm_start = options.warm_start.applies(nominal_grasp.model);
+    let vertices = b.vertex_count();
+    let chunks = vertices.div_ceil(options.chunk);
+    let (c0, c1) = options.shard.range(chunks);
+    let vertex_range = (
+        (c0 * options.chunk).min(vertices),
+        (c1 * options.chunk).min(vertices),
+    );
+    let sample_range = options.shard.range(options.samples);
+    let vertex = over_chunks(
+        vertex_range.0,
+        vertex_range.1,
+        options.chunk,
+        parallel,
+        progress,
+        |a, z| vertex_chunk(b, settings, options, warm_start, a, z),
+    );
+    let sample = over_chunks(
+        sample_range.0,
+        sample_range.1,
+        options.chunk,
+        parallel,
+        progress,
+        |a, z| sample_chunk(b, settings, options, a, z),
+    );
+    Ok(SweepResult {
+        k: b.k(),
+        vertices,
+        options: options.clone(),
+        vertex_range,
+        sample_range,
+        nominal: nominal(b, settings),
+        vertex,
+        sample,
+    })
+}
+
+impl SweepResult {
+    /// True when this result covers every vertex and sample (unsharded or merged).
+    pub fn is_complete(&self) -> bool {
+        self.vertex_range == (0, self.vertices) && self.sample_range == (0, self.options.samples)
+    }
+}
