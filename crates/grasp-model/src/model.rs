@@ -20,6 +20,26 @@ use crate::vec3::{cross, dot, norm, scale, sub};
 /// Tolerance on `|‖n‖ − 1|`, `|‖t‖ − 1|` and on the pairwise dot products of `n, t1, t2`.
 pub const UNIT_TOLERANCE: f64 = 1e-9;
 
+/// Largest magnitude accepted for any number of a grasp (positions, wrench, `μ`, `μ_t`,
+/// weights, margin). Far beyond any sensible choice of units, and far enough below `f64`'s
+/// range that `W`, its SVD and the solver's products cannot overflow: `1e300` made the SVD of
+/// `W` fail and `1e20` the solver, with messages that did not point at the input.
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
+/// `Err` when `v` exceeds [`MAX_MAGNITUDE`] in magnitude (NaN and infinities are left to the
+/// callers' own finiteness checks).
+pub(crate) fn check_magnitude(key: &str, v: f64) -> Result<(), SpecError> {
+    if v.abs() > MAX_MAGNITUDE {
+        Err(SpecError::invalid(
+            key,
+            format!("{v:e}"),
+            format!("must be at most {MAX_MAGNITUDE:e} in magnitude (rescale the units)"),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
 /// The friction model, PROBLEM.md §1's table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -215,14 +235,22 @@ pub(crate) fn contact_label(i: usize, name: &str) -> String {
 }
 
 fn finite3(key: &str, v: [f64; 3]) -> Result<(), SpecError> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
+    if !v.iter().all(|x| x.is_finite()) {
         Err(SpecError::invalid(
             key,
             format!("{v:?}"),
             "every entry must be a finite number",
         ))
+    } else if v.iter().any(|x| x.abs() > MAX_MAGNITUDE) {
+        Err(SpecError::invalid(
+            key,
+            format!("{v:?}"),
+            format!(
+                "every entry must be at most {MAX_MAGNITUDE:e} in magnitude (rescale the units)"
+            ),
+        ))
+    } else {
+        Ok(())
     }
 }
 
@@ -298,7 +326,8 @@ impl Grasp {
     /// Checks every number against PROBLEM.md §1 and INTERFACE.md: at least one contact,
     /// finite positions, unit normals, tangents orthonormal with the normal (tolerance
     /// [`UNIT_TOLERANCE`]), `μ > 0`, `μ_t > 0` present for soft models, `w ≥ 0`, a finite
-    /// wrench, `ε ≥ 0` and `ε = 0` for the LP model.
+    /// wrench, `ε ≥ 0` and `ε = 0` for the LP model; no number above [`MAX_MAGNITUDE`] in
+    /// magnitude.
     pub fn validate(&self) -> Result<(), SpecError> {
         if self.contacts.is_empty() {
             return Err(SpecError::NoContacts);
@@ -362,6 +391,7 @@ impl Grasp {
                     "must be > 0",
                 ));
             }
+            check_magnitude(&format!("{at}: friction"), c.mu)?;
             match c.mu_t {
                 None if self.model.is_soft() => {
                     return Err(SpecError::Missing {
@@ -379,7 +409,8 @@ impl Grasp {
                         "must be > 0",
                     ));
                 }
-                _ => {}
+                Some(t) => check_magnitude(&format!("{at}: torsion"), t)?,
+                None => {}
             }
             if !(c.weight.is_finite() && c.weight >= 0.0) {
                 return Err(SpecError::invalid(
@@ -388,12 +419,22 @@ impl Grasp {
                     "must be a finite number >= 0",
                 ));
             }
+            check_magnitude(&format!("{at}: weight"), c.weight)?;
         }
         if self.wrench.iter().any(|v| !v.is_finite()) {
             return Err(SpecError::invalid(
                 "wrench",
                 format!("{:?}", self.wrench),
                 "every entry must be a finite number",
+            ));
+        }
+        if self.wrench.iter().any(|v| v.abs() > MAX_MAGNITUDE) {
+            return Err(SpecError::invalid(
+                "wrench",
+                format!("{:?}", self.wrench),
+                format!(
+                    "every entry must be at most {MAX_MAGNITUDE:e} in magnitude (rescale the units)"
+                ),
             ));
         }
         if !(self.margin.is_finite() && self.margin >= 0.0) {
@@ -403,6 +444,7 @@ impl Grasp {
                 "must be a finite number >= 0",
             ));
         }
+        check_magnitude("margin", self.margin)?;
         if self.model.is_lp() && self.margin != 0.0 {
             return Err(SpecError::invalid(
                 "margin",

@@ -11,7 +11,9 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::{Contact, FrictionModel, Grasp, TorsionAxis, contact_label};
+use crate::model::{
+    Contact, FrictionModel, Grasp, MAX_MAGNITUDE, TorsionAxis, check_magnitude, contact_label,
+};
 
 /// At most this many `[[uncertain]]` entries (`2^20` vertices) are accepted.
 pub const MAX_UNCERTAIN_PARAMETERS: usize = 20;
@@ -112,10 +114,10 @@ pub struct Spec {
 #[serde(deny_unknown_fields)]
 pub struct WrenchSpec {
     /// Force on the object, object frame.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::vec3")]
     pub force: [f64; 3],
     /// Torque about the centre of mass, object frame.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact::vec3")]
     pub torque: [f64; 3],
 }
 
@@ -142,11 +144,17 @@ pub struct ContactSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// Position in the object frame.
+    #[serde(deserialize_with = "exact::vec3")]
     pub position: [f64; 3],
     /// Inward unit normal.
+    #[serde(deserialize_with = "exact::vec3")]
     pub normal: [f64; 3],
     /// Optional tangents `[t1, t2]`, orthonormal with the normal.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "exact::tangents"
+    )]
     pub tangents: Option<[[f64; 3]; 2]>,
     /// `μ > 0` (or from `[defaults]`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -172,8 +180,47 @@ pub struct UncertainSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub absolute: Option<f64>,
     /// `[lo, hi]`, `lo ≤ hi`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "exact::interval"
+    )]
     pub interval: Option<[f64; 2]>,
+}
+
+/// Arrays of an exact length. serde reads `[f64; 3]` as "the first three entries" and the TOML
+/// deserializer does not object to more, so `position = [1, 2, 3, 4]` used to be cut to three
+/// without a word; these read the whole list and insist on its length (the error carries the
+/// value's line and column like any other TOML error).
+mod exact {
+    use serde::de::{Deserialize, Deserializer, Error};
+
+    fn array<E: Error, T, const N: usize>(v: Vec<T>) -> Result<[T; N], E> {
+        let len = v.len();
+        v.try_into()
+            .map_err(|_| E::invalid_length(len, &format!("an array of length {N}").as_str()))
+    }
+
+    pub(super) fn vec3<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+        array(Vec::<f64>::deserialize(d)?)
+    }
+
+    pub(super) fn interval<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+        Option::<Vec<f64>>::deserialize(d)?.map(array).transpose()
+    }
+
+    pub(super) fn tangents<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Option<[[f64; 3]; 2]>, D::Error> {
+        let Some(rows) = Option::<Vec<Vec<f64>>>::deserialize(d)? else {
+            return Ok(None);
+        };
+        let rows = rows
+            .into_iter()
+            .map(array)
+            .collect::<Result<Vec<[f64; 3]>, D::Error>>()?;
+        array(rows).map(Some)
+    }
 }
 
 /// One scalar of the spec that `[[uncertain]]` can vary (INTERFACE.md's grammar). Contact
@@ -324,7 +371,8 @@ pub fn parse_spec(text: &str) -> Result<Spec, SpecError> {
 fn check_positive(key: &str, v: Option<f64>) -> Result<(), SpecError> {
     match v {
         Some(v) if !(v.is_finite() && v > 0.0) => Err(SpecError::invalid(key, v, "must be > 0")),
-        _ => Ok(()),
+        Some(v) => check_magnitude(key, v),
+        None => Ok(()),
     }
 }
 
@@ -333,7 +381,8 @@ fn check_weight(key: &str, v: Option<f64>) -> Result<(), SpecError> {
         Some(v) if !(v.is_finite() && v >= 0.0) => {
             Err(SpecError::invalid(key, v, "must be a finite number >= 0"))
         }
-        _ => Ok(()),
+        Some(v) => check_magnitude(key, v),
+        None => Ok(()),
     }
 }
 
@@ -448,12 +497,14 @@ impl Spec {
     }
 
     /// Sets one parameter on the spec (a contact's own value overrides `[defaults]`). The
-    /// value must be allowed for that parameter (finite; `μ, μ_t > 0`; weight `≥ 0`).
+    /// value must be allowed for that parameter (finite, at most [`MAX_MAGNITUDE`] in magnitude;
+    /// `μ, μ_t > 0`; weight `≥ 0`).
     pub fn set(&mut self, p: Parameter, value: f64) -> Result<(), SpecError> {
         let key = p.to_string();
         if !value.is_finite() {
             return Err(SpecError::invalid(key, value, "must be a finite number"));
         }
+        check_magnitude(&key, value)?;
         match p {
             Parameter::Position { contact, axis } => self.contacts[contact].position[axis] = value,
             Parameter::Friction { contact } => {
@@ -487,7 +538,8 @@ impl Spec {
 
     /// The `[[uncertain]]` entries resolved to intervals, validated: a known parameter, used
     /// once, exactly one interval form, `relative, absolute ≥ 0`, `lo ≤ hi`, both ends allowed
-    /// values of the parameter, at most [`MAX_UNCERTAIN_PARAMETERS`] entries.
+    /// values of the parameter (within [`MAX_MAGNITUDE`]), at most
+    /// [`MAX_UNCERTAIN_PARAMETERS`] entries.
     pub fn uncertain_parameters(&self) -> Result<Vec<UncertainParameter>, SpecError> {
         if self.uncertain.len() > MAX_UNCERTAIN_PARAMETERS {
             return Err(SpecError::TooManyVertices {
@@ -581,6 +633,13 @@ impl Spec {
                     at,
                     format!("[{lower}, {upper}] for {parameter}"),
                     "the whole interval must be allowed values (friction and torsion > 0, weight >= 0)",
+                ));
+            }
+            if !(lower.abs() <= MAX_MAGNITUDE && upper.abs() <= MAX_MAGNITUDE) {
+                return Err(SpecError::invalid(
+                    at,
+                    format!("[{lower}, {upper}] for {parameter}"),
+                    format!("the interval must stay within ±{MAX_MAGNITUDE:e} (rescale the units)"),
                 ));
             }
             out.push(UncertainParameter {
