@@ -7,6 +7,7 @@
 //! * [`matrix`]: the grasp matrix `W` (2.1);
 //! * [`friction`]: the friction constraints, LP rows `A c ≥ 0` (3.3) and LMI blocks `P_i(c)`;
 //! * [`reduce`]: the reduction `c = c0 + V_η φ` and the `ipm::ConicProblem`s (§2);
+//! * [`structured`]: the full-space problem with second-order cones (linear in the contacts);
 //! * [`verify`]: residuals of an answer;
 //! * [`certificate`]: an infeasibility certificate turned into a wrench direction;
 //! * [`solve`](mod@solve): the facade the CLI calls;
@@ -27,6 +28,7 @@ pub mod reduce;
 pub mod reference;
 pub mod solve;
 pub mod spec;
+pub mod structured;
 pub mod sweep;
 mod vec3;
 pub mod verify;

@@ -27,6 +27,9 @@ pub enum Formulation {
     Reduced,
     /// The full-space problem in `c` with the equality block `W c = −f_ext`.
     FullSpace,
+    /// The full-space problem with each friction LMI as its equivalent second-order cone
+    /// ([`crate::structured`]): same `p*`, cost linear in the number of contacts.
+    Structured,
 }
 
 /// A verified optimal force distribution.
@@ -82,6 +85,11 @@ pub fn solve_with(
     let red = Reduction::new(grasp)?;
     let problem = build_problem(grasp, &red, formulation);
     let solution = ipm::solve(&problem, settings)?;
+    if formulation == Formulation::Structured && solution.status == Status::PrimalInfeasible {
+        // Rare and not time-critical: the LMI formulation yields the certificate that
+        // `crate::certificate` turns into a wrench direction and verifies.
+        return solve_with(grasp, settings, Formulation::Reduced);
+    }
     interpret(grasp, &red, formulation, &solution, settings)
 }
 
@@ -91,6 +99,7 @@ pub fn build_problem(grasp: &Grasp, red: &Reduction, formulation: Formulation) -
     match formulation {
         Formulation::Reduced => red.conic_problem(grasp),
         Formulation::FullSpace => full_space_problem(grasp, red.W()),
+        Formulation::Structured => crate::structured::structured_problem(grasp, red.W()),
     }
 }
 
@@ -133,6 +142,15 @@ pub fn interpret(
             let cones = match formulation {
                 Formulation::Reduced => &solution.z[..],
                 Formulation::FullSpace => solution.z.get(1..).unwrap_or(&[]),
+                // The certificate is in SOC form; `solve_with` re-solves with the LMI
+                // formulation to state and verify it.
+                Formulation::Structured => {
+                    return Err(unverified(
+                        "an infeasibility certificate of the structured (SOC) problem is \
+                         verified through the LMI formulation"
+                            .to_string(),
+                    ));
+                }
             };
             let mut cert = interpret_certificate(grasp, red, cones).map_err(unverified)?;
             cert.iterations = info.iterations;
@@ -170,7 +188,7 @@ fn optimal(
     let info = &solution.info;
     let expected = match formulation {
         Formulation::Reduced => red.free_parameters(),
-        Formulation::FullSpace => grasp.components(),
+        Formulation::FullSpace | Formulation::Structured => grasp.components(),
     };
     if solution.x.len() != expected {
         return Err(format!(
@@ -180,7 +198,7 @@ fn optimal(
     }
     let c = match formulation {
         Formulation::Reduced => red.back_map(&solution.x),
-        Formulation::FullSpace => solution.x.clone(),
+        Formulation::FullSpace | Formulation::Structured => solution.x.clone(),
     };
     let objective = grasp.objective(&c);
     let res = residuals(grasp, red.W(), &c, info.gap_abs);

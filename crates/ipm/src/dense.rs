@@ -74,7 +74,9 @@ pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
 
 /// Unpivoted `LDLᵀ` in place with dynamic regularisation: a pivot whose sign differs from
 /// `sign(i)` or whose magnitude is below `eps` becomes `sign(i) · delta`. `L` (unit) is stored
-/// below the diagonal, `D` on it. Returns the number of replaced pivots.
+/// below the diagonal, `D` on it (the strict upper triangle is left as it was). Right-looking,
+/// column by column, so every inner loop runs over a contiguous column. Returns the number of
+/// replaced pivots.
 pub(crate) fn ldlt(
     a: &mut [f64],
     n: usize,
@@ -84,23 +86,29 @@ pub(crate) fn ldlt(
 ) -> usize {
     let mut count = 0;
     for j in 0..n {
-        let mut d = a[j + j * n];
-        for k in 0..j {
-            let l = a[j + k * n];
-            d -= l * l * a[k + k * n];
-        }
+        let (left, right) = a.split_at_mut((j + 1) * n);
+        let colj = &mut left[j * n..];
+        let mut d = colj[j];
         let sg = sign(j);
         if d.is_nan() || d * sg <= eps {
             d = sg * delta;
             count += 1;
         }
-        a[j + j * n] = d;
-        for i in j + 1..n {
-            let mut s = a[i + j * n];
-            for k in 0..j {
-                s -= a[i + k * n] * a[j + k * n] * a[k + k * n];
+        colj[j] = d;
+        let inv = 1.0 / d;
+        for v in &mut colj[j + 1..] {
+            *v *= inv;
+        }
+        let lj = &colj[j + 1..];
+        // trailing update: column c (> j) loses L_cj · d · L_{·j} on and below its diagonal
+        for (c, colc) in right.chunks_exact_mut(n).enumerate() {
+            let c_abs = j + 1 + c;
+            let f = lj[c] * d;
+            if f != 0.0 {
+                for (x, l) in colc[c_abs..].iter_mut().zip(&lj[c..]) {
+                    *x -= l * f;
+                }
             }
-            a[i + j * n] = s / d;
         }
     }
     count
@@ -110,19 +118,20 @@ pub(crate) fn ldlt(
 pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
     for j in 0..n {
         let xj = x[j];
-        for i in j + 1..n {
-            x[i] -= f[i + j * n] * xj;
+        if xj != 0.0 {
+            let col = &f[j * n + j + 1..(j + 1) * n];
+            for (xi, l) in x[j + 1..n].iter_mut().zip(col) {
+                *xi -= l * xj;
+            }
         }
     }
     for j in 0..n {
         x[j] /= f[j + j * n];
     }
     for j in (0..n).rev() {
-        let mut s = x[j];
-        for i in j + 1..n {
-            s -= f[i + j * n] * x[i];
-        }
-        x[j] = s;
+        let col = &f[j * n + j + 1..(j + 1) * n];
+        let s: f64 = x[j + 1..n].iter().zip(col).map(|(xi, l)| xi * l).sum();
+        x[j] -= s;
     }
 }
 

@@ -38,6 +38,10 @@ use faer::prelude::*;
 
 /// Saddle matrices up to this order are factored by the hand-written `LDLᵀ`.
 const DENSE_OWN: usize = 96;
+/// Ruiz equilibration: at most this many passes, stopping when every factor is within
+/// `RUIZ_TOL` of 1.
+const RUIZ_PASSES: usize = 8;
+const RUIZ_TOL: f64 = 0.1;
 /// `KktMethod::Auto` uses the separable method only above this saddle order.
 const AUTO_SEPARABLE: usize = 64;
 /// Dynamic regularisation: pivots below `EPS` (relative) become `±DELTA` (relative).
@@ -272,7 +276,7 @@ impl Kkt {
             T: vec![0.0; (maxd * maxd).max(soc_t)],
             Aj: vec![0.0; (maxd * maxd).max(soc_d)],
             QA: vec![0.0; (maxd * maxd).max(soc_d)],
-            u: vec![0.0; n.max(m_eq)],
+            u: vec![0.0; dim],
         }
     }
 
@@ -404,6 +408,7 @@ impl Kkt {
                 faer_mem,
             } => {
                 let dim = *dim;
+                let ruiz = &mut self.u[..dim];
                 K.fill(0.0);
                 for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
                     for (i, row) in blk.rows.iter().enumerate() {
@@ -426,22 +431,31 @@ impl Kkt {
                 // complement mixes entries of order 1/μ (blocks at their apex) with entries
                 // of order 1; regularisation thresholds only mean something after it.
                 S.fill(1.0);
-                for _ in 0..8 {
+                for _ in 0..RUIZ_PASSES {
                     let mut done = true;
-                    for i in 0..dim {
-                        let r = (0..dim).fold(0.0f64, |m, j| m.max(K[i + j * dim].abs()));
+                    for j in 0..dim {
+                        let mut r = 0.0f64;
+                        for v in &K[j * dim..(j + 1) * dim] {
+                            let a = v.abs();
+                            if a > r {
+                                r = a;
+                            }
+                        }
                         let f = if r > 0.0 && r.is_finite() {
                             1.0 / r.sqrt()
                         } else {
                             1.0
                         };
-                        if (f - 1.0).abs() > 1e-2 {
+                        if (f - 1.0).abs() > RUIZ_TOL {
                             done = false;
                         }
-                        S[i] *= f;
-                        for j in 0..dim {
-                            K[i + j * dim] *= f;
-                            K[j + i * dim] *= f;
+                        ruiz[j] = f;
+                        S[j] *= f;
+                    }
+                    for j in 0..dim {
+                        let fj = ruiz[j];
+                        for (v, fi) in K[j * dim..(j + 1) * dim].iter_mut().zip(ruiz.iter()) {
+                            *v *= fi * fj;
                         }
                     }
                     if done {

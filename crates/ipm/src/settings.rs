@@ -37,7 +37,7 @@ pub struct Settings {
     /// normal-equations matrix, so its small eigenvalues are small indeed: a larger `δ` costs
     /// accuracy that refinement has to win back.
     pub static_reg: f64,
-    /// Iterative-refinement steps against the full KKT system on each solve (default 10; stops
+    /// Iterative-refinement steps against the full KKT system on each solve (default 3; stops
     /// early when the residual stops shrinking).
     pub refine_steps: usize,
     /// Reduced tolerance: a run that stalls or hits the iteration limit at a point whose
@@ -61,7 +61,7 @@ impl Default for Settings {
             variant: Variant::Mehrotra,
             gamma: 0.99,
             static_reg: 1e-13,
-            refine_steps: 10,
+            refine_steps: 3,
             tol_reduced: 1e-6,
             kkt: crate::KktMethod::Auto,
             verbose: false,

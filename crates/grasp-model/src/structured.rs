@@ -1,0 +1,79 @@
+//! The structured full-space problem (docs/theory.md, "structured method"; issue 5): the
+//! unknowns are the contact forces `c` themselves, equilibrium `W c = −f_ext` is an equality
+//! block, and each friction constraint is a second-order cone on its own contact's forces.
+//!
+//! Every LMI of PROBLEM.md §1 is an arrow matrix `P(c) = [[a(c) I, v(c)], [v(c)ᵀ, a(c)]]`,
+//! whose eigenvalues are `a` (repeated) and `a ± ‖v‖`; hence
+//!
+//! ```text
+//!     P(c) − ε I ⪰ 0   ⟺   ‖v(c)‖₂ ≤ a(c) − ε   ⟺   (a(c) − ε, v(c)) ∈ SOC.
+//! ```
+//!
+//! The feasible set, the optimum `p*` and the optimal forces are exactly those of the LMI
+//! formulations; only the cone the solver works in changes (point cone: SOC(3) on
+//! `(μ c1, c2, c3)`; soft linear: two SOC(3); elliptic: SOC(4) on
+//! `(c1, c2/√μ, c3/√μ, c4/√μ_t)`). The linearised pyramid stays an orthant. Because each cone
+//! block touches one contact's variables only, the solver's Schur complement is block
+//! diagonal plus the 6 equality rows: the cost of an iteration grows linearly with the number
+//! of contacts.
+
+use faer::MatRef;
+use ipm::{Block, ConeKind, ConicProblem, Entry};
+
+use crate::friction::lmi_blocks;
+use crate::model::Grasp;
+use crate::reduce::full_space_problem;
+
+/// `min wᵀc s.t. W c = −f_ext, (a(c) − ε, v(c)) ∈ SOC per arrow block` (module documentation).
+pub fn structured_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
+    if grasp.model.is_lp() {
+        // The pyramid is already block-separable in the full space.
+        return full_space_problem(grasp, W);
+    }
+    let mut problem = full_space_problem_equilibrium(grasp, W);
+    for (i, lmi) in lmi_blocks(grasp) {
+        let off = grasp.offset(i);
+        let d = lmi.dim();
+        let mut a = Vec::new();
+        // s = b − A c: row 0 is a(c) − ε, rows 1.. are v(c).
+        for (t, &coef) in lmi.diag.iter().enumerate() {
+            if coef != 0.0 {
+                a.push(Entry {
+                    row: 0,
+                    col: 0,
+                    var: off + t,
+                    val: -coef,
+                });
+            }
+        }
+        for (r, arm) in lmi.arm.iter().enumerate() {
+            for (t, &coef) in arm.iter().enumerate() {
+                if coef != 0.0 {
+                    a.push(Entry {
+                        row: r + 1,
+                        col: 0,
+                        var: off + t,
+                        val: -coef,
+                    });
+                }
+            }
+        }
+        let mut b = vec![0.0; d];
+        b[0] = -grasp.margin;
+        problem.blocks.push(Block {
+            kind: ConeKind::Soc,
+            dim: d,
+            b,
+            a,
+        });
+    }
+    problem
+}
+
+/// The objective and the equality block of the full-space problem, without its cones.
+fn full_space_problem_equilibrium(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
+    let mut p = full_space_problem(grasp, W);
+    p.blocks.truncate(1);
+    debug_assert_eq!(p.blocks[0].kind, ConeKind::Zero);
+    p
+}
