@@ -84,7 +84,7 @@ pub fn clarabel_outcome(
     let blocks = clarabel_ref::lmi_duals(grasp, &ans.z);
     let (x, z) = match formulation {
         Formulation::Reduced => (red.phi_of(&ans.c), blocks),
-        Formulation::FullSpace => {
+        Formulation::FullSpace | Formulation::Structured => {
             let mut z = vec![ans.z[..6].to_vec()];
             z.extend(blocks);
             (ans.c.clone(), z)
