@@ -10,7 +10,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let a = 2.0 * std::f64::consts::PI * k as f64 / 3.0;
         let p = [r * a.cos(), r * a.sin(), 0.0];
         let inward = [-a.cos(), -a.sin(), 0.0]; // the normal points into the object
-        Contact::new(p, inward, 0.5).with_torsion(0.05).named(format!("finger {}", k + 1))
+        Contact::new(p, inward, 0.5)
+            .with_torsion(0.05)
+            .named(format!("finger {}", k + 1))
     });
     let grasp = Grasp::builder(FrictionModel::SoftElliptic)
         .name("three soft fingers on a sphere")
@@ -20,9 +22,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     match grasp_model::solve(&grasp, &ipm::Settings::default())? {
         GraspOutcome::Optimal(sol) => {
             for (c, f) in grasp.contacts.iter().zip(&sol.forces) {
-                println!("{:>9}: normal {:.6}, tangents ({:.6}, {:.6}), torsion {:.6}", c.name, f[0], f[1], f[2], f[3]);
+                println!(
+                    "{:>9}: normal {:.6}, tangents ({:.6}, {:.6}), torsion {:.6}",
+                    c.name, f[0], f[1], f[2], f[3]
+                );
             }
-            println!("p* = {:.10} after {} iterations", sol.objective, sol.iterations);
+            println!(
+                "p* = {:.10} after {} iterations",
+                sol.objective, sol.iterations
+            );
             println!(
                 "residuals: equilibrium {:.1e}, friction {:.1e}, gap {:.1e}",
                 sol.residuals.equilibrium, sol.residuals.friction, sol.residuals.gap

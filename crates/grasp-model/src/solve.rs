@@ -142,6 +142,10 @@ pub fn interpret(
             let cones = match formulation {
                 Formulation::Reduced => &solution.z[..],
                 Formulation::FullSpace => solution.z.get(1..).unwrap_or(&[]),
+                // For the pyramid the structured problem is the full-space LP.
+                Formulation::Structured if grasp.model.is_lp() => {
+                    solution.z.get(1..).unwrap_or(&[])
+                }
                 // The certificate is in SOC form; `solve_with` re-solves with the LMI
                 // formulation to state and verify it.
                 Formulation::Structured => {

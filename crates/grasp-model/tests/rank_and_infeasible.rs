@@ -275,7 +275,11 @@ fn margin_alone_can_make_a_grasp_infeasible_clarabel() {
 fn floor_grasp_pulled_up_is_infeasible_with_our_solver() {
     let settings = ipm::Settings::default();
     for model in FrictionModel::ALL {
-        for formulation in [Formulation::Reduced, Formulation::FullSpace] {
+        for formulation in [
+            Formulation::Reduced,
+            Formulation::FullSpace,
+            Formulation::Structured,
+        ] {
             match solve_with(&floor(model, PULL_UP, 0.0), &settings, formulation) {
                 Ok(GraspOutcome::Infeasible(inf)) => assert_pull_up_certificate(model, &inf),
                 other => panic!("{model} {formulation:?}: {other:?}"),

@@ -37,7 +37,11 @@ fn tight() -> ipm::Settings {
 #[test]
 fn reference_table_with_our_solver() {
     let settings = tight();
-    for formulation in [Formulation::Reduced, Formulation::FullSpace] {
+    for formulation in [
+        Formulation::Reduced,
+        Formulation::FullSpace,
+        Formulation::Structured,
+    ] {
         for (model, p1, p2, p_eps) in REFERENCE_OPTIMA {
             let mut cases = vec![
                 (reference::box_grasp(model, EXAMPLE1_WRENCH, 0.0), p1, 1e-8),
@@ -104,10 +108,17 @@ fn example_2_forces_match_the_clarabel_reference() {
     // forces are known only to ~√gap along the torsion exchange (see reference_clarabel.rs).
     let grasp = reference::example2();
     let reference = clarabel_ref::solve(&grasp, 1e-10);
-    for formulation in [Formulation::Reduced, Formulation::FullSpace] {
+    // The structured (SOC) problem follows another central path; along the flat torsion
+    // exchange its point differs from Clarabel's by ~3e-5 at the default gap 1e-9 (measured),
+    // within the √gap ≈ 8e-5 that the objective determines.
+    for (formulation, tol) in [
+        (Formulation::Reduced, 1e-5),
+        (Formulation::FullSpace, 1e-5),
+        (Formulation::Structured, 1e-4),
+    ] {
         let sol = optimum(&grasp, &ipm::Settings::default(), formulation);
         for (a, b) in sol.c.iter().zip(&reference.c) {
-            assert!((a - b).abs() < 1e-5, "{formulation:?}: {:?}", sol.forces);
+            assert!((a - b).abs() < tol, "{formulation:?}: {:?}", sol.forces);
         }
         assert!(rel(sol.objective, 6.396468736) < 1e-8);
     }

@@ -1,0 +1,326 @@
+//! Numerical stress (issue 6): wrenches from 1e-6 to 1e6, millimetres against metres, friction
+//! coefficients from 1e-3 to 10, nearly collinear contacts (W almost rank-deficient), and grasps
+//! just inside and just outside their friction threshold.
+//!
+//! Every outcome is classified, and every answer reported optimal is re-checked here with
+//! equilibrium and friction computed from the contact data alone (not with the crate's `W` or
+//! LMI code): a solve may fail with a clear status, but an optimum outside tolerance would be a
+//! wrong answer. Where the exact answer is known the test asserts it; the sources are named at
+//! each case. Run with `--nocapture` to see the table of outcomes.
+
+use grasp_model::reference::{self, REFERENCE_OPTIMA};
+use grasp_model::{Contact, FrictionModel, Grasp, GraspError, GraspOutcome, TorsionAxis};
+
+/// The verification tolerance of `grasp_model::solve` with default settings
+/// (`max(1e-8, 10 tol_feas)`), scaled like `verify::check_feasible`.
+const TOL: f64 = 1e-8;
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+}
+
+/// `(‖W c + f_ext‖∞, max friction violation)` from the contact data (PROBLEM.md §1): the
+/// wrench of contact `i` is `[f; p × f + s c4 n]` with `f = c1 n + c2 t1 + c3 t2`, and the
+/// friction margins are the closed forms of §1's table (each equals `λ_min` of its LMI block).
+fn independent_residuals(grasp: &Grasp, c: &[f64]) -> (f64, f64) {
+    let k = grasp.components_per_contact();
+    let s = grasp.torsion_axis.sign();
+    let mut total = grasp.wrench;
+    let mut violation: f64 = 0.0;
+    for (i, ct) in grasp.contacts.iter().enumerate() {
+        let ci = &c[i * k..(i + 1) * k];
+        let f: [f64; 3] =
+            std::array::from_fn(|r| ci[0] * ct.normal[r] + ci[1] * ct.t1[r] + ci[2] * ct.t2[r]);
+        let mut tq = cross(ct.position, f);
+        if k == 4 {
+            for r in 0..3 {
+                tq[r] += s * ci[3] * ct.normal[r];
+            }
+        }
+        for r in 0..3 {
+            total[r] += f[r];
+            total[3 + r] += tq[r];
+        }
+        let (c1, tang) = (ci[0], ci[1].hypot(ci[2]));
+        let mu = ct.mu;
+        let margin = match grasp.model {
+            FrictionModel::PointPyramid => {
+                let b = mu / 2f64.sqrt() * c1;
+                c1.min(b - ci[1].abs()).min(b - ci[2].abs())
+            }
+            FrictionModel::PointCone => mu * c1 - tang,
+            FrictionModel::SoftLinear => {
+                let mt = ct.mu_t.unwrap();
+                (mu * (c1 + ci[3] / mt) - tang).min(mu * (c1 - ci[3] / mt) - tang)
+            }
+            FrictionModel::SoftElliptic => {
+                let mt = ct.mu_t.unwrap();
+                c1 - ((ci[1] * ci[1] + ci[2] * ci[2]) / mu + ci[3] * ci[3] / mt).sqrt()
+            }
+        };
+        violation = violation.max(grasp.margin - margin);
+    }
+    (inf_norm(&total), violation.max(0.0))
+}
+
+/// What a solve gave, coarsely.
+#[derive(Debug, Clone, PartialEq)]
+enum Class {
+    /// Verified optimum: `p*` and the forces.
+    Optimal(f64, Vec<f64>),
+    /// Verified infeasibility certificate.
+    Infeasible,
+    /// `rank W < 6` (exit 1 in the CLI).
+    RankDeficient,
+    /// The solver did not deliver (exit 3); the message.
+    SolverFailure(String),
+}
+
+/// Solves and classifies; panics on a wrong answer: an optimum that fails the independent
+/// check, or an error of a kind a valid grasp must never give.
+fn run(label: &str, grasp: &Grasp) -> Class {
+    let class = match grasp_model::solve(grasp, &ipm::Settings::default()) {
+        Ok(GraspOutcome::Optimal(sol)) => {
+            let (eq, fr) = independent_residuals(grasp, &sol.c);
+            let scale = 1.0 + inf_norm(&grasp.wrench) + inf_norm(&sol.c);
+            assert!(
+                eq <= TOL * scale && fr <= TOL * (1.0 + inf_norm(&sol.c)),
+                "{label}: reported optimal with equilibrium residual {eq:e} (tolerance {:e}) and \
+                 friction violation {fr:e} (tolerance {:e}): {:?}",
+                TOL * scale,
+                TOL * (1.0 + inf_norm(&sol.c)),
+                sol.c
+            );
+            assert!(
+                (sol.objective - grasp.objective(&sol.c)).abs()
+                    <= 1e-12 * (1.0 + sol.objective.abs()),
+                "{label}: objective {} does not match the forces",
+                sol.objective
+            );
+            Class::Optimal(sol.objective, sol.c)
+        }
+        Ok(GraspOutcome::Infeasible(inf)) => {
+            assert!(inf.certificate_residual <= grasp_model::certificate::CERTIFICATE_TOLERANCE);
+            Class::Infeasible
+        }
+        Err(GraspError::RankDeficient { .. }) => Class::RankDeficient,
+        Err(e) if e.is_solver_failure() => Class::SolverFailure(e.to_string()),
+        Err(e) => panic!("{label}: a valid grasp gave {e}"),
+    };
+    let shown = match &class {
+        Class::Optimal(p, _) => format!("optimal p* = {p:.10e}"),
+        Class::SolverFailure(m) => format!("solver failure: {}", &m[..m.len().min(140)]),
+        other => format!("{other:?}"),
+    };
+    println!("{label:<55} {shown}");
+    class
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+fn expect_optimal(label: &str, class: &Class, reference: f64, tol: f64) {
+    match class {
+        Class::Optimal(p, _) => assert!(
+            rel(*p, reference) <= tol,
+            "{label}: p* = {p}, reference {reference} (relative error {:e})",
+            rel(*p, reference)
+        ),
+        other => panic!("{label}: expected an optimum {reference}, got {other:?}"),
+    }
+}
+
+/// The box grasp of PROBLEM.md §3–4 with its wrench scaled by `s`: the constraints are cones,
+/// so `c*(s f) = s c*(f)` and `p*` scales by `s` (reference: PROBLEM.md §4's table).
+#[test]
+fn wrench_scaled_from_1e_minus_6_to_1e6() {
+    let mut wrong = Vec::new();
+    for (model, p1, p2, _) in REFERENCE_OPTIMA {
+        for (wrench, p_ref) in [(reference::EXAMPLE1_WRENCH, p1), (reference::EXAMPLE2_WRENCH, p2)] {
+            for e in [-6, -5, -4, -3, -2, -1, 0, 3, 6] {
+                let s = 10f64.powi(e);
+                let grasp = reference::box_grasp(model, wrench.map(|x| x * s), 0.0);
+                let label = format!("{model}, wrench {:?} x 1e{e}", &wrench[..3]);
+                if let Class::Optimal(p, _) = run(&label, &grasp) {
+                    println!("    relative error {:e}", rel(p, p_ref * s));
+                    if rel(p, p_ref * s) > 1e-7 { wrong.push(label); }
+                } else { wrong.push(label); }
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
+
+/// Beyond the tested range the solver may fail, but only with a clear status (it reports a
+/// feasible scaled grasp as infeasible at 1e10 and the certificate check rejects that claim:
+/// exit 3, not a wrong answer).
+#[test]
+fn wrench_beyond_1e6_fails_only_clearly() {
+    for model in [FrictionModel::PointPyramid, FrictionModel::SoftElliptic] {
+        for e in [8, 10, 12] {
+            let s = 10f64.powi(e);
+            let grasp = reference::box_grasp(model, reference::EXAMPLE2_WRENCH.map(|x| x * s), 0.0);
+            let label = format!("{model}, Example 2 wrench x 1e{e}");
+            match run(&label, &grasp) {
+                Class::Optimal(..) | Class::SolverFailure(_) => {}
+                other => panic!("{label}: the grasp is feasible at every scale, got {other:?}"),
+            }
+        }
+    }
+}
+
+/// The same grasp in millimetres: positions x 1000, torques in N mm (x 1000), and for soft
+/// fingers `μ_t` (a length) x 1000. The same normal and tangential forces balance it, the
+/// torsional moments c4 come out x 1000, `p*` and the status do not change (PROBLEM.md §4's
+/// table for the metre values).
+#[test]
+fn millimetres_and_metres_give_the_same_forces() {
+    for (model, _, p2, _) in REFERENCE_OPTIMA {
+        let metres = reference::box_grasp(model, reference::EXAMPLE2_WRENCH, 0.0);
+        let mut mm = metres.clone();
+        for c in &mut mm.contacts {
+            c.position = c.position.map(|x| x * 1000.0);
+            c.mu_t = c.mu_t.map(|t| t * 1000.0);
+        }
+        for t in &mut mm.wrench[3..] {
+            *t *= 1000.0;
+        }
+        let a = run(&format!("{model}, metres"), &metres);
+        let b = run(&format!("{model}, millimetres"), &mm);
+        expect_optimal(&format!("{model} m"), &a, p2, 1e-7);
+        expect_optimal(&format!("{model} mm"), &b, p2, 1e-7);
+        // The LP's minimiser is not unique (PROBLEM.md §3): compare forces only for the SDPs.
+        if let (false, Class::Optimal(_, ca), Class::Optimal(_, cb)) = (model.is_lp(), &a, &b) {
+            let k = model.components();
+            for (j, (x, y)) in ca.iter().zip(cb).enumerate() {
+                let y = if j % k == 3 { y / 1000.0 } else { *y };
+                assert!(
+                    (x - y).abs() <= 1e-5 * (1.0 + x.abs()),
+                    "{model}: component {j}: {x} m vs {y} mm"
+                );
+            }
+        }
+    }
+}
+
+/// Example 1's geometry and wrench `[0, 0, −1]` with every `μ` set to `mu`. The vertical load
+/// must come from the tangential forces, each at most `k(μ) c_i1`: `k = μ/√2` (pyramid), `μ`
+/// (cone, soft-linear), `√μ` (elliptic, `μ` unsquared), so `p* ≥ 1/k(μ)`, and the bound is
+/// attained with no x-tangential force (normal forces 0.6/0.4 and 0.065/0.115, 0.05/0.115 of
+/// each side's half balance every torque). So `p* = 1/k(μ)`: at `μ = 0.4` these are
+/// PROBLEM.md §4's 3.535533906, 2.5, 2.5 and 1.581138830.
+#[test]
+fn friction_from_1e_minus_3_to_10() {
+    for model in FrictionModel::ALL {
+        for mu in [1e-3, 1e-2, 0.1, 0.4, 1.0, 10.0] {
+            let mut grasp = reference::box_grasp(model, reference::EXAMPLE1_WRENCH, 0.0);
+            for c in &mut grasp.contacts {
+                c.mu = mu;
+            }
+            let k = match model {
+                FrictionModel::PointPyramid => mu / 2f64.sqrt(),
+                FrictionModel::PointCone | FrictionModel::SoftLinear => mu,
+                FrictionModel::SoftElliptic => mu.sqrt(),
+            };
+            let label = format!("{model}, mu = {mu}");
+            let class = run(&label, &grasp);
+            expect_optimal(&label, &class, 1.0 / k, 1e-7);
+        }
+    }
+}
+
+/// Three point contacts: a pinch along x at `(∓0.03, 0, 0)` and a support from below at
+/// `(0, δ, 0)`. Only the support's normal force makes torque about x (`δ c1`), so the smallest
+/// singular value of W is of order δ and W is rank 5 at δ = 0. A load without that torque
+/// needs no help from it; one with torque 0.01 about x needs `c1 = 0.01/δ`.
+fn near_collinear(delta: f64, torque_x: f64) -> Grasp {
+    Grasp::builder(FrictionModel::PointCone)
+        .force([0.0, 0.0, -1.0])
+        .torque([torque_x, 0.0, 0.0])
+        .contact(Contact::new([-0.03, 0.0, 0.0], [1.0, 0.0, 0.0], 0.5))
+        .contact(Contact::new([0.03, 0.0, 0.0], [-1.0, 0.0, 0.0], 0.5))
+        .contact(Contact::new([0.0, delta, 0.0], [0.0, 0.0, 1.0], 0.5))
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn nearly_collinear_contacts() {
+    for e in [1, 2, 4, 6, 8, 10, 12, 14] {
+        let delta = 10f64.powi(-e);
+        // Gravity alone: the support carries it (c1 = 1, torque about x = δ·1 balanced by the
+        // pinch's tangential forces) — any class but a wrong one, and for moderate δ an optimum.
+        let label = format!("near-collinear, delta = 1e-{e}, gravity");
+        let class = run(&label, &near_collinear(delta, 0.0));
+        if e <= 6 {
+            assert!(matches!(class, Class::Optimal(..)), "{label}: {class:?}");
+        }
+        let label = format!("near-collinear, delta = 1e-{e}, torque 0.01 about x");
+        let class = run(&label, &near_collinear(delta, 0.01));
+        if e <= 4 {
+            // c1 of the support is at least 0.01/δ (the only source of torque about x).
+            match &class {
+                Class::Optimal(p, _) => assert!(*p >= 0.01 / delta * (1.0 - 1e-6), "{label}: {p}"),
+                other => panic!("{label}: {other:?}"),
+            }
+        }
+    }
+    assert_eq!(
+        run("collinear, delta = 0", &near_collinear(0.0, 0.0)),
+        Class::RankDeficient
+    );
+}
+
+/// Four point contacts on a floor 0.05 below the centre of mass, at `(±0.1, ±0.1)`, normals
+/// `+z`, carrying the weight `[0, 0, −1]` and a side push 0.5 along x. The contacts' net force
+/// must be `(−0.5, 0, 1)` with tangential forces at most `k(μ)` times the normal ones, so the
+/// grasp holds iff `0.5 ≤ k(μ)`: `μ* = 0.5` (cone, soft-linear), `0.5 √2` (pyramid, tangent 1
+/// is x), `0.25` (elliptic, `k = √μ`). Tipping is no limit: the push's moment 0.025 is far
+/// below the base's 0.1. Where it holds, `p* = 1` (the normal forces carry the weight).
+fn floor(model: FrictionModel, mu: f64) -> Grasp {
+    let contacts = [[0.1, 0.1], [0.1, -0.1], [-0.1, 0.1], [-0.1, -0.1]]
+        .map(|[x, y]| Contact::new([x, y, -0.05], [0.0, 0.0, 1.0], mu).with_torsion(0.05));
+    Grasp::builder(model)
+        .torsion_axis(TorsionAxis::Inward)
+        .force([0.5, 0.0, -1.0])
+        .contacts(contacts)
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn just_feasible_and_just_infeasible() {
+    for model in FrictionModel::ALL {
+        let threshold = match model {
+            FrictionModel::PointPyramid => 0.5 * 2f64.sqrt(),
+            FrictionModel::PointCone | FrictionModel::SoftLinear => 0.5,
+            FrictionModel::SoftElliptic => 0.25,
+        };
+        for e in [1, 2, 3, 4, 6, 8] {
+            let d = 10f64.powi(-e);
+            let above = format!("{model}, floor, mu = mu* (1 + 1e-{e})");
+            let class = run(&above, &floor(model, threshold * (1.0 + d)));
+            match &class {
+                Class::Optimal(p, _) => assert!(rel(*p, 1.0) <= 1e-7, "{above}: p* = {p}"),
+                Class::SolverFailure(_) if e >= 6 => {}
+                other => panic!("{above}: the grasp holds, got {other:?}"),
+            }
+            let below = format!("{model}, floor, mu = mu* (1 - 1e-{e})");
+            let class = run(&below, &floor(model, threshold * (1.0 - d)));
+            match &class {
+                Class::Infeasible => {}
+                Class::SolverFailure(_) if e >= 6 => {}
+                other => panic!("{below}: the grasp cannot hold, got {other:?}"),
+            }
+        }
+    }
+}
