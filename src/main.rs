@@ -5,6 +5,7 @@
 //! 0 success, 1 no solution (infeasible grasp or problem), 2 bad input or usage,
 //! 3 the solver failed to converge.
 
+mod bounds_report;
 mod report;
 
 use std::path::{Path, PathBuf};
@@ -12,6 +13,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use grasp_model::{Grasp, GraspError, GraspOutcome};
+use uncertainty::{Nominal, Shard, ShardFile, SweepOptions, SweepResult, UncertainBox, WarmStart};
 
 /// Optimal contact forces for a multi-fingered grasp, and the LP/SDP solver behind them.
 #[derive(Parser, Debug)]
@@ -61,6 +63,11 @@ enum Command {
         #[command(flatten)]
         solver: SolverArgs,
     },
+    /// Uncertainty bounds: a solve at each of the 2^k vertices of the spec's [[uncertain]] box;
+    /// per contact and component the lower and upper bound and the vertex attaining each.
+    Bounds(Box<BoundsArgs>),
+    /// Merge the shard files of `grasp bounds --shard I/N` into the unsharded result.
+    Merge(MergeArgs),
 }
 
 #[derive(Args, Debug)]
@@ -74,6 +81,86 @@ struct OutputArgs {
 enum Format {
     Table,
     Json,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum BoundsFormat {
+    /// The thesis' table (finger, nominal c*, sigma, lower, upper) and every component.
+    Table,
+    /// One JSON object (INTERFACE.md).
+    Json,
+    /// One row per contact and component.
+    Csv,
+}
+
+#[derive(Args, Debug)]
+struct BoundsOutput {
+    /// Output format [default: table].
+    #[arg(long, value_enum)]
+    format: Option<BoundsFormat>,
+    /// Also draw the normal-force bounds per finger as an SVG chart (the thesis' Figures
+    /// 3.3-3.6) into this file.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+    /// Write the report (or the shard file) here instead of to stdout.
+    #[arg(long, short, value_name = "FILE")]
+    output: Option<PathBuf>,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum WarmStartArg {
+    /// For the SDP models only: an LP's returned point would depend on the chain.
+    Auto,
+    /// Always, inside a chunk.
+    On,
+    /// Never.
+    Off,
+}
+
+#[derive(Args, Debug)]
+struct BoundsArgs {
+    /// The grasp spec (TOML) with [[uncertain]] entries.
+    spec: PathBuf,
+    #[command(flatten)]
+    show: BoundsOutput,
+    /// Also solve N interior points of the box (uniform, seeded) and report any force outside
+    /// the vertex bounds, with the widened bounds.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    samples: u64,
+    /// Seed of the interior samples.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    seed: u64,
+    /// LP models: at each vertex also the least and greatest value of every force over the
+    /// whole optimal face (2n extra LPs per vertex).
+    #[arg(long)]
+    face: bool,
+    /// Run part I of N of the sweep (1 <= I <= N) and write a shard file for `grasp merge`.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Refuse sweeps of more vertices than this (the default is 2^24).
+    #[arg(long, value_name = "N", default_value_t = 1 << 24)]
+    max_vertices: u64,
+    /// Start each solve from the previous vertex's answer.
+    #[arg(long, value_enum, default_value_t = WarmStartArg::Auto)]
+    warm_start: WarmStartArg,
+    /// Vertices per warm-start chain (part of the result's definition: shards must agree).
+    #[arg(long, value_name = "N", default_value_t = uncertainty::sweep::DEFAULT_CHUNK,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    chunk: u64,
+    /// Worker threads (1: serial; default: one per core). The result does not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=4096))]
+    threads: Option<u64>,
+    #[command(flatten)]
+    solver: SolverArgs,
+}
+
+#[derive(Args, Debug)]
+struct MergeArgs {
+    /// The shard files, all N of them, in any order.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    #[command(flatten)]
+    show: BoundsOutput,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -255,6 +342,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let objective = sol.info.primal_objective;
             finish_conic(&file, &sol, objective, out.format == Format::Json)
         }
+        Command::Bounds(args) => bounds(&args),
+        Command::Merge(args) => merge(&args),
     }
 }
 
@@ -313,6 +402,350 @@ fn finish_conic(
             ),
         }),
     }
+}
+
+/// A bounds sweep's input: the spec text as read, the spec, its box and the nominal grasp.
+struct SweepInput {
+    text: String,
+    spec: grasp_model::Spec,
+    b: UncertainBox,
+    grasp: Grasp,
+}
+
+fn sweep_input(label: &str, text: String) -> Result<SweepInput, Failure> {
+    let bad = |e: &dyn std::fmt::Display| Failure::usage(format!("{label}: {e}"));
+    let (spec, params) = grasp_model::sweep::parse_sweep_spec(&text).map_err(|e| bad(&e))?;
+    let b = UncertainBox::new(&spec, params).map_err(|e| bad(&e))?;
+    let grasp = b.nominal_grasp().map_err(|e| bad(&e))?;
+    Ok(SweepInput {
+        text,
+        spec,
+        b,
+        grasp,
+    })
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, synced, then
+/// renamed over `path`; after an error no file (and no half file) is left.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    use std::io::Write as _;
+    let fail = |e: &dyn std::fmt::Display| {
+        Failure::usage(format!("{}: cannot write: {e}", path.display()))
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| fail(&"not a file name"))?
+        .to_string_lossy()
+        .into_owned();
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let written = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, path)
+    })();
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(&e)
+    })
+}
+
+/// The report to `output` (atomically) or to stdout.
+fn emit(output: Option<&Path>, text: &str) -> Result<(), Failure> {
+    match output {
+        Some(p) => write_atomic(p, text.as_bytes()),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+/// Runs `f` with a progress callback: a bar on stderr once the run has lasted a second, if
+/// stderr is a terminal; nothing otherwise.
+fn with_progress<T>(total: u64, f: impl FnOnce(&(dyn Fn(u64) + Sync)) -> T) -> T {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    use std::io::IsTerminal;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let tty = std::io::stderr().is_terminal();
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} solves, {elapsed} elapsed, ~{eta} left")
+    {
+        bar.set_style(style);
+    }
+    let start = std::time::Instant::now();
+    let shown = AtomicBool::new(false);
+    let progress = |n: u64| {
+        bar.inc(n);
+        if tty
+            && !shown.load(Ordering::Relaxed)
+            && start.elapsed() >= std::time::Duration::from_secs(1)
+            && !shown.swap(true, Ordering::Relaxed)
+        {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    };
+    let out = f(&progress);
+    bar.finish_and_clear();
+    out
+}
+
+fn human_time(secs: f64) -> String {
+    if secs < 120.0 {
+        format!("{secs:.0} s")
+    } else if secs < 7200.0 {
+        format!("{:.0} min", secs / 60.0)
+    } else if secs < 2.0 * 86400.0 {
+        format!("{:.1} h", secs / 3600.0)
+    } else if secs < 2.0 * 365.0 * 86400.0 {
+        format!("{:.0} days", secs / 86400.0)
+    } else {
+        format!("{:.0} years", secs / (365.0 * 86400.0))
+    }
+}
+
+/// Refuses a sweep of more than `max` vertices, with the time it would take: a nominal solve
+/// timed (best of 3), times the solves per vertex, times the vertices, over the threads.
+fn check_sweep_size(
+    path: &Path,
+    input: &SweepInput,
+    st: &ipm::Settings,
+    options: &SweepOptions,
+    threads: Option<usize>,
+    max: u64,
+) -> Result<(), Failure> {
+    let v = input.b.vertex_count();
+    if v <= max {
+        return Ok(());
+    }
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let t = std::time::Instant::now();
+        std::hint::black_box(grasp_model::solve(&input.grasp, st).is_ok());
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    let per_vertex = if options.face {
+        best * (1 + 2 * input.grasp.components()) as f64
+    } else {
+        best
+    };
+    let n = uncertainty::sweep::thread_count(threads);
+    let secs = per_vertex * v as f64 / n as f64;
+    let shards = options.shard.count;
+    let k = input.b.k();
+    Err(Failure::usage(format!(
+        "{}: {k} uncertain parameters give 2^{k} = {v} vertices, more than --max-vertices {max} \
+         allows; at {:.0} us per vertex on {n} threads the sweep would take about {}{}. Pass \
+         --max-vertices {v} to run it, or split it with --shard I/N",
+        path.display(),
+        per_vertex * 1e6,
+        human_time(secs),
+        if shards > 1 {
+            format!(
+                " ({} per shard of {shards})",
+                human_time(secs / shards as f64)
+            )
+        } else {
+            String::new()
+        }
+    )))
+}
+
+/// The exit status of a complete sweep: 3 if any solve did not converge (vertex, sample or
+/// nominal), else 1 if the grasp cannot hold somewhere in the box, else 0.
+fn sweep_status(label: &str, input: &SweepInput, r: &SweepResult) -> Result<(), Failure> {
+    let v = &r.vertex;
+    let first = |notes: &[uncertainty::bounds::Note]| {
+        notes
+            .first()
+            .map(|n| {
+                format!(
+                    " (first: vertex {} = {}: {})",
+                    n.point,
+                    bounds_report::short_list(&input.b.vertex_values(n.point)),
+                    n.reason
+                )
+            })
+            .unwrap_or_default()
+    };
+    let mut extra = Vec::new();
+    let nominal_failed = matches!(r.nominal, Nominal::Failed { .. });
+    if r.sample.failed > 0 {
+        extra.push(format!("{} interior samples", r.sample.failed));
+    }
+    if nominal_failed {
+        extra.push("the nominal values".to_string());
+    }
+    if v.failed > 0 || !extra.is_empty() {
+        return Err(Failure {
+            code: 3,
+            message: format!(
+                "{label}: the solver did not converge at {} of {} vertices{}{}; those answers are in no bound",
+                v.failed,
+                r.vertices,
+                if extra.is_empty() {
+                    String::new()
+                } else {
+                    format!(" and at {}", extra.join(" and "))
+                },
+                first(&v.failed_points)
+            ),
+        });
+    }
+    let mut extra = Vec::new();
+    if r.sample.infeasible > 0 {
+        extra.push(format!("{} interior samples", r.sample.infeasible));
+    }
+    if matches!(r.nominal, Nominal::Infeasible { .. }) {
+        extra.push("the nominal values".to_string());
+    }
+    if v.infeasible > 0 || !extra.is_empty() {
+        return Err(Failure {
+            code: 1,
+            message: format!(
+                "{label}: infeasible: the grasp cannot hold at {} of {} vertices{}{}; the bounds are over the {}",
+                v.infeasible,
+                r.vertices,
+                if extra.is_empty() {
+                    String::new()
+                } else {
+                    format!(" and at {}", extra.join(" and "))
+                },
+                first(&v.infeasible_points),
+                bounds_report::feasible_vertices(v.optimal)
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Prints (or writes) the report of a complete sweep and returns its exit status.
+fn report_bounds(
+    label: &str,
+    input: &SweepInput,
+    result: &SweepResult,
+    show: &BoundsOutput,
+) -> Result<(), Failure> {
+    let view = bounds_report::View {
+        spec: &input.spec,
+        grasp: &input.grasp,
+        b: &input.b,
+        result,
+    };
+    let text = match show.format.unwrap_or(BoundsFormat::Table) {
+        BoundsFormat::Table => bounds_report::table(&view),
+        BoundsFormat::Json => bounds_report::json(&view),
+        BoundsFormat::Csv => bounds_report::csv(&view),
+    };
+    if let Some(plot) = &show.plot {
+        write_atomic(plot, bounds_report::svg(&view).as_bytes())?;
+    }
+    emit(show.output.as_deref(), &text)?;
+    sweep_status(label, input, result)
+}
+
+/// `grasp bounds`.
+fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
+    let label = a.spec.display().to_string();
+    let input = sweep_input(&label, read_text(&a.spec)?)?;
+    let st = a.solver.settings()?;
+    if st.verbose {
+        return Err(Failure::usage(
+            "--verbose would print one iteration log per solve; it is not available for bounds \
+             (grasp solve --verbose shows the nominal solve)"
+                .to_string(),
+        ));
+    }
+    let shard = match &a.shard {
+        Some(text) => Some(Shard::parse(text).map_err(|e| Failure::usage(e.to_string()))?),
+        None => None,
+    };
+    if shard.is_some()
+        && (a.show.plot.is_some() || matches!(a.show.format, Some(f) if f != BoundsFormat::Json))
+    {
+        return Err(Failure::usage(
+            "--shard writes a shard file (JSON) for grasp merge; give --format and --plot to \
+             grasp merge"
+                .to_string(),
+        ));
+    }
+    if a.face && !input.grasp.model.is_lp() {
+        let e = uncertainty::UncertaintyError::FaceNeedsLp(input.grasp.model.to_string());
+        return Err(Failure::usage(format!("{label}: {e}")));
+    }
+    let options = SweepOptions {
+        chunk: a.chunk,
+        warm_start: match a.warm_start {
+            WarmStartArg::Auto => WarmStart::Auto,
+            WarmStartArg::On => WarmStart::On,
+            WarmStartArg::Off => WarmStart::Off,
+        },
+        face: a.face,
+        samples: a.samples,
+        seed: a.seed,
+        shard: shard.unwrap_or(Shard::WHOLE),
+    };
+    let threads = a.threads.map(|n| n as usize);
+    check_sweep_size(&a.spec, &input, &st, &options, threads, a.max_vertices)?;
+    let (v0, v1) = {
+        let chunks = input.b.vertex_count().div_ceil(options.chunk);
+        let (c0, c1) = options.shard.range(chunks);
+        (
+            c0 * options.chunk,
+            (c1 * options.chunk).min(input.b.vertex_count()),
+        )
+    };
+    let (s0, s1) = options.shard.range(options.samples);
+    let total = v1.saturating_sub(v0) + (s1 - s0);
+    let result = with_progress(total, |progress| {
+        uncertainty::run_on(&input.b, &st, &options, threads, progress)
+    })
+    .map_err(|e| Failure::usage(format!("{label}: {e}")))?;
+    if let Some(shard) = shard {
+        let note = format!(
+            "{label}: shard {}/{}: vertices {}..{}: {} optimal, {} infeasible, {} not converged",
+            shard.index + 1,
+            shard.count,
+            result.vertex_range.0,
+            result.vertex_range.1,
+            result.vertex.optimal,
+            result.vertex.infeasible,
+            result.vertex.failed
+        );
+        let file = ShardFile::new(input.text, format!("{st:?}"), result);
+        emit(a.show.output.as_deref(), &file.to_json())?;
+        // The shard's file is written: its status is the merged result's (grasp merge).
+        eprintln!("grasp: {note}");
+        return Ok(());
+    }
+    report_bounds(&label, &input, &result, &a.show)
+}
+
+/// `grasp merge`.
+fn merge(a: &MergeArgs) -> Result<(), Failure> {
+    let mut files = Vec::with_capacity(a.files.len());
+    for p in &a.files {
+        let text = read_text(p)?;
+        files.push(
+            ShardFile::from_json(&text)
+                .map_err(|e| Failure::usage(format!("{}: {e}", p.display())))?,
+        );
+    }
+    let label = format!(
+        "{}{}",
+        a.files[0].display(),
+        if a.files.len() > 1 { " ..." } else { "" }
+    );
+    let (spec, _settings, result) =
+        uncertainty::merge(files).map_err(|e| Failure::usage(format!("{label}: {e}")))?;
+    let input = sweep_input(&format!("{label} (its spec)"), spec)?;
+    report_bounds(&label, &input, &result, &a.show)
 }
 
 fn main() -> ExitCode {

@@ -14,7 +14,7 @@ fn to_string(v: &Value) -> String {
 }
 
 /// Column headings of a contact's components, in model order.
-fn component_names(grasp: &Grasp) -> &'static [&'static str] {
+pub(crate) fn component_names(grasp: &Grasp) -> &'static [&'static str] {
     if grasp.components_per_contact() == 4 {
         &["normal", "tangent 1", "tangent 2", "torsion"]
     } else {

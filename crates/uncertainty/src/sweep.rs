@@ -480,3 +480,32 @@ impl SweepResult {
         self.vertex_range == (0, self.vertices) && self.sample_range == (0, self.options.samples)
     }
 }
+
+/// How many threads [`run_on`] uses for `threads` (`None`: rayon's global pool, one per core
+/// unless `RAYON_NUM_THREADS` says otherwise).
+pub fn thread_count(threads: Option<usize>) -> usize {
+    match threads {
+        Some(n) => n.max(1),
+        None => rayon::current_num_threads(),
+    }
+}
+
+/// [`run`] on `threads` threads: `Some(1)` serially, `Some(n)` on a pool of `n` threads,
+/// `None` on rayon's global pool. The result does not depend on the choice.
+pub fn run_on(
+    b: &UncertainBox,
+    settings: &Settings,
+    options: &SweepOptions,
+    threads: Option<usize>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<SweepResult, UncertaintyError> {
+    match threads {
+        Some(0 | 1) => run(b, settings, options, false, progress),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| UncertaintyError::Options(format!("cannot start {n} threads: {e}")))?
+            .install(|| run(b, settings, options, true, progress)),
+        None => run(b, settings, options, true, progress),
+    }
+}
