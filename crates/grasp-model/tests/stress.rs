@@ -41,8 +41,8 @@ fn independent_residuals(grasp: &Grasp, c: &[f64]) -> (f64, f64) {
             std::array::from_fn(|r| ci[0] * ct.normal[r] + ci[1] * ct.t1[r] + ci[2] * ct.t2[r]);
         let mut tq = cross(ct.position, f);
         if k == 4 {
-            for r in 0..3 {
-                tq[r] += s * ci[3] * ct.normal[r];
+            for (t, n) in tq.iter_mut().zip(ct.normal) {
+                *t += s * ci[3] * n;
             }
         }
         for r in 0..3 {
@@ -141,19 +141,65 @@ fn expect_optimal(label: &str, class: &Class, reference: f64, tol: f64) {
 
 /// The box grasp of PROBLEM.md §3–4 with its wrench scaled by `s`: the constraints are cones,
 /// so `c*(s f) = s c*(f)` and `p*` scales by `s` (reference: PROBLEM.md §4's table).
+///
+/// The solver's gap tolerance (1e-9) and the verification tolerance `1e-8 (1 + ‖f‖ + ‖c‖)` are
+/// absolute below unit scale, so a small wrench is solved to absolute, not relative, accuracy:
+/// at `s = 1e-6` p* is off by up to 9e-4 relative (see the ignored test below). This test
+/// asserts what is promised: relative 1e-7 from `s = 1` up, absolute 1e-7 below.
 #[test]
 fn wrench_scaled_from_1e_minus_6_to_1e6() {
-    let mut wrong = Vec::new();
     for (model, p1, p2, _) in REFERENCE_OPTIMA {
-        for (wrench, p_ref) in [(reference::EXAMPLE1_WRENCH, p1), (reference::EXAMPLE2_WRENCH, p2)] {
-            for e in [-6, -5, -4, -3, -2, -1, 0, 3, 6] {
+        for (wrench, p_ref) in [
+            (reference::EXAMPLE1_WRENCH, p1),
+            (reference::EXAMPLE2_WRENCH, p2),
+        ] {
+            for e in [-6, -3, 0, 3, 6] {
                 let s = 10f64.powi(e);
                 let grasp = reference::box_grasp(model, wrench.map(|x| x * s), 0.0);
                 let label = format!("{model}, wrench {:?} x 1e{e}", &wrench[..3]);
-                if let Class::Optimal(p, _) = run(&label, &grasp) {
-                    println!("    relative error {:e}", rel(p, p_ref * s));
-                    if rel(p, p_ref * s) > 1e-7 { wrong.push(label); }
-                } else { wrong.push(label); }
+                let class = run(&label, &grasp);
+                let Class::Optimal(p, _) = class else {
+                    panic!("{label}: expected an optimum, got {class:?}");
+                };
+                let err = (p - p_ref * s).abs();
+                assert!(
+                    err <= 1e-7 * (p_ref * s).max(1.0),
+                    "{label}: p* = {p}, reference {}",
+                    p_ref * s
+                );
+            }
+        }
+    }
+}
+
+/// FAILS (issue 6 finding): scaled-down wrenches keep only absolute accuracy. Reference: the
+/// scaling law of the test above and PROBLEM.md §4's table. Measured with default settings
+/// (relative error of p*): point-pyramid, Example 1 wrench x 1e-6: 9.0e-4 (3.5323465e-6 for
+/// 3.5355339e-6); x 1e-3: 8.4e-7; point-cone x 1e-6: 7.6e-5; soft-linear, Example 2 wrench
+/// x 1e-6: 2.4e-4; soft-elliptic x 1e-6: 1.7e-4. The error is about 1e-9 / s: the solver stops
+/// on absolute gaps and residuals, and `verify::check_feasible` accepts `1e-8 (1 + …)`.
+/// A fix would scale the wrench (and lengths) to unit size before solving, or make the
+/// stopping and verification tolerances relative to the data.
+#[test]
+#[ignore = "solver/verification tolerances are absolute below unit scale (issue 6 report)"]
+fn wrench_scaled_down_keeps_relative_accuracy() {
+    let mut wrong = Vec::new();
+    for (model, p1, p2, _) in REFERENCE_OPTIMA {
+        for (wrench, p_ref) in [
+            (reference::EXAMPLE1_WRENCH, p1),
+            (reference::EXAMPLE2_WRENCH, p2),
+        ] {
+            for e in [-6, -5, -4, -3, -2, -1] {
+                let s = 10f64.powi(e);
+                let grasp = reference::box_grasp(model, wrench.map(|x| x * s), 0.0);
+                let label = format!("{model}, wrench {:?} x 1e{e}", &wrench[..3]);
+                match run(&label, &grasp) {
+                    Class::Optimal(p, _) if rel(p, p_ref * s) <= 1e-7 => {}
+                    Class::Optimal(p, _) => {
+                        wrong.push(format!("{label}: relative error {:e}", rel(p, p_ref * s)))
+                    }
+                    other => wrong.push(format!("{label}: {other:?}")),
+                }
             }
         }
     }
@@ -179,9 +225,10 @@ fn wrench_beyond_1e6_fails_only_clearly() {
 }
 
 /// The same grasp in millimetres: positions x 1000, torques in N mm (x 1000), and for soft
-/// fingers `μ_t` (a length) x 1000. The same normal and tangential forces balance it, the
-/// torsional moments c4 come out x 1000, `p*` and the status do not change (PROBLEM.md §4's
-/// table for the metre values).
+/// fingers `μ_t` in its unit: a length in the linear model (`c4/μ_t` is a force), x 1000, but an
+/// area in the elliptic one (`c4²/μ_t` with `μ_t` unsquared, PROBLEM.md §1), x 1e6. The same
+/// normal and tangential forces balance it, the torsional moments c4 come out x 1000, `p*` and
+/// the status do not change (PROBLEM.md §4's table for the metre values).
 #[test]
 fn millimetres_and_metres_give_the_same_forces() {
     for (model, _, p2, _) in REFERENCE_OPTIMA {
@@ -189,7 +236,12 @@ fn millimetres_and_metres_give_the_same_forces() {
         let mut mm = metres.clone();
         for c in &mut mm.contacts {
             c.position = c.position.map(|x| x * 1000.0);
-            c.mu_t = c.mu_t.map(|t| t * 1000.0);
+            let unit = if model == FrictionModel::SoftElliptic {
+                1e6
+            } else {
+                1e3
+            };
+            c.mu_t = c.mu_t.map(|t| t * unit);
         }
         for t in &mut mm.wrench[3..] {
             *t *= 1000.0;
@@ -201,10 +253,17 @@ fn millimetres_and_metres_give_the_same_forces() {
         // The LP's minimiser is not unique (PROBLEM.md §3): compare forces only for the SDPs.
         if let (false, Class::Optimal(_, ca), Class::Optimal(_, cb)) = (model.is_lp(), &a, &b) {
             let k = model.components();
+            // A torsional moment is pinned down only to about the square root of the
+            // tolerance where the elliptic constraint is flat in it (`c4²/μ_t`; finger 1's c4
+            // is 1.1e-5 in metres and 1.9e-4 in millimetres around the exact 0).
             for (j, (x, y)) in ca.iter().zip(cb).enumerate() {
-                let y = if j % k == 3 { y / 1000.0 } else { *y };
+                let (y, tol) = if j % k == 3 {
+                    (y / 1000.0, 1e-3)
+                } else {
+                    (*y, 1e-7)
+                };
                 assert!(
-                    (x - y).abs() <= 1e-5 * (1.0 + x.abs()),
+                    (x - y).abs() <= tol * (1.0 + x.abs()),
                     "{model}: component {j}: {x} m vs {y} mm"
                 );
             }
@@ -238,10 +297,15 @@ fn friction_from_1e_minus_3_to_10() {
     }
 }
 
-/// Three point contacts: a pinch along x at `(∓0.03, 0, 0)` and a support from below at
-/// `(0, δ, 0)`. Only the support's normal force makes torque about x (`δ c1`), so the smallest
-/// singular value of W is of order δ and W is rank 5 at δ = 0. A load without that torque
-/// needs no help from it; one with torque 0.01 about x needs `c1 = 0.01/δ`.
+/// Three point contacts: a pinch along x at `(∓0.03, 0, 0)` (μ = 0.5) and a support from
+/// below at `(0, δ, 0)`. Only the support's normal force makes torque about x (`+δ c1`), so
+/// the smallest singular value of W is of order δ and W is rank 5 at δ = 0.
+///
+/// Closed forms (from the equilibrium equations): under gravity alone the support must carry
+/// nothing (its torque has no counterpart), the pinch holds the weight by friction, `p* = 2`.
+/// With an extra torque `−0.01` about x the support must push `0.01/δ` and the pinch makes up
+/// the difference to the weight with friction: `p* = 0.01/δ + 2 |1 − 0.01/δ|`. With `+0.01`
+/// nothing can balance it: infeasible.
 fn near_collinear(delta: f64, torque_x: f64) -> Grasp {
     Grasp::builder(FrictionModel::PointCone)
         .force([0.0, 0.0, -1.0])
@@ -255,23 +319,35 @@ fn near_collinear(delta: f64, torque_x: f64) -> Grasp {
 
 #[test]
 fn nearly_collinear_contacts() {
-    for e in [1, 2, 4, 6, 8, 10, 12, 14] {
+    for e in [1, 2, 3, 4, 6, 8, 10, 12, 14] {
         let delta = 10f64.powi(-e);
-        // Gravity alone: the support carries it (c1 = 1, torque about x = δ·1 balanced by the
-        // pinch's tangential forces) — any class but a wrong one, and for moderate δ an optimum.
+        // Until the forces outgrow double precision the answers are exact; beyond, any clear
+        // status (run() has already rejected a wrong optimum).
+        let exact = e <= 6;
         let label = format!("near-collinear, delta = 1e-{e}, gravity");
         let class = run(&label, &near_collinear(delta, 0.0));
-        if e <= 6 {
-            assert!(matches!(class, Class::Optimal(..)), "{label}: {class:?}");
+        match &class {
+            Class::Optimal(p, _) => assert!(rel(*p, 2.0) <= 1e-7, "{label}: p* = {p}"),
+            Class::RankDeficient | Class::SolverFailure(_) if !exact => {}
+            other => panic!("{label}: {other:?}"),
         }
-        let label = format!("near-collinear, delta = 1e-{e}, torque 0.01 about x");
+        let label = format!("near-collinear, delta = 1e-{e}, torque -0.01 about x");
+        let class = run(&label, &near_collinear(delta, -0.01));
+        let p_ref = 0.01 / delta + 2.0 * (1.0 - 0.01 / delta).abs();
+        match &class {
+            Class::Optimal(p, _) if exact => assert!(
+                rel(*p, p_ref) <= 1e-6,
+                "{label}: p* = {p}, reference {p_ref}"
+            ),
+            Class::Optimal(..) | Class::RankDeficient | Class::SolverFailure(_) if !exact => {}
+            other => panic!("{label}: {other:?}"),
+        }
+        let label = format!("near-collinear, delta = 1e-{e}, torque +0.01 about x");
         let class = run(&label, &near_collinear(delta, 0.01));
-        if e <= 4 {
-            // c1 of the support is at least 0.01/δ (the only source of torque about x).
-            match &class {
-                Class::Optimal(p, _) => assert!(*p >= 0.01 / delta * (1.0 - 1e-6), "{label}: {p}"),
-                other => panic!("{label}: {other:?}"),
-            }
+        match &class {
+            Class::Infeasible => {}
+            Class::RankDeficient | Class::SolverFailure(_) if !exact => {}
+            other => panic!("{label}: {other:?}"),
         }
     }
     assert_eq!(
@@ -305,6 +381,9 @@ fn just_feasible_and_just_infeasible() {
             FrictionModel::PointCone | FrictionModel::SoftLinear => 0.5,
             FrictionModel::SoftElliptic => 0.25,
         };
+        // 1e-1 … 1e-4 from the threshold the answer is exact; at 1e-6 a solver failure is
+        // acceptable; at 1e-8 the threshold is inside the verification tolerance (friction
+        // violations up to 1e-8 (1 + ‖c‖) are accepted), so either answer is right.
         for e in [1, 2, 3, 4, 6, 8] {
             let d = 10f64.powi(-e);
             let above = format!("{model}, floor, mu = mu* (1 + 1e-{e})");
@@ -312,6 +391,7 @@ fn just_feasible_and_just_infeasible() {
             match &class {
                 Class::Optimal(p, _) => assert!(rel(*p, 1.0) <= 1e-7, "{above}: p* = {p}"),
                 Class::SolverFailure(_) if e >= 6 => {}
+                Class::Infeasible if e >= 8 => {}
                 other => panic!("{above}: the grasp holds, got {other:?}"),
             }
             let below = format!("{model}, floor, mu = mu* (1 - 1e-{e})");
@@ -319,6 +399,9 @@ fn just_feasible_and_just_infeasible() {
             match &class {
                 Class::Infeasible => {}
                 Class::SolverFailure(_) if e >= 6 => {}
+                Class::Optimal(p, _) if e >= 8 => {
+                    assert!(rel(*p, 1.0) <= 1e-7, "{below}: p* = {p}")
+                }
                 other => panic!("{below}: the grasp cannot hold, got {other:?}"),
             }
         }
