@@ -37,6 +37,12 @@ enum Command {
         /// (model, reduction, interior-point method, back-map) in the output.
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=10_000_000))]
         repeat: Option<u32>,
+        /// Which conic problem to solve: `auto` picks the faster; `reduced` is the thesis'
+        /// method (the free parameter phi); `full-space` the LMIs in the forces themselves;
+        /// `structured` the same with each friction LMI as its second-order cone. All give
+        /// the same p*.
+        #[arg(long, value_enum, default_value_t = FormulationArg::Auto)]
+        formulation: FormulationArg,
     },
     /// Validate a grasp spec; print W's rank and the reduced problem's size.
     Check {
@@ -164,6 +170,26 @@ struct MergeArgs {
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+enum FormulationArg {
+    Auto,
+    Reduced,
+    FullSpace,
+    Structured,
+}
+
+impl FormulationArg {
+    fn resolve(self, grasp: &Grasp) -> grasp_model::Formulation {
+        use grasp_model::Formulation as F;
+        match self {
+            FormulationArg::Auto => F::auto(grasp),
+            FormulationArg::Reduced => F::Reduced,
+            FormulationArg::FullSpace => F::FullSpace,
+            FormulationArg::Structured => F::Structured,
+        }
+    }
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
 enum VariantArg {
     /// Mehrotra predictor-corrector (default).
     Mehrotra,
@@ -271,12 +297,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
             out,
             solver,
             repeat,
+            formulation,
         } => {
             let grasp = load_grasp(&spec)?;
             let st = solver.settings()?;
-            let outcome = grasp_model::solve(&grasp, &st);
+            let formulation = formulation.resolve(&grasp);
+            let outcome = grasp_model::solve_with(&grasp, &st, formulation);
             let timing = match (&outcome, repeat) {
-                (Ok(GraspOutcome::Optimal(_)), Some(n)) => Some(time_solves(&spec, &st, n)?),
+                (Ok(GraspOutcome::Optimal(_)), Some(n)) => {
+                    Some(time_solves(&spec, &st, n, formulation)?)
+                }
                 _ => None,
             };
             match outcome {
@@ -349,7 +379,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
 
 /// Times `n` whole solves of the spec at `path` (parse excluded: model, reduction, IPM,
 /// back-map and verification included), in microseconds.
-fn time_solves(path: &Path, st: &ipm::Settings, n: u32) -> Result<report::Timing, Failure> {
+fn time_solves(
+    path: &Path,
+    st: &ipm::Settings,
+    n: u32,
+    formulation: grasp_model::Formulation,
+) -> Result<report::Timing, Failure> {
     let text = read_text(path)?;
     let spec = grasp_model::parse_spec(&text)
         .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
@@ -361,7 +396,7 @@ fn time_solves(path: &Path, st: &ipm::Settings, n: u32) -> Result<report::Timing
     for _ in 0..n {
         let t = std::time::Instant::now();
         let grasp = Grasp::from_spec(&spec).map_err(|e| Failure::usage(e.to_string()))?;
-        let r = grasp_model::solve(&grasp, &quiet);
+        let r = grasp_model::solve_with(&grasp, &quiet, formulation);
         let dt = t.elapsed();
         std::hint::black_box(&r);
         times.push(dt.as_secs_f64() * 1e6);

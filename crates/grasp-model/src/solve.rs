@@ -22,7 +22,7 @@ use crate::verify::{Residuals, check_feasible, contact_margins, residuals};
 /// Which conic problem is handed to the solver.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Formulation {
-    /// The thesis' reduced problem in `φ` (PROBLEM.md §2). The default.
+    /// The thesis' reduced problem in `φ` (PROBLEM.md §2), the reference method.
     #[default]
     Reduced,
     /// The full-space problem in `c` with the equality block `W c = −f_ext`.
@@ -70,9 +70,24 @@ pub fn verify_tolerance(settings: &Settings) -> f64 {
     (10.0 * settings.tol_feas).max(1e-8)
 }
 
-/// Solves the grasp with the reduced formulation.
+impl Formulation {
+    /// The faster formulation for `grasp` (measured by instruction counts on the box grasps,
+    /// docs/performance.md): the structured SOC problem for the cone models (2-4x fewer
+    /// instructions than the reduced SDP at m = 4, and linear in m), the thesis' reduced LP
+    /// for the pyramid up to 8 contacts, the full-space LP (block-separable) beyond.
+    pub fn auto(grasp: &Grasp) -> Formulation {
+        if grasp.model.is_lp() && grasp.contacts.len() <= 8 {
+            Formulation::Reduced
+        } else {
+            Formulation::Structured
+        }
+    }
+}
+
+/// Solves the grasp with the formulation [`Formulation::auto`] picks; every formulation has
+/// the same feasible set and `p*`.
 pub fn solve(grasp: &Grasp, settings: &Settings) -> Result<GraspOutcome, GraspError> {
-    solve_with(grasp, settings, Formulation::Reduced)
+    solve_with(grasp, settings, Formulation::auto(grasp))
 }
 
 /// Solves the grasp with the chosen formulation.
