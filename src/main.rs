@@ -208,7 +208,7 @@ struct SolverArgs {
     /// Fraction of the largest feasible step (0 < gamma < 1).
     #[arg(long)]
     gamma: Option<f64>,
-    /// Relative gap and residual tolerance.
+    /// Relative gap and residual tolerance (default 1e-11 for `solve`, 1e-9 for `lp`/`sdp`).
     #[arg(long)]
     tol: Option<f64>,
     /// Iteration limit.
@@ -255,6 +255,9 @@ impl Failure {
     }
 }
 
+/// Default tolerance of `grasp solve` (see `Command::Solve`).
+const GRASP_TOL: f64 = 1e-11;
+
 fn read_text(path: &Path) -> Result<String, Failure> {
     let bytes = std::fs::read(path)
         .map_err(|e| Failure::usage(format!("{}: cannot read: {e}", path.display())))?;
@@ -300,7 +303,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
             formulation,
         } => {
             let grasp = load_grasp(&spec)?;
-            let st = solver.settings()?;
+            let mut st = solver.settings()?;
+            if solver.tol.is_none() {
+                // Grasp problems are small: one or two more iterations buy p* to the ten
+                // digits the table prints (1e-9 would leave the ninth digit uncertain).
+                st.tol_gap_rel = GRASP_TOL;
+                st.tol_gap_abs = GRASP_TOL;
+                st.tol_feas = GRASP_TOL;
+            }
             let formulation = formulation.resolve(&grasp);
             let outcome = grasp_model::solve_with(&grasp, &st, formulation);
             let timing = match (&outcome, repeat) {
