@@ -12,7 +12,8 @@
 //! The feasible set, the optimum `p*` and the optimal forces are exactly those of the LMI
 //! formulations; only the cone the solver works in changes (point cone: SOC(3) on
 //! `(μ c1, c2, c3)`; soft linear: two SOC(3); elliptic: SOC(4) on
-//! `(c1, c2/√μ, c3/√μ, c4/√μ_t)`). The linearised pyramid stays an orthant. Because each cone
+//! `(c1, c2/√μ, c3/√μ, c4/√μ_t)`). The linearised pyramid stays an orthant, one block of five
+//! rows per contact. Because each cone
 //! block touches one contact's variables only, the solver's Schur complement is block
 //! diagonal plus the 6 equality rows: the cost of an iteration grows linearly with the number
 //! of contacts.
@@ -20,17 +21,40 @@
 use faer::MatRef;
 use ipm::{Block, ConeKind, ConicProblem, Entry};
 
-use crate::friction::lmi_blocks;
+use crate::friction::{lmi_blocks, pyramid_rows};
 use crate::model::Grasp;
 use crate::reduce::full_space_problem;
 
 /// `min wᵀc s.t. W c = −f_ext, (a(c) − ε, v(c)) ∈ SOC per arrow block` (module documentation).
 pub fn structured_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
-    if grasp.model.is_lp() {
-        // The pyramid is already block-separable in the full space.
-        return full_space_problem(grasp, W);
-    }
     let mut problem = full_space_problem_equilibrium(grasp, W);
+    if grasp.model.is_lp() {
+        // One orthant block of five pyramid rows (3.3) per contact, so that the solver sees
+        // the block structure: `A_i c_i ≥ 0` is `s = 0 − (−A_i) c_i ∈ R₊⁵`.
+        for (i, c) in grasp.contacts.iter().enumerate() {
+            let off = grasp.offset(i);
+            let mut a = Vec::new();
+            for (r, row) in pyramid_rows(c.mu).iter().enumerate() {
+                for (t, &v) in row.iter().enumerate() {
+                    if v != 0.0 {
+                        a.push(Entry {
+                            row: r,
+                            col: 0,
+                            var: off + t,
+                            val: -v,
+                        });
+                    }
+                }
+            }
+            problem.blocks.push(Block {
+                kind: ConeKind::NonNeg,
+                dim: 5,
+                b: vec![0.0; 5],
+                a,
+            });
+        }
+        return problem;
+    }
     for (i, lmi) in lmi_blocks(grasp) {
         let off = grasp.offset(i);
         let d = lmi.dim();
