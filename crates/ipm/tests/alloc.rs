@@ -1,0 +1,111 @@
+//! The interior-point loop allocates nothing: every buffer is allocated once before the first
+//! iteration (issue 5). A counting global allocator compares two solves of the same problem
+//! stopped by the iteration limit after 3 and after 8 iterations: both take the same path in
+//! and out of the loop, so any allocation inside the loop would make the counts differ.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use ipm::{ConicProblem, Settings, Status};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_for(p: &ConicProblem, max_iter: usize, kkt: ipm::KktMethod) -> (usize, Status) {
+    let tiny = 1e-300; // unreachable: every run ends by the iteration limit
+    let st = Settings {
+        max_iter,
+        tol_feas: tiny,
+        tol_gap_abs: tiny,
+        tol_gap_rel: tiny,
+        tol_reduced: tiny,
+        ..Settings::default()
+    };
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let s = ipm::solve(p, &st).unwrap();
+    (ALLOCATIONS.load(Ordering::Relaxed) - before, s.status)
+}
+
+/// The Example 2 SDP (four 4×4 LMIs, the reduced-size grasp blocks), a second-order cone
+/// problem and an LP with equalities: small blocks, every code path of the loop.
+fn problems() -> Vec<(&'static str, ConicProblem)> {
+    let mut lmi = ConicProblem::new(vec![1.0, 1.0]);
+    for k in 0..4 {
+        let f = 1.0 + k as f64;
+        // [[x0 + f, x1], [x1, x0 + 2]] ⪰ 0 written as B − Σ x_j A_j
+        lmi.push_lmi(
+            2,
+            &[f, 0.0, 0.0, 2.0],
+            &[vec![-1.0, 0.0, 0.0, -1.0], vec![0.0, -1.0, -1.0, 0.0]],
+        );
+    }
+    let mut soc = ConicProblem::new(vec![1.0, 0.0, 0.0]);
+    soc.push_equalities(&[vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0]], &[3.0, 4.0]);
+    soc.push_soc(
+        &[
+            vec![-1.0, 0.0, 0.0],
+            vec![0.0, -1.0, 0.0],
+            vec![0.0, 0.0, -1.0],
+        ],
+        &[0.0; 3],
+    );
+    let mut lp = ConicProblem::new(vec![1.0, 2.0, 3.0]);
+    lp.push_equalities(&[vec![1.0, 1.0, 1.0]], &[1.0]);
+    lp.push_inequalities(
+        &[
+            vec![-1.0, 0.0, 0.0],
+            vec![0.0, -1.0, 0.0],
+            vec![0.0, 0.0, -1.0],
+        ],
+        &[0.0; 3],
+    );
+    // block-angular: four SOCs (t_i, u_i) on their own variables, linked by Σ u_i = 1
+    let mut sep = ConicProblem::new(vec![1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+    sep.push_equalities(&[vec![0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0]], &[1.0]);
+    for i in 0..4 {
+        let mut rows = vec![vec![0.0; 8]; 2];
+        rows[0][2 * i] = -1.0;
+        rows[1][2 * i + 1] = -1.0;
+        sep.push_soc(&rows, &[0.0; 2]);
+    }
+    vec![("lmi", lmi), ("soc", soc), ("lp", lp), ("separable", sep)]
+}
+
+#[test]
+fn no_allocation_inside_the_iterations() {
+    for (name, p) in problems() {
+        let kkt = if name == "separable" {
+            ipm::KktMethod::Separable
+        } else {
+            ipm::KktMethod::Auto
+        };
+        let (a3, s3) = allocations_for(&p, 3, kkt);
+        let (a8, s8) = allocations_for(&p, 8, kkt);
+        // both runs end by the iteration limit (tolerances unreachable), through the same exit
+        assert_eq!(s3, Status::MaxIterations, "{name}");
+        assert_eq!(s3, s8, "{name}: same exit path");
+        assert_eq!(
+            a3, a8,
+            "{name}: {a3} allocations after 3 iterations, {a8} after 8"
+        );
+        assert!(a3 > 0, "{name}: the counter counts (setup allocates)");
+    }
+}
