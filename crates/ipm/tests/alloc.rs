@@ -37,6 +37,7 @@ fn allocations_for(p: &ConicProblem, max_iter: usize, kkt: ipm::KktMethod) -> (u
         tol_gap_abs: tiny,
         tol_gap_rel: tiny,
         tol_reduced: tiny,
+        kkt,
         ..Settings::default()
     };
     let before = ALLOCATIONS.load(Ordering::Relaxed);
@@ -44,8 +45,8 @@ fn allocations_for(p: &ConicProblem, max_iter: usize, kkt: ipm::KktMethod) -> (u
     (ALLOCATIONS.load(Ordering::Relaxed) - before, s.status)
 }
 
-/// The Example 2 SDP (four 4×4 LMIs, the reduced-size grasp blocks), a second-order cone
-/// problem and an LP with equalities: small blocks, every code path of the loop.
+/// Four 2×2 LMIs, a second-order cone problem, an LP with equalities and a block-angular
+/// problem for the separable KKT method: every code path of the loop on small blocks.
 fn problems() -> Vec<(&'static str, ConicProblem)> {
     let mut lmi = ConicProblem::new(vec![1.0, 1.0]);
     for k in 0..4 {
