@@ -1,7 +1,7 @@
 //! Builds a grasp in code (no TOML) and solves it: three soft fingers 120° apart on a sphere
 //! of radius 5 cm holding a 0.2 kg object against gravity, elliptic friction model.
 //!
-//! Run: `cargo run --release -p grasp-model --example three_fingers`
+//! Run: `cargo run --release --example three_fingers`
 use grasp_model::{Contact, FrictionModel, Grasp, GraspOutcome};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
