@@ -339,17 +339,11 @@ impl Scaling {
         }
     }
 
-    /// `out = Wᵀ u`.
+    /// `out = Wᵀ u` (`W` is symmetric on the orthant and the SOC; `Wᵀ(u) = r u rᵀ` on PSD).
     pub fn w_t(&self, u: &[f64], out: &mut [f64], tmp: &mut [f64]) {
         match self.kind {
-            ConeKind::Zero => out.fill(0.0),
-            ConeKind::NonNeg => {
-                for i in 0..self.d {
-                    out[i] = u[i] * self.w[i];
-                }
-            }
-            ConeKind::Soc => self.soc_w(u, out, false),
             ConeKind::Psd => congruence(&self.r, u, out, tmp, self.d, false),
+            _ => self.w(u, out, tmp),
         }
     }
 
