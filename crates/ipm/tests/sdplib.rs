@@ -18,26 +18,15 @@ use faer::{Mat, Side};
 use ipm::io::sdpa::{SdpaProblem, read_sdpa};
 use ipm::{ConeKind, ConicProblem, Settings, Solution, Status};
 
+mod common;
+
 fn data_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/sdplib")
+    common::data_dir("sdplib")
 }
 
 /// The row of `optima.tsv` for `name`, as (column header → value).
 fn optima_row(name: &str) -> HashMap<String, String> {
-    let text = std::fs::read_to_string(data_dir().join("optima.tsv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split('\t').collect();
-    lines
-        .map(|l| l.split('\t').collect::<Vec<_>>())
-        .find(|f| f.first() == Some(&name))
-        .map(|f| {
-            header
-                .iter()
-                .zip(f)
-                .map(|(h, v)| (h.to_string(), v.to_string()))
-                .collect()
-        })
-        .unwrap_or_else(|| panic!("{name} not in optima.tsv"))
+    common::optima_row("sdplib", name)
 }
 
 /// The expected status of `name`, from optima.tsv's `status` column.
