@@ -495,7 +495,7 @@ fn samples_table(s: &mut String, v: &View, nw: usize) {
         if found.is_empty() {
             let _ = writeln!(
                 s,
-                "no sample left the vertex bounds{label} (by more than {SAMPLE_TOLERANCE:e} relative)"
+                "no sample left the vertex bounds{label} (by more than {SAMPLE_TOLERANCE:e} (1 + largest force))"
             );
             continue;
         }
@@ -708,7 +708,7 @@ pub fn json(v: &View) -> String {
             "unconverged": st.failed,
             "infeasible_samples": notes_json(v, &st.infeasible_points, false),
             "unconverged_samples": notes_json(v, &st.failed_points, false),
-            "tolerance": SAMPLE_TOLERANCE,
+            "tolerance": format!("{SAMPLE_TOLERANCE:e} (1 + largest force)"),
             "bounds": st.bounds.as_ref().map(|b| json!({
                 "objective": interval_json(v, &b.objective, sample_json),
                 "contacts": contacts_json(v, b, sample_json),

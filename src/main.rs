@@ -13,7 +13,10 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use grasp_model::{Grasp, GraspError, GraspOutcome};
-use uncertainty::{Nominal, Shard, ShardFile, SweepOptions, SweepResult, UncertainBox, WarmStart};
+use uncertainty::{
+    FormulationChoice, Nominal, Shard, ShardFile, SweepOptions, SweepResult, UncertainBox,
+    WarmStart,
+};
 
 /// Optimal contact forces for a multi-fingered grasp, and the LP/SDP solver behind them.
 #[derive(Parser, Debug)]
@@ -149,6 +152,10 @@ struct BoundsArgs {
     /// Start each solve from the previous vertex's answer.
     #[arg(long, value_enum, default_value_t = WarmStartArg::Auto)]
     warm_start: WarmStartArg,
+    /// Which conic problem each vertex is solved as (as for `grasp solve`; auto picks it
+    /// from the nominal grasp).
+    #[arg(long, value_enum, default_value_t = FormulationArg::Auto)]
+    formulation: FormulationArg,
     /// Vertices per warm-start chain (part of the result's definition: shards must agree).
     #[arg(long, value_name = "N", default_value_t = uncertainty::sweep::DEFAULT_CHUNK,
           value_parser = clap::value_parser!(u64).range(1..))]
@@ -730,6 +737,12 @@ fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
             WarmStartArg::Auto => WarmStart::Auto,
             WarmStartArg::On => WarmStart::On,
             WarmStartArg::Off => WarmStart::Off,
+        },
+        formulation: match a.formulation {
+            FormulationArg::Auto => FormulationChoice::Auto,
+            FormulationArg::Reduced => FormulationChoice::Reduced,
+            FormulationArg::FullSpace => FormulationChoice::FullSpace,
+            FormulationArg::Structured => FormulationChoice::Structured,
         },
         face: a.face,
         samples: a.samples,

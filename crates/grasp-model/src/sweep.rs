@@ -3,11 +3,11 @@
 //!
 //! * [`parse_sweep_spec`]: a spec with any number of `[[uncertain]]` entries (the sweep decides
 //!   how many vertices it accepts, [`crate::spec::MAX_UNCERTAIN_PARAMETERS`] does not);
-//! * [`solve_chained`]: the reduced problem solved from the answer at a neighbouring vertex.
-//!   The neighbour's `c*` is mapped to this grasp's `φ = V_ηᵀ (c − c0)` ([`Reduction::phi_of`];
-//!   `V_η` is not unique, so the neighbour's `φ` itself means nothing here), and its slacks and
-//!   duals are reused as they are: they live in the friction blocks, whose shapes do not change
-//!   with the parameters. A warm start that does not end in a verified optimum is discarded and
+//! * [`solve_chained`]: a grasp solved from the answer at a neighbouring vertex. The
+//!   neighbour's `c*` is the start itself in the full-space formulations; in the reduced one it
+//!   is mapped to this grasp's `φ = V_ηᵀ (c − c0)` ([`Reduction::phi_of`]; `V_η` is not unique,
+//!   so the neighbour's `φ` itself means nothing here). Its slacks and duals are reused as they
+//!   are: they live in blocks whose shapes do not change with the parameters. A warm start that does not end in a verified optimum is discarded and
 //!   the grasp solved again from the solver's own starting point; only that cold answer counts
 //!   (an infeasible vertex is always decided by a cold solve).
 //! * [`optimal_face`]: for the LP model, the range of every force component over the whole
@@ -19,7 +19,7 @@ use ipm::{ConicProblem, Settings, Solution, Status};
 use crate::error::GraspError;
 use crate::model::Grasp;
 use crate::reduce::Reduction;
-use crate::solve::{Formulation, GraspOutcome, interpret, verify_tolerance};
+use crate::solve::{Formulation, GraspOutcome, build_problem, interpret, verify_tolerance};
 use crate::spec::{Spec, SpecError, UncertainParameter};
 use crate::verify::{check_feasible, residuals};
 
@@ -136,12 +136,14 @@ pub struct ChainedSolve {
     pub start: StartUsed,
 }
 
-/// Solves `grasp` (reduced formulation) from `previous`, the state of an earlier solve of a
-/// grasp of the same shape (same model and number of contacts), or cold when `None` (module
-/// documentation). Without `previous` the outcome equals [`crate::solve`]'s.
+/// Solves `grasp` in `formulation` from `previous`, the state of an earlier solve of a grasp
+/// of the same shape (same model, number of contacts and formulation), or cold when `None`
+/// (module documentation). Without `previous` the outcome equals
+/// [`crate::solve_with`]`(grasp, settings, formulation)`'s.
 pub fn solve_chained(
     grasp: &Grasp,
     settings: &Settings,
+    formulation: Formulation,
     previous: Option<&ChainState>,
 ) -> ChainedSolve {
     let failed = |e: GraspError| ChainedSolve {
@@ -157,20 +159,23 @@ pub fn solve_chained(
         Ok(r) => r,
         Err(e) => return failed(e),
     };
-    let problem = red.conic_problem(grasp);
+    let problem = build_problem(grasp, &red, formulation);
     let mut spent = 0;
     if let Some(prev) = previous
         && prev.c.len() == grasp.components()
     {
         let start = Solution {
             status: Status::Optimal,
-            x: red.phi_of(&prev.c),
+            x: match formulation {
+                Formulation::Reduced => red.phi_of(&prev.c),
+                Formulation::FullSpace | Formulation::Structured => prev.c.clone(),
+            },
             s: prev.s.clone(),
             z: prev.z.clone(),
             info: ipm::Info::default(),
         };
         if let Ok(sol) = ipm::solve_warm(&problem, settings, &start) {
-            let outcome = interpret(grasp, &red, Formulation::Reduced, &sol, settings);
+            let outcome = interpret(grasp, &red, formulation, &sol, settings);
             if let Ok(GraspOutcome::Optimal(ref opt)) = outcome {
                 return ChainedSolve {
                     next: Some(ChainState {
@@ -194,8 +199,29 @@ pub fn solve_chained(
         StartUsed::Cold
     };
     match ipm::solve(&problem, settings) {
+        Ok(sol)
+            if formulation == Formulation::Structured && sol.status == Status::PrimalInfeasible =>
+        {
+            // As in `crate::solve_with`: the SOC certificate is stated and verified through
+            // the LMI formulation.
+            let outcome = crate::solve_with(grasp, settings, Formulation::Reduced);
+            let again = match &outcome {
+                Ok(GraspOutcome::Optimal(o)) => o.iterations,
+                Ok(GraspOutcome::Infeasible(i)) => i.iterations,
+                Err(
+                    GraspError::NotConverged { info, .. } | GraspError::Unverified { info, .. },
+                ) => info.iterations,
+                Err(_) => 0,
+            };
+            ChainedSolve {
+                outcome,
+                next: None,
+                iterations: spent + sol.info.iterations + again,
+                start,
+            }
+        }
         Ok(sol) => {
-            let outcome = interpret(grasp, &red, Formulation::Reduced, &sol, settings);
+            let outcome = interpret(grasp, &red, formulation, &sol, settings);
             let next = match &outcome {
                 Ok(GraspOutcome::Optimal(opt)) => Some(ChainState {
                     c: opt.c.clone(),

@@ -4,16 +4,23 @@
 //! optimum of an LP or SDP is not monotone in the parameters (contact positions enter `W`
 //! nonlinearly), so a force at an interior point can lie outside them: the vertex bounds are an
 //! inner approximation of the true range over the box. A sample whose force is below the
-//! vertex lower bound (or above the upper) by more than the solver's accuracy,
-//! [`SAMPLE_TOLERANCE`]` · (1 + |bound|)`, is reported, and the bound widened to it.
+//! vertex lower bound (or above the upper) by more than the solver's accuracy is reported, and
+//! the bound widened to it.
+//!
+//! The accuracy is [`SAMPLE_TOLERANCE`]` · (1 + F)`, `F` the largest force magnitude in the
+//! vertex bounds. Not `tol_gap`: where a friction cone is degenerate at the optimum (a soft
+//! finger's torsion at 0, where the elliptic cone is quadratic in it) `p*` is flat to second
+//! order and the component is determined only to about `√tol_gap · F` (measured on the thesis'
+//! Tables 4.1-4.4 with 1000 samples each: finger 1's torsion scatters by up to 2e-4 at
+//! `F` = 4.6-8.5, while no normal force leaves its vertex bounds by more than 1.1e-8).
 
 use serde::{Deserialize, Serialize};
 
 use crate::bounds::{Extremum, Summary};
 
-/// Relative tolerance below which a sample outside the vertex bounds is solver noise
-/// (the solves are verified to about 1e-8).
-pub const SAMPLE_TOLERANCE: f64 = 1e-6;
+/// Below `SAMPLE_TOLERANCE · (1 + F)` a sample outside the vertex bounds is solver noise
+/// (module documentation).
+pub const SAMPLE_TOLERANCE: f64 = 1e-4;
 
 /// Which bound a sample exceeded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -43,9 +50,9 @@ fn check(
     component: Option<usize>,
     v: &crate::bounds::Interval,
     s: &crate::bounds::Interval,
+    tol: f64,
 ) {
-    let tol = |x: f64| SAMPLE_TOLERANCE * (1.0 + x.abs());
-    if s.lower.value < v.lower.value - tol(v.lower.value) {
+    if s.lower.value < v.lower.value - tol {
         out.push(Exceedance {
             component,
             side: Side::Below,
@@ -53,7 +60,7 @@ fn check(
             sample: s.lower,
         });
     }
-    if s.upper.value > v.upper.value + tol(v.upper.value) {
+    if s.upper.value > v.upper.value + tol {
         out.push(Exceedance {
             component,
             side: Side::Above,
@@ -63,13 +70,23 @@ fn check(
     }
 }
 
-/// The components (and the objective, last) whose sample extremes exceed the vertex bounds.
+/// The largest magnitude of a bound.
+fn scale<'a>(intervals: impl Iterator<Item = &'a crate::bounds::Interval>) -> f64 {
+    intervals.fold(0.0, |m: f64, iv| {
+        m.max(iv.lower.value.abs()).max(iv.upper.value.abs())
+    })
+}
+
+/// The components (and the objective, last) whose sample extremes exceed the vertex bounds
+/// by more than the tolerance of the module documentation.
 pub fn exceedances(vertex: &Summary, sample: &Summary) -> Vec<Exceedance> {
     let mut out = Vec::new();
+    let tol = SAMPLE_TOLERANCE * (1.0 + scale(vertex.components.iter()));
     for (j, (v, s)) in vertex.components.iter().zip(&sample.components).enumerate() {
-        check(&mut out, Some(j), v, s);
+        check(&mut out, Some(j), v, s, tol);
     }
-    check(&mut out, None, &vertex.objective, &sample.objective);
+    let tol = SAMPLE_TOLERANCE * (1.0 + scale(std::iter::once(&vertex.objective)));
+    check(&mut out, None, &vertex.objective, &sample.objective, tol);
     out
 }
 

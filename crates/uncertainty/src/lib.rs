@@ -18,7 +18,9 @@ pub mod vertices;
 
 pub use bounds::{Extremum, Interval, Summary, Tally};
 pub use shard::{ShardFile, merge};
-pub use sweep::{Nominal, Shard, SweepOptions, SweepResult, WarmStart, run, run_on};
+pub use sweep::{
+    FormulationChoice, Nominal, Shard, SweepOptions, SweepResult, WarmStart, run, run_on,
+};
 pub use vertices::UncertainBox;
 
 use grasp_model::SpecError;

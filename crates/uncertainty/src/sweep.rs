@@ -17,7 +17,7 @@
 //! monotone in the parameters), and the samples' bounds show where it falls short.
 
 use grasp_model::sweep::{ChainState, StartUsed, optimal_face, solve_chained};
-use grasp_model::{GraspError, GraspOutcome};
+use grasp_model::{Formulation, GraspError, GraspOutcome};
 use ipm::Settings;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -53,6 +53,34 @@ impl WarmStart {
             WarmStart::Auto => !model.is_lp(),
             WarmStart::On => true,
             WarmStart::Off => false,
+        }
+    }
+}
+
+/// Which conic problem each point is solved as (`grasp_model::Formulation`); every one has
+/// the same feasible set and `p*`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FormulationChoice {
+    /// `Formulation::auto` of the nominal grasp (as `grasp solve` does). The default.
+    #[default]
+    Auto,
+    /// The thesis' reduced problem in `φ`.
+    Reduced,
+    /// The full-space problem in `c`.
+    FullSpace,
+    /// The full-space problem with second-order cones.
+    Structured,
+}
+
+impl FormulationChoice {
+    /// The formulation for `grasp`.
+    pub fn resolve(self, grasp: &grasp_model::Grasp) -> Formulation {
+        match self {
+            FormulationChoice::Auto => Formulation::auto(grasp),
+            FormulationChoice::Reduced => Formulation::Reduced,
+            FormulationChoice::FullSpace => Formulation::FullSpace,
+            FormulationChoice::Structured => Formulation::Structured,
         }
     }
 }
@@ -122,6 +150,8 @@ pub struct SweepOptions {
     pub chunk: u64,
     /// Whether each solve of a chunk (but the first) starts from the previous vertex's answer.
     pub warm_start: WarmStart,
+    /// The conic problem solved at each point.
+    pub formulation: FormulationChoice,
     /// For LP grasps: also the range of each component over every vertex's optimal face.
     pub face: bool,
     /// Interior sample points to solve as well.
@@ -137,6 +167,7 @@ impl Default for SweepOptions {
         SweepOptions {
             chunk: DEFAULT_CHUNK,
             warm_start: WarmStart::Auto,
+            formulation: FormulationChoice::Auto,
             face: false,
             samples: 0,
             seed: 0,
@@ -216,8 +247,8 @@ fn solve_point(
     b: &UncertainBox,
     values: &[f64],
     settings: &Settings,
+    how: &How,
     warm: Option<&ChainState>,
-    face: bool,
 ) -> (PointEnd, Work, Option<ChainState>) {
     let mut work = Work {
         solves: 1,
@@ -227,7 +258,7 @@ fn solve_point(
         Ok(g) => g,
         Err(e) => return (classify(e), work, None),
     };
-    let r = solve_chained(&grasp, settings, warm);
+    let r = solve_chained(&grasp, settings, how.formulation, warm);
     work.iterations = r.iterations as u64;
     match r.start {
         StartUsed::Warm => work.warm_kept = 1,
@@ -236,7 +267,7 @@ fn solve_point(
     }
     let end = match r.outcome {
         Ok(GraspOutcome::Optimal(sol)) => {
-            let face = if face {
+            let face = if how.face {
                 match optimal_face(&grasp, sol.objective, settings) {
                     Ok(f) => {
                         work.face_iterations = f.iterations as u64;
@@ -273,21 +304,21 @@ fn record(tally: &mut Tally, point: u64, end: PointEnd, work: Work) {
     }
 }
 
-/// Solves the vertices `[start, end)` as one warm-start chain.
-fn vertex_chunk(
-    b: &UncertainBox,
-    settings: &Settings,
-    o: &SweepOptions,
+/// The options resolved for the nominal grasp.
+struct How {
+    formulation: Formulation,
     warm_start: bool,
-    start: u64,
-    end: u64,
-) -> Tally {
+    face: bool,
+}
+
+/// Solves the vertices `[start, end)` as one warm-start chain.
+fn vertex_chunk(b: &UncertainBox, settings: &Settings, how: &How, start: u64, end: u64) -> Tally {
     let mut tally = Tally::default();
     let mut prev: Option<ChainState> = None;
     for v in start..end {
         let values = b.vertex_values(v);
-        let warm = if warm_start { prev.as_ref() } else { None };
-        let (result, work, next) = solve_point(b, &values, settings, warm, o.face);
+        let warm = if how.warm_start { prev.as_ref() } else { None };
+        let (result, work, next) = solve_point(b, &values, settings, how, warm);
         if next.is_some() {
             prev = next;
         }
@@ -326,14 +357,15 @@ pub fn sample_fractions(seed: u64, i: u64, k: usize) -> Vec<f64> {
 fn sample_chunk(
     b: &UncertainBox,
     settings: &Settings,
-    o: &SweepOptions,
+    how: &How,
+    seed: u64,
     start: u64,
     end: u64,
 ) -> Tally {
     let mut tally = Tally::default();
     for i in start..end {
-        let values = b.interior_values(&sample_fractions(o.seed, i, b.k()));
-        let (result, work, _) = solve_point(b, &values, settings, None, o.face);
+        let values = b.interior_values(&sample_fractions(seed, i, b.k()));
+        let (result, work, _) = solve_point(b, &values, settings, how, None);
         record(&mut tally, i, result, work);
     }
     tally
@@ -372,8 +404,9 @@ where
     }
 }
 
-/// The nominal answer (a cold solve at the spec's own values).
-pub fn nominal(b: &UncertainBox, settings: &Settings) -> Nominal {
+/// The nominal answer: a cold solve at the spec's own values in the formulation `choice`
+/// resolves to.
+pub fn nominal(b: &UncertainBox, settings: &Settings, choice: FormulationChoice) -> Nominal {
     let grasp = match b.nominal_grasp() {
         Ok(g) => g,
         Err(e) => {
@@ -382,7 +415,7 @@ pub fn nominal(b: &UncertainBox, settings: &Settings) -> Nominal {
             };
         }
     };
-    match grasp_model::solve(&grasp, settings) {
+    match grasp_model::solve_with(&grasp, settings, choice.resolve(&grasp)) {
         Ok(GraspOutcome::Optimal(sol)) => Nominal::Optimal {
             forces: sol.forces,
             objective: sol.objective,
@@ -437,7 +470,11 @@ pub fn run(
             nominal_grasp.model.to_string(),
         ));
     }
-    let warm_start = options.warm_start.applies(nominal_grasp.model);
+    let how = How {
+        formulation: options.formulation.resolve(&nominal_grasp),
+        warm_start: options.warm_start.applies(nominal_grasp.model),
+        face: options.face,
+    };
     let vertices = b.vertex_count();
     let chunks = vertices.div_ceil(options.chunk);
     let (c0, c1) = options.shard.range(chunks);
@@ -452,7 +489,7 @@ pub fn run(
         options.chunk,
         parallel,
         progress,
-        |a, z| vertex_chunk(b, settings, options, warm_start, a, z),
+        |a, z| vertex_chunk(b, settings, &how, a, z),
     );
     let sample = over_chunks(
         sample_range.0,
@@ -460,7 +497,7 @@ pub fn run(
         options.chunk,
         parallel,
         progress,
-        |a, z| sample_chunk(b, settings, options, a, z),
+        |a, z| sample_chunk(b, settings, &how, options.seed, a, z),
     );
     Ok(SweepResult {
         k: b.k(),
@@ -468,7 +505,7 @@ pub fn run(
         options: options.clone(),
         vertex_range,
         sample_range,
-        nominal: nominal(b, settings),
+        nominal: nominal(b, settings, options.formulation),
         vertex,
         sample,
     })

@@ -134,13 +134,17 @@ fn bounds_equal_a_brute_force_loop() {
         // Warm starts (the default for the SDP) move the iterates, not the answer: the
         // normal forces agree to 1e-6. The torsion of finger 1 is 0 at the optimum, where the
         // elliptic cone is quadratic in it (c_14^2 / mu_t), so p* is flat to second order and
-        // c_14 is determined only to about sqrt(tol_gap) = 3e-5 (measured: 3.1e-5).
+        // c_14 is determined only to about sqrt(tol_gap) times the force scale F (measured:
+        // 1.4e-4 at F = 4.6); the samples' tolerance, 1e-4 (1 + F), applies.
         if name.contains("4-") {
             let r = sweep(&b, &SweepOptions::default(), false);
             assert!(r.vertex.work.warm_kept > 0);
             let s = r.vertex.bounds.as_ref().unwrap();
+            let f = want
+                .iter()
+                .fold(0.0, |m: f64, w| m.max(w[0].abs()).max(w[1].abs()));
             for (j, iv) in s.components.iter().enumerate() {
-                let tol = if j % 4 == 0 { 1e-6 } else { 1e-4 };
+                let tol = if j % 4 == 0 { 1e-6 } else { 1e-4 * (1.0 + f) };
                 for (got, want) in [iv.lower.value, iv.upper.value].iter().zip(want[j]) {
                     assert!(
                         (got - want).abs() < tol,

@@ -1,6 +1,8 @@
 //! Helpers shared by the uncertainty tests: the example specs and a sweep runner.
 #![allow(dead_code)]
 
+pub mod tables;
+
 use std::path::PathBuf;
 
 use uncertainty::{SweepOptions, SweepResult, UncertainBox};
