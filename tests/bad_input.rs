@@ -374,3 +374,67 @@ fn unreadable_paths_exit_2() {
         assert!(out.stdout.is_empty() && !msg.contains("panicked"), "{path}");
     }
 }
+
+/// `grasp sdp` and `grasp lp` on malformed files: exit 2, the file and the line in the
+/// message. The huge block is the fuzzer's first find (fuzz/README.md): a few header bytes
+/// used to make the SDPA conversion ask for 320 GB and abort.
+#[test]
+fn malformed_sdpa_and_mps_files_exit_2() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("bad-readers");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases: &[(&str, &str, &[u8], &str)] = &[
+        (
+            "sdp",
+            "huge-block.dat-s",
+            b"1\n1\n200000\n1.0\n1 1 1 1 1.0\n",
+            "line 3: blocks 1..=1 have 40000000000 matrix entries",
+        ),
+        (
+            "sdp",
+            "empty.dat-s",
+            b"",
+            "line 1: missing number of constraint matrices",
+        ),
+        (
+            "sdp",
+            "garbage.dat-s",
+            b"\xff\xfe\x00\x01",
+            "not UTF-8 text",
+        ),
+        (
+            "sdp",
+            "nan.dat-s",
+            b"1\n1\n2\nnan\n",
+            "line 4: objective entry c_1: non-finite number 'nan'",
+        ),
+        ("sdp", "truncated.dat-s", b"2\n1\n2\n1.0", "truncated file"),
+        ("lp", "empty.mps", b"", "missing ENDATA"),
+        (
+            "lp",
+            "no-endata.mps",
+            b"NAME x\nROWS\n N obj\nCOLUMNS\n    x obj 1.0\n",
+            "line 5: missing ENDATA",
+        ),
+        (
+            "lp",
+            "unknown-row.mps",
+            b"NAME x\nROWS\n N obj\nCOLUMNS\n    x nope 1.0\nENDATA\n",
+            "line 5: unknown row 'nope'",
+        ),
+    ];
+    for &(command, name, bytes, fragment) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let out = grasp(&[command, path.to_str().unwrap()]);
+        let msg = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {msg}");
+        assert!(
+            msg.contains(fragment) && msg.contains(name),
+            "{name}: {msg}"
+        );
+        assert!(
+            out.stdout.is_empty() && !msg.contains("panicked"),
+            "{name}: {msg}"
+        );
+    }
+}
