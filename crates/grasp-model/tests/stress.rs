@@ -174,12 +174,13 @@ fn wrench_scaled_from_1e_minus_6_to_1e6() {
 
 /// FAILS (issue 6 finding): scaled-down wrenches keep only absolute accuracy. Reference: the
 /// scaling law of the test above and PROBLEM.md §4's table. Measured with default settings
-/// (relative error of p*): point-pyramid, Example 1 wrench x 1e-6: 9.0e-4 (3.5323465e-6 for
-/// 3.5355339e-6); x 1e-3: 8.4e-7; point-cone x 1e-6: 7.6e-5; soft-linear, Example 2 wrench
-/// x 1e-6: 2.4e-4; soft-elliptic x 1e-6: 1.7e-4. The error is about 1e-9 / s: the solver stops
-/// on absolute gaps and residuals, and `verify::check_feasible` accepts `1e-8 (1 + …)`.
-/// A fix would scale the wrench (and lengths) to unit size before solving, or make the
-/// stopping and verification tolerances relative to the data.
+/// and `grasp_model::solve` (the reduced LP for the pyramid, the structured SOC problem for the
+/// others), relative error of p* at `s = 1e-6`: point-pyramid, Example 1 wrench 9.0e-4
+/// (3.5323465e-6 for 3.5355339e-6); soft-linear 1.4e-3; soft-elliptic 4.7e-4; point-cone
+/// 2.0e-5; at `s = 1e-3` still up to 1.0e-6. The error is about 1e-9 / s: the solver stops on
+/// absolute gaps and residuals, and `verify::check_feasible` accepts `1e-8 (1 + …)`. A fix
+/// would scale the wrench (and lengths) to unit size before solving, or make the stopping and
+/// verification tolerances relative to the data.
 #[test]
 #[ignore = "solver/verification tolerances are absolute below unit scale (issue 6 report)"]
 fn wrench_scaled_down_keeps_relative_accuracy() {
