@@ -576,10 +576,11 @@ fn check_sweep_size(
     if v <= max {
         return Ok(());
     }
+    let formulation = options.formulation.resolve(&input.grasp);
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let t = std::time::Instant::now();
-        std::hint::black_box(grasp_model::solve(&input.grasp, st).is_ok());
+        std::hint::black_box(grasp_model::solve_with(&input.grasp, st, formulation).is_ok());
         best = best.min(t.elapsed().as_secs_f64());
     }
     let per_vertex = if options.face {

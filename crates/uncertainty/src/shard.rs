@@ -150,6 +150,15 @@ pub fn merge(files: Vec<ShardFile>) -> Result<(String, String, SweepResult), Unc
                 expect.1 - expect.0
             ));
         }
+        let (s0, s1) = f.result.sample_range;
+        if f.result.sample.points() != s1 - s0 {
+            return bad(format!(
+                "file {}: {} samples tallied for a range of {}",
+                n + 1,
+                f.result.sample.points(),
+                s1 - s0
+            ));
+        }
     }
     let spec = first.spec.clone();
     let settings = first.settings.clone();

@@ -546,3 +546,37 @@ pub fn run_on(
         None => run(b, settings, options, true, progress),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_partition_any_range() {
+        for count in 1..=9u64 {
+            for total in [0u64, 1, 5, 16, 17, 100, u64::MAX] {
+                let mut next = 0;
+                for index in 0..count {
+                    let (a, z) = Shard { index, count }.range(total);
+                    assert_eq!(a, next, "shard {index}/{count} of {total}");
+                    assert!(z >= a);
+                    next = z;
+                }
+                assert_eq!(next, total);
+            }
+        }
+    }
+
+    #[test]
+    fn samples_are_interior_and_reproducible() {
+        let a = sample_fractions(42, 7, 5);
+        assert_eq!(a, sample_fractions(42, 7, 5));
+        assert_ne!(a, sample_fractions(42, 8, 5));
+        assert_ne!(a, sample_fractions(43, 7, 5));
+        for i in 0..1000 {
+            for u in sample_fractions(0, i, 3) {
+                assert!(u > 0.0 && u < 1.0);
+            }
+        }
+    }
+}
