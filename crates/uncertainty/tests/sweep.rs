@@ -318,3 +318,28 @@ fn samples_find_interior_points_below_the_vertex_bounds() {
     ))[0];
     assert!(x > -0.02 && x < 0.02);
 }
+
+/// Memory does not grow with the vertex count: 64 infeasible vertices (the floor grasp pulled
+/// up at every vertex) are all counted, the first `LIST_LIMIT` listed.
+#[test]
+fn lists_are_bounded_counts_exact() {
+    let mut text = example_text("infeasible-floor.toml")
+        + "\n[[uncertain]]\nparameter = \"wrench.force.z\"\ninterval = [0.5, 1.0]\n";
+    for i in 1..=4 {
+        text += &format!("\n[[uncertain]]\nparameter = \"contact.{i}.friction\"\nrelative = 0.2\n");
+    }
+    text += "\n[[uncertain]]\nparameter = \"wrench.torque.x\"\nabsolute = 0.01\n";
+    let b = box_of(&text);
+    let o = SweepOptions {
+        chunk: 8,
+        ..SweepOptions::default()
+    };
+    let r = sweep(&b, &o, true);
+    assert_eq!((r.vertex.infeasible, r.vertex.optimal), (64, 0));
+    let listed: Vec<u64> = r.vertex.infeasible_points.iter().map(|n| n.point).collect();
+    assert_eq!(
+        listed,
+        (0..uncertainty::bounds::LIST_LIMIT as u64).collect::<Vec<_>>()
+    );
+    assert!(r.vertex.bounds.is_none());
+}
