@@ -1,6 +1,6 @@
 //! The bad-input catalogue (issue 6): every rule of INTERFACE.md's bad-input list, and the
 //! hostile files found besides, as one file per case under `tests/bad_specs/`. Each must make
-//! `grasp solve` and `grasp check` exit with status 2, print one message on stderr that names
+//! `grasp solve`, `grasp check` and `grasp bounds` exit with status 2, print one message on stderr that names
 //! the file and contains the expected fragment, print nothing on stdout and never panic.
 //! The fragments are the messages of `grasp_model::spec` / `model` (and the TOML parser's);
 //! each `.toml` case starts with a comment saying what is wrong in it.
@@ -275,6 +275,10 @@ const CASES: &[(&str, &str)] = &[
         "vertices-2-40.toml",
         "40 [[uncertain]] parameters would give 2^40 vertices",
     ),
+    (
+        "too-many-contacts.toml",
+        "contacts = 1001: at most 1000 [[contact]] tables are allowed",
+    ),
 ];
 
 fn dir() -> PathBuf {
@@ -322,21 +326,34 @@ fn misbehaviour(command: &str, file: &str, fragment: &str) -> Option<String> {
     })
 }
 
+/// `grasp bounds` reads specs with its own vertex limit (`--max-vertices`, default 2^24):
+/// 2^21 vertices is a valid sweep there, and 2^40 is refused with an estimate of the time.
+fn bounds_fragment(file: &str, fragment: &'static str) -> Option<&'static str> {
+    match file {
+        "vertices-2-21.toml" => None,
+        "vertices-2-40.toml" => Some("40 uncertain parameters give 2^40 = 1099511627776 vertices"),
+        _ => Some(fragment),
+    }
+}
+
 #[test]
 fn every_bad_spec_exits_2_with_a_message_naming_the_file() {
-    let failures: Vec<String> = CASES
-        .iter()
-        .flat_map(|&(file, fragment)| {
-            ["solve", "check"]
-                .into_iter()
-                .filter_map(move |command| misbehaviour(command, file, fragment))
-        })
-        .collect();
+    let mut runs = 0;
+    let mut failures = Vec::new();
+    for &(file, fragment) in CASES {
+        let mut commands = vec![("solve", fragment), ("check", fragment)];
+        if let Some(f) = bounds_fragment(file, fragment) {
+            commands.push(("bounds", f));
+        }
+        for (command, fragment) in commands {
+            runs += 1;
+            failures.extend(misbehaviour(command, file, fragment));
+        }
+    }
     assert!(
         failures.is_empty(),
-        "{} of {} runs misbehaved:\n{}",
+        "{} of {runs} runs misbehaved:\n{}",
         failures.len(),
-        2 * CASES.len(),
         failures.join("\n")
     );
 }

@@ -18,6 +18,12 @@ use crate::model::{
 /// At most this many `[[uncertain]]` entries (`2^20` vertices) are accepted.
 pub const MAX_UNCERTAIN_PARAMETERS: usize = 20;
 
+/// At most this many `[[contact]]` tables are accepted in a spec. `grasp check` on 1000
+/// contacts takes about 9 s and 0.7 GB (the SVD's `V` and the full-space problem grow with
+/// the square of the number of force components), so a 2 MB spec of 10000 contacts would run
+/// out of memory instead of failing with a message. Grasps built in code are not limited.
+pub const MAX_CONTACTS: usize = 1000;
+
 /// What was wrong with a spec.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SpecError {
@@ -394,8 +400,15 @@ impl Spec {
 
     /// Checks every rule of INTERFACE.md's bad-input list that the TOML schema does not
     /// already enforce (see [`Grasp::validate`] for the numeric rules, plus `[defaults]`
-    /// values, the `[[uncertain]]` entries and the vertex limit).
+    /// values, the `[[uncertain]]` entries, the vertex limit and [`MAX_CONTACTS`]).
     pub fn validate(&self) -> Result<(), SpecError> {
+        if self.contacts.len() > MAX_CONTACTS {
+            return Err(SpecError::invalid(
+                "contacts",
+                self.contacts.len(),
+                format!("at most {MAX_CONTACTS} [[contact]] tables are allowed"),
+            ));
+        }
         if let Some(d) = &self.defaults {
             check_positive("defaults: friction", d.friction)?;
             check_positive("defaults: torsion", d.torsion)?;
