@@ -236,6 +236,14 @@ impl SolverArgs {
             st.gamma = g;
         }
         if let Some(t) = self.tol {
+            // A looser tolerance lets the starting point pass as an optimum (negative normal
+            // forces, p* below the optimum: issue 6's finding), so it is refused as bad usage.
+            if !(t > 0.0 && t <= MAX_TOL) {
+                return Err(Failure::usage(format!(
+                    "invalid --tol {t}: must be > 0 and <= {MAX_TOL:e} (a looser tolerance would \
+                     not give an answer worth reporting)"
+                )));
+            }
             st.tol_gap_rel = t;
             st.tol_gap_abs = t;
             st.tol_feas = t;
@@ -261,6 +269,9 @@ impl Failure {
         Failure { code: 2, message }
     }
 }
+
+/// The loosest `--tol` accepted.
+const MAX_TOL: f64 = 1e-5;
 
 /// Default tolerance of `grasp solve` (see `Command::Solve`).
 const GRASP_TOL: f64 = 1e-11;

@@ -456,17 +456,15 @@ fn malformed_sdpa_and_mps_files_exit_2() {
     }
 }
 
-/// FAILS (issue 6 finding, not fixed here: the CLI's settings are not this issue's files).
-/// `--tol` accepts any finite positive number, and the answer is verified against `10 tol`,
+/// Issue 6 finding, fixed: `--tol` accepted any finite positive number, and the answer is verified against `10 tol`,
 /// so a loose tolerance turns the starting point into an "optimum". Measured:
 /// `grasp solve examples/thesis-lp.toml --tol 0.5` exits 0 with "optimal after 0 iterations",
 /// p* = -1.1e-17 (the optimum is 2.5 sqrt 2 = 3.5355, PROBLEM.md §3) and a friction residual
 /// of 0.28; `examples/thesis-sdp.toml --tol 0.5` gives p* = -0.807 with a normal force of
 /// -2.004 and friction residual 2.7; `--tol 0.1` still gives a normal force of -0.134.
 /// Expected: such a tolerance refused as bad usage (exit 2), or at least no negative normal
-/// force and no p* below the optimum reported as optimal.
+/// force and no p* below the optimum reported as optimal. Now `--tol` above 1e-5 exits 2.
 #[test]
-#[ignore = "issue 6 finding: --tol is not bounded above (see the comment)"]
 fn a_loose_tolerance_does_not_make_the_start_an_optimum() {
     for (file, reference) in [
         ("examples/thesis-lp.toml", 2.5 * 2f64.sqrt()),
@@ -474,6 +472,11 @@ fn a_loose_tolerance_does_not_make_the_start_an_optimum() {
     ] {
         for tol in ["0.5", "0.1"] {
             let out = grasp(&["solve", file, "--tol", tol, "--format", "json"]);
+            assert_eq!(
+                out.status.code(),
+                Some(2),
+                "{file} --tol {tol}: refused as bad usage"
+            );
             if out.status.code() != Some(0) {
                 continue; // refused or not converged: a clear status
             }
