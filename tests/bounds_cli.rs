@@ -2,34 +2,11 @@
 //! Reference bounds: PROBLEM.md §6 (Table 4.1, Clarabel reference, 4 decimals).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn grasp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grasp"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("grasp runs")
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn json_of(out: &Output) -> Value {
-    serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("stdout is not JSON ({e}): {}", stdout(out)))
-}
+mod common;
+use common::{grasp, json_of, root, stderr, stdout};
 
 /// A fresh directory under the target directory.
 fn temp_dir(name: &str) -> PathBuf {
