@@ -8,7 +8,11 @@
 //! wrong answer. Where the exact answer is known the test asserts it; the sources are named at
 //! each case. Run with `--nocapture` to see the table of outcomes.
 
+mod common;
+
+use common::clarabel_ref;
 use grasp_model::reference::{self, REFERENCE_OPTIMA};
+use grasp_model::solve::{Formulation, solve_with};
 use grasp_model::{Contact, FrictionModel, Grasp, GraspError, GraspOutcome, TorsionAxis};
 
 /// The verification tolerance of `grasp_model::solve` with default settings
@@ -406,5 +410,131 @@ fn just_feasible_and_just_infeasible() {
                 other => panic!("{below}: the grasp cannot hold, got {other:?}"),
             }
         }
+    }
+}
+
+/// Found by the `grasp` fuzz target (fuzz/README.md, `crash-35ef2e3c…`): eight point-cone
+/// contacts far from the centre (|p| up to 7.8) with `μ` as small as 0.001 and a load of 5e-3,
+/// so p* ≈ 1173 is 2e5 times the load. The formulations must agree on p* with each other and
+/// with Clarabel (1e-10), or fail clearly.
+fn fuzz_grasp_35ef2e3c() -> Grasp {
+    let (n1, n2) = ([-0.5773502691896257; 3], [0.5773502691896257; 3]);
+    let (t1a, t2a) = (
+        [
+            0.816496580927726,
+            -0.40824829046386296,
+            -0.40824829046386296,
+        ],
+        [0.0, 0.7071067811865475, -0.7071067811865475],
+    );
+    let t2b = [0.0, -0.7071067811865475, 0.7071067811865475];
+    let far = Contact::new([2.8265069963335354; 3], n2, 1.7036192903700818).with_tangents(t1a, t2b);
+    let small = 0.0010749111034571374;
+    Grasp::builder(FrictionModel::PointCone)
+        .wrench([
+            -0.0010969639731731149,
+            -0.0010969639731731149,
+            -0.0010969639731731149,
+            -0.005035967948722348,
+            -0.005035967948722348,
+            -0.005035967948722348,
+        ])
+        .contact(
+            Contact::new(
+                [-2.77228715407816, 0.12139920753044683, 2.8738617939622615],
+                [
+                    -0.6777687509106102,
+                    0.23921312441152626,
+                    -0.6952744791795159,
+                ],
+                0.0010000000000000002,
+            )
+            .with_tangents(
+                [0.16697906958569295, 0.9709670854922301, 0.17129188308562862],
+                [
+                    -0.7160639012053098,
+                    2.7755575615628914e-17,
+                    0.6980347336563077,
+                ],
+            )
+            .with_weight(1.1829251544975967),
+        )
+        .contact(
+            Contact::new(
+                [1.2149027444896403, -2.56927797726152, -4.518810548278455],
+                n1,
+                small,
+            )
+            .with_tangents(t1a, t2a),
+        )
+        .contacts([far.clone(), far.clone(), far.clone(), far])
+        .contact(
+            Contact::new(
+                [2.8265069963335354, -4.518810548278455, -4.518810548278455],
+                n1,
+                small,
+            )
+            .with_tangents(t1a, t2a),
+        )
+        .contact(Contact::new([-4.518810548278455; 3], n1, small).with_tangents(t1a, t2a))
+        .build()
+        .unwrap()
+}
+
+/// Clarabel at 1e-10 (tests/common/clarabel_ref.rs): p* = 1172.926932733, equilibrium
+/// residual 1.9e-11. The full-space and structured formulations agree with it.
+const FUZZ_35EF2E3C_P: f64 = 1172.926932733265;
+
+#[test]
+fn fuzz_grasp_full_space_and_structured_match_clarabel() {
+    let g = fuzz_grasp_35ef2e3c();
+    let r = clarabel_ref::solve(&g, 1e-10);
+    assert!(
+        r.solved() && rel(r.objective, FUZZ_35EF2E3C_P) <= 1e-9,
+        "{}",
+        r.objective
+    );
+    for f in [Formulation::FullSpace, Formulation::Structured] {
+        match solve_with(&g, &ipm::Settings::default(), f) {
+            Ok(GraspOutcome::Optimal(s)) => {
+                assert!(
+                    rel(s.objective, FUZZ_35EF2E3C_P) <= 1e-7,
+                    "{f:?}: p* = {}",
+                    s.objective
+                )
+            }
+            Err(e) if e.is_solver_failure() => {}
+            other => panic!("{f:?}: {:?}", other.map(|_| ())),
+        }
+    }
+}
+
+/// FAILS (issue 6 finding, a wrong "optimal"): with default settings (tolerances 1e-9) the
+/// reduced formulation reports p* = 1173.2034596 for the grasp above, 2.4e-4 above the optimum
+/// 1172.9269327, with residuals 5e-13 (equilibrium) and 8e-14 (friction): a feasible point
+/// that is not optimal. The same from the CLI: `grasp solve SPEC --formulation reduced --tol
+/// 1e-9` exits 0 with that number (at the default --tol 1e-11 it exits 3, and auto picks the
+/// structured problem, which is right).
+///
+/// Why: ipm stops with AlmostOptimal, reporting `dual_residual` 2.5e-8 and a gap of 5e-7,
+/// but its dual residual is `‖A'z + q‖∞ / (1 + ‖q‖ + ‖x‖ + ‖z‖)` (solver.rs `measures`; the
+/// doc in solution.rs says `/ (1 + ‖q‖∞)`), and `z` has eigenvalues up to 1.4e8 here, so
+/// `A'z + q` is in fact 3.4 in the ∞-norm. The dual objective is then no bound
+/// (`(A'z + q)'x* = −0.55` at Clarabel's optimum), and `solve::interpret` accepts an
+/// AlmostOptimal answer on the primal residuals and the solver's gap alone, without checking
+/// `A'z + q` itself.
+#[test]
+#[ignore = "issue 6 finding: reduced formulation reports a suboptimal point as optimal (see the comment)"]
+fn fuzz_grasp_reduced_is_optimal_or_fails() {
+    let g = fuzz_grasp_35ef2e3c();
+    match solve_with(&g, &ipm::Settings::default(), Formulation::Reduced) {
+        Ok(GraspOutcome::Optimal(s)) => assert!(
+            rel(s.objective, FUZZ_35EF2E3C_P) <= 1e-7,
+            "reported optimal p* = {} ({:?}), optimum {FUZZ_35EF2E3C_P}",
+            s.objective,
+            s.status
+        ),
+        Err(e) if e.is_solver_failure() => {}
+        other => panic!("{:?}", other.map(|_| ())),
     }
 }
