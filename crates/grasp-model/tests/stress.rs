@@ -538,3 +538,135 @@ fn fuzz_grasp_reduced_is_optimal_or_fails() {
         other => panic!("{:?}", other.map(|_| ())),
     }
 }
+
+/// Found by the `grasp` fuzz target (fuzz/README.md, `crash-5b25e86f…`).
+fn fuzz_grasp_5b25e86f() -> Grasp {
+    let s3 = 0.5773502691896258;
+    let (ta, tb) = (
+        [0.8164965809277258, -0.4082482904638631, -0.4082482904638631],
+        [0.0, 0.7071067811865475, -0.7071067811865475],
+    );
+    let (tc, td) = (
+        [
+            0.816496580927726,
+            -0.40824829046386296,
+            -0.40824829046386296,
+        ],
+        [0.0, -0.7071067811865475, 0.7071067811865475],
+    );
+    let q = 0.0004431372549019609;
+    let mid = Contact::new([q; 3], [0.5773502691896257; 3], 0.7696167476107557)
+        .with_tangents(tc, td)
+        .with_weight(2.164705882352941);
+    Grasp::builder(FrictionModel::PointPyramid)
+        .wrench([
+            9.461282885236661,
+            9.461282885236661,
+            9.461282885236661,
+            0.009461282885236663,
+            0.009461282885236663,
+            0.009461282885236663,
+        ])
+        .contact(
+            Contact::new(
+                [-0.0010000000000000002; 3],
+                [-0.5788479150103415, 0.5743432619752415, 0.5788479150103415],
+                0.0010364878184875507,
+            )
+            .with_tangents(
+                [
+                    0.40612201527149505,
+                    0.8186145719590135,
+                    -0.40612201527149505,
+                ],
+                [0.7071067811865475, 0.0, 0.7071067811865475],
+            )
+            .with_weight(0.0),
+        )
+        .contact(
+            Contact::new([-0.0010000000000000002; 3], [-s3; 3], 0.0010000000000000002)
+                .with_tangents(ta, tb)
+                .with_weight(3.0),
+        )
+        .contact(
+            Contact::new(
+                [
+                    0.0010000000000000002,
+                    0.0010000000000000002,
+                    -0.000992217898832685,
+                ],
+                [-s3; 3],
+                0.0010000000000000002,
+            )
+            .with_tangents(ta, tb)
+            .with_weight(2.1562829022659646),
+        )
+        .contacts([mid.clone(), mid.clone(), mid])
+        .contact(
+            Contact::new(
+                [q; 3],
+                [0.5786205212190588, 0.5767140939946696, 0.5767140939946696],
+                0.7696167476107557,
+            )
+            .with_tangents(
+                [-0.4084708021628277, 0.8169460531686945, -0.4071249808014099],
+                [0.705939017341187, 0.0, -0.7082726196849339],
+            )
+            .with_weight(2.164705882352941),
+        )
+        .build()
+        .unwrap()
+}
+
+/// Clarabel at 1e-12 (tests/common/clarabel_ref.rs): p* = 42973077.5706, equilibrium
+/// residual 6.5e-9; the full-space formulation agrees.
+const FUZZ_5B25E86F_P: f64 = 42973077.570606455;
+
+#[test]
+fn fuzz_lp_full_space_matches_clarabel() {
+    let g = fuzz_grasp_5b25e86f();
+    let r = clarabel_ref::solve(&g, 1e-12);
+    assert!(
+        r.solved() && rel(r.objective, FUZZ_5B25E86F_P) <= 1e-9,
+        "{}",
+        r.objective
+    );
+    match solve_with(&g, &ipm::Settings::default(), Formulation::FullSpace) {
+        Ok(GraspOutcome::Optimal(s)) => assert!(
+            rel(s.objective, FUZZ_5B25E86F_P) <= 1e-8,
+            "p* = {}",
+            s.objective
+        ),
+        other => panic!("{:?}", other.map(|_| ())),
+    }
+}
+
+/// FAILS (issue 6 finding, a wrong "optimal" on the default path): `grasp solve` on this LP
+/// (seven pyramid contacts within 1.7e-3 of the centre, three of them with μ = 0.001, a load
+/// of 9.5: forces up to 8.3e6, p* = 4.3e7) picks the reduced LP (`Formulation::auto`, at most
+/// 8 contacts), and ipm returns status **Optimal** with p* = 42979603.73 (default settings; the
+/// CLI's --tol 1e-11 gives AlmostOptimal, 42979603.81, exit 0), 1.5e-4 above the optimum
+/// 42973077.57, at an exactly feasible point (residuals 2e-9, 2e-8).
+///
+/// Why: the returned `z` (entries up to 3.7e6) has `‖A'z + q‖∞ = 2.7e-3`; ipm reports
+/// `dual_residual` 3.5e-10 because it divides by `1 + ‖q‖ + ‖x‖ + ‖z‖` with `‖x‖ ≈ 8e6`. At
+/// Clarabel's optimum `(A'z + q)'x* = −6526.25`, exactly the excess of the reported p*: the
+/// "dual objective" is no lower bound. `solve::interpret` trusts the solver's gap and does
+/// not check the dual residual against the size of the answer.
+#[test]
+#[ignore = "issue 6 finding: the reduced LP (the default for pyramid grasps) reports a suboptimal point as optimal (see the comment)"]
+fn fuzz_lp_reduced_is_optimal_or_fails() {
+    let g = fuzz_grasp_5b25e86f();
+    for f in [Formulation::Reduced, Formulation::auto(&g)] {
+        match solve_with(&g, &ipm::Settings::default(), f) {
+            Ok(GraspOutcome::Optimal(s)) => assert!(
+                rel(s.objective, FUZZ_5B25E86F_P) <= 1e-7,
+                "{f:?}: reported optimal p* = {} ({:?}), optimum {FUZZ_5B25E86F_P}",
+                s.objective,
+                s.status
+            ),
+            Err(e) if e.is_solver_failure() => {}
+            other => panic!("{f:?}: {:?}", other.map(|_| ())),
+        }
+    }
+}
