@@ -185,13 +185,12 @@ enum FormulationArg {
 }
 
 impl FormulationArg {
-    fn resolve(self, grasp: &Grasp) -> grasp_model::Formulation {
-        use grasp_model::Formulation as F;
+    fn choice(self) -> FormulationChoice {
         match self {
-            FormulationArg::Auto => F::auto(grasp),
-            FormulationArg::Reduced => F::Reduced,
-            FormulationArg::FullSpace => F::FullSpace,
-            FormulationArg::Structured => F::Structured,
+            FormulationArg::Auto => FormulationChoice::Auto,
+            FormulationArg::Reduced => FormulationChoice::Reduced,
+            FormulationArg::FullSpace => FormulationChoice::FullSpace,
+            FormulationArg::Structured => FormulationChoice::Structured,
         }
     }
 }
@@ -329,8 +328,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 st.tol_gap_abs = GRASP_TOL;
                 st.tol_feas = GRASP_TOL;
             }
-            let formulation = formulation.resolve(&grasp);
-            let outcome = grasp_model::solve_with(&grasp, &st, formulation);
+            let formulation = formulation.choice();
+            let outcome = formulation.solve(&grasp, &st);
             let timing = match (&outcome, repeat) {
                 (Ok(GraspOutcome::Optimal(_)), Some(n)) => {
                     Some(time_solves(&spec, &st, n, formulation)?)
@@ -411,7 +410,7 @@ fn time_solves(
     path: &Path,
     st: &ipm::Settings,
     n: u32,
-    formulation: grasp_model::Formulation,
+    formulation: FormulationChoice,
 ) -> Result<report::Timing, Failure> {
     let text = read_text(path)?;
     let spec = grasp_model::parse_spec(&text)
@@ -424,7 +423,7 @@ fn time_solves(
     for _ in 0..n {
         let t = std::time::Instant::now();
         let grasp = Grasp::from_spec(&spec).map_err(|e| Failure::usage(e.to_string()))?;
-        let r = grasp_model::solve_with(&grasp, &quiet, formulation);
+        let r = formulation.solve(&grasp, &quiet);
         let dt = t.elapsed();
         std::hint::black_box(&r);
         times.push(dt.as_secs_f64() * 1e6);
@@ -587,11 +586,10 @@ fn check_sweep_size(
     if v <= max {
         return Ok(());
     }
-    let formulation = options.formulation.resolve(&input.grasp);
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let t = std::time::Instant::now();
-        std::hint::black_box(grasp_model::solve_with(&input.grasp, st, formulation).is_ok());
+        std::hint::black_box(options.formulation.solve(&input.grasp, st).is_ok());
         best = best.min(t.elapsed().as_secs_f64());
     }
     let per_vertex = if options.face {
@@ -750,12 +748,7 @@ fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
             WarmStartArg::On => WarmStart::On,
             WarmStartArg::Off => WarmStart::Off,
         },
-        formulation: match a.formulation {
-            FormulationArg::Auto => FormulationChoice::Auto,
-            FormulationArg::Reduced => FormulationChoice::Reduced,
-            FormulationArg::FullSpace => FormulationChoice::FullSpace,
-            FormulationArg::Structured => FormulationChoice::Structured,
-        },
+        formulation: a.formulation.choice(),
         face: a.face,
         samples: a.samples,
         seed: a.seed,

@@ -54,7 +54,10 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&
                 "equilibrium": sol.residuals.equilibrium,
                 "friction": sol.residuals.friction,
                 "gap": sol.residuals.gap,
+                "dual": sol.info.dual_residual,
             },
+            "solver_status": sol.status.as_str(),
+            "formulation": sol.formulation.as_str(),
         });
         if let Some(t) = timing {
             v["timing"] =
@@ -66,9 +69,14 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&
     if !grasp.name.is_empty() {
         let _ = writeln!(s, "{}", grasp.name);
     }
+    let accuracy = if sol.status == ipm::Status::AlmostOptimal {
+        " (to the solver's reduced accuracy 1e-6 only: it stalled short of --tol)"
+    } else {
+        ""
+    };
     let _ = writeln!(
         s,
-        "model {}, {} contacts: optimal after {} iterations\n",
+        "model {}, {} contacts: optimal after {} iterations{accuracy}\n",
         grasp.model.as_str(),
         grasp.contacts.len(),
         sol.iterations
@@ -97,8 +105,11 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&
     let _ = writeln!(s, "\np* = {:.10}", sol.objective);
     let _ = writeln!(
         s,
-        "residuals: equilibrium {:.1e}, friction {:.1e}, gap {:.1e}",
-        sol.residuals.equilibrium, sol.residuals.friction, sol.residuals.gap
+        "residuals: equilibrium {:.1e}, friction {:.1e}, gap {:.1e}, dual {:.1e}",
+        sol.residuals.equilibrium,
+        sol.residuals.friction,
+        sol.residuals.gap,
+        sol.info.dual_residual
     );
     if let Some(t) = timing {
         let _ = writeln!(

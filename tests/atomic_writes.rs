@@ -139,24 +139,29 @@ fn interrupted_runs_leave_old_or_complete_files() {
     let dir = temp_dir("atomic-interrupted");
     let spec = big_spec(&dir);
     let (json, svg) = (dir.join("r.json"), dir.join("r.svg"));
-    let t0 = Instant::now();
-    let out = grasp(&args(&spec, &json, &svg));
-    let full_time = t0.elapsed();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    // The shorter of two runs (the first may be slowed by a cold cache), so that the kills
+    // below land inside a run even when the machine speeds up.
+    let mut full_time = std::time::Duration::MAX;
+    for _ in 0..2 {
+        let t0 = Instant::now();
+        let out = grasp(&args(&spec, &json, &svg));
+        full_time = full_time.min(t0.elapsed());
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
     let (full_json, full_svg) = (std::fs::read(&json).unwrap(), std::fs::read(&svg).unwrap());
     assert!(whole(&full_json, &full_svg));
 
     let mut interrupted = 0;
     for (signal, fraction) in [
-        ("INT", 0.1),
-        ("INT", 0.5),
+        ("INT", 0.05),
+        ("INT", 0.3),
         ("KILL", 0.5),
-        ("INT", 0.9),
+        ("INT", 0.8),
         ("INT", 1.5),
     ] {
         std::fs::write(&json, OLD).unwrap();
@@ -184,11 +189,22 @@ fn interrupted_runs_leave_old_or_complete_files() {
             s == OLD || s == full_svg,
             "{label}: the plot is neither old nor complete"
         );
+        // A kill inside the last write leaves that write's hidden temporary file
+        // (`.r.json.<pid>.tmp`, the process cannot remove it), never anything else.
+        let tmp_of_child =
+            |name: &str| name.starts_with('.') && name.ends_with(&format!(".{}.tmp", child.id()));
+        let left: Vec<String> = listing(&dir)
+            .into_iter()
+            .filter(|n| !tmp_of_child(n))
+            .collect();
         assert_eq!(
-            listing(&dir),
+            left,
             ["big.toml", "r.json", "r.svg"],
             "{label}: files left over"
         );
+        for n in listing(&dir).iter().filter(|n| tmp_of_child(n)) {
+            std::fs::remove_file(dir.join(n)).unwrap();
+        }
     }
     // On a machine so fast that every run finished first the test proves less; say so.
     assert!(

@@ -71,6 +71,15 @@ pub fn verify_tolerance(settings: &Settings) -> f64 {
 }
 
 impl Formulation {
+    /// The name the CLI's `--formulation` uses.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Formulation::Reduced => "reduced",
+            Formulation::FullSpace => "full-space",
+            Formulation::Structured => "structured",
+        }
+    }
+
     /// The faster formulation for `grasp` (measured by instruction counts on the box grasps,
     /// docs/performance.md): the structured SOC problem for the cone models (2-4x fewer
     /// instructions than the reduced SDP at m = 4, and linear in m), the thesis' reduced LP
@@ -84,10 +93,35 @@ impl Formulation {
     }
 }
 
+impl Formulation {
+    /// The formulation [`solve`] tries when `self` did not converge: the full-space LP after
+    /// the reduced LP, the structured SOC problem after the reduced SDP, the reduced problem
+    /// after either full-space one.
+    pub fn fallback(self, grasp: &Grasp) -> Formulation {
+        match self {
+            Formulation::Reduced if grasp.model.is_lp() => Formulation::FullSpace,
+            Formulation::Reduced => Formulation::Structured,
+            Formulation::FullSpace | Formulation::Structured => Formulation::Reduced,
+        }
+    }
+}
+
 /// Solves the grasp with the formulation [`Formulation::auto`] picks; every formulation has
-/// the same feasible set and `p*`.
+/// the same feasible set and `p*`. If that one does not converge (or its answer fails
+/// verification), the grasp is solved once more with [`Formulation::fallback`], and the
+/// first error is returned if that fails too. The answer names the formulation it came from.
+///
+/// The grasps where this matters are extreme ones (the issue 6 fuzz finds in
+/// `tests/stress.rs`: μ = 0.001 next to contacts 1e-3 apart, forces 1e6 times the load): the
+/// reduced LP's dual residual stalls there while the full-space LP converges.
 pub fn solve(grasp: &Grasp, settings: &Settings) -> Result<GraspOutcome, GraspError> {
-    solve_with(grasp, settings, Formulation::auto(grasp))
+    let first = Formulation::auto(grasp);
+    match solve_with(grasp, settings, first) {
+        Err(e) if e.is_solver_failure() => {
+            solve_with(grasp, settings, first.fallback(grasp)).or(Err(e))
+        }
+        other => other,
+    }
 }
 
 /// Solves the grasp with the chosen formulation.

@@ -509,22 +509,16 @@ fn fuzz_grasp_full_space_and_structured_match_clarabel() {
     }
 }
 
-/// FAILS (issue 6 finding, a wrong "optimal"): with default settings (tolerances 1e-9) the
-/// reduced formulation reports p* = 1173.2034596 for the grasp above, 2.4e-4 above the optimum
-/// 1172.9269327, with residuals 5e-13 (equilibrium) and 8e-14 (friction): a feasible point
-/// that is not optimal. The same from the CLI: `grasp solve SPEC --formulation reduced --tol
-/// 1e-9` exits 0 with that number (at the default --tol 1e-11 it exits 3, and auto picks the
-/// structured problem, which is right).
-///
-/// Why: ipm stops with AlmostOptimal, reporting `dual_residual` 2.5e-8 and a gap of 5e-7,
-/// but its dual residual is `‖A'z + q‖∞ / (1 + ‖q‖ + ‖x‖ + ‖z‖)` (solver.rs `measures`; the
-/// doc in solution.rs says `/ (1 + ‖q‖∞)`), and `z` has eigenvalues up to 1.4e8 here, so
-/// `A'z + q` is in fact 3.4 in the ∞-norm. The dual objective is then no bound
-/// (`(A'z + q)'x* = −0.55` at Clarabel's optimum), and `solve::interpret` accepts an
-/// AlmostOptimal answer on the primal residuals and the solver's gap alone, without checking
-/// `A'z + q` itself.
+/// Issue 6 finding, fixed: with default settings (tolerances 1e-9) the reduced formulation
+/// reported p* = 1173.2034596 for the grasp above, 2.4e-4 above the optimum 1172.9269327, at
+/// a feasible point (residuals 5e-13 and 8e-14) with status AlmostOptimal, and grasp-model
+/// accepted it. ipm measured its dual residual relative to `1 + ‖q‖ + ‖x‖ + ‖z‖`, and `z` had
+/// eigenvalues up to 1.4e8, so an `‖A'z + q‖∞` of 3.4 passed as 2.5e-8; the dual objective
+/// was no bound (`(A'z + q)'x* = −0.55` at Clarabel's optimum). ipm now measures the dual
+/// residual relative to `‖q‖ + ‖A'z‖` (solver.rs `measures`), and the reduced formulation
+/// ends in a numerical error here instead (the structured one, which `solve` picks, is
+/// right): optimal only with the right p*, else a failure — never a wrong optimum.
 #[test]
-#[ignore = "issue 6 finding: reduced formulation reports a suboptimal point as optimal (see the comment)"]
 fn fuzz_grasp_reduced_is_optimal_or_fails() {
     let g = fuzz_grasp_35ef2e3c();
     match solve_with(&g, &ipm::Settings::default(), Formulation::Reduced) {
@@ -534,8 +528,17 @@ fn fuzz_grasp_reduced_is_optimal_or_fails() {
             s.objective,
             s.status
         ),
-        Err(e) if e.is_solver_failure() => {}
+        Err(e) if e.is_solver_failure() => eprintln!("reduced: {e}"),
         other => panic!("{:?}", other.map(|_| ())),
+    }
+    match grasp_model::solve(&g, &ipm::Settings::default()) {
+        Ok(GraspOutcome::Optimal(s)) => assert!(
+            rel(s.objective, FUZZ_35EF2E3C_P) <= 1e-7,
+            "solve: p* = {} from {:?}",
+            s.objective,
+            s.formulation
+        ),
+        other => panic!("solve: {:?}", other.map(|_| ())),
     }
 }
 
@@ -641,20 +644,18 @@ fn fuzz_lp_full_space_matches_clarabel() {
     }
 }
 
-/// FAILS (issue 6 finding, a wrong "optimal" on the default path): `grasp solve` on this LP
-/// (seven pyramid contacts within 1.7e-3 of the centre, three of them with μ = 0.001, a load
-/// of 9.5: forces up to 8.3e6, p* = 4.3e7) picks the reduced LP (`Formulation::auto`, at most
-/// 8 contacts), and ipm returns status **Optimal** with p* = 42979603.73 (default settings; the
-/// CLI's --tol 1e-11 gives AlmostOptimal, 42979603.81, exit 0), 1.5e-4 above the optimum
-/// 42973077.57, at an exactly feasible point (residuals 2e-9, 2e-8).
+/// Issue 6 finding, fixed: `grasp solve` on this LP (seven pyramid contacts within 1.7e-3 of
+/// the centre, three of them with μ = 0.001, a load of 9.5: forces up to 8.3e6, p* = 4.3e7)
+/// picks the reduced LP (`Formulation::auto`, at most 8 contacts), and ipm returned status
+/// **Optimal** with p* = 42979603.73, 1.5e-4 above the optimum 42973077.57, at a feasible
+/// point: the returned `z` (entries up to 3.7e6) had `‖A'z + q‖∞ = 2.7e-3`, reported as
+/// 3.5e-10 relative to `1 + ‖q‖ + ‖x‖ + ‖z‖` with `‖x‖ ≈ 8e6`; at Clarabel's optimum
+/// `(A'z + q)'x* = −6526.25`, exactly the excess of the reported p*.
 ///
-/// Why: the returned `z` (entries up to 3.7e6) has `‖A'z + q‖∞ = 2.7e-3`; ipm reports
-/// `dual_residual` 3.5e-10 because it divides by `1 + ‖q‖ + ‖x‖ + ‖z‖` with `‖x‖ ≈ 8e6`. At
-/// Clarabel's optimum `(A'z + q)'x* = −6526.25`, exactly the excess of the reported p*: the
-/// "dual objective" is no lower bound. `solve::interpret` trusts the solver's gap and does
-/// not check the dual residual against the size of the answer.
+/// Now the dual residual is relative to `‖q‖ + ‖A'z‖`: the reduced LP stalls at 3.3e-4 and
+/// says so (MaxIterations), and [`grasp_model::solve`] (the CLI's `--formulation auto`) falls
+/// back to the full-space LP, which is optimal with the right p*.
 #[test]
-#[ignore = "issue 6 finding: the reduced LP (the default for pyramid grasps) reports a suboptimal point as optimal (see the comment)"]
 fn fuzz_lp_reduced_is_optimal_or_fails() {
     let g = fuzz_grasp_5b25e86f();
     for f in [Formulation::Reduced, Formulation::auto(&g)] {
@@ -665,8 +666,17 @@ fn fuzz_lp_reduced_is_optimal_or_fails() {
                 s.objective,
                 s.status
             ),
-            Err(e) if e.is_solver_failure() => {}
+            Err(e) if e.is_solver_failure() => eprintln!("{f:?}: {e}"),
             other => panic!("{f:?}: {:?}", other.map(|_| ())),
         }
+    }
+    match grasp_model::solve(&g, &ipm::Settings::default()) {
+        Ok(GraspOutcome::Optimal(s)) => assert!(
+            rel(s.objective, FUZZ_5B25E86F_P) <= 1e-7 && s.formulation == Formulation::FullSpace,
+            "solve: p* = {} from {:?}",
+            s.objective,
+            s.formulation
+        ),
+        other => panic!("solve: {:?}", other.map(|_| ())),
     }
 }

@@ -324,11 +324,18 @@ impl<'a> Ipm<'a> {
 
     fn measures(&self, p: &Point, rx: &mut [f64], rz: &mut [f64]) -> Measures {
         let d = self.data;
+        // Residuals relative to the sizes of the terms that cancel in them (as SCS measures
+        // them): `‖A'z + qτ‖ / (τ + ‖qτ‖ + ‖A'z‖)`, `‖Ax + s − bτ‖ / (τ + ‖bτ‖ + ‖Ax‖ + ‖s‖)`.
+        // Not relative to `‖x‖ + ‖z‖`: a huge iterate then hides an `A'z + q` far from zero,
+        // and the dual objective is no bound (issue 6: a grasp LP reported optimal 1.5e-4
+        // above its optimum, with `z` near 1e6 and `A'z + q` at 2.7e-3).
         d.at_mul(&p.z, rx);
+        let n_atz = norm_inf(rx);
         for i in 0..d.n {
             rx[i] += d.q[i] * p.tau;
         }
         d.a_mul(&p.x, rz);
+        let n_ax = norm_inf(rz);
         for i in 0..d.len {
             rz[i] += p.s[i] - d.b[i] * p.tau;
         }
@@ -337,13 +344,8 @@ impl<'a> Ipm<'a> {
         let rtau = qx + bz + p.kappa;
         let pobj = qx / p.tau;
         let dobj = -bz / p.tau;
-        let (nx, ns, nz) = (
-            norm_inf(&p.x) / p.tau,
-            norm_inf(&p.s) / p.tau,
-            norm_inf(&p.z) / p.tau,
-        );
-        let pres = norm_inf(rz) / p.tau / (1.0 + norm_inf(&d.b) + nx + ns);
-        let dres = norm_inf(rx) / p.tau / (1.0 + norm_inf(&d.q) + nx + nz);
+        let pres = norm_inf(rz) / (p.tau * (1.0 + norm_inf(&d.b)) + n_ax + norm_inf(&p.s));
+        let dres = norm_inf(rx) / (p.tau * (1.0 + norm_inf(&d.q)) + n_atz);
         let gap_abs = (pobj - dobj).abs();
         let gap_rel = gap_abs / pobj.abs().min(dobj.abs()).max(1.0);
         let mu = (dot(&p.s, &p.z) + p.tau * p.kappa) / (d.degree as f64 + 1.0);

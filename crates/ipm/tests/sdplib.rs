@@ -295,9 +295,13 @@ fn sdplib_hinf1() {
     check_solved("hinf1", Status::AlmostOptimal);
 }
 
+/// control1's dual residual stops at 1.4e-9 (relative to `‖q‖ + ‖A'z‖`, solver.rs
+/// `measures`) after 27 iterations and then grows in the last, inaccurate steps; the objective
+/// is right to 1e-10 and the solver says `AlmostOptimal`. (Relative to `‖x‖ + ‖z‖`, as until
+/// issue 6, the same point measured 1e-10 and passed as `Optimal`.)
 #[test]
 fn sdplib_control1() {
-    check_optimal("control1");
+    check_solved("control1", Status::AlmostOptimal);
 }
 
 #[test]

@@ -46,7 +46,9 @@ fn lp_non_unique_optimum() {
     );
     let s = solve(&p);
     assert_eq!(s.status, Status::Optimal);
-    assert!(rel(s.info.primal_objective, 1.0) < 1e-9);
+    // Stopped at gap 5e-10 and primal residual 9e-10 (tolerance 1e-9): the objective of a
+    // point that infeasible is within about their sum of the optimum.
+    assert!(rel(s.info.primal_objective, 1.0) < 2e-9);
     assert!(
         s.x[0] > 0.1 && s.x[1] > 0.1,
         "interior of the optimal face: {:?}",

@@ -83,6 +83,19 @@ impl FormulationChoice {
             FormulationChoice::Structured => Formulation::Structured,
         }
     }
+
+    /// Solves `grasp` in this formulation; `Auto` is [`grasp_model::solve`] (with its
+    /// fallback formulation when the first does not converge).
+    pub fn solve(
+        self,
+        grasp: &grasp_model::Grasp,
+        settings: &Settings,
+    ) -> Result<GraspOutcome, GraspError> {
+        match self {
+            FormulationChoice::Auto => grasp_model::solve(grasp, settings),
+            other => grasp_model::solve_with(grasp, settings, other.resolve(grasp)),
+        }
+    }
 }
 
 /// Part `index` (0-based) of `count` equal parts of a sweep's chunks (and of its samples).
@@ -415,7 +428,7 @@ pub fn nominal(b: &UncertainBox, settings: &Settings, choice: FormulationChoice)
             };
         }
     };
-    match grasp_model::solve_with(&grasp, settings, choice.resolve(&grasp)) {
+    match choice.solve(&grasp, settings) {
         Ok(GraspOutcome::Optimal(sol)) => Nominal::Optimal {
             forces: sol.forces,
             objective: sol.objective,
