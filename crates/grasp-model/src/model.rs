@@ -29,9 +29,15 @@ pub const MAX_MAGNITUDE: f64 = 1e12;
 /// `Err` when `v` exceeds [`MAX_MAGNITUDE`] in magnitude (NaN and infinities are left to the
 /// callers' own finiteness checks).
 pub(crate) fn check_magnitude(key: &str, v: f64) -> Result<(), SpecError> {
+    check_magnitude_at(|| key.to_string(), v)
+}
+
+/// [`check_magnitude`] with the key built only for the error (validation runs on every
+/// solve; formatting the keys of a valid grasp cost as much as a small solve).
+fn check_magnitude_at(key: impl FnOnce() -> String, v: f64) -> Result<(), SpecError> {
     if v.abs() > MAX_MAGNITUDE {
         Err(SpecError::invalid(
-            key,
+            key(),
             format!("{v:e}"),
             format!("must be at most {MAX_MAGNITUDE:e} in magnitude (rescale the units)"),
         ))
@@ -234,16 +240,16 @@ pub(crate) fn contact_label(i: usize, name: &str) -> String {
     }
 }
 
-fn finite3(key: &str, v: [f64; 3]) -> Result<(), SpecError> {
+fn finite3(key: impl FnOnce() -> String, v: [f64; 3]) -> Result<(), SpecError> {
     if !v.iter().all(|x| x.is_finite()) {
         Err(SpecError::invalid(
-            key,
+            key(),
             format!("{v:?}"),
             "every entry must be a finite number",
         ))
     } else if v.iter().any(|x| x.abs() > MAX_MAGNITUDE) {
         Err(SpecError::invalid(
-            key,
+            key(),
             format!("{v:?}"),
             format!(
                 "every entry must be at most {MAX_MAGNITUDE:e} in magnitude (rescale the units)"
@@ -333,36 +339,36 @@ impl Grasp {
             return Err(SpecError::NoContacts);
         }
         for (i, c) in self.contacts.iter().enumerate() {
-            let at = contact_label(i, &c.name);
-            finite3(&format!("{at}: position"), c.position)?;
-            finite3(&format!("{at}: normal"), c.normal)?;
+            let at = || contact_label(i, &c.name);
+            finite3(|| format!("{}: position", at()), c.position)?;
+            finite3(|| format!("{}: normal", at()), c.normal)?;
             let nn = norm(&c.normal);
             if nn == 0.0 {
                 return Err(SpecError::invalid(
-                    format!("{at}: normal"),
+                    format!("{}: normal", at()),
                     format!("{:?}", c.normal),
                     "must not be zero",
                 ));
             }
             if (nn - 1.0).abs() > UNIT_TOLERANCE {
                 return Err(SpecError::invalid(
-                    format!("{at}: normal"),
+                    format!("{}: normal", at()),
                     format!("{:?}", c.normal),
                     format!(
                         "must have unit length (its length is {nn:.12}, tolerance {UNIT_TOLERANCE:e})"
                     ),
                 ));
             }
-            let key = format!("{at}: tangents");
-            finite3(&key, c.t1)?;
-            finite3(&key, c.t2)?;
-            let value = format!("[{:?}, {:?}]", c.t1, c.t2);
+            let key = || format!("{}: tangents", at());
+            finite3(key, c.t1)?;
+            finite3(key, c.t2)?;
+            let value = || format!("[{:?}, {:?}]", c.t1, c.t2);
             for (label, t) in [("first", c.t1), ("second", c.t2)] {
                 let len = norm(&t);
                 if (len - 1.0).abs() > UNIT_TOLERANCE {
                     return Err(SpecError::invalid(
-                        &key,
-                        &value,
+                        key(),
+                        value(),
                         format!(
                             "the {label} tangent must have unit length (its length is {len:.12})"
                         ),
@@ -376,8 +382,8 @@ impl Grasp {
             ] {
                 if d.abs() > UNIT_TOLERANCE {
                     return Err(SpecError::invalid(
-                        &key,
-                        &value,
+                        key(),
+                        value(),
                         format!(
                             "{what} must be orthogonal (their dot product is {d:e}, tolerance {UNIT_TOLERANCE:e})"
                         ),
@@ -386,16 +392,16 @@ impl Grasp {
             }
             if !(c.mu.is_finite() && c.mu > 0.0) {
                 return Err(SpecError::invalid(
-                    format!("{at}: friction"),
+                    format!("{}: friction", at()),
                     c.mu,
                     "must be > 0",
                 ));
             }
-            check_magnitude(&format!("{at}: friction"), c.mu)?;
+            check_magnitude_at(|| format!("{}: friction", at()), c.mu)?;
             match c.mu_t {
                 None if self.model.is_soft() => {
                     return Err(SpecError::Missing {
-                        key: format!("{at}: torsion"),
+                        key: format!("{}: torsion", at()),
                         needed: format!(
                             "the {} model needs torsion > 0 (give it on the contact or in [defaults])",
                             self.model
@@ -404,22 +410,22 @@ impl Grasp {
                 }
                 Some(t) if !(t.is_finite() && t > 0.0) => {
                     return Err(SpecError::invalid(
-                        format!("{at}: torsion"),
+                        format!("{}: torsion", at()),
                         t,
                         "must be > 0",
                     ));
                 }
-                Some(t) => check_magnitude(&format!("{at}: torsion"), t)?,
+                Some(t) => check_magnitude_at(|| format!("{}: torsion", at()), t)?,
                 None => {}
             }
             if !(c.weight.is_finite() && c.weight >= 0.0) {
                 return Err(SpecError::invalid(
-                    format!("{at}: weight"),
+                    format!("{}: weight", at()),
                     c.weight,
                     "must be a finite number >= 0",
                 ));
             }
-            check_magnitude(&format!("{at}: weight"), c.weight)?;
+            check_magnitude_at(|| format!("{}: weight", at()), c.weight)?;
         }
         if self.wrench.iter().any(|v| !v.is_finite()) {
             return Err(SpecError::invalid(

@@ -35,7 +35,7 @@ pub fn rank_tolerance(sigma_max: f64, n: usize) -> f64 {
     1e-10 * sigma_max * n.max(6) as f64
 }
 
-/// The grasp matrix and its full SVD `W = U S Vᵀ`.
+/// The grasp matrix and its SVD `W = U S Vᵀ` (full, or thin: only `V`'s first 6 columns).
 #[derive(Clone, Debug)]
 pub struct GraspSvd {
     /// `W`, `6 × n`.
@@ -44,7 +44,7 @@ pub struct GraspSvd {
     pub U: Mat<f64>,
     /// Singular values, nonincreasing, `min(6, n)` of them.
     pub sigma: Vec<f64>,
-    /// `V`, `n × n`.
+    /// `V`, `n × n` (thin: `n × min(6, n)`).
     pub V: Mat<f64>,
     /// Numerical rank ([`rank_tolerance`]).
     pub rank: usize,
@@ -55,17 +55,34 @@ pub struct GraspSvd {
 impl GraspSvd {
     /// Forms `W` ([`crate::matrix::grasp_matrix`]) and its SVD.
     pub fn new(grasp: &Grasp) -> Result<GraspSvd, GraspError> {
+        Self::compute(grasp, true)
+    }
+
+    /// [`GraspSvd::new`] without the null space: `V` is `n × min(6, n)`. Enough for the rank,
+    /// `W⁺` and the deficiency; the full `V` costs `O(n²)` memory and more than the rest of a
+    /// full-space solve at m = 64 (measured with callgrind, docs/performance.md).
+    pub fn thin(grasp: &Grasp) -> Result<GraspSvd, GraspError> {
+        Self::compute(grasp, false)
+    }
+
+    fn compute(grasp: &Grasp, full: bool) -> Result<GraspSvd, GraspError> {
         let W = crate::matrix::grasp_matrix(grasp);
-        let svd = W
-            .svd()
-            .map_err(|e| GraspError::LinearAlgebra(format!("SVD of W: {e:?}")))?;
-        let sigma: Vec<f64> = svd.S().column_vector().iter().copied().collect();
+        let err = |e| GraspError::LinearAlgebra(format!("SVD of W: {e:?}"));
+        let (U, sigma, V) = if full {
+            let svd = W.svd().map_err(err)?;
+            let sigma: Vec<f64> = svd.S().column_vector().iter().copied().collect();
+            (svd.U().to_owned(), sigma, svd.V().to_owned())
+        } else {
+            let svd = W.thin_svd().map_err(err)?;
+            let sigma: Vec<f64> = svd.S().column_vector().iter().copied().collect();
+            (svd.U().to_owned(), sigma, svd.V().to_owned())
+        };
         let smax = sigma.first().copied().unwrap_or(0.0);
         let tolerance = rank_tolerance(smax, W.ncols());
         let rank = sigma.iter().filter(|&&s| s > tolerance).count();
         Ok(GraspSvd {
-            U: svd.U().to_owned(),
-            V: svd.V().to_owned(),
+            U,
+            V,
             W,
             sigma,
             rank,
@@ -231,14 +248,36 @@ pub struct Reduction {
     pub svd: GraspSvd,
     /// `c0 = −W⁺ f_ext`, the least-norm solution of (2.1).
     pub c0: Vec<f64>,
-    /// `V_η = V[:, 6..n]`, an orthonormal basis of the null space of `W`.
+    /// `V_η = V[:, 6..n]`, an orthonormal basis of the null space of `W` (`n × 0` in a
+    /// [`Reduction::thin`]).
     pub V_eta: Mat<f64>,
 }
 
 impl Reduction {
     /// Forms `W`, its SVD, `c0` and `V_η`; [`GraspError::RankDeficient`] when `rank W < 6`.
     pub fn new(grasp: &Grasp) -> Result<Reduction, GraspError> {
-        let svd = GraspSvd::new(grasp)?;
+        Self::with_svd(grasp, GraspSvd::new(grasp)?)
+    }
+
+    /// The same without `V_η` (from [`GraspSvd::thin`]): what the full-space and structured
+    /// formulations need (`W`, the rank check, `W⁺` for certificates). Not for
+    /// [`Reduction::conic_problem`], [`Reduction::back_map`] or [`Reduction::phi_of`].
+    pub fn thin(grasp: &Grasp) -> Result<Reduction, GraspError> {
+        Self::with_svd(grasp, GraspSvd::thin(grasp)?)
+    }
+
+    /// [`Reduction::new`] for the reduced formulation, [`Reduction::thin`] otherwise.
+    pub fn for_formulation(
+        grasp: &Grasp,
+        formulation: crate::solve::Formulation,
+    ) -> Result<Reduction, GraspError> {
+        match formulation {
+            crate::solve::Formulation::Reduced => Self::new(grasp),
+            _ => Self::thin(grasp),
+        }
+    }
+
+    fn with_svd(grasp: &Grasp, svd: GraspSvd) -> Result<Reduction, GraspError> {
         if let Some((directions, description)) = svd.deficiency(grasp) {
             return Err(GraspError::RankDeficient {
                 rank: svd.rank,
@@ -255,13 +294,18 @@ impl Reduction {
         let c0: Vec<f64> = (0..n)
             .map(|i| (0..6).map(|k| svd.V[(i, k)] * y[k]).sum())
             .collect();
-        let V_eta = svd.V.as_ref().subcols(6, n - 6).to_owned();
+        let V_eta = svd.V.as_ref().subcols(6, svd.V.ncols() - 6).to_owned();
         Ok(Reduction { svd, c0, V_eta })
     }
 
     /// `W`.
     pub fn W(&self) -> MatRef<'_, f64> {
         self.svd.W.as_ref()
+    }
+
+    /// True for a [`Reduction::thin`] (no `V_η`) of a grasp with free parameters.
+    pub fn is_thin(&self) -> bool {
+        self.svd.V.ncols() < self.c0.len()
     }
 
     /// Number of free parameters `n − 6`.
@@ -305,6 +349,10 @@ impl Reduction {
     /// blocks are: one NonNeg block of `5m` rows (LP), or one PSD block per LMI block of
     /// [`crate::friction::lmi_blocks`], in that order.
     pub fn conic_problem(&self, grasp: &Grasp) -> ConicProblem {
+        debug_assert!(
+            !self.is_thin(),
+            "the reduced problem needs V_η (Reduction::new)"
+        );
         let k = self.free_parameters();
         let n = self.c0.len();
         let w = grasp.objective_vector();

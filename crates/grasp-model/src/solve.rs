@@ -131,7 +131,7 @@ pub fn solve_with(
     formulation: Formulation,
 ) -> Result<GraspOutcome, GraspError> {
     grasp.validate()?;
-    let red = Reduction::new(grasp)?;
+    let red = Reduction::for_formulation(grasp, formulation)?;
     let problem = build_problem(grasp, &red, formulation);
     let solution = ipm::solve(&problem, settings)?;
     if formulation == Formulation::Structured && solution.status == Status::PrimalInfeasible {

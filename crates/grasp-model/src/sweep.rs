@@ -155,7 +155,7 @@ pub fn solve_chained(
     if let Err(e) = grasp.validate() {
         return failed(e.into());
     }
-    let red = match Reduction::new(grasp) {
+    let red = match Reduction::for_formulation(grasp, formulation) {
         Ok(r) => r,
         Err(e) => return failed(e),
     };

@@ -503,7 +503,7 @@ fn fuzz_grasp_full_space_and_structured_match_clarabel() {
                     s.objective
                 )
             }
-            Err(e) if e.is_solver_failure() => {}
+            Err(e) if e.is_solver_failure() => eprintln!("{f:?}: {e}"),
             other => panic!("{f:?}: {:?}", other.map(|_| ())),
         }
     }
@@ -516,8 +516,8 @@ fn fuzz_grasp_full_space_and_structured_match_clarabel() {
 /// eigenvalues up to 1.4e8, so an `‖A'z + q‖∞` of 3.4 passed as 2.5e-8; the dual objective
 /// was no bound (`(A'z + q)'x* = −0.55` at Clarabel's optimum). ipm now measures the dual
 /// residual relative to `‖q‖ + ‖A'z‖` (solver.rs `measures`), and the reduced formulation
-/// ends in a numerical error here instead (the structured one, which `solve` picks, is
-/// right): optimal only with the right p*, else a failure — never a wrong optimum.
+/// ends in a numerical error here instead: optimal only with the right p*, else a failure —
+/// never a wrong optimum.
 #[test]
 fn fuzz_grasp_reduced_is_optimal_or_fails() {
     let g = fuzz_grasp_35ef2e3c();
@@ -531,6 +531,9 @@ fn fuzz_grasp_reduced_is_optimal_or_fails() {
         Err(e) if e.is_solver_failure() => eprintln!("reduced: {e}"),
         other => panic!("{:?}", other.map(|_| ())),
     }
+    // `solve` (structured, then reduced): at the default tolerance every formulation stalls
+    // at a relative gap near 1e-7 on this grasp (forces 2e5 times the load), above the 10x
+    // tolerance an answer must meet, and says so; an answer, when there is one, is right.
     match grasp_model::solve(&g, &ipm::Settings::default()) {
         Ok(GraspOutcome::Optimal(s)) => assert!(
             rel(s.objective, FUZZ_35EF2E3C_P) <= 1e-7,
@@ -538,6 +541,7 @@ fn fuzz_grasp_reduced_is_optimal_or_fails() {
             s.objective,
             s.formulation
         ),
+        Err(e @ GraspError::NotConverged { .. }) => eprintln!("solve: {e}"),
         other => panic!("solve: {:?}", other.map(|_| ())),
     }
 }

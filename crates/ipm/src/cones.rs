@@ -211,20 +211,23 @@ impl Scaling {
         Ok(())
     }
 
-    /// SOC: `out = W u` (`inverse`: `W^{-1} u`).
+    /// SOC: `out = W u` (`inverse`: `W^{-1} u`), with `W = η (2 w̄ w̄ᵀ − J)` written out:
+    /// `(W u)₀ = η (w̄₀ u₀ ± w̄₁ᵀu₁)`, `(W u)₁ = η (u₁ + (±u₀ + w̄₁ᵀu₁ / (1 + w̄₀)) w̄₁)`.
     fn soc_w(&self, u: &[f64], out: &mut [f64], inverse: bool) {
         let d = self.d;
-        let w = &self.w;
-        let w1u1: f64 = (1..d).map(|i| w[i] * u[i]).sum();
+        let (w0, w1) = (self.w[0], &self.w[1..d]);
+        let (u0, u1) = (u[0], &u[1..d]);
+        let (o0, o1) = out[..d].split_at_mut(1);
+        let w1u1: f64 = w1.iter().zip(u1).map(|(a, b)| a * b).sum();
         let (sign, f) = if inverse {
             (-1.0, 1.0 / self.eta)
         } else {
             (1.0, self.eta)
         };
-        out[0] = f * (w[0] * u[0] + sign * w1u1);
-        let c = sign * u[0] + w1u1 / (1.0 + w[0]);
-        for i in 1..d {
-            out[i] = f * (u[i] + c * w[i]);
+        o0[0] = f * (w0 * u0 + sign * w1u1);
+        let c = sign * u0 + w1u1 / (1.0 + w0);
+        for ((o, &ui), &wi) in o1.iter_mut().zip(u1).zip(w1) {
+            *o = f * (ui + c * wi);
         }
     }
 

@@ -42,6 +42,10 @@ const DENSE_OWN: usize = 96;
 /// `RUIZ_TOL` of 1.
 const RUIZ_PASSES: usize = 8;
 const RUIZ_TOL: f64 = 0.1;
+/// The separable method's equilibration, over the implicit saddle matrix, rarely gets within
+/// `RUIZ_TOL` (its equality columns span all variables); two passes give the same iterations
+/// as eight on the benchmark grasps (m = 16-256, cone and pyramid) for a quarter of the cost.
+const SEPARABLE_RUIZ_PASSES: usize = 2;
 /// `KktMethod::Auto` uses the separable method only above this saddle order.
 const AUTO_SEPARABLE: usize = 64;
 /// Dynamic regularisation: pivots below `EPS` (relative) become `±DELTA` (relative).
@@ -104,6 +108,8 @@ pub(crate) struct Kkt {
     /// Pivots the last factorisation had to replace.
     pub regularised_pivots: usize,
     refine_steps: usize,
+    /// Whether [`Kkt::solve`] refines (set by the solver each iteration; true initially).
+    pub refine: bool,
     static_reg: f64,
     // buffers
     rhs: Vec<f64>,
@@ -262,6 +268,7 @@ impl Kkt {
             mode,
             regularised_pivots: 0,
             refine_steps,
+            refine: true,
             static_reg,
             rhs: vec![0.0; dim],
             t: vec![0.0; len],
@@ -509,10 +516,10 @@ impl Kkt {
                 js.fill(1.0);
                 ss.fill(1.0);
                 Es.copy_from_slice(E);
-                for _ in 0..8 {
+                for _ in 0..SEPARABLE_RUIZ_PASSES {
                     let mut done = true;
                     let mut fix = |f: f64| {
-                        if (f - 1.0).abs() > 1e-2 {
+                        if (f - 1.0).abs() > RUIZ_TOL {
                             done = false;
                         }
                     };
@@ -728,7 +735,8 @@ impl Kkt {
         let mut last = f64::INFINITY;
         let (mut ex, mut ez) = (std::mem::take(&mut self.ex), std::mem::take(&mut self.ez));
         let (mut cx, mut cz) = (std::mem::take(&mut self.cx), std::mem::take(&mut self.cz));
-        for _ in 0..self.refine_steps {
+        let steps = if self.refine { self.refine_steps } else { 0 };
+        for _ in 0..steps {
             // e_x = r_x − AᵀΔz,  e_z = r_z − (AΔx − HΔz)
             data.at_mul(dz, &mut ex);
             for i in 0..n {

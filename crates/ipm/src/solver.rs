@@ -133,6 +133,11 @@ impl Direction {
     }
 }
 
+/// Iterative refinement of the KKT solves starts once the largest of the relative residuals
+/// and gap, or μ relative to the first μ, is below this (or whenever a factorisation needed
+/// regularisation).
+const REFINE_BELOW: f64 = 1e-5;
+
 /// Residuals and objectives at the current point, normalised by τ.
 #[derive(Default)]
 struct Measures {
@@ -498,6 +503,7 @@ impl<'a> Ipm<'a> {
         let mut small_steps = 0;
         let mut have_best = false;
         let (mut last_step, mut last_sigma) = (f64::NAN, f64::NAN);
+        let mut mu0 = f64::INFINITY;
         for iter in 0..=st.max_iter {
             let m = self.measures(&p, &mut w.rx, &mut w.rz);
             info.iterations = iter;
@@ -556,6 +562,16 @@ impl<'a> Ipm<'a> {
             if w.kkt.regularised_pivots > 0 {
                 info.regularised_factorisations += 1;
             }
+            // Refinement only where the directions must be accurate: near the end (every
+            // measure, or μ relative to its start, below REFINE_BELOW: an infeasible
+            // problem's residuals never get small, its μ does) or when the factorisation was
+            // regularised. Early on an inexact direction costs nothing (the next iteration
+            // starts from the true residuals), and skipping it halves the cost of the solves.
+            if iter == 0 {
+                mu0 = m.mu;
+            }
+            w.kkt.refine =
+                w.kkt.regularised_pivots > 0 || merit <= REFINE_BELOW || m.mu <= REFINE_BELOW * mu0;
             // Constant system K [x1; z1] = [−q; b].
             w.kkt.solve(d, &w.scal, &w.mq, &d.b, &mut w.x1, &mut w.z1);
 

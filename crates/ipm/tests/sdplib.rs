@@ -295,13 +295,12 @@ fn sdplib_hinf1() {
     check_solved("hinf1", Status::AlmostOptimal);
 }
 
-/// control1's dual residual stops at 1.4e-9 (relative to `‖q‖ + ‖A'z‖`, solver.rs
-/// `measures`) after 27 iterations and then grows in the last, inaccurate steps; the objective
-/// is right to 1e-10 and the solver says `AlmostOptimal`. (Relative to `‖x‖ + ‖z‖`, as until
-/// issue 6, the same point measured 1e-10 and passed as `Optimal`.)
+/// control1 (27-28 iterations) is the instance nearest the edge: its dual residual, relative
+/// to `‖q‖ + ‖A'z‖` (solver.rs `measures`), gets to 2e-10 only because the early iterations
+/// skip refinement; with refinement everywhere it stalled at 1.4e-9 (`AlmostOptimal`).
 #[test]
 fn sdplib_control1() {
-    check_solved("control1", Status::AlmostOptimal);
+    check_optimal("control1");
 }
 
 #[test]
