@@ -1,6 +1,7 @@
 //! Repeats one benchmark case's whole solve, for profilers (callgrind, perf):
 //! `cargo run --release --example profile -- "point-cone m=64" 100`.
-//! The case names are those of `benches/compare.rs` (`benches/common/mod.rs`); a third
+//! The case names are those of `benches/compare.rs` (`benches/common/mod.rs`), or a spec
+//! file (`examples/thesis-sdp.toml`); a third
 //! argument `clarabel` repeats Clarabel's solve instead (the reference, a dev-dependency).
 #[path = "../benches/common/mod.rs"]
 mod common;
@@ -11,17 +12,29 @@ fn main() {
         .next()
         .unwrap_or_else(|| "thesis LP (Example 1)".to_string());
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(100);
-    let Some((_, grasp)) = common::cases()
-        .into_iter()
-        .find(|(c, _)| c.starts_with(&name))
-    else {
+    let found = if name.ends_with(".toml") {
+        let text = std::fs::read_to_string(&name).expect("readable spec");
+        let spec = grasp_model::parse_spec(&text).expect("valid spec");
+        Some(grasp_model::Grasp::from_spec(&spec).expect("valid grasp"))
+    } else {
+        common::cases()
+            .into_iter()
+            .find(|(c, _)| c.starts_with(&name))
+            .map(|(_, g)| g)
+    };
+    let Some(grasp) = found else {
         eprintln!("no case named {name:?}; cases:");
         for (c, _) in common::cases() {
             eprintln!("  {c}");
         }
         std::process::exit(2);
     };
-    let st = ipm::Settings::default();
+    let mut st = ipm::Settings::default();
+    match std::env::var("KKT").as_deref() {
+        Ok("sep") => st.kkt = ipm::KktMethod::Separable,
+        Ok("dense") => st.kkt = ipm::KktMethod::Dense,
+        _ => {}
+    }
     let clarabel = args.next().as_deref() == Some("clarabel");
     let mut p = 0.0;
     for _ in 0..n {

@@ -46,8 +46,10 @@ const RUIZ_TOL: f64 = 0.1;
 /// `RUIZ_TOL` (its equality columns span all variables); two passes give the same iterations
 /// as eight on the benchmark grasps (m = 16-256, cone and pyramid) for a quarter of the cost.
 const SEPARABLE_RUIZ_PASSES: usize = 2;
-/// `KktMethod::Auto` uses the separable method only above this saddle order.
-const AUTO_SEPARABLE: usize = 64;
+/// `KktMethod::Auto` uses the separable method only above this saddle order: the box grasps
+/// (orders 18-22) stay dense, 16 contacts (order 54) are a third cheaper separable
+/// (callgrind: 6.2 M → 4.3 M instructions per solve, same iterations).
+const AUTO_SEPARABLE: usize = 32;
 /// Dynamic regularisation: pivots below `EPS` (relative) become `±DELTA` (relative).
 const EPS: f64 = 1e-13;
 const DELTA: f64 = 1e-7;
@@ -215,8 +217,9 @@ impl Kkt {
         let soc_d = soc.map(|b| b.dim).max().unwrap_or(0);
         // Auto: separable only where the dense factorisation starts to cost (order above
         // AUTO_SEPARABLE): on small problems the dense saddle factorisation is as fast and,
-        // when every cone sits at its boundary (Example 1's pure vertical load), a few
-        // iterations shorter (measured: 9 vs 15 iterations on the point-cone box).
+        // when every cone sits at its boundary (Example 1's pure vertical load on the
+        // point-cone box), more accurate: separable, the LMI full-space problem there ends
+        // 2e-8 below p* (grasp-model tests/solve_ipm.rs), dense within 1e-10.
         let groups = match method {
             KktMethod::Dense => None,
             KktMethod::Auto if dim <= AUTO_SEPARABLE => None,
