@@ -51,6 +51,9 @@ pub(crate) struct Data {
     pub q: Vec<f64>,
     pub b: Vec<f64>,
     pub blocks: Vec<BlockInfo>,
+    /// The entries of `A` at one position `i = j` (vector blocks, PSD diagonals) as
+    /// `(i, var, val)` in 16 bytes, when the sizes fit `u32`; `entries` holds the rest.
+    pub single: Vec<(u32, u32, f64)>,
     pub entries: Vec<FlatEntry>,
     /// Total length of the flat `s`/`z` space.
     pub len: usize,
@@ -135,11 +138,19 @@ impl Data {
             off += info.len();
             blocks.push(info);
         }
+        let fits = off <= u32::MAX as usize && p.n <= u32::MAX as usize;
+        let (single, entries): (Vec<FlatEntry>, Vec<FlatEntry>) =
+            entries.into_iter().partition(|e| fits && e.i == e.j);
+        let single = single
+            .into_iter()
+            .map(|e| (e.i as u32, e.var as u32, e.val))
+            .collect();
         Data {
             n: p.n,
             q: p.q.clone(),
             b,
             blocks,
+            single,
             entries,
             len: off,
             m_eq,
@@ -150,6 +161,9 @@ impl Data {
     /// `out = A x` (flat).
     pub fn a_mul(&self, x: &[f64], out: &mut [f64]) {
         out.fill(0.0);
+        for &(i, var, val) in &self.single {
+            out[i as usize] += val * x[var as usize];
+        }
         for e in &self.entries {
             let v = e.val * x[e.var];
             out[e.i] += v;
@@ -162,6 +176,9 @@ impl Data {
     /// `out = A' z` with the trace inner product on PSD blocks.
     pub fn at_mul(&self, z: &[f64], out: &mut [f64]) {
         out.fill(0.0);
+        for &(i, var, val) in &self.single {
+            out[var as usize] += val * z[i as usize];
+        }
         for e in &self.entries {
             let zi = if e.j != e.i { z[e.i] + z[e.j] } else { z[e.i] };
             out[e.var] += e.val * zi;

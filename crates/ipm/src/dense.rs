@@ -116,6 +116,13 @@ pub(crate) fn ldlt(
 
 /// Solves `L D Lᵀ x = b` in place with the factor of [`ldlt`].
 pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
+    // The per-contact blocks of the separable method are 3 × 3 or 4 × 4 and solved many
+    // times per iteration: fixed sizes let the compiler unroll and drop the bounds checks.
+    match n {
+        3 => return ldlt_solve_fixed::<3>(f, x),
+        4 => return ldlt_solve_fixed::<4>(f, x),
+        _ => {}
+    }
     for j in 0..n {
         let xj = x[j];
         if xj != 0.0 {
@@ -131,6 +138,27 @@ pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
     for j in (0..n).rev() {
         let col = &f[j * n + j + 1..(j + 1) * n];
         let s: f64 = x[j + 1..n].iter().zip(col).map(|(xi, l)| xi * l).sum();
+        x[j] -= s;
+    }
+}
+
+/// [`ldlt_solve`] for a fixed order `N`.
+fn ldlt_solve_fixed<const N: usize>(f: &[f64], x: &mut [f64]) {
+    let (f, x) = (&f[..N * N], &mut x[..N]);
+    for j in 0..N {
+        let xj = x[j];
+        for i in j + 1..N {
+            x[i] -= f[i + j * N] * xj;
+        }
+    }
+    for j in 0..N {
+        x[j] /= f[j + j * N];
+    }
+    for j in (0..N).rev() {
+        let mut s = 0.0;
+        for i in j + 1..N {
+            s += x[i] * f[i + j * N];
+        }
         x[j] -= s;
     }
 }
