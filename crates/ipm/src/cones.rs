@@ -214,6 +214,34 @@ impl Scaling {
     /// SOC: `out = W u` (`inverse`: `W^{-1} u`), with `W = η (2 w̄ w̄ᵀ − J)` written out:
     /// `(W u)₀ = η (w̄₀ u₀ ± w̄₁ᵀu₁)`, `(W u)₁ = η (u₁ + (±u₀ + w̄₁ᵀu₁ / (1 + w̄₀)) w̄₁)`.
     fn soc_w(&self, u: &[f64], out: &mut [f64], inverse: bool) {
+        // A grasp contact's cone has order 3 (point contact) or 4 (soft finger): fixed sizes
+        // let the compiler unroll the loops and drop the bounds checks.
+        match self.d {
+            3 => self.soc_w_fixed::<3>(u, out, inverse),
+            4 => self.soc_w_fixed::<4>(u, out, inverse),
+            _ => self.soc_w_any(u, out, inverse),
+        }
+    }
+
+    fn soc_w_fixed<const D: usize>(&self, u: &[f64], out: &mut [f64], inverse: bool) {
+        let (w, u, out) = (&self.w[..D], &u[..D], &mut out[..D]);
+        let mut w1u1 = 0.0;
+        for i in 1..D {
+            w1u1 += w[i] * u[i];
+        }
+        let (sign, f) = if inverse {
+            (-1.0, 1.0 / self.eta)
+        } else {
+            (1.0, self.eta)
+        };
+        out[0] = f * (w[0] * u[0] + sign * w1u1);
+        let c = sign * u[0] + w1u1 / (1.0 + w[0]);
+        for i in 1..D {
+            out[i] = f * (u[i] + c * w[i]);
+        }
+    }
+
+    fn soc_w_any(&self, u: &[f64], out: &mut [f64], inverse: bool) {
         let d = self.d;
         let (w0, w1) = (self.w[0], &self.w[1..d]);
         let (u0, u1) = (u[0], &u[1..d]);
