@@ -40,7 +40,7 @@ use faer::prelude::*;
 const DENSE_OWN: usize = 96;
 /// Ruiz equilibration: at most this many passes, stopping when every factor is within
 /// `RUIZ_TOL` of 1.
-const RUIZ_PASSES: usize = 8;
+const RUIZ_PASSES: usize = 3;
 const RUIZ_TOL: f64 = 0.1;
 /// The separable method's equilibration, over the implicit saddle matrix, rarely gets within
 /// `RUIZ_TOL` (its equality columns span all variables); two passes give the same iterations
