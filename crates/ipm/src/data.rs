@@ -7,6 +7,9 @@ use std::collections::BTreeMap;
 
 /// One nonzero of `A` in the flat layout. A PSD off-diagonal coefficient sits at two flat
 /// positions (`i` and its mirror `j`); on the diagonal and in vector blocks `i == j`.
+/// [`Data::dense`] is formed up to this many cells (`len · n`).
+const DENSE_A_MAX: usize = 1 << 14;
+
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FlatEntry {
     pub i: usize,
@@ -51,6 +54,10 @@ pub(crate) struct Data {
     pub q: Vec<f64>,
     pub b: Vec<f64>,
     pub blocks: Vec<BlockInfo>,
+    /// `A` as a dense column-major `len × n` matrix (a PSD entry at both of its positions),
+    /// when that is small and at least half full (the thesis' reduced LP: 20 × 6, full):
+    /// the products are then contiguous loops the compiler vectorises.
+    pub dense: Option<Vec<f64>>,
     /// The entries of `A` at one position `i = j` (vector blocks, PSD diagonals) as
     /// `(i, var, val)` in 16 bytes, when the sizes fit `u32`; `entries` holds the rest.
     pub single: Vec<(u32, u32, f64)>,
@@ -138,6 +145,18 @@ impl Data {
             off += info.len();
             blocks.push(info);
         }
+        let positions: usize = entries.iter().map(|e| 1 + usize::from(e.i != e.j)).sum();
+        let cells = off.saturating_mul(p.n);
+        let dense = (cells > 0 && cells <= DENSE_A_MAX && 2 * positions >= cells).then(|| {
+            let mut a = vec![0.0; cells];
+            for e in &entries {
+                a[e.i + e.var * off] += e.val;
+                if e.j != e.i {
+                    a[e.j + e.var * off] += e.val;
+                }
+            }
+            a
+        });
         let fits = off <= u32::MAX as usize && p.n <= u32::MAX as usize;
         let (single, entries): (Vec<FlatEntry>, Vec<FlatEntry>) =
             entries.into_iter().partition(|e| fits && e.i == e.j);
@@ -150,6 +169,7 @@ impl Data {
             q: p.q.clone(),
             b,
             blocks,
+            dense,
             single,
             entries,
             len: off,
@@ -160,6 +180,17 @@ impl Data {
 
     /// `out = A x` (flat).
     pub fn a_mul(&self, x: &[f64], out: &mut [f64]) {
+        if let Some(a) = &self.dense {
+            // out = A x, column by column (contiguous, vectorised).
+            let out = &mut out[..self.len];
+            out.fill(0.0);
+            for (col, &xv) in a.chunks_exact(self.len).zip(&x[..self.n]) {
+                for (o, &v) in out.iter_mut().zip(col) {
+                    *o += v * xv;
+                }
+            }
+            return;
+        }
         out.fill(0.0);
         for &(i, var, val) in &self.single {
             out[i as usize] += val * x[var as usize];
@@ -175,6 +206,13 @@ impl Data {
 
     /// `out = A' z` with the trace inner product on PSD blocks.
     pub fn at_mul(&self, z: &[f64], out: &mut [f64]) {
+        if let Some(a) = &self.dense {
+            let z = &z[..self.len];
+            for (o, col) in out[..self.n].iter_mut().zip(a.chunks_exact(self.len)) {
+                *o = col.iter().zip(z).map(|(v, zi)| v * zi).sum();
+            }
+            return;
+        }
         out.fill(0.0);
         for &(i, var, val) in &self.single {
             out[var as usize] += val * z[i as usize];
