@@ -2,7 +2,7 @@
 //! margin now and then → `solve_with` for the reduced, the full-space and the auto
 //! formulation. Each answer must pass its own checks (as in the `spec` target), and two
 //! verified answers must not contradict each other: one optimal and one infeasible, or two
-//! optima (status Optimal) whose `p*` differ by more than `P_TOL` relative.
+//! optima (status Optimal) whose `p*` differ by more than `P_TOL` relative (see `P_TOL`).
 #![no_main]
 
 use grasp_model::certificate::CERTIFICATE_TOLERANCE;
@@ -13,8 +13,13 @@ use grasp_model::{Contact, FrictionModel, Grasp, GraspOutcome, TorsionAxis};
 use ipm::Status;
 use libfuzzer_sys::fuzz_target;
 
-/// Largest relative difference of two Optimal p* accepted (see the comparison below).
-const P_TOL: f64 = 1e-3;
+/// Largest relative difference of two Optimal p* accepted. The solver stops at a gap of 1e-9
+/// relative and the answers are verified to 1e-8 relative to the data, so two formulations'
+/// p* agree to about 1e-8; 1e-6 leaves room and still catches a suboptimal "optimum" (the two
+/// fixed in b88f3d0 were 2.4e-4 and 1.5e-4 off). Relative to `max(|p1|, |p2|, w_max c_max)`:
+/// errors of `c` of 1e-8 `c_max` move `p` by up to `w_max` times that even when `p` itself is
+/// small (weights near 0 on the contacts that carry the load).
+const P_TOL: f64 = 1e-6;
 
 /// Reads numbers off the input, 2 bytes each; zeros once it runs out.
 struct Bytes<'a>(&'a [u8]);
@@ -95,7 +100,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let settings = ipm::Settings::default();
-    let mut optimum: Option<(Formulation, f64)> = None;
+    let mut optimum: Option<(Formulation, f64, f64)> = None;
     let mut infeasible: Option<Formulation> = None;
     for formulation in [
         Formulation::Reduced,
@@ -109,28 +114,34 @@ fuzz_target!(|data: &[u8]| {
                 let res = residuals(&grasp, w_mat.as_ref(), &sol.c, sol.info.gap_abs);
                 check_feasible(&grasp, &sol.c, &res, verify_tolerance(&settings))
                     .unwrap_or_else(|e| panic!("{formulation:?}: optimum fails its checks: {e}"));
-                // An AlmostOptimal answer can be off by far more than the tolerance (the
-                // reduced formulation on crash-35ef2e3c, README.md): compare p* only between
-                // answers the solver called Optimal. And even those differ by 1.5e-4 when the
-                // dual residual hides behind a huge ‖x‖ (crash-5b25e86f): `P_TOL` is set above
-                // that known defect so that the target looks for worse ones.
-                if let (Some((f, p)), Status::Optimal) = (optimum, sol.status) {
+                // An AlmostOptimal answer is accepted on its own checks (above) but may be
+                // off by more than the tolerance, as the solver says: p* is compared only
+                // between answers the solver called Optimal.
+                let w_max = grasp.contacts.iter().fold(0.0f64, |m, c| m.max(c.weight));
+                let c_max = sol.c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                if let (Some((f, p, c_prev)), Status::Optimal) = (optimum, sol.status) {
+                    let scale = p
+                        .abs()
+                        .max(sol.objective.abs())
+                        .max(w_max * c_max.max(c_prev));
                     assert!(
-                        (p - sol.objective).abs() <= P_TOL * (1.0 + p.abs()),
-                        "p* {p} ({f:?}) vs {} ({formulation:?})",
-                        sol.objective
+                        (p - sol.objective).abs() <= P_TOL * scale,
+                        "p* {p} ({f:?}) vs {} ({formulation:?}): difference {:e}, tolerance {:e}",
+                        sol.objective,
+                        (p - sol.objective).abs(),
+                        P_TOL * scale
                     );
                 }
                 if let Some(f) = infeasible {
                     panic!("{f:?} proved infeasible, {formulation:?} found an optimum");
                 }
                 if sol.status == Status::Optimal {
-                    optimum = Some((formulation, sol.objective));
+                    optimum = Some((formulation, sol.objective, c_max));
                 }
             }
             Ok(GraspOutcome::Infeasible(inf)) => {
                 assert!(inf.certificate_residual <= CERTIFICATE_TOLERANCE);
-                if let Some((f, p)) = optimum {
+                if let Some((f, p, _)) = optimum {
                     panic!("{f:?} found an optimum {p}, {formulation:?} proved infeasible");
                 }
                 infeasible = Some(formulation);
