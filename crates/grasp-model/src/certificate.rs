@@ -22,6 +22,13 @@
 //! contacts cannot push the object along `−w`. The certificate is accepted when
 //! `Σ_{d_i<0} |d_i| (1 + ‖c0‖₂) / D ≤ CERTIFICATE_TOLERANCE`; `w` is first tried with its entries
 //! below `1e-3 ‖w‖∞` set to zero, which usually gives a plainer direction that verifies as well.
+//!
+//! [`crate::solve`] verifies the certificate of the grasp with its load scaled to unit size
+//! ([`crate::solve::load_scale`]): `W` and the cones do not change, `D` scales with the load and
+//! `Σ |d_i|` does not, so `w` proves the same for both grasps and the bound `D / Σ |d_i|` scales
+//! with the load. The residual is that of the unit-size grasp: balancing forces would need to
+//! exceed `(1 + ‖c0‖₂) / CERTIFICATE_TOLERANCE` in the units where the load is about 1, i.e.
+//! to be a million times the least-norm balancing forces, whatever the load's unit.
 
 use faer::{Mat, Side};
 
@@ -44,7 +51,8 @@ pub struct InfeasibleGrasp {
     pub wrench_direction: [f64; 6],
     /// The reason in plain words.
     pub description: String,
-    /// `Σ_{d_i<0} |d_i| (1 + ‖c0‖₂) / D` (module documentation); at most
+    /// `Σ_{d_i<0} |d_i| (1 + ‖c0‖₂) / D` (module documentation; for the grasp with its load
+    /// scaled to unit size when it came from [`crate::solve`]); at most
     /// [`CERTIFICATE_TOLERANCE`], 0 when `Wᵀ w` is exactly in the dual cones.
     pub certificate_residual: f64,
     /// `w'f_ext`: how hard the external wrench pushes along `w`.
@@ -59,6 +67,23 @@ pub struct InfeasibleGrasp {
     pub iterations: usize,
     /// The solver's summary.
     pub info: ipm::Info,
+}
+
+impl InfeasibleGrasp {
+    /// This certificate of the grasp with its load divided by `sigma`
+    /// ([`crate::solve::load_scale`]) as one of `grasp` (module documentation): the same
+    /// direction and residual; `load`, `margin_bound` and `min_force_norm` times `sigma`; the
+    /// description in `grasp`'s numbers. `info` is left for the caller.
+    pub(crate) fn scaled_back(self, grasp: &Grasp, sigma: f64) -> InfeasibleGrasp {
+        let (load, margin_bound) = (self.load * sigma, self.margin_bound * sigma);
+        InfeasibleGrasp {
+            description: describe(grasp, &self.wrench_direction, load, margin_bound),
+            load,
+            margin_bound,
+            min_force_norm: self.min_force_norm * sigma,
+            ..self
+        }
+    }
 }
 
 fn psd_part(Z: &[f64], d: usize) -> Result<Vec<f64>, String> {

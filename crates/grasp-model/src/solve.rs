@@ -1,8 +1,11 @@
 //! The facade the CLI calls: grasp → conic problem → `ipm::solve` → verified answer.
 //!
 //! 1. [`Reduction::new`] forms `W`, checks `rank W = 6` (PROBLEM.md §2) and computes `c0`, `V_η`.
-//! 2. The problem is the reduced one in `φ` ((3.10) / (4.7)) or the full-space one in `c`.
-//! 3. `ipm::solve`; its status decides the outcome:
+//! 2. A load below unit size is scaled up to it ([`load_scale`]): the friction constraints are
+//!    cones, so `c*(f_ext / σ, ε / σ) = c*(f_ext, ε) / σ`, and the solver's stopping rules and
+//!    the checks below, absolute below unit size, become relative.
+//! 3. The problem is the reduced one in `φ` ((3.10) / (4.7)) or the full-space one in `c`.
+//! 4. `ipm::solve`; its status decides the outcome:
 //!    * `Optimal`: `c* = c0 + V_η φ*` (3.11); the residuals of [`crate::verify`] must be within
 //!      tolerance, else the answer is [`GraspError::Unverified`], never reported;
 //!    * `AlmostOptimal`: accepted only when it passes the same checks, else
@@ -10,6 +13,10 @@
 //!    * `PrimalInfeasible`: the certificate becomes a wrench direction
 //!      ([`crate::certificate`]) and must verify, else [`GraspError::Unverified`];
 //!    * anything else: [`GraspError::NotConverged`].
+//! 5. A scaled answer is scaled back (forces, objective, the certificate's bounds) and its
+//!    residuals are computed, and checked once more, for the grasp as given.
+
+use std::borrow::Cow;
 
 use ipm::{ConeKind, ConicProblem, Settings, Solution, Status};
 
@@ -17,6 +24,7 @@ use crate::certificate::{InfeasibleGrasp, interpret_certificate};
 use crate::error::GraspError;
 use crate::model::{FrictionModel, Grasp};
 use crate::reduce::{GraspSvd, Reduction, full_space_problem};
+use crate::vec3::norm_inf;
 use crate::verify::{Residuals, check_feasible, contact_margins, residuals};
 
 /// Which conic problem is handed to the solver.
@@ -51,7 +59,8 @@ pub struct GraspSolution {
     pub formulation: Formulation,
     /// The solver's status (`Optimal`, or `AlmostOptimal` that passed verification).
     pub status: Status,
-    /// The solver's summary.
+    /// The solver's summary; when the load was scaled ([`load_scale`]), its objectives, gap and
+    /// `μ` are scaled back, its relative measures are those of the problem solved.
     pub info: ipm::Info,
 }
 
@@ -124,22 +133,136 @@ pub fn solve(grasp: &Grasp, settings: &Settings) -> Result<GraspOutcome, GraspEr
     }
 }
 
-/// Solves the grasp with the chosen formulation.
+/// Solves the grasp with the chosen formulation, its load scaled to unit size first
+/// ([`load_scale`]; module documentation).
 pub fn solve_with(
     grasp: &Grasp,
     settings: &Settings,
     formulation: Formulation,
 ) -> Result<GraspOutcome, GraspError> {
     grasp.validate()?;
-    let red = Reduction::new(grasp)?;
-    let problem = build_problem(grasp, &red, formulation);
+    let mut red = Reduction::new(grasp)?;
+    let sigma = load_scale(grasp, &red);
+    let unit = divide_load(grasp, &mut red, sigma);
+    let problem = build_problem(&unit, &red, formulation);
     let solution = ipm::solve(&problem, settings)?;
     if formulation == Formulation::Structured && solution.status == Status::PrimalInfeasible {
         // Rare and not time-critical: the LMI formulation yields the certificate that
         // `crate::certificate` turns into a wrench direction and verifies.
         return solve_with(grasp, settings, Formulation::Reduced);
     }
-    interpret(grasp, &red, formulation, &solution, settings)
+    let outcome = interpret(&unit, &red, formulation, &solution, settings);
+    scale_back(grasp, red.W(), sigma, outcome, settings)
+}
+
+/// The factor `σ` the load (wrench and margin) is divided by before solving: the power of two
+/// at or below the size of the forces it asks for, `max(‖c0‖∞, ε)` with `c0 = −W⁺ f_ext` the
+/// least-norm balancing forces, when that is below 1; else 1 (nothing to scale: above unit
+/// size the tolerances are relative already, and a zero load has the answer `c = 0`).
+///
+/// Why: the solver stops on `|p − d| ≤ 1e-9 + 1e-9 |p|` and [`check_feasible`] accepts
+/// residuals of `1e-8 (1 + ‖f_ext‖∞ + ‖c‖∞)`, both absolute for a load of 1e-6, where `p*`
+/// came out 9e-4 off relative (`tests/stress.rs`). The friction constraints are cones and `W`
+/// does not depend on the load, so the grasp with `f_ext / σ`, `ε / σ` has the optimum
+/// `c* / σ` and the same infeasibility certificates. A power of two makes the scaling and its
+/// undoing exact in floating point.
+pub fn load_scale(grasp: &Grasp, red: &Reduction) -> f64 {
+    let size = norm_inf(&red.c0).max(grasp.margin);
+    if size > 0.0 && size < 1.0 {
+        // f64::MIN_EXP keeps σ a normal number and 1/σ finite.
+        2f64.powi((size.log2().floor() as i32).max(f64::MIN_EXP))
+    } else {
+        1.0
+    }
+}
+
+/// The grasp with its load divided by `sigma` ([`load_scale`]), and `red` changed to match
+/// (`c0 / σ`; `W`, its SVD and `V_η` do not depend on the load). Borrowed when `sigma = 1`.
+pub(crate) fn divide_load<'g>(grasp: &'g Grasp, red: &mut Reduction, sigma: f64) -> Cow<'g, Grasp> {
+    if sigma == 1.0 {
+        return Cow::Borrowed(grasp);
+    }
+    red.c0.iter_mut().for_each(|x| *x /= sigma);
+    let mut unit = grasp.clone();
+    unit.wrench = grasp.wrench.map(|f| f / sigma);
+    unit.margin = grasp.margin / sigma;
+    Cow::Owned(unit)
+}
+
+/// The solver's summary with the numbers that carry the load's unit (objectives, gap, `μ`)
+/// multiplied by `sigma`; the relative measures stay those of the scaled problem.
+fn scale_info(info: &ipm::Info, sigma: f64) -> ipm::Info {
+    ipm::Info {
+        primal_objective: info.primal_objective * sigma,
+        dual_objective: info.dual_objective * sigma,
+        gap_abs: info.gap_abs * sigma,
+        mu: info.mu * sigma,
+        ..info.clone()
+    }
+}
+
+/// Undoes [`divide_load`] on an outcome of the scaled grasp (module documentation): forces,
+/// objective and the certificate's bounds times `sigma`; the residuals and margins of the
+/// forces computed for `grasp` itself and checked against it as [`interpret`] checks them.
+/// Messages of a failure name the scaling.
+pub(crate) fn scale_back(
+    grasp: &Grasp,
+    W: faer::MatRef<'_, f64>,
+    sigma: f64,
+    outcome: Result<GraspOutcome, GraspError>,
+    settings: &Settings,
+) -> Result<GraspOutcome, GraspError> {
+    if sigma == 1.0 {
+        return outcome;
+    }
+    let scaled_by = format!(" (solved with the wrench and margin divided by {sigma:e})");
+    match outcome {
+        Ok(GraspOutcome::Optimal(sol)) => {
+            let info = scale_info(&sol.info, sigma);
+            let c: Vec<f64> = sol.c.iter().map(|x| x * sigma).collect();
+            let res = residuals(grasp, W, &c, info.gap_abs);
+            if let Err(reason) = check_feasible(grasp, &c, &res, verify_tolerance(settings)) {
+                return Err(GraspError::Unverified {
+                    status: sol.status,
+                    reason: reason + &scaled_by,
+                    info,
+                });
+            }
+            Ok(GraspOutcome::Optimal(GraspSolution {
+                forces: grasp.split_forces(&c),
+                objective: grasp.objective(&c),
+                contact_margins: contact_margins(grasp, &c),
+                c,
+                residuals: res,
+                info,
+                ..sol
+            }))
+        }
+        Ok(GraspOutcome::Infeasible(cert)) => {
+            let mut cert = cert.scaled_back(grasp, sigma);
+            cert.info = scale_info(&cert.info, sigma);
+            Ok(GraspOutcome::Infeasible(cert))
+        }
+        Err(GraspError::NotConverged {
+            status,
+            reason,
+            info,
+        }) => Err(GraspError::NotConverged {
+            status,
+            reason: reason + &scaled_by,
+            info: scale_info(&info, sigma),
+        }),
+        Err(GraspError::Unverified {
+            status,
+            reason,
+            info,
+        }) => Err(GraspError::Unverified {
+            status,
+            reason: reason + &scaled_by,
+            info: scale_info(&info, sigma),
+        }),
+        Err(other) => Err(other),
+    }
 }
 
 /// The conic problem of `formulation` ([`Reduction::conic_problem`] or

@@ -6,10 +6,12 @@
 //! * [`solve_chained`]: a grasp solved from the answer at a neighbouring vertex. The
 //!   neighbour's `c*` is the start itself in the full-space formulations; in the reduced one it
 //!   is mapped to this grasp's `φ = V_ηᵀ (c − c0)` ([`Reduction::phi_of`]; `V_η` is not unique,
-//!   so the neighbour's `φ` itself means nothing here). Its slacks and duals are reused as they
-//!   are: they live in blocks whose shapes do not change with the parameters. A warm start that does not end in a verified optimum is discarded and
-//!   the grasp solved again from the solver's own starting point; only that cold answer counts
-//!   (an infeasible vertex is always decided by a cold solve).
+//!   so the neighbour's `φ` itself means nothing here). Its slacks and duals are reused: they
+//!   live in blocks whose shapes do not change with the parameters (the slacks, like `c`, are
+//!   kept in the grasp's units and divided by this grasp's [`crate::solve::load_scale`]). A
+//!   warm start that does not end in a verified optimum is discarded and the grasp solved
+//!   again from the solver's own starting point; only that cold answer counts (an infeasible
+//!   vertex is always decided by a cold solve).
 //! * [`optimal_face`]: for the LP model, the range of every force component over the whole
 //!   optimal face `{c : W c = −f_ext, A c ≥ 0, w'c ≤ p* + δ}` (2n extra LPs, PROBLEM.md §3: the
 //!   minimiser is not unique, so the one point a solver returns says little about the others).
@@ -19,7 +21,10 @@ use ipm::{ConicProblem, Settings, Solution, Status};
 use crate::error::GraspError;
 use crate::model::Grasp;
 use crate::reduce::Reduction;
-use crate::solve::{Formulation, GraspOutcome, build_problem, interpret, verify_tolerance};
+use crate::solve::{
+    Formulation, GraspOutcome, build_problem, divide_load, interpret, load_scale, scale_back,
+    verify_tolerance,
+};
 use crate::spec::{Spec, SpecError, UncertainParameter};
 use crate::verify::{check_feasible, residuals};
 
@@ -97,7 +102,8 @@ fn renumber(e: SpecError, number: usize) -> SpecError {
 }
 
 /// The part of an optimal answer that starts the next solve of a chain: `c*` in the original
-/// variables and the solver's slacks and duals on the friction blocks.
+/// variables and the solver's slacks and duals on the friction blocks (the slacks in the
+/// grasp's units, not divided by [`crate::solve::load_scale`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ChainState {
     /// The stacked optimal forces `c*`.
@@ -155,35 +161,53 @@ pub fn solve_chained(
     if let Err(e) = grasp.validate() {
         return failed(e.into());
     }
-    let red = match Reduction::new(grasp) {
+    let mut red = match Reduction::new(grasp) {
         Ok(r) => r,
         Err(e) => return failed(e),
     };
-    let problem = build_problem(grasp, &red, formulation);
+    // As in `crate::solve_with`: the solver sees the load scaled to unit size.
+    let sigma = load_scale(grasp, &red);
+    let unit = divide_load(grasp, &mut red, sigma);
+    let problem = build_problem(&unit, &red, formulation);
+    let finish = |sol: &Solution| {
+        let outcome = interpret(&unit, &red, formulation, sol, settings);
+        scale_back(grasp, red.W(), sigma, outcome, settings)
+    };
+    let next_state = |opt: &crate::solve::GraspSolution, sol: Solution| ChainState {
+        c: opt.c.clone(),
+        s: sol
+            .s
+            .into_iter()
+            .map(|b| b.into_iter().map(|x| x * sigma).collect())
+            .collect(),
+        z: sol.z,
+    };
     let mut spent = 0;
     if let Some(prev) = previous
         && prev.c.len() == grasp.components()
     {
+        let c: Vec<f64> = prev.c.iter().map(|x| x / sigma).collect();
         let start = Solution {
             status: Status::Optimal,
             x: match formulation {
-                Formulation::Reduced => red.phi_of(&prev.c),
-                Formulation::FullSpace | Formulation::Structured => prev.c.clone(),
+                Formulation::Reduced => red.phi_of(&c),
+                Formulation::FullSpace | Formulation::Structured => c,
             },
-            s: prev.s.clone(),
+            s: prev
+                .s
+                .iter()
+                .map(|b| b.iter().map(|x| x / sigma).collect())
+                .collect(),
             z: prev.z.clone(),
             info: ipm::Info::default(),
         };
         if let Ok(sol) = ipm::solve_warm(&problem, settings, &start) {
-            let outcome = interpret(grasp, &red, formulation, &sol, settings);
+            let outcome = finish(&sol);
             if let Ok(GraspOutcome::Optimal(ref opt)) = outcome {
+                let iterations = sol.info.iterations;
                 return ChainedSolve {
-                    next: Some(ChainState {
-                        c: opt.c.clone(),
-                        s: sol.s,
-                        z: sol.z,
-                    }),
-                    iterations: sol.info.iterations,
+                    next: Some(next_state(opt, sol)),
+                    iterations,
                     start: StartUsed::Warm,
                     outcome,
                 };
@@ -221,19 +245,16 @@ pub fn solve_chained(
             }
         }
         Ok(sol) => {
-            let outcome = interpret(grasp, &red, formulation, &sol, settings);
+            let outcome = finish(&sol);
+            let iterations = spent + sol.info.iterations;
             let next = match &outcome {
-                Ok(GraspOutcome::Optimal(opt)) => Some(ChainState {
-                    c: opt.c.clone(),
-                    s: sol.s,
-                    z: sol.z,
-                }),
+                Ok(GraspOutcome::Optimal(opt)) => Some(next_state(opt, sol)),
                 _ => None,
             };
             ChainedSolve {
                 outcome,
                 next,
-                iterations: spent + sol.info.iterations,
+                iterations,
                 start,
             }
         }

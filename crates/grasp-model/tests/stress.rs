@@ -147,9 +147,9 @@ fn expect_optimal(label: &str, class: &Class, reference: f64, tol: f64) {
 /// so `c*(s f) = s c*(f)` and `p*` scales by `s` (reference: PROBLEM.md §4's table).
 ///
 /// The solver's gap tolerance (1e-9) and the verification tolerance `1e-8 (1 + ‖f‖ + ‖c‖)` are
-/// absolute below unit scale, so a small wrench is solved to absolute, not relative, accuracy:
-/// at `s = 1e-6` p* is off by up to 9e-4 relative (see the ignored test below). This test
-/// asserts what is promised: relative 1e-7 from `s = 1` up, absolute 1e-7 below.
+/// absolute below unit scale; `grasp_model::solve` therefore solves a load below unit size
+/// scaled up to it (`solve::load_scale`), and `p*` is accurate to 1e-7 relative at every
+/// scale (the next test looks closer below unit scale).
 #[test]
 fn wrench_scaled_from_1e_minus_6_to_1e6() {
     for (model, p1, p2, _) in REFERENCE_OPTIMA {
@@ -162,52 +162,59 @@ fn wrench_scaled_from_1e_minus_6_to_1e6() {
                 let grasp = reference::box_grasp(model, wrench.map(|x| x * s), 0.0);
                 let label = format!("{model}, wrench {:?} x 1e{e}", &wrench[..3]);
                 let class = run(&label, &grasp);
-                let Class::Optimal(p, _) = class else {
-                    panic!("{label}: expected an optimum, got {class:?}");
-                };
-                let err = (p - p_ref * s).abs();
-                assert!(
-                    err <= 1e-7 * (p_ref * s).max(1.0),
-                    "{label}: p* = {p}, reference {}",
-                    p_ref * s
-                );
+                expect_optimal(&label, &class, p_ref * s, 1e-7);
             }
         }
     }
 }
 
-/// FAILS (issue 6 finding): scaled-down wrenches keep only absolute accuracy. Reference: the
-/// scaling law of the test above and PROBLEM.md §4's table. Measured with default settings
-/// and `grasp_model::solve` (the reduced LP for the pyramid, the structured SOC problem for the
-/// others), relative error of p* at `s = 1e-6`: point-pyramid, Example 1 wrench 9.0e-4
-/// (3.5323465e-6 for 3.5355339e-6); soft-linear 1.4e-3; soft-elliptic 4.7e-4; point-cone
-/// 2.0e-5; at `s = 1e-3` still up to 1.0e-6. The error is about 1e-9 / s: the solver stops on
-/// absolute gaps and residuals, and `verify::check_feasible` accepts `1e-8 (1 + …)`. A fix
-/// would scale the wrench (and lengths) to unit size before solving, or make the stopping and
-/// verification tolerances relative to the data.
+/// Issue 6 finding, fixed by `solve::load_scale`: scaled-down wrenches used to keep only
+/// absolute accuracy. Measured before the fix with default settings and `grasp_model::solve`
+/// (the reduced LP for the pyramid, the structured SOC problem for the others), relative error
+/// of p* at `s = 1e-6`: point-pyramid, Example 1 wrench 9.0e-4 (3.5323465e-6 for
+/// 3.5355339e-6); soft-linear 1.4e-3; soft-elliptic 4.7e-4; point-cone 2.0e-5; at `s = 1e-3`
+/// still up to 1.0e-6, about 1e-9 / s. Now the load is solved at unit size and scaled back:
+/// `p*(s) / s` must match PROBLEM.md §4's table (given to 10 digits) to 1e-7 relative and our
+/// own `p*(1)` to 1e-8, for `s` from 1e-6 to 1e-1 and from 1e-12 (far below any sensible
+/// unit) at once.
 #[test]
-#[ignore = "solver/verification tolerances are absolute below unit scale (issue 6 report)"]
 fn wrench_scaled_down_keeps_relative_accuracy() {
     let mut wrong = Vec::new();
+    let (mut worst_ref, mut worst_self) = (0f64, 0f64);
     for (model, p1, p2, _) in REFERENCE_OPTIMA {
         for (wrench, p_ref) in [
             (reference::EXAMPLE1_WRENCH, p1),
             (reference::EXAMPLE2_WRENCH, p2),
         ] {
-            for e in [-6, -5, -4, -3, -2, -1] {
+            let unit = reference::box_grasp(model, wrench, 0.0);
+            let Class::Optimal(p_unit, _) = run(&format!("{model}, wrench x 1"), &unit) else {
+                panic!("{model}: the unit-size box grasp must solve");
+            };
+            for e in [-12, -6, -5, -4, -3, -2, -1] {
                 let s = 10f64.powi(e);
                 let grasp = reference::box_grasp(model, wrench.map(|x| x * s), 0.0);
                 let label = format!("{model}, wrench {:?} x 1e{e}", &wrench[..3]);
                 match run(&label, &grasp) {
-                    Class::Optimal(p, _) if rel(p, p_ref * s) <= 1e-7 => {}
                     Class::Optimal(p, _) => {
-                        wrong.push(format!("{label}: relative error {:e}", rel(p, p_ref * s)))
+                        let (to_ref, to_self) = (rel(p, p_ref * s), rel(p, p_unit * s));
+                        worst_ref = worst_ref.max(to_ref);
+                        worst_self = worst_self.max(to_self);
+                        if to_ref > 1e-7 || to_self > 1e-8 {
+                            wrong.push(format!(
+                                "{label}: relative error {to_ref:e} (to the table), {to_self:e} \
+                                 (to p*(1) s)"
+                            ));
+                        }
                     }
                     other => wrong.push(format!("{label}: {other:?}")),
                 }
             }
         }
     }
+    println!(
+        "largest relative error of p*(s): {worst_ref:e} to PROBLEM.md's table, {worst_self:e} to \
+         p*(1) s"
+    );
     assert!(wrong.is_empty(), "{wrong:#?}");
 }
 
@@ -410,6 +417,145 @@ fn just_feasible_and_just_infeasible() {
                 other => panic!("{below}: the grasp cannot hold, got {other:?}"),
             }
         }
+    }
+}
+
+/// How far the unit direction `w` is from proving that no contact can push the object along
+/// `−w`: `Σ_i max(0, −d_i)` with `d_i` the least of `h_i'c_i / c_i1` over contact `i`'s friction
+/// cone, `h_i = W_iᵀ w` from the contact data (`h_it = d_t · (w_f + w_τ × p_i)` for the force
+/// directions `d = n, t1, t2`, `s n · w_τ` for the torsion). The minima are the dual cones of
+/// PROBLEM.md §1's constraints, worked out here: pyramid `h1 − μ/√2 (|h2| + |h3|)`, cone
+/// `h1 − μ ‖(h2, h3)‖`, soft-linear `h1 − max(μ ‖(h2, h3)‖, μ_t |h4|)` (the cone is
+/// `‖(c2, c3)‖ ≤ μ (c1 − |c4| / μ_t)`, linear in `|c4|` between its ends), elliptic
+/// `h1 − ‖(√μ h2, √μ h3, √μ_t h4)‖`.
+fn independent_dual_violation(grasp: &Grasp, w: &[f64; 6]) -> f64 {
+    let (wf, wt) = ([w[0], w[1], w[2]], [w[3], w[4], w[5]]);
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let mut violation = 0.0;
+    for ct in &grasp.contacts {
+        let arm = cross(wt, ct.position);
+        let lever = [wf[0] + arm[0], wf[1] + arm[1], wf[2] + arm[2]];
+        let h = [
+            dot(ct.normal, lever),
+            dot(ct.t1, lever),
+            dot(ct.t2, lever),
+            grasp.torsion_axis.sign() * dot(ct.normal, wt),
+        ];
+        let (mu, mt) = (ct.mu, ct.mu_t.unwrap_or(0.0));
+        let d = match grasp.model {
+            FrictionModel::PointPyramid => h[0] - mu / 2f64.sqrt() * (h[1].abs() + h[2].abs()),
+            FrictionModel::PointCone => h[0] - mu * h[1].hypot(h[2]),
+            FrictionModel::SoftLinear => h[0] - (mu * h[1].hypot(h[2])).max(mt * h[3].abs()),
+            FrictionModel::SoftElliptic => {
+                let v = [mu.sqrt() * h[1], mu.sqrt() * h[2], mt.sqrt() * h[3]];
+                h[0] - dot(v, v).sqrt()
+            }
+        };
+        violation += (-d).max(0.0);
+    }
+    violation
+}
+
+/// The load scaling of `grasp_model::solve` (`solve::load_scale`) must keep every answer
+/// right, not only optima without a margin:
+///
+/// * the floor grasp 1 % below its friction threshold (above) is infeasible at every scale of
+///   its load, and the reported direction `w` is checked here from the contact data
+///   ([`independent_dual_violation`]): `w'f_ext > 0` while every contact wrench has a
+///   nonnegative component along `w`, up to a violation that would need forces 1e5 times the
+///   load to matter (the direction itself is not unique and may differ between scales);
+/// * with no load and only the margin `ε`, the margin alone makes it infeasible (the forces
+///   must be 0 but `λ_min(P_i) ≥ ε > 0`), at every scale of `ε`;
+/// * the box grasp with PROBLEM.md §4's margin 0.05 (last column of its table), wrench and
+///   margin both scaled by `s`, has `p* = s p*(1)` (the constraints `P(c) ⪰ ε I` are a cone
+///   shifted by `ε`);
+/// * the same in millimetres at `s = 1e-6` (lengths do not enter the load's scale).
+#[test]
+fn load_scaling_keeps_certificates_and_margins_right() {
+    let settings = ipm::Settings::default();
+    let scales = [1e-9, 1e-6, 1e-3, 1.0, 1e3, 1e6];
+    let infeasible = |label: &str, grasp: &Grasp| match grasp_model::solve(grasp, &settings) {
+        Ok(GraspOutcome::Infeasible(inf)) => {
+            assert!(inf.certificate_residual <= grasp_model::certificate::CERTIFICATE_TOLERANCE);
+            println!("{label:<55} infeasible, w = {:.6?}", inf.wrench_direction);
+            inf
+        }
+        other => panic!("{label}: expected a verified infeasibility, got {other:?}"),
+    };
+    for model in FrictionModel::ALL {
+        let threshold = match model {
+            FrictionModel::PointPyramid => 0.5 * 2f64.sqrt(),
+            FrictionModel::PointCone | FrictionModel::SoftLinear => 0.5,
+            FrictionModel::SoftElliptic => 0.25,
+        };
+        let base = floor(model, threshold * 0.99);
+        for s in scales {
+            let mut g = base.clone();
+            g.wrench = base.wrench.map(|f| f * s);
+            let label = format!("{model}, floor, mu* - 1 %, load x {s:e}");
+            let inf = infeasible(&label, &g);
+            let w = inf.wrench_direction;
+            let load: f64 = w.iter().zip(&g.wrench).map(|(a, b)| a * b).sum();
+            assert!(
+                rel(inf.load, load) <= 1e-12,
+                "{label}: {} vs w'f_ext {load}",
+                inf.load
+            );
+            let needs = independent_dual_violation(&g, &w) / load * inf_norm(&g.wrench);
+            assert!(
+                load > 0.0 && needs <= 1e-5,
+                "{label}: w = {w:?} does not separate: w'f_ext = {load:e}, dual-cone violation \
+                 x |f_ext| / w'f_ext = {needs:e}"
+            );
+        }
+        if model.is_lp() {
+            continue;
+        }
+        for s in scales {
+            let mut g = base.clone();
+            g.wrench = [0.0; 6];
+            g.margin = 0.05 * s;
+            let label = format!("{model}, floor, no load, margin {:e}", g.margin);
+            let inf = infeasible(&label, &g);
+            assert!(
+                inf.load.abs() <= 1e-12 * s && inf.margin_bound > 0.0,
+                "{label}: {inf:?}"
+            );
+            assert!(
+                inf.description.starts_with("with the margin eps = "),
+                "{label}: {}",
+                inf.description
+            );
+        }
+    }
+    for (model, _, p2, with_margin) in REFERENCE_OPTIMA {
+        if let Some(p_margin) = with_margin {
+            for s in scales {
+                let grasp = reference::box_grasp(
+                    model,
+                    reference::EXAMPLE2_WRENCH.map(|x| x * s),
+                    reference::REFERENCE_MARGIN * s,
+                );
+                let label = format!("{model}, Example 2, margin 0.05, load x {s:e}");
+                expect_optimal(&label, &run(&label, &grasp), p_margin * s, 1e-7);
+            }
+        }
+        let s = 1e-6;
+        let mut mm = reference::box_grasp(model, reference::EXAMPLE2_WRENCH.map(|x| x * s), 0.0);
+        for c in &mut mm.contacts {
+            c.position = c.position.map(|x| x * 1000.0);
+            let unit = if model == FrictionModel::SoftElliptic {
+                1e6
+            } else {
+                1e3
+            };
+            c.mu_t = c.mu_t.map(|t| t * unit);
+        }
+        for t in &mut mm.wrench[3..] {
+            *t *= 1000.0;
+        }
+        let label = format!("{model}, Example 2 in millimetres, load x 1e-6");
+        expect_optimal(&label, &run(&label, &mm), p2 * s, 1e-7);
     }
 }
 
