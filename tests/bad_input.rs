@@ -279,6 +279,66 @@ const CASES: &[(&str, &str)] = &[
         "too-many-contacts.toml",
         "contacts = 1001: at most 1000 [[contact]] tables are allowed",
     ),
+    // Unknown keys, wrong types and non-finite numbers in the tables and fields the cases
+    // above do not reach ([defaults], [[uncertain]], margin, torsion_axis, the wrench itself).
+    (
+        "unknown-defaults-key.toml",
+        "unknown field `frction`, expected one of `friction`, `torsion`, `weight`",
+    ),
+    (
+        "unknown-uncertain-key.toml",
+        "unknown field `relativ`, expected one of `parameter`, `relative`, `absolute`, `interval`",
+    ),
+    (
+        "margin-is-string.toml",
+        "invalid type: string \"0.05\", expected f64",
+    ),
+    (
+        "torsion-axis-is-number.toml",
+        "TOML parse error at line 3, column 16",
+    ),
+    (
+        "uncertain-relative-is-string.toml",
+        "invalid type: string \"10%\", expected f64",
+    ),
+    (
+        "uncertain-parameter-is-number.toml",
+        "invalid type: integer `1`, expected a string",
+    ),
+    (
+        "wrench-is-array.toml",
+        "TOML parse error at line 3, column 11",
+    ),
+    (
+        "inf-margin.toml",
+        "margin = inf: must be a finite number >= 0",
+    ),
+    ("inf-torsion.toml", "contact 1: torsion = inf: must be > 0"),
+    (
+        "nan-weight.toml",
+        "contact 1: weight = NaN: must be a finite number >= 0",
+    ),
+    (
+        "uncertain-relative-inf.toml",
+        "uncertain 1: relative = inf: must be a finite number >= 0",
+    ),
+    (
+        "defaults-torsion-nan.toml",
+        "defaults: torsion = NaN: must be > 0",
+    ),
+    // Unknown parameters that look almost right, and a duplicate spelled another way.
+    (
+        "uncertain-normal-parameter.toml",
+        "uncertain 1: parameter = \"contact.1.normal.x\": expected contact.N.position.{x,y,z}",
+    ),
+    (
+        "uncertain-wrench-bad-axis.toml",
+        "uncertain 1: parameter = \"wrench.force.w\": the axis must be x, y or z, not \"w\"",
+    ),
+    (
+        "uncertain-duplicate-spelled-differently.toml",
+        "uncertain 2: parameter = \"contact.01.friction\": already made uncertain by uncertain 1",
+    ),
 ];
 
 fn dir() -> PathBuf {
