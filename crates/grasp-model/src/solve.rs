@@ -147,9 +147,13 @@ pub fn solve_with(
     let problem = build_problem(&unit, &red, formulation);
     let solution = ipm::solve(&problem, settings)?;
     if formulation == Formulation::Structured && solution.status == Status::PrimalInfeasible {
-        // Rare and not time-critical: the LMI formulation yields the certificate that
-        // `crate::certificate` turns into a wrench direction and verifies.
-        return solve_with(grasp, settings, Formulation::Reduced);
+        // Rare and not time-critical: an LMI formulation yields the certificate that
+        // `crate::certificate` turns into a wrench direction and verifies. The full-space
+        // one, in the same variables as the SOC problem: on the degenerate grasps of the
+        // fuzzer (several contacts at one point, μ = 0.001) it proves infeasibility in 10-20
+        // iterations where the reduced one runs to its iteration limit (`tests/stress.rs`),
+        // and `solve` would then try the reduced one again as its fallback.
+        return solve_with(grasp, settings, Formulation::FullSpace);
     }
     let outcome = interpret(&unit, &red, formulation, &solution, settings);
     scale_back(grasp, red.W(), sigma, outcome, settings)

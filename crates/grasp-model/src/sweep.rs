@@ -228,7 +228,7 @@ pub fn solve_chained(
         {
             // As in `crate::solve_with`: the SOC certificate is stated and verified through
             // the LMI formulation.
-            let outcome = crate::solve_with(grasp, settings, Formulation::Reduced);
+            let outcome = crate::solve_with(grasp, settings, Formulation::FullSpace);
             let again = match &outcome {
                 Ok(GraspOutcome::Optimal(o)) => o.iterations,
                 Ok(GraspOutcome::Infeasible(i)) => i.iterations,

@@ -826,3 +826,82 @@ fn fuzz_lp_reduced_is_optimal_or_fails() {
         other => panic!("solve: {:?}", other.map(|_| ())),
     }
 }
+
+/// Found by the `grasp` fuzz target in its run on 9e949d0 (fuzz/README.md): three inputs that
+/// ran over the 5 s limit, `timeout-21d8abae…`, `timeout-971ffbc5…` and `timeout-9bdfcd47…`,
+/// all soft-linear grasps with several contacts at one point, `μ = 0.001`, `μ_t ≈ 1e-7` and a
+/// load of 1e-3. This is 9bdfcd47 decoded (positions, normals, coefficients as the target
+/// builds them) with the contacts that do not matter dropped: the two coincident contacts'
+/// normal points along the force, but the torque `≈ 1.8e-6` needs torsion `|c4| ≤ μ_t c1`
+/// they cannot give. Clarabel (tests/common/clarabel_ref.rs, 1e-10) and our full-space
+/// formulation (14 iterations) prove it infeasible. The reduced formulation runs to its
+/// 200-iteration limit, and the structured one, which `solve` picks, detects infeasibility
+/// but had its certificate re-derived through the reduced formulation: `grasp solve` said
+/// "did not converge" (exit 3) after 2 x 200 reduced iterations (its fallback was the reduced
+/// formulation again), 0.2 s in a release build and over 5 s instrumented on a loaded
+/// machine. The structured certificate now goes through the full-space formulation.
+const FUZZ_9BDFCD47: &str = r#"
+model = "soft-linear"
+torsion_axis = "inward"
+
+[wrench]
+force = [-0.0010000000000000002, -0.0010000000000000002, -0.0010000000000000002]
+torque = [-1.0550055623058777e-06, -1.0550055623058777e-06, -1.0550055623058777e-06]
+
+[[contact]]
+position = [-0.0008984007845518287, -0.0003502840624126587, -0.0010508843839439287]
+normal = [0.5908508740147149, -0.5443278986213225, -0.5954849985167912]
+friction = 0.0010000000000000002
+torsion = 1.0550055623058782e-07
+weight = 0.0
+
+[[contact]]
+position = [-0.0010550055623058773, -0.0010550055623058773, -0.0010550055623058773]
+normal = [-0.5773502691896258, -0.5773502691896258, -0.5773502691896258]
+friction = 0.0010000000000000002
+torsion = 1.0550055623058782e-07
+weight = 0.0
+
+[[contact]]
+position = [-0.0010550055623058773, -0.0010550055623058773, -0.0010550055623058773]
+normal = [-0.5773502691896258, -0.5773502691896258, -0.5773502691896258]
+friction = 0.0010000000000000002
+torsion = 1.0550055623058782e-07
+weight = 0.0
+"#;
+
+#[test]
+fn fuzz_degenerate_soft_grasp_is_proved_infeasible() {
+    let spec = grasp_model::parse_spec(FUZZ_9BDFCD47).unwrap();
+    let g = Grasp::from_spec(&spec).unwrap();
+    let r = clarabel_ref::solve(&g, 1e-10);
+    assert!(r.infeasible(), "Clarabel: {:?}", r.status);
+    let settings = ipm::Settings::default();
+    let proved = |label: &str, outcome| match outcome {
+        Ok(GraspOutcome::Infeasible(inf)) => {
+            let w = inf.wrench_direction;
+            let load: f64 = w.iter().zip(&g.wrench).map(|(a, b)| a * b).sum();
+            let needs = independent_dual_violation(&g, &w) / load * inf_norm(&g.wrench);
+            assert!(
+                load > 0.0 && needs <= 1e-5,
+                "{label}: w = {w:?} does not separate ({load:e}, {needs:e})"
+            );
+        }
+        other => panic!("{label}: expected a verified infeasibility, got {other:?}"),
+    };
+    proved(
+        "full-space",
+        solve_with(&g, &settings, Formulation::FullSpace),
+    );
+    proved(
+        "structured",
+        solve_with(&g, &settings, Formulation::Structured),
+    );
+    proved("solve", grasp_model::solve(&g, &settings));
+    // The reduced formulation alone may still fail, but only clearly.
+    match solve_with(&g, &settings, Formulation::Reduced) {
+        Ok(GraspOutcome::Infeasible(_)) => {}
+        Err(e) if e.is_solver_failure() => eprintln!("reduced: {e}"),
+        other => panic!("reduced: {other:?}"),
+    }
+}
