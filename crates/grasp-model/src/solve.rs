@@ -150,7 +150,7 @@ pub fn solve_with(
         // Rare and not time-critical: an LMI formulation yields the certificate that
         // `crate::certificate` turns into a wrench direction and verifies. The full-space
         // one, in the same variables as the SOC problem: on the degenerate grasps of the
-        // fuzzer (several contacts at one point, μ = 0.001) it proves infeasibility in 10-20
+        // fuzzer (several contacts at one point, μ = 0.001) it proves infeasibility in 4-14
         // iterations where the reduced one runs to its iteration limit (`tests/stress.rs`),
         // and `solve` would then try the reduced one again as its fallback.
         return solve_with(grasp, settings, Formulation::FullSpace);

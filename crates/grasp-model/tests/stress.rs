@@ -831,10 +831,10 @@ fn fuzz_lp_reduced_is_optimal_or_fails() {
 /// ran over the 5 s limit, `timeout-21d8abae…`, `timeout-971ffbc5…` and `timeout-9bdfcd47…`,
 /// all soft-linear grasps with several contacts at one point, `μ = 0.001`, `μ_t ≈ 1e-7` and a
 /// load of 1e-3. This is 9bdfcd47 decoded (positions, normals, coefficients as the target
-/// builds them) with the contacts that do not matter dropped: the two coincident contacts'
-/// normal points along the force, but the torque `≈ 1.8e-6` needs torsion `|c4| ≤ μ_t c1`
-/// they cannot give. Clarabel (tests/common/clarabel_ref.rs, 1e-10) and our full-space
-/// formulation (14 iterations) prove it infeasible. The reduced formulation runs to its
+/// builds them) with the contacts that do not matter dropped. The contacts must supply the net
+/// force `1e-3 (1, 1, 1)`, but every normal has a negative component along `(1, 1, 1)` (−0.32
+/// and −1 per unit length) and `μ = 0.001` leaves almost no tangential force. Clarabel (tests/common/clarabel_ref.rs, 1e-10) and our full-space
+/// formulation (4 iterations) prove it infeasible. The reduced formulation runs to its
 /// 200-iteration limit, and the structured one, which `solve` picks, detects infeasibility
 /// but had its certificate re-derived through the reduced formulation: `grasp solve` said
 /// "did not converge" (exit 3) after 2 x 200 reduced iterations (its fallback was the reduced
