@@ -57,9 +57,10 @@ pub struct Info {
     pub gap_abs: f64,
     /// `|primal − dual| / max(1, min(|primal|, |dual|))`.
     pub gap_rel: f64,
-    /// `‖A x + s − b‖∞ / (1 + ‖b‖∞)`.
+    /// `‖A x + s − b‖∞ / (1 + ‖b‖∞ + ‖A x‖∞ + ‖s‖∞)` (at `τ = 1`; relative to the terms
+    /// that cancel in it, docs/ipm.md §6).
     pub primal_residual: f64,
-    /// `‖A'z + q‖∞ / (1 + ‖q‖∞)`.
+    /// `‖A'z + q‖∞ / (1 + ‖q‖∞ + ‖A'z‖∞)` (at `τ = 1`).
     pub dual_residual: f64,
     /// Final complementarity measure μ.
     pub mu: f64,
