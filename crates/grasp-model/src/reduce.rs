@@ -58,7 +58,8 @@ impl GraspSvd {
         Self::compute(grasp, true)
     }
 
-    /// [`GraspSvd::new`] without the null space: `V` is `n × min(6, n)`. Enough for the rank,
+    /// [`GraspSvd::new`] without the null space of `W`: `V` is `n × 6` (the full SVD when
+    /// `n < 6`). Enough for the rank,
     /// `W⁺` and the deficiency; the full `V` costs `O(n²)` memory and more than the rest of a
     /// full-space solve at m = 64 (measured with callgrind, docs/performance.md).
     pub fn thin(grasp: &Grasp) -> Result<GraspSvd, GraspError> {
@@ -67,6 +68,9 @@ impl GraspSvd {
 
     fn compute(grasp: &Grasp, full: bool) -> Result<GraspSvd, GraspError> {
         let W = crate::matrix::grasp_matrix(grasp);
+        // With fewer than 6 force components the thin `U` has only `n` columns and the left
+        // null space that [`GraspSvd::deficiency`] names would be missing.
+        let full = full || W.ncols() < 6;
         let err = |e| GraspError::LinearAlgebra(format!("SVD of W: {e:?}"));
         let (U, sigma, V) = if full {
             let svd = W.svd().map_err(err)?;

@@ -909,3 +909,26 @@ fn fuzz_degenerate_soft_grasp_is_proved_infeasible() {
         other => panic!("reduced: {other:?}"),
     }
 }
+
+/// Found by the `spec` fuzz target on the final code of session 2 (`crash-8aedc439…`, a
+/// one-contact point-cone spec): the full-space and structured formulations use the thin SVD
+/// of `W`, whose `U` has only `n = 3` columns here, and naming the rank deficiency read
+/// columns 3..6 of it (a panic). Every formulation must report the deficiency.
+#[test]
+fn fewer_than_six_components_are_rank_deficient_in_every_formulation() {
+    let g = Grasp::builder(FrictionModel::PointCone)
+        .wrench([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
+        .contact(Contact::new([-1.03, 0.0, 0.0], [-1.0, 0.0, 0.0], 0.5))
+        .build()
+        .unwrap();
+    for f in [
+        Formulation::Reduced,
+        Formulation::FullSpace,
+        Formulation::Structured,
+    ] {
+        match solve_with(&g, &ipm::Settings::default(), f) {
+            Err(GraspError::RankDeficient { rank, .. }) => assert_eq!(rank, 3, "{f:?}"),
+            other => panic!("{f:?}: {:?}", other.map(|_| ())),
+        }
+    }
+}
