@@ -241,23 +241,29 @@ fn wrench_beyond_1e6_fails_only_clearly() {
 /// area in the elliptic one (`c4²/μ_t` with `μ_t` unsquared, PROBLEM.md §1), x 1e6. The same
 /// normal and tangential forces balance it, the torsional moments c4 come out x 1000, `p*` and
 /// the status do not change (PROBLEM.md §4's table for the metre values).
+/// The grasp with lengths in millimetres: positions and torques x 1000, the soft fingers' `μ_t`
+/// x 1000 (linear model, a length) or x 1e6 (elliptic, an area).
+fn to_millimetres(g: &mut Grasp) {
+    let unit = if g.model == FrictionModel::SoftElliptic {
+        1e6
+    } else {
+        1e3
+    };
+    for c in &mut g.contacts {
+        c.position = c.position.map(|x| x * 1000.0);
+        c.mu_t = c.mu_t.map(|t| t * unit);
+    }
+    for t in &mut g.wrench[3..] {
+        *t *= 1000.0;
+    }
+}
+
 #[test]
 fn millimetres_and_metres_give_the_same_forces() {
     for (model, _, p2, _) in REFERENCE_OPTIMA {
         let metres = reference::box_grasp(model, reference::EXAMPLE2_WRENCH, 0.0);
         let mut mm = metres.clone();
-        for c in &mut mm.contacts {
-            c.position = c.position.map(|x| x * 1000.0);
-            let unit = if model == FrictionModel::SoftElliptic {
-                1e6
-            } else {
-                1e3
-            };
-            c.mu_t = c.mu_t.map(|t| t * unit);
-        }
-        for t in &mut mm.wrench[3..] {
-            *t *= 1000.0;
-        }
+        to_millimetres(&mut mm);
         let a = run(&format!("{model}, metres"), &metres);
         let b = run(&format!("{model}, millimetres"), &mm);
         expect_optimal(&format!("{model} m"), &a, p2, 1e-7);
@@ -542,18 +548,7 @@ fn load_scaling_keeps_certificates_and_margins_right() {
         }
         let s = 1e-6;
         let mut mm = reference::box_grasp(model, reference::EXAMPLE2_WRENCH.map(|x| x * s), 0.0);
-        for c in &mut mm.contacts {
-            c.position = c.position.map(|x| x * 1000.0);
-            let unit = if model == FrictionModel::SoftElliptic {
-                1e6
-            } else {
-                1e3
-            };
-            c.mu_t = c.mu_t.map(|t| t * unit);
-        }
-        for t in &mut mm.wrench[3..] {
-            *t *= 1000.0;
-        }
+        to_millimetres(&mut mm);
         let label = format!("{model}, Example 2 in millimetres, load x 1e-6");
         expect_optimal(&label, &run(&label, &mm), p2 * s, 1e-7);
     }
