@@ -622,6 +622,17 @@ fn fuzz_grasp_35ef2e3c() -> Grasp {
         .unwrap()
 }
 
+/// Clarabel at tolerance `tol` solves `g` and gets the reference `p` to 1e-9 (the reference
+/// values below came from it).
+fn clarabel_confirms(g: &Grasp, tol: f64, p: f64) {
+    let r = clarabel_ref::solve(g, tol);
+    assert!(
+        r.solved() && rel(r.objective, p) <= 1e-9,
+        "Clarabel: {}",
+        r.objective
+    );
+}
+
 /// Clarabel at 1e-10 (tests/common/clarabel_ref.rs): p* = 1172.926932733, equilibrium
 /// residual 1.9e-11. The full-space and structured formulations agree with it.
 const FUZZ_35EF2E3C_P: f64 = 1172.926932733265;
@@ -629,12 +640,7 @@ const FUZZ_35EF2E3C_P: f64 = 1172.926932733265;
 #[test]
 fn fuzz_grasp_full_space_and_structured_match_clarabel() {
     let g = fuzz_grasp_35ef2e3c();
-    let r = clarabel_ref::solve(&g, 1e-10);
-    assert!(
-        r.solved() && rel(r.objective, FUZZ_35EF2E3C_P) <= 1e-9,
-        "{}",
-        r.objective
-    );
+    clarabel_confirms(&g, 1e-10, FUZZ_35EF2E3C_P);
     for f in [Formulation::FullSpace, Formulation::Structured] {
         match solve_with(&g, &ipm::Settings::default(), f) {
             Ok(GraspOutcome::Optimal(s)) => {
@@ -773,12 +779,7 @@ const FUZZ_5B25E86F_P: f64 = 42973077.570606455;
 #[test]
 fn fuzz_lp_full_space_matches_clarabel() {
     let g = fuzz_grasp_5b25e86f();
-    let r = clarabel_ref::solve(&g, 1e-12);
-    assert!(
-        r.solved() && rel(r.objective, FUZZ_5B25E86F_P) <= 1e-9,
-        "{}",
-        r.objective
-    );
+    clarabel_confirms(&g, 1e-12, FUZZ_5B25E86F_P);
     match solve_with(&g, &ipm::Settings::default(), Formulation::FullSpace) {
         Ok(GraspOutcome::Optimal(s)) => assert!(
             rel(s.objective, FUZZ_5B25E86F_P) <= 1e-8,
