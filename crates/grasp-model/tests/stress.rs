@@ -622,6 +622,21 @@ fn fuzz_grasp_35ef2e3c() -> Grasp {
         .unwrap()
 }
 
+/// An answer that is either optimal with `p*` within 1e-7 of `p` or a solver failure (said on
+/// stderr): never a wrong optimum, never an infeasibility claim.
+fn right_or_failure(label: &str, outcome: Result<GraspOutcome, GraspError>, p: f64) {
+    match outcome {
+        Ok(GraspOutcome::Optimal(s)) => assert!(
+            rel(s.objective, p) <= 1e-7,
+            "{label}: reported optimal p* = {} ({:?}), optimum {p}",
+            s.objective,
+            s.status
+        ),
+        Err(e) if e.is_solver_failure() => eprintln!("{label}: {e}"),
+        other => panic!("{label}: {:?}", other.map(|_| ())),
+    }
+}
+
 /// Clarabel at tolerance `tol` solves `g` and gets the reference `p` to 1e-9 (the reference
 /// values below came from it).
 fn clarabel_confirms(g: &Grasp, tol: f64, p: f64) {
@@ -642,17 +657,12 @@ fn fuzz_grasp_full_space_and_structured_match_clarabel() {
     let g = fuzz_grasp_35ef2e3c();
     clarabel_confirms(&g, 1e-10, FUZZ_35EF2E3C_P);
     for f in [Formulation::FullSpace, Formulation::Structured] {
-        match solve_with(&g, &ipm::Settings::default(), f) {
-            Ok(GraspOutcome::Optimal(s)) => {
-                assert!(
-                    rel(s.objective, FUZZ_35EF2E3C_P) <= 1e-7,
-                    "{f:?}: p* = {}",
-                    s.objective
-                )
-            }
-            Err(e) if e.is_solver_failure() => eprintln!("{f:?}: {e}"),
-            other => panic!("{f:?}: {:?}", other.map(|_| ())),
-        }
+        let label = format!("{f:?}");
+        right_or_failure(
+            &label,
+            solve_with(&g, &ipm::Settings::default(), f),
+            FUZZ_35EF2E3C_P,
+        );
     }
 }
 
@@ -668,16 +678,11 @@ fn fuzz_grasp_full_space_and_structured_match_clarabel() {
 #[test]
 fn fuzz_grasp_reduced_is_optimal_or_fails() {
     let g = fuzz_grasp_35ef2e3c();
-    match solve_with(&g, &ipm::Settings::default(), Formulation::Reduced) {
-        Ok(GraspOutcome::Optimal(s)) => assert!(
-            rel(s.objective, FUZZ_35EF2E3C_P) <= 1e-7,
-            "reported optimal p* = {} ({:?}), optimum {FUZZ_35EF2E3C_P}",
-            s.objective,
-            s.status
-        ),
-        Err(e) if e.is_solver_failure() => eprintln!("reduced: {e}"),
-        other => panic!("{:?}", other.map(|_| ())),
-    }
+    right_or_failure(
+        "reduced",
+        solve_with(&g, &ipm::Settings::default(), Formulation::Reduced),
+        FUZZ_35EF2E3C_P,
+    );
     // `solve` (structured, then reduced): at the default tolerance every formulation stalls
     // at a relative gap near 1e-7 on this grasp (forces 2e5 times the load), above the 10x
     // tolerance an answer must meet, and says so; an answer, when there is one, is right.
@@ -805,16 +810,12 @@ fn fuzz_lp_full_space_matches_clarabel() {
 fn fuzz_lp_reduced_is_optimal_or_fails() {
     let g = fuzz_grasp_5b25e86f();
     for f in [Formulation::Reduced, Formulation::auto(&g)] {
-        match solve_with(&g, &ipm::Settings::default(), f) {
-            Ok(GraspOutcome::Optimal(s)) => assert!(
-                rel(s.objective, FUZZ_5B25E86F_P) <= 1e-7,
-                "{f:?}: reported optimal p* = {} ({:?}), optimum {FUZZ_5B25E86F_P}",
-                s.objective,
-                s.status
-            ),
-            Err(e) if e.is_solver_failure() => eprintln!("{f:?}: {e}"),
-            other => panic!("{f:?}: {:?}", other.map(|_| ())),
-        }
+        let label = format!("{f:?}");
+        right_or_failure(
+            &label,
+            solve_with(&g, &ipm::Settings::default(), f),
+            FUZZ_5B25E86F_P,
+        );
     }
     match grasp_model::solve(&g, &ipm::Settings::default()) {
         Ok(GraspOutcome::Optimal(s)) => assert!(
