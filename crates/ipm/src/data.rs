@@ -3,7 +3,6 @@
 //! entries for products, and per-block views for the Schur complement.
 
 use crate::problem::{ConeKind, ConicProblem};
-use std::collections::BTreeMap;
 
 /// One nonzero of `A` in the flat layout. A PSD off-diagonal coefficient sits at two flat
 /// positions (`i` and its mirror `j`); on the diagonal and in vector blocks `i == j`.
@@ -73,15 +72,28 @@ pub(crate) struct Data {
 impl Data {
     pub fn new(p: &ConicProblem) -> Data {
         let mut blocks = Vec::with_capacity(p.blocks.len());
-        let mut entries = Vec::new();
-        let mut b = Vec::new();
+        let mut entries = Vec::with_capacity(p.blocks.iter().map(|b| b.a.len()).sum());
+        let mut b = Vec::with_capacity(p.blocks.iter().map(|b| b.b.len()).sum());
         let (mut off, mut m_eq, mut degree) = (0, 0, 0);
         for blk in &p.blocks {
             let d = blk.dim;
-            // Sum repeated positions first, so the flat entries are unique.
-            let mut summed: BTreeMap<(usize, usize, usize), f64> = BTreeMap::new();
-            for e in &blk.a {
-                *summed.entry((e.var, e.row, e.col)).or_insert(0.0) += e.val;
+            // Sort by (var, col, row) and sum repeated positions, so the flat entries are
+            // unique (a sort of a short list, not a map: this runs once per solve; the grasp
+            // problems and `push_lmi` already come in this order).
+            let mut summed: Vec<((usize, usize, usize), f64)> = blk
+                .a
+                .iter()
+                .map(|e| ((e.var, e.col, e.row), e.val))
+                .collect();
+            if !summed.is_sorted_by(|a, b| a.0 < b.0) {
+                summed.sort_by_key(|e| e.0);
+                summed.dedup_by(|later, kept| {
+                    let same = later.0 == kept.0;
+                    if same {
+                        kept.1 += later.1;
+                    }
+                    same
+                });
             }
             let mut info = BlockInfo {
                 kind: blk.kind,
@@ -93,8 +105,13 @@ impl Data {
             };
             match blk.kind {
                 ConeKind::Zero | ConeKind::NonNeg | ConeKind::Soc => {
-                    info.rows = vec![Vec::new(); d];
-                    for (&(var, row, _), &val) in &summed {
+                    // Each row's entries, allocated at their final size.
+                    let mut count = vec![0usize; d];
+                    for &((_, _, row), _) in &summed {
+                        count[row] += 1;
+                    }
+                    info.rows = count.into_iter().map(Vec::with_capacity).collect();
+                    for &((var, _, row), val) in &summed {
                         if val != 0.0 {
                             info.rows[row].push((var, val));
                             entries.push(FlatEntry {
@@ -117,7 +134,7 @@ impl Data {
                     }
                 }
                 ConeKind::Psd => {
-                    for (&(var, r, c), &val) in &summed {
+                    for &((var, c, r), val) in &summed {
                         if val == 0.0 {
                             continue;
                         }
@@ -158,12 +175,21 @@ impl Data {
             a
         });
         let fits = off <= u32::MAX as usize && p.n <= u32::MAX as usize;
-        let (single, entries): (Vec<FlatEntry>, Vec<FlatEntry>) =
-            entries.into_iter().partition(|e| fits && e.i == e.j);
-        let single = single
-            .into_iter()
-            .map(|e| (e.i as u32, e.var as u32, e.val))
-            .collect();
+        let n_single = if fits {
+            entries.iter().filter(|e| e.i == e.j).count()
+        } else {
+            0
+        };
+        let mut single = Vec::with_capacity(n_single);
+        if n_single > 0 {
+            entries.retain(|e| {
+                let one = e.i == e.j;
+                if one {
+                    single.push((e.i as u32, e.var as u32, e.val));
+                }
+                !one
+            });
+        }
         Data {
             n: p.n,
             q: p.q.clone(),
