@@ -52,6 +52,94 @@ pub struct GraspSvd {
     pub tolerance: f64,
 }
 
+/// The SVD of a wide `6 × n` matrix (`n ≥ 6`) through its QR factorisation: Householder
+/// `Wᵀ = Q R` (`Q` is `n × n`, `R` is `6 × 6` upper triangular), the one-sided Jacobi SVD of
+/// the small `Rᵀ = U_R Σ V_Rᵀ`, and then `W = Rᵀ Q₁ᵀ = U_R Σ (Q₁ V_R)ᵀ`: `U = U_R` and
+/// `V = Q [V_R 0; 0 I]` (its last `n − 6` columns, the null space of `W`, are those of `Q`).
+/// About 5 k flops for the thesis' 6 × 12 `W` where faer's general SVD (bidiagonalisation,
+/// implicit QR) costs ten times as many instructions (callgrind, docs/performance.md).
+/// `full = false` forms only `V`'s first 6 columns. `None` when `n < 6`, when `R` is
+/// singular or the sweeps do not converge; singular values sorted nonincreasing.
+fn wide_svd(W: &Mat<f64>, full: bool) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> {
+    const K: usize = 6;
+    let n = W.ncols();
+    if W.nrows() != K || n < K {
+        return None;
+    }
+    // a = Wᵀ, column-major n × 6; reflector k (I − β v vᵀ) kept in a's column k below the
+    // diagonal with v_k = 1 implied, R on and above it.
+    let mut a: Vec<f64> = (0..K)
+        .flat_map(|k| (0..n).map(move |i| (k, i)))
+        .map(|(k, i)| W[(k, i)])
+        .collect();
+    let mut beta = [0.0; K];
+    for k in 0..K {
+        let col = &a[k * n + k..(k + 1) * n];
+        let norm = col.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            return None;
+        }
+        let x0 = col[0];
+        let alpha = if x0 > 0.0 { -norm } else { norm };
+        let v0 = x0 - alpha;
+        // v = (x − α e₁) / v0, so that v₀ = 1; β = 2 / vᵀv = −v0 / α.
+        for x in &mut a[k * n + k + 1..(k + 1) * n] {
+            *x /= v0;
+        }
+        a[k * n + k] = alpha;
+        beta[k] = -v0 / alpha;
+        for j in k + 1..K {
+            let (vk, aj) = {
+                let (left, right) = a.split_at_mut(j * n);
+                (&left[k * n + k + 1..(k + 1) * n], &mut right[k..n])
+            };
+            let t = beta[k] * (aj[0] + vk.iter().zip(&aj[1..]).map(|(v, x)| v * x).sum::<f64>());
+            aj[0] -= t;
+            for (x, v) in aj[1..].iter_mut().zip(vk) {
+                *x -= t * v;
+            }
+        }
+    }
+    // B = Rᵀ (lower triangular), its SVD B = U_R Σ V_Rᵀ.
+    let mut b = [0.0; K * K];
+    for j in 0..K {
+        for i in j..K {
+            b[i + j * K] = a[j + i * n];
+        }
+    }
+    let (mut vr, mut sig) = ([0.0; K * K], [0.0; K]);
+    if !ipm::svd_jacobi(&mut b, &mut vr, &mut sig, K) {
+        return None;
+    }
+    let mut order: [usize; K] = std::array::from_fn(|i| i);
+    order.sort_by(|&x, &y| sig[y].total_cmp(&sig[x]));
+    let U = Mat::from_fn(K, K, |r, c| b[r + order[c] * K]);
+    let sigma: Vec<f64> = order.iter().map(|&c| sig[c]).collect();
+    // V = H₀ H₁ … H₅ [V_R 0; 0 I].
+    let cols = if full { n } else { K };
+    let mut V = Mat::from_fn(n, cols, |r, c| match (r < K, c < K) {
+        (true, true) => vr[r + order[c] * K],
+        (false, false) => f64::from(r == c),
+        _ => 0.0,
+    });
+    for k in (0..K).rev() {
+        let vk = &a[k * n + k + 1..(k + 1) * n];
+        for c in 0..cols {
+            let col = V
+                .col_mut(c)
+                .try_as_col_major_mut()
+                .expect("contiguous column");
+            let x = &mut col.as_slice_mut()[k..n];
+            let t = beta[k] * (x[0] + vk.iter().zip(&x[1..]).map(|(v, y)| v * y).sum::<f64>());
+            x[0] -= t;
+            for (y, v) in x[1..].iter_mut().zip(vk) {
+                *y -= t * v;
+            }
+        }
+    }
+    Some((U, sigma, V))
+}
+
 impl GraspSvd {
     /// Forms `W` ([`crate::matrix::grasp_matrix`]) and its SVD.
     pub fn new(grasp: &Grasp) -> Result<GraspSvd, GraspError> {
@@ -72,6 +160,21 @@ impl GraspSvd {
         // null space that [`GraspSvd::deficiency`] names would be missing.
         let full = full || W.ncols() < 6;
         let err = |e| GraspError::LinearAlgebra(format!("SVD of W: {e:?}"));
+        if let Some((U, sigma, V)) = wide_svd(&W, full) {
+            let tolerance = rank_tolerance(sigma[0], W.ncols());
+            if sigma[5] > tolerance {
+                return Ok(GraspSvd {
+                    U,
+                    V,
+                    W,
+                    sigma,
+                    rank: 6,
+                    tolerance,
+                });
+            }
+        }
+        // Rank-deficient (or the Jacobi sweeps failed): faer's SVD, whose `U` also names the
+        // directions the grasp cannot resist.
         let (U, sigma, V) = if full {
             let svd = W.svd().map_err(err)?;
             let sigma: Vec<f64> = svd.S().column_vector().iter().copied().collect();
@@ -371,8 +474,8 @@ impl Reduction {
                 .map(|r| (0..n).map(|i| A[(r, i)] * self.c0[i]).sum())
                 .collect();
             let mut a = Vec::new();
-            for r in 0..G.nrows() {
-                for j in 0..k {
+            for j in 0..k {
+                for r in 0..G.nrows() {
                     if G[(r, j)] != 0.0 {
                         a.push(Entry {
                             row: r,
@@ -434,8 +537,8 @@ pub fn full_space_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
     let n = grasp.components();
     let mut problem = ConicProblem::new(grasp.objective_vector());
     let mut a = Vec::new();
-    for r in 0..6 {
-        for j in 0..n {
+    for j in 0..n {
+        for r in 0..6 {
             if W[(r, j)] != 0.0 {
                 a.push(Entry {
                     row: r,
@@ -455,8 +558,8 @@ pub fn full_space_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
     if grasp.model.is_lp() {
         let A = pyramid_matrix(grasp);
         let mut a = Vec::new();
-        for r in 0..A.nrows() {
-            for j in 0..n {
+        for j in 0..n {
+            for r in 0..A.nrows() {
                 if A[(r, j)] != 0.0 {
                     a.push(Entry {
                         row: r,
@@ -513,4 +616,57 @@ pub fn full_space_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
         });
     }
     problem
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The QR + Jacobi SVD against faer's SVD on wide matrices of the grasp shapes (6 × 12,
+    /// 6 × 16, 6 × 7, 6 × 48, a badly scaled one): the same singular values, `U Σ Vᵀ = W`,
+    /// orthonormal `U` and `V`, and `W V_η = 0`.
+    #[test]
+    fn wide_svd_is_an_svd() {
+        let mut seed = 12345u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for (n, row_scale) in [(12, 1.0), (16, 1.0), (7, 1.0), (48, 1.0), (12, 1e-3)] {
+            let W = Mat::from_fn(6, n, |r, _| rnd() * if r >= 3 { row_scale } else { 1.0 });
+            for full in [true, false] {
+                let (U, sigma, V) = wide_svd(&W, full).expect("full-rank W");
+                assert_eq!(V.ncols(), if full { n } else { 6 });
+                let reference = W.svd().unwrap();
+                for (k, s) in sigma.iter().enumerate() {
+                    let r = reference.S().column_vector()[k];
+                    assert!((s - r).abs() <= 1e-13 * sigma[0], "sigma {k}: {s} vs {r}");
+                }
+                let S = Mat::from_fn(6, 6, |r, c| if r == c { sigma[r] } else { 0.0 });
+                let back = &U * &S * V.subcols(0, 6).transpose();
+                let err = (&back - &W).norm_max();
+                assert!(err <= 1e-14 * sigma[0] * n as f64, "U S V' − W: {err}");
+                let eye = |k: usize| Mat::<f64>::identity(k, k);
+                assert!((U.transpose() * &U - eye(6)).norm_max() <= 1e-14);
+                assert!((V.transpose() * &V - eye(V.ncols())).norm_max() <= 1e-14 * n as f64);
+                if full {
+                    let null = (&W * V.subcols(6, n - 6)).norm_max();
+                    assert!(null <= 1e-14 * sigma[0] * n as f64, "W V_eta: {null}");
+                }
+            }
+        }
+    }
+
+    /// Rank-deficient or too narrow: no fast SVD, the caller falls back to faer's.
+    #[test]
+    fn wide_svd_declines_singular_and_narrow_matrices() {
+        let mut W = Mat::from_fn(6, 12, |r, c| ((r * 7 + c * 3) % 5) as f64 - 2.0);
+        for c in 0..12 {
+            W[(5, c)] = 0.0;
+        }
+        assert!(wide_svd(&W, true).is_none());
+        assert!(wide_svd(&Mat::from_fn(6, 5, |r, c| (r + c) as f64), true).is_none());
+    }
 }

@@ -167,8 +167,9 @@ fn ldlt_solve_fixed<const N: usize>(f: &[f64], x: &mut [f64]) {
 /// orthogonalise the columns of `b`, which becomes `U diag(σ)`; `v` accumulates them. High
 /// relative accuracy for tiny singular values, which the NT scaling of a block near its apex
 /// needs. On return `b` holds `U`, `sigma` the singular values (unsorted). Returns false if
-/// a singular value is zero or the sweeps did not converge.
-pub(crate) fn svd_jacobi(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) -> bool {
+/// a singular value is zero or the sweeps did not converge. Public for the 6 × 6 SVD that
+/// `grasp-model` reduces the grasp matrix to (one kernel, not two).
+pub fn svd_jacobi(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) -> bool {
     v.fill(0.0);
     for i in 0..n {
         v[i + i * n] = 1.0;
