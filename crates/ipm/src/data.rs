@@ -235,7 +235,7 @@ impl Data {
         if let Some(a) = &self.dense {
             let z = &z[..self.len];
             for (o, col) in out[..self.n].iter_mut().zip(a.chunks_exact(self.len)) {
-                *o = col.iter().zip(z).map(|(v, zi)| v * zi).sum();
+                *o = dot(col, z);
             }
             return;
         }
@@ -250,8 +250,25 @@ impl Data {
     }
 }
 
+/// `aᵀb` over the shorter of the two, in four interleaved partial sums: the compiler can then
+/// vectorise the loop (one running sum is a chain it must keep in order).
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
 pub(crate) fn norm_inf(a: &[f64]) -> f64 {

@@ -117,10 +117,16 @@ pub(crate) fn ldlt(
 /// Solves `L D Lᵀ x = b` in place with the factor of [`ldlt`].
 pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
     // The per-contact blocks of the separable method are 3 × 3 or 4 × 4 and solved many
-    // times per iteration: fixed sizes let the compiler unroll and drop the bounds checks.
+    // times per iteration, the thesis' reduced problems are of order 6 and 10: fixed sizes
+    // let the compiler unroll and drop the bounds checks (6 × 6: 800 → 200 instructions).
     match n {
         3 => return ldlt_solve_fixed::<3>(f, x),
         4 => return ldlt_solve_fixed::<4>(f, x),
+        5 => return ldlt_solve_fixed::<5>(f, x),
+        6 => return ldlt_solve_fixed::<6>(f, x),
+        7 => return ldlt_solve_fixed::<7>(f, x),
+        8 => return ldlt_solve_fixed::<8>(f, x),
+        10 => return ldlt_solve_fixed::<10>(f, x),
         _ => {}
     }
     for j in 0..n {

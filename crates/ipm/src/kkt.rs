@@ -30,7 +30,7 @@
 
 use crate::ConeKind;
 use crate::cones::Scaling;
-use crate::data::{Data, norm_inf};
+use crate::data::{Data, dot, norm_inf};
 use crate::dense;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt;
@@ -296,16 +296,19 @@ impl Kkt {
     }
 
     /// Adds the cone blocks' contributions to `M`; `put(i, j, v)` adds `v` at `M_ij`.
+    /// `skip_nonneg`: the NonNeg blocks are left to [`Kkt::accumulate_nonneg_dense`].
     fn accumulate_m(
         data: &Data,
         scalings: &[Scaling],
         bufs: (&mut [f64], &mut [f64], &mut [f64]),
+        skip_nonneg: bool,
         mut put: impl FnMut(usize, usize, f64),
     ) {
         let (T, Aj, QA) = bufs;
         for (blk, sc) in data.blocks.iter().zip(scalings) {
             match blk.kind {
                 ConeKind::Zero => {}
+                ConeKind::NonNeg if skip_nonneg => {}
                 ConeKind::NonNeg => {
                     for (i, row) in blk.rows.iter().enumerate() {
                         let h = 1.0 / sc.w2(i);
@@ -405,6 +408,42 @@ impl Kkt {
         }
     }
 
+    /// `K += A_kᵀ W_k^{-2} A_k` for the NonNeg blocks from the dense column-major `A`
+    /// (`len × n`) into the `dim × dim` matrix `K` (both triangles): per column `p`,
+    /// `t = W^{-2} a_p` and then `K_qp = a_qᵀ t` for `q ≥ p`, contiguous loops over the block's
+    /// rows instead of a product per pair of entries.
+    fn accumulate_nonneg_dense(
+        data: &Data,
+        a: &[f64],
+        scalings: &[Scaling],
+        t: &mut [f64],
+        K: &mut [f64],
+        dim: usize,
+    ) {
+        let (n, len) = (data.n, data.len);
+        for (blk, sc) in data.blocks.iter().zip(scalings) {
+            if blk.kind != ConeKind::NonNeg {
+                continue;
+            }
+            let rows = blk.off..blk.off + blk.dim;
+            let t = &mut t[..blk.dim];
+            for p in 0..n {
+                let ap = &a[p * len..(p + 1) * len][rows.clone()];
+                for (i, (ti, &v)) in t.iter_mut().zip(ap).enumerate() {
+                    *ti = v / sc.w2(i);
+                }
+                for q in p..n {
+                    let aq = &a[q * len..(q + 1) * len][rows.clone()];
+                    let m = dot(aq, t);
+                    K[q + p * dim] += m;
+                    if q != p {
+                        K[p + q * dim] += m;
+                    }
+                }
+            }
+        }
+    }
+
     /// Assembles and factors the reduced system at the given scalings.
     pub fn factor(&mut self, data: &Data, scalings: &[Scaling]) {
         let (n, m_eq) = (self.n, self.m_eq);
@@ -429,7 +468,11 @@ impl Kkt {
                         }
                     }
                 }
-                Self::accumulate_m(data, scalings, bufs, |i, j, v| K[i + j * dim] += v);
+                if let Some(a) = &data.dense {
+                    Self::accumulate_nonneg_dense(data, a, scalings, &mut self.t, K, dim);
+                }
+                let skip = data.dense.is_some();
+                Self::accumulate_m(data, scalings, bufs, skip, |i, j, v| K[i + j * dim] += v);
                 for c in 0..n {
                     for r in 0..c {
                         let m = 0.5 * (K[r + c * dim] + K[c + r * dim]);
@@ -507,7 +550,7 @@ impl Kkt {
             } => {
                 mg.fill(0.0);
                 let (groups, local) = (&*groups, &*local);
-                Self::accumulate_m(data, scalings, bufs, |i, j, v| {
+                Self::accumulate_m(data, scalings, bufs, false, |i, j, v| {
                     let ((g, a), (_, b)) = (local[i], local[j]);
                     let k = groups[g].vars.len();
                     mg[groups[g].off + a + b * k] += v;
@@ -586,7 +629,7 @@ impl Kkt {
                 for j in 0..m_eq {
                     for i in 0..m_eq {
                         let e = &Es[i * n..(i + 1) * n];
-                        sch[i + j * m_eq] = dense_dot(e, &Y[j * n..(j + 1) * n]);
+                        sch[i + j * m_eq] = dot(e, &Y[j * n..(j + 1) * n]);
                     }
                     sch[j + j * m_eq] += reg;
                 }
@@ -654,7 +697,7 @@ impl Kkt {
                 }
                 Self::solve_m(groups, mg, x, &mut self.u);
                 for i in 0..m_eq {
-                    y[i] = dense_dot(&Es[i * n..(i + 1) * n], x) - y[i] * ss[i];
+                    y[i] = dot(&Es[i * n..(i + 1) * n], x) - y[i] * ss[i];
                 }
                 dense::ldlt_solve(sch, m_eq, y);
                 for i in 0..m_eq {
@@ -773,8 +816,4 @@ impl Kkt {
         }
         (self.ex, self.ez, self.cx, self.cz) = (ex, ez, cx, cz);
     }
-}
-
-fn dense_dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
