@@ -341,6 +341,63 @@ impl fmt::Display for Parameter {
     }
 }
 
+impl Parameter {
+    /// Whether `value` is allowed for this parameter: finite, at most [`MAX_MAGNITUDE`] in
+    /// magnitude, `μ, μ_t > 0`, weight `≥ 0`. The key is formatted only for the error (this
+    /// runs at every vertex of a sweep).
+    pub fn check_value(self, value: f64) -> Result<(), SpecError> {
+        let allowed = value.is_finite()
+            && value.abs() <= MAX_MAGNITUDE
+            && match self {
+                Parameter::Friction { .. } | Parameter::Torsion { .. } => value > 0.0,
+                Parameter::Weight { .. } => value >= 0.0,
+                _ => true,
+            };
+        if allowed {
+            return Ok(());
+        }
+        let key = self.to_string();
+        if !value.is_finite() {
+            return Err(SpecError::invalid(key, value, "must be a finite number"));
+        }
+        check_magnitude(&key, value)?;
+        match self {
+            Parameter::Friction { .. } | Parameter::Torsion { .. } => {
+                check_positive(&key, Some(value))
+            }
+            Parameter::Weight { .. } => check_weight(&key, Some(value)),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl Grasp {
+    /// Sets one parameter on the grasp itself, with the checks of [`Spec::set`]: what
+    /// [`Spec::set`] followed by [`Grasp::from_spec`] gives, without validating and building
+    /// the whole spec again (a sweep moves its nominal grasp to every vertex this way).
+    pub fn set_parameter(&mut self, p: Parameter, value: f64) -> Result<(), SpecError> {
+        if let Parameter::Torsion { .. } = p
+            && !self.model.is_soft()
+        {
+            return Err(SpecError::UnknownParameter {
+                name: p.to_string(),
+                reason: format!("the {} model has no torsion", self.model),
+            });
+        }
+        p.check_value(value)?;
+        let cs = &mut self.contacts;
+        match p {
+            Parameter::Position { contact, axis } => cs[contact].position[axis] = value,
+            Parameter::Friction { contact } => cs[contact].mu = value,
+            Parameter::Torsion { contact } => cs[contact].mu_t = Some(value),
+            Parameter::Weight { contact } => cs[contact].weight = value,
+            Parameter::Force { axis } => self.wrench[axis] = value,
+            Parameter::Torque { axis } => self.wrench[3 + axis] = value,
+        }
+        Ok(())
+    }
+}
+
 /// An `[[uncertain]]` entry resolved to its interval.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UncertainParameter {
@@ -513,26 +570,15 @@ impl Spec {
     /// value must be allowed for that parameter (finite, at most [`MAX_MAGNITUDE`] in magnitude;
     /// `μ, μ_t > 0`; weight `≥ 0`).
     pub fn set(&mut self, p: Parameter, value: f64) -> Result<(), SpecError> {
-        let key = p.to_string();
-        if !value.is_finite() {
-            return Err(SpecError::invalid(key, value, "must be a finite number"));
+        if let Parameter::Torsion { .. } = p {
+            self.get(p)?; // the model must have torsion
         }
-        check_magnitude(&key, value)?;
+        p.check_value(value)?;
         match p {
             Parameter::Position { contact, axis } => self.contacts[contact].position[axis] = value,
-            Parameter::Friction { contact } => {
-                check_positive(&key, Some(value))?;
-                self.contacts[contact].friction = Some(value);
-            }
-            Parameter::Torsion { contact } => {
-                self.get(p)?; // the model must have torsion
-                check_positive(&key, Some(value))?;
-                self.contacts[contact].torsion = Some(value);
-            }
-            Parameter::Weight { contact } => {
-                check_weight(&key, Some(value))?;
-                self.contacts[contact].weight = Some(value);
-            }
+            Parameter::Friction { contact } => self.contacts[contact].friction = Some(value),
+            Parameter::Torsion { contact } => self.contacts[contact].torsion = Some(value),
+            Parameter::Weight { contact } => self.contacts[contact].weight = Some(value),
             Parameter::Force { axis } => self.wrench.force[axis] = value,
             Parameter::Torque { axis } => self.wrench.torque[axis] = value,
         }

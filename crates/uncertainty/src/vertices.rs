@@ -44,6 +44,8 @@ pub struct UncertainBox {
     nominal: Spec,
     /// The intervals, in the spec's order.
     parameters: Vec<UncertainParameter>,
+    /// The grasp of `nominal`, which [`UncertainBox::grasp_at`] moves to a point of the box.
+    nominal_grasp: Grasp,
 }
 
 impl UncertainBox {
@@ -76,9 +78,11 @@ impl UncertainBox {
             s.set(p.parameter, p.lower)?;
             s.set(p.parameter, p.upper)?;
         }
+        let nominal_grasp = Grasp::from_spec(&nominal)?;
         Ok(UncertainBox {
             nominal,
             parameters,
+            nominal_grasp,
         })
     }
 
@@ -139,14 +143,20 @@ impl UncertainBox {
         Ok(s)
     }
 
-    /// The grasp with the parameters set to `values`.
+    /// The grasp with the parameters set to `values`: the nominal grasp with each value
+    /// set on it ([`Grasp::set_parameter`], the same as building the grasp of
+    /// [`UncertainBox::spec_at`]; tests/sweep.rs compares the two).
     pub fn grasp_at(&self, values: &[f64]) -> Result<Grasp, GraspError> {
-        Ok(Grasp::from_spec(&self.spec_at(values)?)?)
+        let mut g = self.nominal_grasp.clone();
+        for (p, &v) in self.parameters.iter().zip(values) {
+            g.set_parameter(p.parameter, v)?;
+        }
+        Ok(g)
     }
 
     /// The nominal grasp.
     pub fn nominal_grasp(&self) -> Result<Grasp, GraspError> {
-        Ok(Grasp::from_spec(&self.nominal)?)
+        Ok(self.nominal_grasp.clone())
     }
 
     /// The parameters that belong to contact `i` (0-based), with their index in the box.

@@ -343,3 +343,52 @@ fn lists_are_bounded_counts_exact() {
     );
     assert!(r.vertex.bounds.is_none());
 }
+
+/// `grasp_at` moves the nominal grasp to a point of the box parameter by parameter
+/// (`Grasp::set_parameter`); it must give the grasp built from the spec at that point, for every
+/// kind of parameter (positions, friction, torsion, weight, force, torque), at every vertex and
+/// at interior points, and a value the parameter may not take must be refused the same way.
+#[test]
+fn grasp_at_equals_the_grasp_of_the_spec_at_the_point() {
+    let mut text = example_text("box-soft-elliptic.toml");
+    for (name, interval) in [
+        ("contact.1.position.x", "absolute = 0.002"),
+        ("contact.2.position.z", "absolute = 0.001"),
+        ("contact.3.friction", "relative = 0.2"),
+        ("contact.4.torsion", "relative = 0.1"),
+        ("contact.2.weight", "interval = [0.5, 2.0]"),
+        ("wrench.force.y", "absolute = 0.3"),
+        ("wrench.torque.z", "absolute = 0.01"),
+    ] {
+        text += &format!("\n[[uncertain]]\nparameter = \"{name}\"\n{interval}\n");
+    }
+    let b = box_of(&text);
+    let from_spec =
+        |values: &[f64]| grasp_model::Grasp::from_spec(&b.spec_at(values).unwrap()).unwrap();
+    for v in 0..b.vertex_count() {
+        let values = b.vertex_values(v);
+        assert_eq!(
+            b.grasp_at(&values).unwrap(),
+            from_spec(&values),
+            "vertex {v}"
+        );
+    }
+    for t in [0.0, 0.25, 0.5, 1.0] {
+        let values = b.interior_values(&vec![t; b.k()]);
+        assert_eq!(
+            b.grasp_at(&values).unwrap(),
+            from_spec(&values),
+            "fraction {t}"
+        );
+    }
+    assert_eq!(
+        b.grasp_at(&b.nominal_values()).unwrap(),
+        b.nominal_grasp().unwrap()
+    );
+    // Outside the allowed values: the same refusal as the spec's.
+    let mut bad = b.nominal_values();
+    bad[2] = -0.1; // friction
+    let e = b.grasp_at(&bad).unwrap_err().to_string();
+    assert!(e.contains("contact.3.friction") && e.contains("> 0"), "{e}");
+    assert!(b.spec_at(&bad).is_err());
+}
