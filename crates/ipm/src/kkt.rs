@@ -118,6 +118,8 @@ pub(crate) struct Kkt {
     t: Vec<f64>,
     at: Vec<f64>,
     adx: Vec<f64>,
+    /// `A Δx` of the last [`Kkt::solve`], refinement steps included.
+    adx_sum: Vec<f64>,
     ex: Vec<f64>,
     ez: Vec<f64>,
     cx: Vec<f64>,
@@ -277,6 +279,7 @@ impl Kkt {
             t: vec![0.0; len],
             at: vec![0.0; n],
             adx: vec![0.0; len],
+            adx_sum: vec![0.0; len],
             ex: vec![0.0; n],
             ez: vec![0.0; len],
             cx: vec![0.0; n],
@@ -776,6 +779,10 @@ impl Kkt {
         dz: &mut [f64],
     ) {
         self.solve_reduced(data, scalings, rx, rz, dx, dz);
+        // `A Δx` is kept up to date through the corrections (`A(Δx + c) = AΔx + A c`, the
+        // reduced solves form `A c` anyway): the residual needs no product with `A`, and the
+        // solver reads it for `Δs` ([`Kkt::a_dx`]).
+        self.adx_sum.copy_from_slice(&self.adx);
         let n = self.n;
         let scale = 1.0 + norm_inf(rx).max(norm_inf(rz));
         let mut last = f64::INFINITY;
@@ -788,7 +795,6 @@ impl Kkt {
             for i in 0..n {
                 ex[i] = rx[i] - ex[i];
             }
-            data.a_mul(dx, &mut ez);
             for (blk, sc) in data.blocks.iter().zip(scalings) {
                 let rng = blk.off..blk.off + blk.len();
                 if blk.kind != ConeKind::Zero {
@@ -798,7 +804,7 @@ impl Kkt {
                 }
             }
             for k in 0..data.len {
-                ez[k] = rz[k] - (ez[k] - self.hz[k]);
+                ez[k] = rz[k] - (self.adx_sum[k] - self.hz[k]);
             }
             let e = norm_inf(&ex).max(norm_inf(&ez));
             // Stop at rounding level, or when a step no longer halves the residual.
@@ -812,8 +818,14 @@ impl Kkt {
             }
             for k in 0..data.len {
                 dz[k] += cz[k];
+                self.adx_sum[k] += self.adx[k];
             }
         }
         (self.ex, self.ez, self.cx, self.cz) = (ex, ez, cx, cz);
+    }
+
+    /// `A Δx` for the `Δx` of the last [`Kkt::solve`].
+    pub fn a_dx(&self) -> &[f64] {
+        &self.adx_sum
     }
 }

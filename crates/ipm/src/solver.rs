@@ -157,6 +157,12 @@ struct Work {
     kkt: Kkt,
     rx: Vec<f64>,
     rz: Vec<f64>,
+    /// `Aᵀz` and `A x + s` at the current point (from [`Ipm::measures`], for the
+    /// infeasibility test).
+    atz: Vec<f64>,
+    ax_s: Vec<f64>,
+    /// `A x1`, the constant system's `A Δx` (for `Δs` in [`Ipm::newton`]).
+    ax1: Vec<f64>,
     x1: Vec<f64>,
     z1: Vec<f64>,
     x2: Vec<f64>,
@@ -198,6 +204,9 @@ impl Work {
             kkt: Kkt::new(data, st.kkt, st.static_reg, st.refine_steps),
             rx: vec![0.0; n],
             rz: z(),
+            atz: vec![0.0; n],
+            ax_s: z(),
+            ax1: z(),
             x1: vec![0.0; n],
             z1: z(),
             x2: vec![0.0; n],
@@ -327,22 +336,24 @@ impl<'a> Ipm<'a> {
         })
     }
 
-    fn measures(&self, p: &Point, rx: &mut [f64], rz: &mut [f64]) -> Measures {
+    fn measures(&self, p: &Point, w: &mut Work) -> Measures {
+        let (rx, rz) = (&mut w.rx, &mut w.rz);
         let d = self.data;
         // Residuals relative to the sizes of the terms that cancel in them (as SCS measures
         // them): `‖A'z + qτ‖ / (τ + ‖qτ‖ + ‖A'z‖)`, `‖Ax + s − bτ‖ / (τ + ‖bτ‖ + ‖Ax‖ + ‖s‖)`.
         // Not relative to `‖x‖ + ‖z‖`: a huge iterate then hides an `A'z + q` far from zero,
         // and the dual objective is no bound (issue 6: a grasp LP reported optimal 1.5e-4
         // above its optimum, with `z` near 1e6 and `A'z + q` at 2.7e-3).
-        d.at_mul(&p.z, rx);
-        let n_atz = norm_inf(rx);
+        d.at_mul(&p.z, &mut w.atz);
+        let n_atz = norm_inf(&w.atz);
         for i in 0..d.n {
-            rx[i] += d.q[i] * p.tau;
+            rx[i] = w.atz[i] + d.q[i] * p.tau;
         }
-        d.a_mul(&p.x, rz);
-        let n_ax = norm_inf(rz);
+        d.a_mul(&p.x, &mut w.ax_s);
+        let n_ax = norm_inf(&w.ax_s);
         for i in 0..d.len {
-            rz[i] += p.s[i] - d.b[i] * p.tau;
+            w.ax_s[i] += p.s[i];
+            rz[i] = w.ax_s[i] - d.b[i] * p.tau;
         }
         let qx = dot(&d.q, &p.x);
         let bz = dot(&d.b, &p.z);
@@ -413,13 +424,14 @@ impl<'a> Ipm<'a> {
         // residual then shrinks exactly as the step says even when the KKT solve is inexact,
         // and the error goes into complementarity, which the next iteration re-centres
         // (as SDPT3 does for its dual slack).
-        d.a_mul(&out.x, &mut w.tmp);
+        // AΔx = A x2 + t A x1, both from the KKT solves.
+        let ax2 = w.kkt.a_dx();
         for (kind, _, rng) in self.kinds() {
             for k in rng {
                 out.s[k] = if kind == ConeKind::Zero {
                     0.0
                 } else {
-                    -w.srz[k] - w.tmp[k] + d.b[k] * t
+                    -w.srz[k] - (ax2[k] + t * w.ax1[k]) + d.b[k] * t
                 };
             }
         }
@@ -505,7 +517,7 @@ impl<'a> Ipm<'a> {
         let (mut last_step, mut last_sigma) = (f64::NAN, f64::NAN);
         let mut mu0 = f64::INFINITY;
         for iter in 0..=st.max_iter {
-            let m = self.measures(&p, &mut w.rx, &mut w.rz);
+            let m = self.measures(&p, &mut w);
             info.iterations = iter;
             info.primal_objective = m.pobj;
             info.dual_objective = m.dobj;
@@ -549,7 +561,7 @@ impl<'a> Ipm<'a> {
             {
                 return self.finish(Some(p), Status::Optimal, info);
             }
-            if let Some(status) = self.infeasibility(&p, &mut w) {
+            if let Some(status) = self.infeasibility(&p, &w) {
                 return self.finish(Some(p), status, info);
             }
             if iter == st.max_iter {
@@ -574,6 +586,7 @@ impl<'a> Ipm<'a> {
                 w.kkt.regularised_pivots > 0 || merit <= REFINE_BELOW || m.mu <= REFINE_BELOW * mu0;
             // Constant system K [x1; z1] = [−q; b].
             w.kkt.solve(d, &w.scal, &w.mq, &d.b, &mut w.x1, &mut w.z1);
+            w.ax1.copy_from_slice(w.kkt.a_dx());
 
             let mu = m.mu;
             // d_s = λ ∘ λ per block.
@@ -667,26 +680,18 @@ impl<'a> Ipm<'a> {
         self.finish(Some(w.best.clone()), st, info)
     }
 
-    /// Tests the current point for a certificate of primal or dual infeasibility.
-    fn infeasibility(&self, p: &Point, w: &mut Work) -> Option<Status> {
+    /// Tests the current point for a certificate of primal or dual infeasibility (with the
+    /// products `Aᵀz`, `A x + s` that [`Ipm::measures`] formed at this point).
+    fn infeasibility(&self, p: &Point, w: &Work) -> Option<Status> {
         let d = self.data;
         let tol = self.st.tol_infeas;
         let bz = dot(&d.b, &p.z);
-        if bz < 0.0 {
-            d.at_mul(&p.z, &mut w.x2);
-            if norm_inf(&w.x2) <= tol * -bz {
-                return Some(Status::PrimalInfeasible);
-            }
+        if bz < 0.0 && norm_inf(&w.atz) <= tol * -bz {
+            return Some(Status::PrimalInfeasible);
         }
         let qx = dot(&d.q, &p.x);
-        if qx < 0.0 {
-            d.a_mul(&p.x, &mut w.tmp);
-            for i in 0..d.len {
-                w.tmp[i] += p.s[i];
-            }
-            if norm_inf(&w.tmp) <= tol * -qx {
-                return Some(Status::DualInfeasible);
-            }
+        if qx < 0.0 && norm_inf(&w.ax_s) <= tol * -qx {
+            return Some(Status::DualInfeasible);
         }
         None
     }
