@@ -68,10 +68,12 @@ fn wide_svd(W: &Mat<f64>, full: bool) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> 
     }
     // a = Wᵀ, column-major n × 6; reflector k (I − β v vᵀ) kept in a's column k below the
     // diagonal with v_k = 1 implied, R on and above it.
-    let mut a: Vec<f64> = (0..K)
-        .flat_map(|k| (0..n).map(move |i| (k, i)))
-        .map(|(k, i)| W[(k, i)])
-        .collect();
+    let mut a = vec![0.0; n * K];
+    for i in 0..n {
+        for k in 0..K {
+            a[i + k * n] = W[(k, i)];
+        }
+    }
     let mut beta = [0.0; K];
     for k in 0..K {
         let col = &a[k * n + k..(k + 1) * n];
@@ -115,21 +117,22 @@ fn wide_svd(W: &Mat<f64>, full: bool) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> 
     order.sort_by(|&x, &y| sig[y].total_cmp(&sig[x]));
     let U = Mat::from_fn(K, K, |r, c| b[r + order[c] * K]);
     let sigma: Vec<f64> = order.iter().map(|&c| sig[c]).collect();
-    // V = H₀ H₁ … H₅ [V_R 0; 0 I].
+    // V = H₀ H₁ … H₅ [V_R 0; 0 I], column-major in a plain vector (n × cols).
     let cols = if full { n } else { K };
-    let mut V = Mat::from_fn(n, cols, |r, c| match (r < K, c < K) {
-        (true, true) => vr[r + order[c] * K],
-        (false, false) => f64::from(r == c),
-        _ => 0.0,
-    });
+    let mut v = vec![0.0; n * cols];
+    for c in 0..cols {
+        if c < K {
+            for r in 0..K {
+                v[r + c * n] = vr[r + order[c] * K];
+            }
+        } else {
+            v[c + c * n] = 1.0;
+        }
+    }
     for k in (0..K).rev() {
         let vk = &a[k * n + k + 1..(k + 1) * n];
-        for c in 0..cols {
-            let col = V
-                .col_mut(c)
-                .try_as_col_major_mut()
-                .expect("contiguous column");
-            let x = &mut col.as_slice_mut()[k..n];
+        for col in v.chunks_exact_mut(n) {
+            let x = &mut col[k..];
             let t = beta[k] * (x[0] + vk.iter().zip(&x[1..]).map(|(v, y)| v * y).sum::<f64>());
             x[0] -= t;
             for (y, v) in x[1..].iter_mut().zip(vk) {
@@ -137,6 +140,7 @@ fn wide_svd(W: &Mat<f64>, full: bool) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> 
             }
         }
     }
+    let V = MatRef::from_column_major_slice(&v, n, cols).to_owned();
     Some((U, sigma, V))
 }
 

@@ -419,7 +419,7 @@ impl Kkt {
         data: &Data,
         a: &[f64],
         scalings: &[Scaling],
-        t: &mut [f64],
+        (h, t): (&mut [f64], &mut [f64]),
         K: &mut [f64],
         dim: usize,
     ) {
@@ -429,11 +429,14 @@ impl Kkt {
                 continue;
             }
             let rows = blk.off..blk.off + blk.dim;
-            let t = &mut t[..blk.dim];
+            let (h, t) = (&mut h[..blk.dim], &mut t[..blk.dim]);
+            for (i, hi) in h.iter_mut().enumerate() {
+                *hi = 1.0 / sc.w2(i);
+            }
             for p in 0..n {
                 let ap = &a[p * len..(p + 1) * len][rows.clone()];
-                for (i, (ti, &v)) in t.iter_mut().zip(ap).enumerate() {
-                    *ti = v / sc.w2(i);
+                for ((ti, &v), &hi) in t.iter_mut().zip(ap).zip(h.iter()) {
+                    *ti = v * hi;
                 }
                 for q in p..n {
                     let aq = &a[q * len..(q + 1) * len][rows.clone()];
@@ -472,7 +475,8 @@ impl Kkt {
                     }
                 }
                 if let Some(a) = &data.dense {
-                    Self::accumulate_nonneg_dense(data, a, scalings, &mut self.t, K, dim);
+                    let bufs = (&mut self.hz[..], &mut self.t[..]);
+                    Self::accumulate_nonneg_dense(data, a, scalings, bufs, K, dim);
                 }
                 let skip = data.dense.is_some();
                 Self::accumulate_m(data, scalings, bufs, skip, |i, j, v| K[i + j * dim] += v);
