@@ -223,6 +223,28 @@ impl Scaling {
         }
     }
 
+    /// `W² u` (`inverse`: `W^{-2} u`) as two applications of the factored `W` (an explicit
+    /// `H` loses the small eigenvalue's direction near the boundary, docs/performance.md),
+    /// dispatched on the order once.
+    fn soc_w2(&self, u: &[f64], out: &mut [f64], tmp: &mut [f64], inverse: bool) {
+        match self.d {
+            3 => {
+                let mut t = [0.0; 3];
+                self.soc_w_fixed::<3>(u, &mut t, inverse);
+                self.soc_w_fixed::<3>(&t, out, inverse);
+            }
+            4 => {
+                let mut t = [0.0; 4];
+                self.soc_w_fixed::<4>(u, &mut t, inverse);
+                self.soc_w_fixed::<4>(&t, out, inverse);
+            }
+            _ => {
+                self.soc_w_any(u, tmp, inverse);
+                self.soc_w_any(tmp, out, inverse);
+            }
+        }
+    }
+
     fn soc_w_fixed<const D: usize>(&self, u: &[f64], out: &mut [f64], inverse: bool) {
         let (w, u, out) = (&self.w[..D], &u[..D], &mut out[..D]);
         let mut w1u1 = 0.0;
@@ -387,10 +409,7 @@ impl Scaling {
                     out[i] = u[i] * self.w[i] * self.w[i];
                 }
             }
-            ConeKind::Soc => {
-                self.soc_w(u, tmp, false);
-                self.soc_w(tmp, out, false);
-            }
+            ConeKind::Soc => self.soc_w2(u, out, tmp, false),
             ConeKind::Psd => congruence(&self.G, u, out, tmp, self.d, false),
         }
     }
@@ -404,10 +423,7 @@ impl Scaling {
                     out[i] = u[i] / (self.w[i] * self.w[i]);
                 }
             }
-            ConeKind::Soc => {
-                self.soc_w(u, tmp, true);
-                self.soc_w(tmp, out, true);
-            }
+            ConeKind::Soc => self.soc_w2(u, out, tmp, true),
             ConeKind::Psd => congruence(&self.Q, u, out, tmp, self.d, false),
         }
     }

@@ -57,6 +57,11 @@ pub(crate) struct Data {
     /// when that is small and at least half full (the thesis' reduced LP: 20 × 6, full):
     /// the products are then contiguous loops the compiler vectorises.
     pub dense: Option<Vec<f64>>,
+    /// Otherwise, the equality rows (Zero blocks) as a dense row-major `rows × n` matrix
+    /// with their flat positions, when at least half full (the grasp matrix `W` of the
+    /// full-space problems: six dense rows against a sparse cone part); their entries are then
+    /// not in `single`/`entries`.
+    pub eq_dense: Option<(Vec<usize>, Vec<f64>)>,
     /// The entries of `A` at one position `i = j` (vector blocks, PSD diagonals) as
     /// `(i, var, val)` in 16 bytes, when the sizes fit `u32`; `entries` holds the rest.
     pub single: Vec<(u32, u32, f64)>,
@@ -174,6 +179,30 @@ impl Data {
             }
             a
         });
+        let eq_rows: Vec<usize> = blocks
+            .iter()
+            .filter(|b| b.kind == ConeKind::Zero)
+            .flat_map(|b| b.off..b.off + b.dim)
+            .collect();
+        let mut eq_dense = None;
+        if dense.is_none() && !eq_rows.is_empty() {
+            let mut row_of = vec![usize::MAX; off];
+            for (r, &i) in eq_rows.iter().enumerate() {
+                row_of[i] = r;
+            }
+            let nnz = entries.iter().filter(|e| row_of[e.i] != usize::MAX).count();
+            if 2 * nnz >= eq_rows.len() * p.n {
+                let mut e_mat = vec![0.0; eq_rows.len() * p.n];
+                entries.retain(|e| {
+                    let r = row_of[e.i];
+                    if r != usize::MAX {
+                        e_mat[r * p.n + e.var] += e.val;
+                    }
+                    r == usize::MAX
+                });
+                eq_dense = Some((eq_rows, e_mat));
+            }
+        }
         let fits = off <= u32::MAX as usize && p.n <= u32::MAX as usize;
         let n_single = if fits {
             entries.iter().filter(|e| e.i == e.j).count()
@@ -196,6 +225,7 @@ impl Data {
             b,
             blocks,
             dense,
+            eq_dense,
             single,
             entries,
             len: off,
@@ -218,6 +248,11 @@ impl Data {
             return;
         }
         out.fill(0.0);
+        if let Some((rows, e)) = &self.eq_dense {
+            for (&i, row) in rows.iter().zip(e.chunks_exact(self.n)) {
+                out[i] = dot(row, x);
+            }
+        }
         for &(i, var, val) in &self.single {
             out[i as usize] += val * x[var as usize];
         }
@@ -240,6 +275,15 @@ impl Data {
             return;
         }
         out.fill(0.0);
+        if let Some((rows, e)) = &self.eq_dense {
+            let out = &mut out[..self.n];
+            for (&i, row) in rows.iter().zip(e.chunks_exact(self.n)) {
+                let zi = z[i];
+                for (o, &v) in out.iter_mut().zip(row) {
+                    *o += v * zi;
+                }
+            }
+        }
         for &(i, var, val) in &self.single {
             out[var as usize] += val * z[i as usize];
         }

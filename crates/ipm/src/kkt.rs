@@ -650,11 +650,18 @@ impl Kkt {
     fn solve_m(groups: &[Group], mg: &[f64], y: &mut [f64], u: &mut [f64]) {
         for g in groups {
             let k = g.vars.len();
+            let f = &mg[g.off..g.off + k * k];
+            // A contact's variables are consecutive in the grasp problems: solve in place.
+            let first = g.vars[0];
+            if g.vars[k - 1] == first + k - 1 {
+                dense::ldlt_solve(f, k, &mut y[first..first + k]);
+                continue;
+            }
             let u = &mut u[..k];
             for (a, &v) in g.vars.iter().enumerate() {
                 u[a] = y[v];
             }
-            dense::ldlt_solve(&mg[g.off..g.off + k * k], k, u);
+            dense::ldlt_solve(f, k, u);
             for (a, &v) in g.vars.iter().enumerate() {
                 y[v] = u[a];
             }
