@@ -143,7 +143,8 @@ pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
     }
     for j in (0..n).rev() {
         let col = &f[j * n + j + 1..(j + 1) * n];
-        x[j] -= crate::data::dot(&x[j + 1..n], col);
+        let s: f64 = x[j + 1..n].iter().zip(col).map(|(xi, l)| xi * l).sum();
+        x[j] -= s;
     }
 }
 
