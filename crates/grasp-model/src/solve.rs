@@ -117,20 +117,40 @@ impl Formulation {
 
 /// Solves the grasp with the formulation [`Formulation::auto`] picks; every formulation has
 /// the same feasible set and `p*`. If that one does not converge (or its answer fails
-/// verification), the grasp is solved once more with [`Formulation::fallback`], and the
-/// first error is returned if that fails too. The answer names the formulation it came from.
+/// verification), the grasp is solved once more with [`Formulation::fallback`], then with the
+/// third formulation, and the first error is returned if all fail. The answer names the
+/// formulation it came from.
 ///
 /// The grasps where this matters are extreme ones (the issue 6 fuzz finds in
 /// `tests/stress.rs`: μ = 0.001 next to contacts 1e-3 apart, forces 1e6 times the load): the
-/// reduced LP's dual residual stalls there while the full-space LP converges.
+/// reduced LP's dual residual stalls there while the full-space LP converges; on 5 of the
+/// 13 fuzz-corpus grasps that neither the structured nor the reduced soft-linear problem
+/// solves, the full-space one does (fuzz/README.md).
 pub fn solve(grasp: &Grasp, settings: &Settings) -> Result<GraspOutcome, GraspError> {
     let first = Formulation::auto(grasp);
-    match solve_with(grasp, settings, first) {
-        Err(e) if e.is_solver_failure() => {
-            solve_with(grasp, settings, first.fallback(grasp)).or(Err(e))
+    let second = first.fallback(grasp);
+    let third = [
+        Formulation::Reduced,
+        Formulation::FullSpace,
+        Formulation::Structured,
+    ]
+    .into_iter()
+    .find(|f| *f != first && *f != second)
+    .expect("three formulations");
+    let error = match solve_with(grasp, settings, first) {
+        Err(e) if e.is_solver_failure() => e,
+        other => return other,
+    };
+    for f in [second, third] {
+        match solve_with(grasp, settings, f) {
+            Err(e) if e.is_solver_failure() => {}
+            // A rank or input error cannot come from the second attempt after the first got
+            // as far as the solver; report the first failure then.
+            Err(_) => return Err(error),
+            other => return other,
         }
-        other => other,
     }
+    Err(error)
 }
 
 /// Solves the grasp with the chosen formulation, its load scaled to unit size first

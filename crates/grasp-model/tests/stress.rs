@@ -929,3 +929,82 @@ fn fewer_than_six_components_are_rank_deficient_in_every_formulation() {
         }
     }
 }
+
+/// A soft-linear grasp from the issue 6 fuzz corpus (spec target, file 241cbd6e; torsion
+/// coefficients 1.6e-6 to 2e-5, one μ = 0.0015): at the CLI's tolerance 1e-11 the structured
+/// and the reduced problems end almost-optimal with a duality gap twice what verification
+/// allows, the full-space problem converges. `solve` now tries the third formulation too.
+const FUZZ_241CBD6E: &str = r#"
+model = "soft-linear"
+torsion_axis = "outward"
+margin = 0.06902430778289971
+
+[wrench]
+force = [-0.6113972751185694, 0.5937870450715704, 0.6184118763215009]
+torque = [0.010928242107993907, 0.010962701810028942, 0.010962701810028942]
+
+[[contact]]
+position = [-0.01219672636162658, 0.00041999178939135636, 0.009942390744247234]
+normal = [-0.9238720499795399, 0.3260733389303679, -0.20034124114970442]
+friction = 0.3382785290854183
+torsion = 2.0034461610270897e-05
+weight = 2.9570611123826964
+
+[[contact]]
+position = [0.007516956336729227, -0.013125894578895172, -0.015791739751027278]
+normal = [-0.6749031762785422, -0.32360543996643976, -0.6631630432052601]
+friction = 0.1084089735284706
+torsion = 5.01936188429111e-06
+weight = 1.0
+
+[[contact]]
+position = [-0.0011664284375883464, -0.0028158595504548115, 0.0047003697375911065]
+normal = [0.5757612355089496, 0.578143148227672, 0.578143148227672]
+friction = 10.00000000000001
+torsion = 1.5899128227511051e-06
+weight = 3.0
+
+[[contact]]
+position = [0.015882378486879768, 0.015882378486879768, 0.008756331992209552]
+normal = [-0.7310912160257633, 0.5951264393745925, -0.3336617374037515]
+friction = 0.0014647854382038806
+torsion = 2.5683781161728266e-06
+weight = 1.0
+"#;
+
+/// Clarabel at 1e-10 (tests/common/clarabel_ref.rs) on FUZZ_241CBD6E (ours, full-space at
+/// 1e-11: 14904.560852896959).
+const FUZZ_241CBD6E_P: f64 = 14904.56085322846;
+
+#[test]
+fn fuzz_soft_grasp_is_solved_by_some_formulation() {
+    let g = Grasp::from_spec(&grasp_model::parse_spec(FUZZ_241CBD6E).unwrap()).unwrap();
+    clarabel_confirms(&g, 1e-10, FUZZ_241CBD6E_P);
+    let tol = 1e-11; // `grasp solve`'s default
+    let settings = ipm::Settings {
+        tol_feas: tol,
+        tol_gap_abs: tol,
+        tol_gap_rel: tol,
+        ..ipm::Settings::default()
+    };
+    for f in [
+        Formulation::Reduced,
+        Formulation::FullSpace,
+        Formulation::Structured,
+    ] {
+        right_or_failure(
+            &format!("{f:?}"),
+            solve_with(&g, &settings, f),
+            FUZZ_241CBD6E_P,
+        );
+    }
+    match grasp_model::solve(&g, &settings) {
+        Ok(GraspOutcome::Optimal(s)) => assert!(
+            rel(s.objective, FUZZ_241CBD6E_P) <= 1e-8,
+            "solve: p* = {} from {:?}",
+            s.objective,
+            s.formulation
+        ),
+        other => panic!("solve: {:?}", other.map(|_| ())),
+    }
+}
