@@ -267,25 +267,15 @@ pub(crate) fn scale_back(
             cert.info = scale_info(&cert.info, sigma);
             Ok(GraspOutcome::Infeasible(cert))
         }
-        Err(GraspError::NotConverged {
-            status,
-            reason,
-            info,
-        }) => Err(GraspError::NotConverged {
-            status,
-            reason: reason + &scaled_by,
-            info: scale_info(&info, sigma),
-        }),
-        Err(GraspError::Unverified {
-            status,
-            reason,
-            info,
-        }) => Err(GraspError::Unverified {
-            status,
-            reason: reason + &scaled_by,
-            info: scale_info(&info, sigma),
-        }),
-        Err(other) => Err(other),
+        Err(mut e) => {
+            if let GraspError::NotConverged { reason, info, .. }
+            | GraspError::Unverified { reason, info, .. } = &mut e
+            {
+                reason.push_str(&scaled_by);
+                *info = scale_info(info, sigma);
+            }
+            Err(e)
+        }
     }
 }
 
