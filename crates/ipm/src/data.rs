@@ -7,7 +7,7 @@ use crate::problem::{ConeKind, ConicProblem};
 /// One nonzero of `A` in the flat layout. A PSD off-diagonal coefficient sits at two flat
 /// positions (`i` and its mirror `j`); on the diagonal and in vector blocks `i == j`.
 /// [`Data::dense`] is formed up to this many cells (`len · n`).
-const DENSE_A_MAX: usize = 1 << 14;
+pub(crate) const DENSE_A_MAX: usize = 1 << 14;
 
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FlatEntry {

@@ -114,6 +114,44 @@ pub(crate) fn ldlt(
     count
 }
 
+/// Ruiz equilibration of the symmetric `dim × dim` matrix `K` (column-major) in place:
+/// `K ← S K S` with `S = diag(s)` making every row's max-norm 1, in at most `passes` passes,
+/// stopping when every factor of a pass is within `tol` of 1 (`f` is scratch of `dim`).
+pub(crate) fn ruiz(K: &mut [f64], dim: usize, s: &mut [f64], f: &mut [f64], passes: usize, tol: f64) {
+    s[..dim].fill(1.0);
+    for _ in 0..passes {
+        let mut done = true;
+        for j in 0..dim {
+            let mut r = 0.0f64;
+            for v in &K[j * dim..(j + 1) * dim] {
+                let a = v.abs();
+                if a > r {
+                    r = a;
+                }
+            }
+            let fj = if r > 0.0 && r.is_finite() {
+                1.0 / r.sqrt()
+            } else {
+                1.0
+            };
+            if (fj - 1.0).abs() > tol {
+                done = false;
+            }
+            f[j] = fj;
+            s[j] *= fj;
+        }
+        for j in 0..dim {
+            let fj = f[j];
+            for (v, fi) in K[j * dim..(j + 1) * dim].iter_mut().zip(f[..dim].iter()) {
+                *v *= fi * fj;
+            }
+        }
+        if done {
+            break;
+        }
+    }
+}
+
 /// Solves `L D Lᵀ x = b` in place with the factor of [`ldlt`].
 pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
     // The per-contact blocks of the separable method are 3 × 3 or 4 × 4 and solved many

@@ -37,11 +37,11 @@ use faer::linalg::cholesky::ldlt;
 use faer::prelude::*;
 
 /// Saddle matrices up to this order are factored by the hand-written `LDLᵀ`.
-const DENSE_OWN: usize = 96;
+pub(crate) const DENSE_OWN: usize = 96;
 /// Ruiz equilibration: at most this many passes, stopping when every factor is within
 /// `RUIZ_TOL` of 1.
-const RUIZ_PASSES: usize = 3;
-const RUIZ_TOL: f64 = 0.1;
+pub(crate) const RUIZ_PASSES: usize = 3;
+pub(crate) const RUIZ_TOL: f64 = 0.1;
 /// The separable method's equilibration, over the implicit saddle matrix, rarely gets within
 /// `RUIZ_TOL` (its equality columns span all variables); two passes give the same iterations
 /// as eight on the benchmark grasps (m = 16-256, cone and pyramid) for a quarter of the cost.
@@ -49,10 +49,10 @@ const SEPARABLE_RUIZ_PASSES: usize = 2;
 /// `KktMethod::Auto` uses the separable method only above this saddle order: the box grasps
 /// (orders 18-22) stay dense, 16 contacts (order 54) are a third cheaper separable
 /// (callgrind: 6.2 M → 4.3 M instructions per solve, same iterations).
-const AUTO_SEPARABLE: usize = 32;
+pub(crate) const AUTO_SEPARABLE: usize = 32;
 /// Dynamic regularisation: pivots below `EPS` (relative) become `±DELTA` (relative).
-const EPS: f64 = 1e-13;
-const DELTA: f64 = 1e-7;
+pub(crate) const EPS: f64 = 1e-13;
+pub(crate) const DELTA: f64 = 1e-7;
 
 /// Which reduced system to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -490,38 +490,7 @@ impl Kkt {
                 // Ruiz equilibration: S K S with unit row max-norms. Near the end the Schur
                 // complement mixes entries of order 1/μ (blocks at their apex) with entries
                 // of order 1; regularisation thresholds only mean something after it.
-                S.fill(1.0);
-                for _ in 0..RUIZ_PASSES {
-                    let mut done = true;
-                    for j in 0..dim {
-                        let mut r = 0.0f64;
-                        for v in &K[j * dim..(j + 1) * dim] {
-                            let a = v.abs();
-                            if a > r {
-                                r = a;
-                            }
-                        }
-                        let f = if r > 0.0 && r.is_finite() {
-                            1.0 / r.sqrt()
-                        } else {
-                            1.0
-                        };
-                        if (f - 1.0).abs() > RUIZ_TOL {
-                            done = false;
-                        }
-                        ruiz[j] = f;
-                        S[j] *= f;
-                    }
-                    for j in 0..dim {
-                        let fj = ruiz[j];
-                        for (v, fi) in K[j * dim..(j + 1) * dim].iter_mut().zip(ruiz.iter()) {
-                            *v *= fi * fj;
-                        }
-                    }
-                    if done {
-                        break;
-                    }
-                }
+                dense::ruiz(K, dim, S, ruiz, RUIZ_PASSES, RUIZ_TOL);
                 for i in 0..dim {
                     K[i + i * dim] += if i < n { reg } else { -reg };
                 }

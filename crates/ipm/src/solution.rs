@@ -68,6 +68,9 @@ pub struct Info {
     pub step: (f64, f64),
     /// KKT factorisations that needed extra regularisation.
     pub regularised_factorisations: usize,
+    /// How the Newton systems were solved: `"dense LP"` (the fused kernel of small dense
+    /// LPs), `"dense"` or `"separable"` (docs/ipm.md §4, §7); empty before a solve.
+    pub kkt: &'static str,
 }
 
 /// The solver's answer. For PSD blocks `s[k]` and `z[k]` are `dim × dim` column-major.

@@ -15,16 +15,18 @@
 //! method (fixed `σ`, Antoniou & Lu Algorithm 14.1) on request. One step length `α` for all
 //! variables (the embedding couples them through `τ`), `α = min(1, γ α_max)`.
 //!
-//! Every buffer is allocated once in [`Work::new`]; the iterations themselves do not allocate
-//! for problems whose PSD blocks have order ≤ `dense::SMALL` (all grasp models).
+//! The loop is written once over a [`Kernel`] (`kernel.rs`): the cone and KKT operations of
+//! any problem block by block, or of a small dense LP in flat loops (`lp.rs`, same arithmetic).
+//!
+//! Every buffer is allocated once in [`Work::new`] and the kernel's constructor; the
+//! iterations themselves do not allocate for problems whose PSD blocks have order
+//! ≤ `dense::SMALL` (all grasp models).
 
-use crate::cones::{Scaling, jordan, min_eig};
 use crate::data::{Data, dot, norm_inf};
-use crate::kkt::Kkt;
+use crate::kernel::{General, Kernel};
+use crate::lp::DenseLp;
 use crate::settings::Variant;
-use crate::{
-    ConeKind, ConicProblem, Info, ProblemError, Settings, SettingsError, Solution, Status,
-};
+use crate::{ConicProblem, Info, ProblemError, Settings, SettingsError, Solution, Status};
 
 /// Why a solve could not start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -54,9 +56,16 @@ pub enum SolveError {
 pub fn solve(problem: &ConicProblem, settings: &Settings) -> Result<Solution, SolveError> {
     problem.validate()?;
     settings.validate()?;
+    Ok(run(problem, settings, None))
+}
+
+/// Runs the loop with the kernel that fits `problem` (validated).
+fn run(problem: &ConicProblem, st: &Settings, warm: Option<Point>) -> Solution {
+    if let Some(lp) = DenseLp::new(problem, st) {
+        return Ipm::new(lp, st).run(warm);
+    }
     let data = Data::new(problem);
-    let mut ipm = Ipm::new(&data, settings);
-    Ok(ipm.run(None))
+    Ipm::new(General::new(&data, st), st).run(warm)
 }
 
 /// Solves `problem` starting from a previous solution of a problem of the same shape (a
@@ -70,20 +79,12 @@ pub fn solve_warm(
 ) -> Result<Solution, SolveError> {
     problem.validate()?;
     settings.validate()?;
-    let data = Data::new(problem);
-    if start.x.len() != data.n
-        || start.s.len() != data.blocks.len()
-        || start.z.len() != data.blocks.len()
-        || data
-            .blocks
-            .iter()
-            .zip(&start.s)
-            .any(|(b, s)| s.len() != b.len())
-        || data
-            .blocks
-            .iter()
-            .zip(&start.z)
-            .any(|(b, z)| z.len() != b.len())
+    let blocks = &problem.blocks;
+    if start.x.len() != problem.n
+        || start.s.len() != blocks.len()
+        || start.z.len() != blocks.len()
+        || blocks.iter().zip(&start.s).any(|(b, s)| s.len() != b.len())
+        || blocks.iter().zip(&start.z).any(|(b, z)| z.len() != b.len())
     {
         return Err(SolveError::WarmStart("sizes differ".into()));
     }
@@ -98,8 +99,7 @@ pub fn solve_warm(
     if !p.x.iter().chain(&p.s).chain(&p.z).all(|v| v.is_finite()) {
         return Err(SolveError::WarmStart("non-finite values".into()));
     }
-    let mut ipm = Ipm::new(&data, settings);
-    Ok(ipm.run(Some(p)))
+    Ok(run(problem, settings, Some(p)))
 }
 
 /// The iterate of the embedding.
@@ -153,8 +153,8 @@ struct Measures {
 
 /// All buffers of one solve.
 struct Work {
-    scal: Vec<Scaling>,
-    kkt: Kkt,
+    /// `b` (a copy: it is a right-hand side of the kernel's solves).
+    b: Vec<f64>,
     rx: Vec<f64>,
     rz: Vec<f64>,
     /// `Aᵀz` and `A x + s` at the current point (from [`Ipm::measures`], for the
@@ -171,12 +171,10 @@ struct Work {
     srx: Vec<f64>,
     srz: Vec<f64>,
     wl: Vec<f64>,
-    tmp: Vec<f64>,
     tmp2: Vec<f64>,
     ds: Vec<f64>,
     s_t: Vec<f64>,
     z_t: Vec<f64>,
-    blk: Vec<f64>,
     dir: Direction,
     aff: Direction,
     best: Point,
@@ -185,23 +183,11 @@ struct Work {
 }
 
 impl Work {
-    fn new(data: &Data, st: &Settings) -> Work {
-        let (n, len) = (data.n, data.len);
-        let maxd = data
-            .blocks
-            .iter()
-            .filter(|b| b.kind != ConeKind::Zero)
-            .map(|b| b.dim)
-            .max()
-            .unwrap_or(0);
+    fn new(k: &impl Kernel) -> Work {
+        let (n, len) = (k.n(), k.len());
         let z = || vec![0.0; len];
         Work {
-            scal: data
-                .blocks
-                .iter()
-                .map(|b| Scaling::new(b.kind, b.dim))
-                .collect(),
-            kkt: Kkt::new(data, st.kkt, st.static_reg, st.refine_steps),
+            b: k.b().to_vec(),
             rx: vec![0.0; n],
             rz: z(),
             atz: vec![0.0; n],
@@ -211,16 +197,14 @@ impl Work {
             z1: z(),
             x2: vec![0.0; n],
             z2: z(),
-            mq: data.q.iter().map(|v| -v).collect(),
+            mq: k.q().iter().map(|v| -v).collect(),
             srx: vec![0.0; n],
             srz: z(),
             wl: z(),
-            tmp: z(),
             tmp2: z(),
             ds: z(),
             s_t: z(),
             z_t: z(),
-            blk: vec![0.0; maxd * maxd],
             dir: Direction::zeros(n, len),
             aff: Direction::zeros(n, len),
             best: Point {
@@ -236,96 +220,32 @@ impl Work {
     }
 }
 
-struct Ipm<'a> {
-    data: &'a Data,
-    st: &'a Settings,
+struct Ipm<'s, K: Kernel> {
+    k: K,
+    st: &'s Settings,
 }
 
-impl<'a> Ipm<'a> {
-    fn new(data: &'a Data, st: &'a Settings) -> Self {
-        Ipm { data, st }
+impl<'s, K: Kernel> Ipm<'s, K> {
+    fn new(k: K, st: &'s Settings) -> Self {
+        Ipm { k, st }
     }
 
-    fn kinds(&self) -> impl Iterator<Item = (ConeKind, usize, std::ops::Range<usize>)> + '_ {
-        self.data
-            .blocks
-            .iter()
-            .map(|b| (b.kind, b.dim, b.off..b.off + b.len()))
-    }
-
-    /// Adds `t e` to every cone block of `v` (`e` = ones / identity).
-    fn add_identity(&self, v: &mut [f64], t: f64) {
-        for (kind, d, rng) in self.kinds() {
-            match kind {
-                ConeKind::Zero => {}
-                ConeKind::NonNeg => v[rng].iter_mut().for_each(|x| *x += t),
-                ConeKind::Soc => v[rng.start] += t,
-                ConeKind::Psd => {
-                    for i in 0..d {
-                        v[rng.start + i + i * d] += t;
-                    }
-                }
-            }
-        }
-    }
-
-    /// Smallest eigenvalue of `v` over the cone blocks (∞ when there are none).
-    fn min_eig(&self, v: &[f64], scratch: &mut [f64]) -> f64 {
-        let mut m = f64::INFINITY;
-        for (kind, d, rng) in self.kinds() {
-            match kind {
-                ConeKind::Zero => {}
-                ConeKind::NonNeg => m = v[rng].iter().fold(m, |a, &x| a.min(x)),
-                ConeKind::Soc => m = m.min(crate::cones::soc_min(&v[rng])),
-                ConeKind::Psd => {
-                    m = m.min(min_eig(&v[rng], d, scratch).unwrap_or(f64::NEG_INFINITY))
-                }
-            }
-        }
-        m
-    }
-
-    /// Pushes `v` into the interior of `K` the way CVXOPT does: if it is not clearly inside,
-    /// add `(1 + t) e` with `t = −λ_min`.
-    fn shift_into_cone(&self, v: &mut [f64], scratch: &mut [f64]) {
-        let t = -self.min_eig(v, scratch);
-        if t.is_finite() && t >= -1e-8 * norm_inf(v).max(1.0) {
-            self.add_identity(v, 1.0 + t);
-        }
-    }
-
-    /// Moves a warm start's `s` and `z` into the interior: `+ ω e` with `ω` a small fraction
-    /// of their size, or more if they are outside.
-    fn recentre_warm(&self, v: &mut [f64], scratch: &mut [f64]) {
-        let omega = 1e-2 * (1.0 + norm_inf(v)).sqrt();
-        let t = -self.min_eig(v, scratch);
-        if t.is_finite() {
-            self.add_identity(v, omega + t.max(0.0));
-        }
-    }
-
-    fn initial_point(&self, w: &mut Work) -> Option<Point> {
-        let d = self.data;
-        for sc in &mut w.scal {
-            sc.set_identity();
-        }
-        w.kkt.factor(d, &w.scal);
-        let mut x = vec![0.0; d.n];
-        let mut z = vec![0.0; d.len];
+    fn initial_point(&mut self, w: &mut Work) -> Option<Point> {
+        let k = &mut self.k;
+        k.set_identity();
+        k.factor();
+        let mut x = vec![0.0; k.n()];
+        let mut z = vec![0.0; k.len()];
         // min ½‖s‖² s.t. A x + s = b:  [0 Aᵀ; A −I][x; z] = [0; b],  s = −z.
         w.srx.fill(0.0);
-        w.kkt.solve(d, &w.scal, &w.srx, &d.b, &mut x, &mut z);
+        k.solve(&w.srx, &w.b, &mut x, &mut z);
         let mut s: Vec<f64> = z.iter().map(|v| -v).collect();
-        for (kind, _, rng) in self.kinds() {
-            if kind == ConeKind::Zero {
-                s[rng].fill(0.0);
-            }
-        }
-        self.shift_into_cone(&mut s, &mut w.blk);
+        k.clear_eq(&mut s);
+        k.shift_into_cone(&mut s);
         // min ½‖z‖² s.t. Aᵀz + q = 0:  [0 Aᵀ; A −I][x; z] = [−q; 0].
         w.srz.fill(0.0);
-        w.kkt.solve(d, &w.scal, &w.mq, &w.srz, &mut w.x2, &mut z);
-        self.shift_into_cone(&mut z, &mut w.blk);
+        k.solve(&w.mq, &w.srz, &mut w.x2, &mut z);
+        k.shift_into_cone(&mut z);
         let ok = x.iter().chain(&s).chain(&z).all(|v| v.is_finite());
         ok.then_some(Point {
             x,
@@ -338,33 +258,34 @@ impl<'a> Ipm<'a> {
 
     fn measures(&self, p: &Point, w: &mut Work) -> Measures {
         let (rx, rz) = (&mut w.rx, &mut w.rz);
-        let d = self.data;
+        let k = &self.k;
+        let (q, b) = (k.q(), &w.b);
         // Residuals relative to the sizes of the terms that cancel in them (as SCS measures
         // them): `‖A'z + qτ‖ / (τ + ‖qτ‖ + ‖A'z‖)`, `‖Ax + s − bτ‖ / (τ + ‖bτ‖ + ‖Ax‖ + ‖s‖)`.
         // Not relative to `‖x‖ + ‖z‖`: a huge iterate then hides an `A'z + q` far from zero,
         // and the dual objective is no bound (issue 6: a grasp LP reported optimal 1.5e-4
         // above its optimum, with `z` near 1e6 and `A'z + q` at 2.7e-3).
-        d.at_mul(&p.z, &mut w.atz);
+        k.at_mul(&p.z, &mut w.atz);
         let n_atz = norm_inf(&w.atz);
-        for i in 0..d.n {
-            rx[i] = w.atz[i] + d.q[i] * p.tau;
+        for i in 0..k.n() {
+            rx[i] = w.atz[i] + q[i] * p.tau;
         }
-        d.a_mul(&p.x, &mut w.ax_s);
+        k.a_mul(&p.x, &mut w.ax_s);
         let n_ax = norm_inf(&w.ax_s);
-        for i in 0..d.len {
+        for i in 0..k.len() {
             w.ax_s[i] += p.s[i];
-            rz[i] = w.ax_s[i] - d.b[i] * p.tau;
+            rz[i] = w.ax_s[i] - b[i] * p.tau;
         }
-        let qx = dot(&d.q, &p.x);
-        let bz = dot(&d.b, &p.z);
+        let qx = dot(q, &p.x);
+        let bz = dot(b, &p.z);
         let rtau = qx + bz + p.kappa;
         let pobj = qx / p.tau;
         let dobj = -bz / p.tau;
-        let pres = norm_inf(rz) / (p.tau * (1.0 + norm_inf(&d.b)) + n_ax + norm_inf(&p.s));
-        let dres = norm_inf(rx) / (p.tau * (1.0 + norm_inf(&d.q)) + n_atz);
+        let pres = norm_inf(rz) / (p.tau * (1.0 + norm_inf(b)) + n_ax + norm_inf(&p.s));
+        let dres = norm_inf(rx) / (p.tau * (1.0 + norm_inf(q)) + n_atz);
         let gap_abs = (pobj - dobj).abs();
         let gap_rel = gap_abs / pobj.abs().min(dobj.abs()).max(1.0);
-        let mu = (dot(&p.s, &p.z) + p.tau * p.kappa) / (d.degree as f64 + 1.0);
+        let mu = (dot(&p.s, &p.z) + p.tau * p.kappa) / (k.degree() as f64 + 1.0);
         Measures {
             rtau,
             pobj,
@@ -377,12 +298,6 @@ impl<'a> Ipm<'a> {
         }
     }
 
-    fn update_scalings(&self, p: &Point, scal: &mut [Scaling]) -> bool {
-        self.kinds()
-            .zip(scal)
-            .all(|((_, _, rng), sc)| sc.update(&p.s[rng.clone()], &p.z[rng]).is_ok())
-    }
-
     /// Solves the linearised embedding for the right-hand sides `(d_x, d_z, d_τ, d_s, d_κ)`
     /// (`w.srx`, `w.srz`, `dtau`, `w.ds`, `dkappa`) into `out`:
     ///
@@ -390,33 +305,31 @@ impl<'a> Ipm<'a> {
     ///   Aᵀ Δz + q Δτ = −d_x,   A Δx + Δs − b Δτ = −d_z,   q'Δx + b'Δz + Δκ = −d_τ,
     ///   λ ∘ (W Δz + W^{-T} Δs) = −d_s,   κ Δτ + τ Δκ = −d_κ.
     /// ```
-    fn newton(&self, p: &Point, w: &mut Work, dtau: f64, dkappa: f64, affine: bool) {
-        let d = self.data;
+    fn newton(&mut self, p: &Point, w: &mut Work, dtau: f64, dkappa: f64, affine: bool) {
+        let k = &mut self.k;
+        let (n, len) = (k.n(), k.len());
         // r_z = −d_z + Wᵀ(λ \ d_s), r_x = −d_x.
-        for ((_, _, rng), sc) in self.kinds().zip(&w.scal) {
-            sc.lambda_div(&w.ds[rng.clone()], &mut w.tmp[rng.clone()]);
-            sc.w_t(&w.tmp[rng.clone()], &mut w.wl[rng], &mut w.blk);
+        k.w_t_lambda_div(&w.ds, &mut w.wl);
+        for i in 0..len {
+            w.tmp2[i] = -w.srz[i] + w.wl[i];
         }
-        for k in 0..d.len {
-            w.tmp2[k] = -w.srz[k] + w.wl[k];
-        }
-        for i in 0..d.n {
+        for i in 0..n {
             w.srx[i] = -w.srx[i];
         }
-        w.kkt
-            .solve(d, &w.scal, &w.srx, &w.tmp2, &mut w.x2, &mut w.z2);
-        for i in 0..d.n {
+        k.solve(&w.srx, &w.tmp2, &mut w.x2, &mut w.z2);
+        for i in 0..n {
             w.srx[i] = -w.srx[i];
         }
-        let num = -dtau + dkappa / p.tau - dot(&d.q, &w.x2) - dot(&d.b, &w.z2);
-        let den = dot(&d.q, &w.x1) + dot(&d.b, &w.z1) - p.kappa / p.tau;
+        let (q, b) = (k.q(), &w.b);
+        let num = -dtau + dkappa / p.tau - dot(q, &w.x2) - dot(b, &w.z2);
+        let den = dot(q, &w.x1) + dot(b, &w.z1) - p.kappa / p.tau;
         let t = num / den;
         let out = if affine { &mut w.aff } else { &mut w.dir };
         out.tau = t;
-        for i in 0..d.n {
+        for i in 0..n {
             out.x[i] = w.x2[i] + t * w.x1[i];
         }
-        for i in 0..d.len {
+        for i in 0..len {
             out.z[i] = w.z2[i] + t * w.z1[i];
         }
         // Δs from the primal equation, Δs = −d_z − AΔx + bΔτ, rather than from the
@@ -425,34 +338,21 @@ impl<'a> Ipm<'a> {
         // and the error goes into complementarity, which the next iteration re-centres
         // (as SDPT3 does for its dual slack).
         // AΔx = A x2 + t A x1, both from the KKT solves.
-        let ax2 = w.kkt.a_dx();
-        for (kind, _, rng) in self.kinds() {
-            for k in rng {
-                out.s[k] = if kind == ConeKind::Zero {
-                    0.0
-                } else {
-                    -w.srz[k] - (ax2[k] + t * w.ax1[k]) + d.b[k] * t
-                };
-            }
+        let ax2 = k.a_dx();
+        for i in 0..len {
+            out.s[i] = -w.srz[i] - (ax2[i] + t * w.ax1[i]) + b[i] * t;
         }
+        k.clear_eq(&mut out.s);
         out.kappa = -(dkappa + p.kappa * t) / p.tau;
     }
 
     /// Scaled directions `W^{-T}Δs`, `WΔz` (into `w.s_t`, `w.z_t`) and the largest step
     /// keeping the point interior.
-    fn max_step(&self, p: &Point, w: &mut Work, affine: bool) -> f64 {
+    fn max_step(&mut self, p: &Point, w: &mut Work, affine: bool) -> f64 {
         let dir = if affine { &w.aff } else { &w.dir };
-        let mut a = f64::INFINITY;
-        for ((kind, _, rng), sc) in self.kinds().zip(&w.scal) {
-            if kind == ConeKind::Zero {
-                continue;
-            }
-            sc.w_inv_t(&dir.s[rng.clone()], &mut w.s_t[rng.clone()], &mut w.blk);
-            sc.w(&dir.z[rng.clone()], &mut w.z_t[rng.clone()], &mut w.blk);
-            a = a
-                .min(sc.max_step(&w.s_t[rng.clone()], &mut w.blk))
-                .min(sc.max_step(&w.z_t[rng], &mut w.blk));
-        }
+        let mut a = self
+            .k
+            .scaled_max_step(&dir.s, &dir.z, &mut w.s_t, &mut w.z_t);
         if dir.tau < 0.0 {
             a = a.min(-p.tau / dir.tau);
         }
@@ -463,19 +363,18 @@ impl<'a> Ipm<'a> {
     }
 
     fn run(&mut self, warm: Option<Point>) -> Solution {
-        let d = self.data;
         let st = self.st;
-        let mut w = Work::new(d, st);
-        let mut info = Info::default();
+        let mut w = Work::new(&self.k);
+        let (n, len) = (self.k.n(), self.k.len());
+        let mut info = Info {
+            kkt: self.k.method(),
+            ..Info::default()
+        };
         let start = match warm {
             Some(mut p) => {
-                for (kind, _, rng) in self.kinds() {
-                    if kind == ConeKind::Zero {
-                        p.s[rng].fill(0.0);
-                    }
-                }
-                self.recentre_warm(&mut p.s, &mut w.blk);
-                self.recentre_warm(&mut p.z, &mut w.blk);
+                self.k.clear_eq(&mut p.s);
+                self.k.recentre_warm(&mut p.s);
+                self.k.recentre_warm(&mut p.z);
                 Some(p)
             }
             None => self.initial_point(&mut w),
@@ -486,16 +385,12 @@ impl<'a> Ipm<'a> {
         if st.verbose {
             eprintln!(
                 "ipm: n = {}, cone rows = {}, equality rows = {}, degree = {}, variant = {:?}, kkt = {}",
-                d.n,
-                d.len,
-                d.m_eq,
-                d.degree,
+                n,
+                len,
+                self.k.m_eq(),
+                self.k.degree(),
                 st.variant,
-                if w.kkt.is_separable() {
-                    "separable"
-                } else {
-                    "dense"
-                }
+                self.k.method()
             );
             eprintln!(
                 "{:>4} {:>14} {:>14} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7}",
@@ -567,11 +462,11 @@ impl<'a> Ipm<'a> {
             if iter == st.max_iter {
                 break;
             }
-            if !self.update_scalings(&p, &mut w.scal) {
+            if !self.k.update(&p.s, &p.z) {
                 return self.give_up(&w, have_best, Status::NumericalError, info);
             }
-            w.kkt.factor(d, &w.scal);
-            if w.kkt.regularised_pivots > 0 {
+            let regularised = self.k.factor() > 0;
+            if regularised {
                 info.regularised_factorisations += 1;
             }
             // Refinement only where the directions must be accurate: near the end (every
@@ -582,17 +477,15 @@ impl<'a> Ipm<'a> {
             if iter == 0 {
                 mu0 = m.mu;
             }
-            w.kkt.refine =
-                w.kkt.regularised_pivots > 0 || merit <= REFINE_BELOW || m.mu <= REFINE_BELOW * mu0;
+            self.k
+                .set_refine(regularised || merit <= REFINE_BELOW || m.mu <= REFINE_BELOW * mu0);
             // Constant system K [x1; z1] = [−q; b].
-            w.kkt.solve(d, &w.scal, &w.mq, &d.b, &mut w.x1, &mut w.z1);
-            w.ax1.copy_from_slice(w.kkt.a_dx());
+            self.k.solve(&w.mq, &w.b, &mut w.x1, &mut w.z1);
+            w.ax1.copy_from_slice(self.k.a_dx());
 
             let mu = m.mu;
             // d_s = λ ∘ λ per block.
-            for ((_, _, rng), sc) in self.kinds().zip(&w.scal) {
-                sc.lambda_sq(&mut w.ds[rng]);
-            }
+            self.k.lambda_sq(&mut w.ds);
             let sigma = match st.variant {
                 Variant::Mehrotra => {
                     w.srx.copy_from_slice(&w.rx);
@@ -601,26 +494,14 @@ impl<'a> Ipm<'a> {
                     let a_aff = self.max_step(&p, &mut w, true).min(1.0);
                     let sigma = (1.0 - a_aff).powi(3);
                     // d_s = λ∘λ + (W^{-T}Δs_a) ∘ (W Δz_a) − σ μ e
-                    for (kind, dim, rng) in self.kinds() {
-                        jordan(
-                            kind,
-                            dim,
-                            &w.s_t[rng.clone()],
-                            &w.z_t[rng.clone()],
-                            &mut w.tmp[rng.clone()],
-                            &mut w.blk,
-                        );
-                        for k in rng {
-                            w.ds[k] += w.tmp[k];
-                        }
-                    }
-                    self.add_identity(&mut w.ds, -sigma * mu);
+                    self.k.jordan_add(&w.s_t, &w.z_t, &mut w.ds);
+                    self.k.add_identity(&mut w.ds, -sigma * mu);
                     let dk = p.tau * p.kappa + w.aff.tau * w.aff.kappa - sigma * mu;
                     self.combined(&p, &mut w, &m, sigma, dk);
                     sigma
                 }
                 Variant::Basic { sigma } => {
-                    self.add_identity(&mut w.ds, -sigma * mu);
+                    self.k.add_identity(&mut w.ds, -sigma * mu);
                     let dk = p.tau * p.kappa - sigma * mu;
                     self.combined(&p, &mut w, &m, sigma, dk);
                     sigma
@@ -631,10 +512,10 @@ impl<'a> Ipm<'a> {
             if !alpha.is_finite() || !w.dir.tau.is_finite() {
                 return self.give_up(&w, have_best, Status::NumericalError, info);
             }
-            for i in 0..d.n {
+            for i in 0..n {
                 p.x[i] += alpha * w.dir.x[i];
             }
-            for i in 0..d.len {
+            for i in 0..len {
                 p.s[i] += alpha * w.dir.s[i];
                 p.z[i] += alpha * w.dir.z[i];
             }
@@ -652,12 +533,12 @@ impl<'a> Ipm<'a> {
     }
 
     /// The direction towards `σμ` with residuals scaled by `1 − σ` into `w.dir`.
-    fn combined(&self, p: &Point, w: &mut Work, m: &Measures, sigma: f64, dkappa: f64) {
+    fn combined(&mut self, p: &Point, w: &mut Work, m: &Measures, sigma: f64, dkappa: f64) {
         let f = 1.0 - sigma;
-        for i in 0..self.data.n {
+        for i in 0..self.k.n() {
             w.srx[i] = f * w.rx[i];
         }
-        for k in 0..self.data.len {
+        for k in 0..self.k.len() {
             w.srz[k] = f * w.rz[k];
         }
         self.newton(p, w, f * m.rtau, dkappa, false);
@@ -683,13 +564,12 @@ impl<'a> Ipm<'a> {
     /// Tests the current point for a certificate of primal or dual infeasibility (with the
     /// products `Aᵀz`, `A x + s` that [`Ipm::measures`] formed at this point).
     fn infeasibility(&self, p: &Point, w: &Work) -> Option<Status> {
-        let d = self.data;
         let tol = self.st.tol_infeas;
-        let bz = dot(&d.b, &p.z);
+        let bz = dot(&w.b, &p.z);
         if bz < 0.0 && norm_inf(&w.atz) <= tol * -bz {
             return Some(Status::PrimalInfeasible);
         }
-        let qx = dot(&d.q, &p.x);
+        let qx = dot(self.k.q(), &p.x);
         if qx < 0.0 && norm_inf(&w.ax_s) <= tol * -qx {
             return Some(Status::DualInfeasible);
         }
@@ -697,29 +577,28 @@ impl<'a> Ipm<'a> {
     }
 
     fn finish(&self, p: Option<Point>, status: Status, info: Info) -> Solution {
-        let d = self.data;
+        let k = &self.k;
+        let (n, len) = (k.n(), k.len());
         let Some(p) = p else {
             return Solution {
                 status,
-                x: vec![f64::NAN; d.n],
+                x: vec![f64::NAN; n],
                 s: vec![],
                 z: vec![],
                 info,
             };
         };
-        let split =
-            |v: &[f64]| -> Vec<Vec<f64>> { self.kinds().map(|(_, _, r)| v[r].to_vec()).collect() };
         let (x, s, z) = match status {
             Status::PrimalInfeasible => {
-                let f = -1.0 / dot(&d.b, &p.z);
+                let f = -1.0 / dot(k.b(), &p.z);
                 let z: Vec<f64> = p.z.iter().map(|v| v * f).collect();
-                (vec![f64::NAN; d.n], vec![f64::NAN; d.len], z)
+                (vec![f64::NAN; n], vec![f64::NAN; len], z)
             }
             Status::DualInfeasible => {
-                let f = -1.0 / dot(&d.q, &p.x);
+                let f = -1.0 / dot(k.q(), &p.x);
                 let x: Vec<f64> = p.x.iter().map(|v| v * f).collect();
                 let s: Vec<f64> = p.s.iter().map(|v| v * f).collect();
-                (x, s, vec![f64::NAN; d.len])
+                (x, s, vec![f64::NAN; len])
             }
             _ => {
                 let f = 1.0 / p.tau;
@@ -730,8 +609,8 @@ impl<'a> Ipm<'a> {
         Solution {
             status,
             x,
-            s: split(&s),
-            z: split(&z),
+            s: k.split(&s),
+            z: k.split(&z),
             info,
         }
     }

@@ -1,0 +1,319 @@
+//! The dense LP kernel (docs/ipm.md §7): a problem whose every block is NonNeg, with `A`
+//! small and at least half full — the thesis' reduced grasp LP (20 × 6, full) and every
+//! vertex of an LP uncertainty sweep.
+//!
+//! On the orthant the NT scaling is diagonal, `W = diag(w)`, `w = sqrt(s ./ z)`,
+//! `λ = sqrt(s .* z)`, and the reduced KKT system is the normal-equations matrix
+//! `M = Aᵀ W^{-2} A` alone (no equality rows). Each operation is one flat loop over the rows
+//! of a column-major `A` instead of a dispatch per block through `Scaling` and `Kkt`, with
+//! the set-up of [`crate::data::Data`] skipped. The arithmetic is that of the general kernel
+//! (`kernel.rs`, `kkt.rs` dense mode) in the same order — the same `M` block by block, Ruiz
+//! passes, static and dynamic regularisation, refinement and stopping tests — so both give
+//! the same iterates to the last bit (test `dense_lp_kernel_matches_the_general_one`).
+
+use crate::data::{DENSE_A_MAX, dot, norm_inf};
+use crate::dense;
+use crate::kernel::Kernel;
+use crate::kkt::{AUTO_SEPARABLE, DELTA, EPS, RUIZ_PASSES, RUIZ_TOL};
+use crate::{ConeKind, ConicProblem, KktMethod, Settings};
+
+pub(crate) struct DenseLp {
+    n: usize,
+    len: usize,
+    q: Vec<f64>,
+    b: Vec<f64>,
+    /// `A`, column-major `len × n`.
+    a: Vec<f64>,
+    /// The blocks' row ranges (`M` is accumulated block by block, as the general kernel does).
+    blocks: Vec<(usize, usize)>,
+    /// `w = sqrt(s/z)`, `w² = w·w`, `λ = sqrt(s z)`.
+    w: Vec<f64>,
+    w2: Vec<f64>,
+    lambda: Vec<f64>,
+    /// Factor of the equilibrated `M + δI` (`L` below the diagonal, `D` on it), its Ruiz
+    /// scaling and scratch.
+    K: Vec<f64>,
+    S: Vec<f64>,
+    ruiz: Vec<f64>,
+    static_reg: f64,
+    refine_steps: usize,
+    refine: bool,
+    // buffers of the solves
+    h: Vec<f64>,
+    t: Vec<f64>,
+    rhs: Vec<f64>,
+    adx: Vec<f64>,
+    adx_sum: Vec<f64>,
+    ex: Vec<f64>,
+    ez: Vec<f64>,
+    cx: Vec<f64>,
+    cz: Vec<f64>,
+}
+
+impl DenseLp {
+    /// The kernel for `problem` (validated) if it is a dense pure-inequality LP (and the
+    /// settings do not ask for a particular KKT method), `None` otherwise. Up to
+    /// `AUTO_SEPARABLE` variables: where the general kernel would also factor `M` densely.
+    pub fn new(problem: &ConicProblem, st: &Settings) -> Option<DenseLp> {
+        let n = problem.n;
+        let blocks = &problem.blocks;
+        if st.kkt != KktMethod::Auto
+            || n == 0
+            || n > AUTO_SEPARABLE
+            || blocks.iter().any(|b| b.kind != ConeKind::NonNeg)
+        {
+            return None;
+        }
+        let len: usize = blocks.iter().map(|b| b.dim).sum();
+        let cells = len.checked_mul(n)?;
+        if len == 0 || cells > DENSE_A_MAX {
+            return None;
+        }
+        let mut a = vec![0.0; cells];
+        let mut rows = Vec::with_capacity(blocks.len());
+        let mut b = Vec::with_capacity(len);
+        let mut off = 0;
+        for blk in blocks {
+            for e in &blk.a {
+                a[off + e.row + e.var * len] += e.val;
+            }
+            b.extend_from_slice(&blk.b);
+            rows.push((off, off + blk.dim));
+            off += blk.dim;
+        }
+        // At least half full, as `Data` requires of its dense `A`.
+        if 2 * a.iter().filter(|v| **v != 0.0).count() < cells {
+            return None;
+        }
+        let z = || vec![0.0; len];
+        Some(DenseLp {
+            n,
+            len,
+            q: problem.q.clone(),
+            b,
+            a,
+            blocks: rows,
+            w: vec![1.0; len],
+            w2: vec![1.0; len],
+            lambda: vec![1.0; len],
+            K: vec![0.0; n * n],
+            S: vec![1.0; n],
+            ruiz: vec![0.0; n],
+            static_reg: st.static_reg,
+            refine_steps: st.refine_steps,
+            refine: true,
+            h: z(),
+            t: z(),
+            rhs: vec![0.0; n],
+            adx: z(),
+            adx_sum: z(),
+            ex: vec![0.0; n],
+            ez: z(),
+            cx: vec![0.0; n],
+            cz: z(),
+        })
+    }
+
+    /// One solve through the normal equations (no refinement); `A Δx` into `self.adx`.
+    fn solve_reduced(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
+        let n = self.n;
+        // t = H^{-1} r_z,  rhs = r_x + Aᵀ t,  Δx = M^{-1} rhs,  Δz = H^{-1}(A Δx) − t.
+        for i in 0..self.len {
+            self.t[i] = rz[i] / self.w2[i];
+        }
+        for (r, col) in self.rhs.iter_mut().zip(self.a.chunks_exact(self.len)) {
+            *r = dot(col, &self.t);
+        }
+        for i in 0..n {
+            dx[i] = (rx[i] + self.rhs[i]) * self.S[i];
+        }
+        dense::ldlt_solve(&self.K, n, &mut dx[..n]);
+        for i in 0..n {
+            dx[i] *= self.S[i];
+        }
+        let (a, len) = (&self.a, self.len);
+        mul_into(a, len, dx, &mut self.adx);
+        for i in 0..len {
+            dz[i] = self.adx[i] / self.w2[i] - self.t[i];
+        }
+    }
+}
+
+/// `out = A x` for a column-major `A` with `len` rows, column by column.
+fn mul_into(a: &[f64], len: usize, x: &[f64], out: &mut [f64]) {
+    let out = &mut out[..len];
+    out.fill(0.0);
+    for (col, &xv) in a.chunks_exact(len).zip(x) {
+        for (o, &v) in out.iter_mut().zip(col) {
+            *o += v * xv;
+        }
+    }
+}
+
+impl Kernel for DenseLp {
+    fn n(&self) -> usize {
+        self.n
+    }
+    fn len(&self) -> usize {
+        self.len
+    }
+    fn degree(&self) -> usize {
+        self.len
+    }
+    fn m_eq(&self) -> usize {
+        0
+    }
+    fn q(&self) -> &[f64] {
+        &self.q
+    }
+    fn b(&self) -> &[f64] {
+        &self.b
+    }
+    fn method(&self) -> &'static str {
+        "dense LP"
+    }
+    fn a_mul(&self, x: &[f64], out: &mut [f64]) {
+        mul_into(&self.a, self.len, x, out);
+    }
+    fn at_mul(&self, z: &[f64], out: &mut [f64]) {
+        let z = &z[..self.len];
+        for (o, col) in out[..self.n].iter_mut().zip(self.a.chunks_exact(self.len)) {
+            *o = dot(col, z);
+        }
+    }
+    fn clear_eq(&self, _: &mut [f64]) {}
+    fn add_identity(&self, v: &mut [f64], t: f64) {
+        v.iter_mut().for_each(|x| *x += t);
+    }
+    fn min_eig(&mut self, v: &[f64]) -> f64 {
+        v.iter().fold(f64::INFINITY, |a, &x| a.min(x))
+    }
+    fn set_identity(&mut self) {
+        self.w.fill(1.0);
+        self.w2.fill(1.0);
+        self.lambda.fill(1.0);
+    }
+    fn update(&mut self, s: &[f64], z: &[f64]) -> bool {
+        for i in 0..self.len {
+            let (si, zi) = (s[i], z[i]);
+            if !(si.is_finite() && zi.is_finite()) || si <= 0.0 || zi <= 0.0 {
+                return false;
+            }
+            self.w[i] = (si / zi).sqrt();
+            self.w2[i] = self.w[i] * self.w[i];
+            self.lambda[i] = (si * zi).sqrt();
+        }
+        true
+    }
+    fn factor(&mut self) -> usize {
+        let (n, len) = (self.n, self.len);
+        let K = &mut self.K;
+        K.fill(0.0);
+        // M = Σ_blocks A_kᵀ W_k^{-2} A_k: per column p, t = W^{-2} a_p, M_qp = a_qᵀ t (q ≥ p).
+        for &(r0, r1) in &self.blocks {
+            let (h, t) = (&mut self.h[r0..r1], &mut self.t[r0..r1]);
+            for (hi, w2) in h.iter_mut().zip(&self.w2[r0..r1]) {
+                *hi = 1.0 / w2;
+            }
+            for p in 0..n {
+                let ap = &self.a[p * len + r0..p * len + r1];
+                for ((ti, &v), &hi) in t.iter_mut().zip(ap).zip(h.iter()) {
+                    *ti = v * hi;
+                }
+                for q in p..n {
+                    let m = dot(&self.a[q * len + r0..q * len + r1], t);
+                    K[q + p * n] += m;
+                    if q != p {
+                        K[p + q * n] += m;
+                    }
+                }
+            }
+        }
+        dense::ruiz(K, n, &mut self.S, &mut self.ruiz, RUIZ_PASSES, RUIZ_TOL);
+        for i in 0..n {
+            K[i + i * n] += self.static_reg;
+        }
+        dense::ldlt(K, n, |_| 1.0, EPS, DELTA)
+    }
+    fn set_refine(&mut self, on: bool) {
+        self.refine = on;
+    }
+    fn solve(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
+        // As `Kkt::solve`: refined against the unregularised system, `A Δx` carried along.
+        self.solve_reduced(rx, rz, dx, dz);
+        self.adx_sum.copy_from_slice(&self.adx);
+        let (n, len) = (self.n, self.len);
+        let scale = 1.0 + norm_inf(rx).max(norm_inf(rz));
+        let mut last = f64::INFINITY;
+        let (mut ex, mut ez) = (std::mem::take(&mut self.ex), std::mem::take(&mut self.ez));
+        let (mut cx, mut cz) = (std::mem::take(&mut self.cx), std::mem::take(&mut self.cz));
+        let steps = if self.refine { self.refine_steps } else { 0 };
+        for _ in 0..steps {
+            // e_x = r_x − AᵀΔz,  e_z = r_z − (AΔx − HΔz)
+            self.at_mul(dz, &mut ex);
+            for i in 0..n {
+                ex[i] = rx[i] - ex[i];
+            }
+            for k in 0..len {
+                let hz = dz[k] * self.w[k] * self.w[k];
+                ez[k] = rz[k] - (self.adx_sum[k] - hz);
+            }
+            let e = norm_inf(&ex).max(norm_inf(&ez));
+            // Stop at rounding level, or when a step no longer halves the residual.
+            if e.is_nan() || e >= 0.5 * last || e <= 1e-14 * scale {
+                break;
+            }
+            last = e;
+            self.solve_reduced(&ex, &ez, &mut cx, &mut cz);
+            for i in 0..n {
+                dx[i] += cx[i];
+            }
+            for k in 0..len {
+                dz[k] += cz[k];
+                self.adx_sum[k] += self.adx[k];
+            }
+        }
+        (self.ex, self.ez, self.cx, self.cz) = (ex, ez, cx, cz);
+    }
+    fn a_dx(&self) -> &[f64] {
+        &self.adx_sum
+    }
+    fn lambda_sq(&self, out: &mut [f64]) {
+        for (o, l) in out.iter_mut().zip(&self.lambda) {
+            *o = l * l;
+        }
+    }
+    fn w_t_lambda_div(&mut self, ds: &[f64], out: &mut [f64]) {
+        for i in 0..self.len {
+            out[i] = ds[i] / self.lambda[i] * self.w[i];
+        }
+    }
+    fn scaled_max_step(
+        &mut self,
+        ds: &[f64],
+        dz: &[f64],
+        s_t: &mut [f64],
+        z_t: &mut [f64],
+    ) -> f64 {
+        let (mut a_s, mut a_z) = (f64::INFINITY, f64::INFINITY);
+        for i in 0..self.len {
+            s_t[i] = ds[i] / self.w[i];
+            z_t[i] = dz[i] * self.w[i];
+            if s_t[i] < 0.0 {
+                a_s = a_s.min(-self.lambda[i] / s_t[i]);
+            }
+            if z_t[i] < 0.0 {
+                a_z = a_z.min(-self.lambda[i] / z_t[i]);
+            }
+        }
+        a_s.min(a_z)
+    }
+    fn jordan_add(&mut self, u: &[f64], v: &[f64], acc: &mut [f64]) {
+        for i in 0..self.len {
+            acc[i] += u[i] * v[i];
+        }
+    }
+    fn split(&self, v: &[f64]) -> Vec<Vec<f64>> {
+        self.blocks.iter().map(|&(r0, r1)| v[r0..r1].to_vec()).collect()
+    }
+}
