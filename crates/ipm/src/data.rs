@@ -296,6 +296,7 @@ impl Data {
 
 /// `aᵀb` over the shorter of the two, in four interleaved partial sums: the compiler can then
 /// vectorise the loop (one running sum is a chain it must keep in order).
+#[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);

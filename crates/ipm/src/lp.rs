@@ -51,48 +51,35 @@ pub(crate) struct DenseLp {
 }
 
 impl DenseLp {
-    /// The kernel for `problem` (validated) if it is a dense pure-inequality LP (and the
-    /// settings do not ask for a particular KKT method), `None` otherwise. Up to
-    /// `AUTO_SEPARABLE` variables: where the general kernel would also factor `M` densely.
-    pub fn new(problem: &ConicProblem, st: &Settings) -> Option<DenseLp> {
+    /// Whether `problem` (validated) is a pure-inequality LP of a size for this kernel (and
+    /// the settings ask for no particular KKT method); [`DenseLp::load`] checks that `A` is
+    /// at least half full. Up to `AUTO_SEPARABLE` variables: where the general kernel would
+    /// also factor `M` densely.
+    pub fn applies(problem: &ConicProblem, st: &Settings) -> bool {
         let n = problem.n;
-        let blocks = &problem.blocks;
-        if st.kkt != KktMethod::Auto
-            || n == 0
-            || n > AUTO_SEPARABLE
-            || blocks.iter().any(|b| b.kind != ConeKind::NonNeg)
-        {
+        let len: usize = problem.blocks.iter().map(|b| b.dim).sum();
+        st.kkt == KktMethod::Auto
+            && (1..=AUTO_SEPARABLE).contains(&n)
+            && problem.blocks.iter().all(|b| b.kind == ConeKind::NonNeg)
+            && len > 0
+            && len.saturating_mul(n) <= DENSE_A_MAX
+    }
+
+    /// The kernel for `problem` if [`DenseLp::applies`] and `A` is dense enough.
+    pub fn new(problem: &ConicProblem, st: &Settings) -> Option<DenseLp> {
+        if !Self::applies(problem, st) {
             return None;
         }
-        let len: usize = blocks.iter().map(|b| b.dim).sum();
-        let cells = len.checked_mul(n)?;
-        if len == 0 || cells > DENSE_A_MAX {
-            return None;
-        }
-        let mut a = vec![0.0; cells];
-        let mut rows = Vec::with_capacity(blocks.len());
-        let mut b = Vec::with_capacity(len);
-        let mut off = 0;
-        for blk in blocks {
-            for e in &blk.a {
-                a[off + e.row + e.var * len] += e.val;
-            }
-            b.extend_from_slice(&blk.b);
-            rows.push((off, off + blk.dim));
-            off += blk.dim;
-        }
-        // At least half full, as `Data` requires of its dense `A`.
-        if 2 * a.iter().filter(|v| **v != 0.0).count() < cells {
-            return None;
-        }
+        let n = problem.n;
+        let len: usize = problem.blocks.iter().map(|b| b.dim).sum();
         let z = || vec![0.0; len];
-        Some(DenseLp {
+        let mut lp = DenseLp {
             n,
             len,
-            q: problem.q.clone(),
-            b,
-            a,
-            blocks: rows,
+            q: vec![0.0; n],
+            b: z(),
+            a: vec![0.0; len * n],
+            blocks: Vec::with_capacity(problem.blocks.len()),
             w: vec![1.0; len],
             w2: vec![1.0; len],
             lambda: vec![1.0; len],
@@ -111,7 +98,47 @@ impl DenseLp {
             ez: z(),
             cx: vec![0.0; n],
             cz: z(),
-        })
+        };
+        let mut off = 0;
+        for blk in &problem.blocks {
+            lp.blocks.push((off, off + blk.dim));
+            off += blk.dim;
+        }
+        lp.load(problem, st).then_some(lp)
+    }
+
+    /// Takes over the data of `problem` if it has this kernel's shape (variables, block
+    /// sizes) and a dense enough `A`; false (and the kernel unusable until the next
+    /// successful load) otherwise.
+    pub fn load(&mut self, problem: &ConicProblem, st: &Settings) -> bool {
+        let (n, len) = (self.n, self.len);
+        if !Self::applies(problem, st)
+            || problem.n != n
+            || problem.blocks.len() != self.blocks.len()
+            || problem
+                .blocks
+                .iter()
+                .zip(&self.blocks)
+                .any(|(b, &(r0, r1))| b.dim != r1 - r0)
+        {
+            return false;
+        }
+        self.a.fill(0.0);
+        for (blk, &(off, _)) in problem.blocks.iter().zip(&self.blocks) {
+            for e in &blk.a {
+                self.a[off + e.row + e.var * len] += e.val;
+            }
+            self.b[off..off + blk.dim].copy_from_slice(&blk.b);
+        }
+        // At least half full, as `Data` requires of its dense `A`.
+        if 2 * self.a.iter().filter(|v| **v != 0.0).count() < len * n {
+            return false;
+        }
+        self.q.copy_from_slice(&problem.q);
+        self.static_reg = st.static_reg;
+        self.refine_steps = st.refine_steps;
+        self.refine = true;
+        true
     }
 
     /// One solve through the normal equations (no refinement); `A Δx` into `self.adx`.

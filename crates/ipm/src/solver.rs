@@ -59,13 +59,50 @@ pub fn solve(problem: &ConicProblem, settings: &Settings) -> Result<Solution, So
     Ok(run(problem, settings, None))
 }
 
+thread_local! {
+    /// The last dense LP kernel and loop buffers of this thread, reused when the next LP has
+    /// the same shape (the vertices of a sweep, the cycles of a control loop): only the data
+    /// are reloaded, nothing is allocated but the [`Solution`]. Buffers only: every value
+    /// the loop reads is set from the new problem (`DenseLp::load`, `Work::load`).
+    static LP_CACHE: std::cell::RefCell<Option<(DenseLp, Work)>> =
+        const { std::cell::RefCell::new(None) };
+}
+
 /// Runs the loop with the kernel that fits `problem` (validated).
-fn run(problem: &ConicProblem, st: &Settings, warm: Option<Point>) -> Solution {
-    if let Some(lp) = DenseLp::new(problem, st) {
-        return Ipm::new(lp, st).run(warm);
+fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Solution {
+    if DenseLp::applies(problem, st) {
+        let cached = LP_CACHE.with(|cache| {
+            let mut cache = cache.try_borrow_mut().ok()?;
+            let fits = match cache.as_mut() {
+                Some((lp, w)) => {
+                    let ok = lp.load(problem, st);
+                    if ok {
+                        w.load(lp);
+                    }
+                    ok
+                }
+                None => false,
+            };
+            if !fits {
+                let lp = DenseLp::new(problem, st)?;
+                let w = Work::new(&lp);
+                *cache = Some((lp, w));
+            }
+            let (lp, w) = cache.as_mut()?;
+            Some(Ipm::new(lp, st).run(w, warm.take()))
+        });
+        if let Some(sol) = cached {
+            return sol;
+        }
+        if let Some(mut lp) = DenseLp::new(problem, st) {
+            let mut w = Work::new(&lp);
+            return Ipm::new(&mut lp, st).run(&mut w, warm);
+        }
     }
     let data = Data::new(problem);
-    Ipm::new(General::new(&data, st), st).run(warm)
+    let mut k = General::new(&data, st);
+    let mut w = Work::new(&k);
+    Ipm::new(&mut k, st).run(&mut w, warm)
 }
 
 /// Solves `problem` starting from a previous solution of a problem of the same shape (a
@@ -218,20 +255,31 @@ impl Work {
             best_merit: f64::INFINITY,
         }
     }
+
+    /// Takes over the right-hand sides of a kernel of the same shape and forgets the best
+    /// point of the last run (the other buffers are written before they are read).
+    fn load(&mut self, k: &impl Kernel) {
+        self.b.copy_from_slice(k.b());
+        for (m, q) in self.mq.iter_mut().zip(k.q()) {
+            *m = -q;
+        }
+        self.best_info = Info::default();
+        self.best_merit = f64::INFINITY;
+    }
 }
 
 struct Ipm<'s, K: Kernel> {
-    k: K,
+    k: &'s mut K,
     st: &'s Settings,
 }
 
 impl<'s, K: Kernel> Ipm<'s, K> {
-    fn new(k: K, st: &'s Settings) -> Self {
+    fn new(k: &'s mut K, st: &'s Settings) -> Self {
         Ipm { k, st }
     }
 
     fn initial_point(&mut self, w: &mut Work) -> Option<Point> {
-        let k = &mut self.k;
+        let k = &mut *self.k;
         k.set_identity();
         k.factor();
         let mut x = vec![0.0; k.n()];
@@ -258,7 +306,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
 
     fn measures(&self, p: &Point, w: &mut Work) -> Measures {
         let (rx, rz) = (&mut w.rx, &mut w.rz);
-        let k = &self.k;
+        let k = &*self.k;
         let (q, b) = (k.q(), &w.b);
         // Residuals relative to the sizes of the terms that cancel in them (as SCS measures
         // them): `‖A'z + qτ‖ / (τ + ‖qτ‖ + ‖A'z‖)`, `‖Ax + s − bτ‖ / (τ + ‖bτ‖ + ‖Ax‖ + ‖s‖)`.
@@ -306,7 +354,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
     ///   λ ∘ (W Δz + W^{-T} Δs) = −d_s,   κ Δτ + τ Δκ = −d_κ.
     /// ```
     fn newton(&mut self, p: &Point, w: &mut Work, dtau: f64, dkappa: f64, affine: bool) {
-        let k = &mut self.k;
+        let k = &mut *self.k;
         let (n, len) = (k.n(), k.len());
         // r_z = −d_z + Wᵀ(λ \ d_s), r_x = −d_x.
         k.w_t_lambda_div(&w.ds, &mut w.wl);
@@ -362,9 +410,8 @@ impl<'s, K: Kernel> Ipm<'s, K> {
         a
     }
 
-    fn run(&mut self, warm: Option<Point>) -> Solution {
+    fn run(&mut self, w: &mut Work, warm: Option<Point>) -> Solution {
         let st = self.st;
-        let mut w = Work::new(&self.k);
         let (n, len) = (self.k.n(), self.k.len());
         let mut info = Info {
             kkt: self.k.method(),
@@ -377,7 +424,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
                 self.k.recentre_warm(&mut p.z);
                 Some(p)
             }
-            None => self.initial_point(&mut w),
+            None => self.initial_point(w),
         };
         let Some(mut p) = start else {
             return self.finish(None, Status::NumericalError, info);
@@ -412,7 +459,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
         let (mut last_step, mut last_sigma) = (f64::NAN, f64::NAN);
         let mut mu0 = f64::INFINITY;
         for iter in 0..=st.max_iter {
-            let m = self.measures(&p, &mut w);
+            let m = self.measures(&p, w);
             info.iterations = iter;
             info.primal_objective = m.pobj;
             info.dual_objective = m.dobj;
@@ -441,7 +488,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
                 .iter()
                 .all(|v| v.is_finite())
             {
-                return self.give_up(&w, have_best, Status::NumericalError, info);
+                return self.give_up(w, have_best, Status::NumericalError, info);
             }
             let merit = m.pres.max(m.dres).max(m.gap_rel.min(m.gap_abs));
             if merit < w.best_merit {
@@ -463,7 +510,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
                 break;
             }
             if !self.k.update(&p.s, &p.z) {
-                return self.give_up(&w, have_best, Status::NumericalError, info);
+                return self.give_up(w, have_best, Status::NumericalError, info);
             }
             let regularised = self.k.factor() > 0;
             if regularised {
@@ -490,27 +537,27 @@ impl<'s, K: Kernel> Ipm<'s, K> {
                 Variant::Mehrotra => {
                     w.srx.copy_from_slice(&w.rx);
                     w.srz.copy_from_slice(&w.rz);
-                    self.newton(&p, &mut w, m.rtau, p.tau * p.kappa, true);
-                    let a_aff = self.max_step(&p, &mut w, true).min(1.0);
+                    self.newton(&p, w, m.rtau, p.tau * p.kappa, true);
+                    let a_aff = self.max_step(&p, w, true).min(1.0);
                     let sigma = (1.0 - a_aff).powi(3);
                     // d_s = λ∘λ + (W^{-T}Δs_a) ∘ (W Δz_a) − σ μ e
                     self.k.jordan_add(&w.s_t, &w.z_t, &mut w.ds);
                     self.k.add_identity(&mut w.ds, -sigma * mu);
                     let dk = p.tau * p.kappa + w.aff.tau * w.aff.kappa - sigma * mu;
-                    self.combined(&p, &mut w, &m, sigma, dk);
+                    self.combined(&p, w, &m, sigma, dk);
                     sigma
                 }
                 Variant::Basic { sigma } => {
                     self.k.add_identity(&mut w.ds, -sigma * mu);
                     let dk = p.tau * p.kappa - sigma * mu;
-                    self.combined(&p, &mut w, &m, sigma, dk);
+                    self.combined(&p, w, &m, sigma, dk);
                     sigma
                 }
             };
-            let a_max = self.max_step(&p, &mut w, false);
+            let a_max = self.max_step(&p, w, false);
             let alpha = (st.gamma * a_max).min(1.0);
             if !alpha.is_finite() || !w.dir.tau.is_finite() {
-                return self.give_up(&w, have_best, Status::NumericalError, info);
+                return self.give_up(w, have_best, Status::NumericalError, info);
             }
             for i in 0..n {
                 p.x[i] += alpha * w.dir.x[i];
@@ -526,10 +573,10 @@ impl<'s, K: Kernel> Ipm<'s, K> {
             last_sigma = sigma;
             small_steps = if alpha < 1e-8 { small_steps + 1 } else { 0 };
             if small_steps >= 5 {
-                return self.give_up(&w, have_best, Status::Stalled, info);
+                return self.give_up(w, have_best, Status::Stalled, info);
             }
         }
-        self.give_up(&w, have_best, Status::MaxIterations, info)
+        self.give_up(w, have_best, Status::MaxIterations, info)
     }
 
     /// The direction towards `σμ` with residuals scaled by `1 − σ` into `w.dir`.
@@ -577,7 +624,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
     }
 
     fn finish(&self, p: Option<Point>, status: Status, info: Info) -> Solution {
-        let k = &self.k;
+        let k = &*self.k;
         let (n, len) = (k.n(), k.len());
         let Some(p) = p else {
             return Solution {

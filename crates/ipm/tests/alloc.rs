@@ -87,7 +87,19 @@ fn problems() -> Vec<(&'static str, ConicProblem)> {
         rows[1][2 * i + 1] = -1.0;
         sep.push_soc(&rows, &[0.0; 2]);
     }
-    vec![("lmi", lmi), ("soc", soc), ("lp", lp), ("separable", sep)]
+    // a dense pure-inequality LP: the dense LP kernel (`lp.rs`)
+    let mut dense = ConicProblem::new(vec![1.0, 1.0]);
+    dense.push_inequalities(
+        &[vec![-1.0, -0.5], vec![-0.5, -1.0], vec![1.0, 1.0]],
+        &[-1.0, -1.0, 10.0],
+    );
+    vec![
+        ("lmi", lmi),
+        ("soc", soc),
+        ("lp", lp),
+        ("separable", sep),
+        ("dense lp", dense),
+    ]
 }
 
 #[test]
@@ -98,8 +110,18 @@ fn no_allocation_inside_the_iterations() {
         } else {
             ipm::KktMethod::Auto
         };
+        // A first solve fills this thread's cache of dense LP buffers (solver.rs); the two
+        // measured solves then both reuse it.
+        let (first, _) = allocations_for(&p, 3, kkt);
         let (a3, s3) = allocations_for(&p, 3, kkt);
         let (a8, s8) = allocations_for(&p, 8, kkt);
+        if name == "dense lp" {
+            // With the cached kernel and buffers a solve allocates only the iterate (x, s, z),
+            // the copy of the best point that an unconverged run returns (3) and the
+            // `Solution` (x, s, z scaled, then s and z split into one block each: 7).
+            assert!(first > a3, "{name}: {first} allocations cold, {a3} cached");
+            assert!(a3 <= 13, "{name}: {a3} allocations with the cache");
+        }
         // both runs end by the iteration limit (tolerances unreachable), through the same exit
         assert_eq!(s3, Status::MaxIterations, "{name}");
         assert_eq!(s3, s8, "{name}: same exit path");

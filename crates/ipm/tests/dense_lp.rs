@@ -56,9 +56,11 @@ fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
-fn assert_same(name: &str, fast: &Solution, general: &Solution) {
+/// `fast` (from the dense LP kernel) equal to `general` to the bit, the method name aside;
+/// `general_kkt` is the method `general` must have been solved by.
+fn assert_same_by(name: &str, fast: &Solution, general: &Solution, general_kkt: &str) {
     assert_eq!(fast.info.kkt, "dense LP", "{name}: the fast kernel ran");
-    assert_eq!(general.info.kkt, "dense", "{name}: the general kernel ran");
+    assert_eq!(general.info.kkt, general_kkt, "{name}: the other kernel ran");
     assert_eq!(fast.status, general.status, "{name}: status");
     let same_kkt = ipm::Info {
         kkt: general.info.kkt,
@@ -70,6 +72,10 @@ fn assert_same(name: &str, fast: &Solution, general: &Solution) {
     assert_eq!(flat(&fast.s), flat(&general.s), "{name}: s");
     assert_eq!(flat(&fast.z), flat(&general.z), "{name}: z");
     assert_eq!(fast.s.len(), general.s.len(), "{name}: blocks");
+}
+
+fn assert_same(name: &str, fast: &Solution, general: &Solution) {
+    assert_same_by(name, fast, general, "dense");
 }
 
 #[test]
@@ -120,4 +126,33 @@ fn dense_lp_kernel_matches_on_infeasible_and_warm_started_lps() {
     let general = ipm::solve_warm(&p1, &st(KktMethod::Dense), &start).unwrap();
     assert_eq!(fast.status, Status::Optimal);
     assert_same("warm", &fast, &general);
+}
+
+#[test]
+fn reused_dense_lp_buffers_carry_nothing_over() {
+    // Solves on one thread reuse the last dense LP's kernel and buffers when the shape
+    // matches (solver.rs, `LP_CACHE`): P, then Q of the same shape (another A, b, q), a
+    // differently shaped R, Q warm-started from P, then P again must give P's first answer
+    // to the bit, whatever ran in between.
+    let st = with(KktMethod::Auto, Variant::Mehrotra);
+    let p = random_lp(11, 5, 14, true);
+    let q = random_lp(12, 5, 14, true);
+    let r = random_lp(13, 3, 9, true);
+    let first = ipm::solve(&p, &st).unwrap();
+    assert_eq!(first.status, Status::Optimal);
+    let q_cold = ipm::solve(&q, &st).unwrap();
+    ipm::solve(&r, &st).unwrap();
+    ipm::solve_warm(&q, &st, &first).unwrap();
+    // with a tighter tolerance in between: the settings are reloaded too
+    let tight = Settings {
+        tol_gap_rel: 1e-12,
+        refine_steps: 1,
+        ..st.clone()
+    };
+    ipm::solve(&p, &tight).unwrap();
+    let again = ipm::solve(&p, &st).unwrap();
+    assert_same_by("P again", &again, &first, "dense LP");
+    // and Q's answer is Q's own (the general kernel has no cache)
+    let q_general = ipm::solve(&q, &with(KktMethod::Dense, Variant::Mehrotra)).unwrap();
+    assert_same("Q", &q_cold, &q_general);
 }
