@@ -503,7 +503,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
             {
                 return self.finish(Some(p), Status::Optimal, info);
             }
-            if let Some(status) = self.infeasibility(&p, &w) {
+            if let Some(status) = self.infeasibility(&p, w) {
                 return self.finish(Some(p), status, info);
             }
             if iter == st.max_iter {
