@@ -36,8 +36,8 @@ pub enum GraspError {
         status: ipm::Status,
         /// What happened, in words.
         reason: String,
-        /// The solver's summary.
-        info: ipm::Info,
+        /// The solver's summary (boxed: it is most of the error's size).
+        info: Box<ipm::Info>,
     },
     /// The solver claimed an answer (optimal or infeasible) that failed this crate's own
     /// checks; it is not reported.
@@ -47,8 +47,8 @@ pub enum GraspError {
         status: ipm::Status,
         /// Which check failed, with the numbers.
         reason: String,
-        /// The solver's summary.
-        info: ipm::Info,
+        /// The solver's summary (boxed: it is most of the error's size).
+        info: Box<ipm::Info>,
     },
 }
 

@@ -249,7 +249,7 @@ pub(crate) fn scale_back(
                 return Err(GraspError::Unverified {
                     status: sol.status,
                     reason: reason + &scaled_by,
-                    info,
+                    info: Box::new(info),
                 });
             }
             Ok(GraspOutcome::Optimal(GraspSolution {
@@ -272,7 +272,7 @@ pub(crate) fn scale_back(
             | GraspError::Unverified { reason, info, .. } = &mut e
             {
                 reason.push_str(&scaled_by);
-                *info = scale_info(info, sigma);
+                **info = scale_info(info, sigma);
             }
             Err(e)
         }
@@ -302,12 +302,12 @@ pub fn interpret(
     let unverified = |reason: String| GraspError::Unverified {
         status: solution.status,
         reason,
-        info: info.clone(),
+        info: Box::new(info.clone()),
     };
     let not_converged = |reason: String| GraspError::NotConverged {
         status: solution.status,
         reason,
-        info: info.clone(),
+        info: Box::new(info.clone()),
     };
     match solution.status {
         Status::Optimal => optimal(grasp, red, formulation, solution, settings)

@@ -341,7 +341,7 @@ pub fn optimal_face(
                         sol.status,
                         sol.info.iterations
                     ),
-                    info: sol.info,
+                    info: Box::new(sol.info),
                 });
             }
             let c = red.back_map(&sol.x);
@@ -362,7 +362,7 @@ pub fn optimal_face(
                 return Err(GraspError::Unverified {
                     status: sol.status,
                     reason: format!("optimal-face LP for component {}: {reason}", j + 1),
-                    info: sol.info,
+                    info: Box::new(sol.info),
                 });
             }
             if sign > 0.0 {

@@ -117,7 +117,14 @@ pub(crate) fn ldlt(
 /// Ruiz equilibration of the symmetric `dim × dim` matrix `K` (column-major) in place:
 /// `K ← S K S` with `S = diag(s)` making every row's max-norm 1, in at most `passes` passes,
 /// stopping when every factor of a pass is within `tol` of 1 (`f` is scratch of `dim`).
-pub(crate) fn ruiz(K: &mut [f64], dim: usize, s: &mut [f64], f: &mut [f64], passes: usize, tol: f64) {
+pub(crate) fn ruiz(
+    K: &mut [f64],
+    dim: usize,
+    s: &mut [f64],
+    f: &mut [f64],
+    passes: usize,
+    tol: f64,
+) {
     s[..dim].fill(1.0);
     for _ in 0..passes {
         let mut done = true;

@@ -7,11 +7,11 @@
 //!   LP, 20 × 6) with every operation a flat loop over one `A` and no per-block dispatch.
 //!   Same arithmetic in the same order as [`General`], so the same iterates to the last bit.
 
-use crate::ConeKind;
 use crate::cones::{Scaling, jordan, min_eig};
 use crate::data::{Data, norm_inf};
 use crate::kkt::Kkt;
 use crate::settings::Settings;
+use crate::{ConeKind, NewtonSystem};
 
 /// The cone- and KKT-specific operations of an iteration. Vectors in the `s`/`z` space are
 /// flat (`len` entries, blocks one after another).
@@ -27,8 +27,8 @@ pub(crate) trait Kernel {
     /// `q` and `b`.
     fn q(&self) -> &[f64];
     fn b(&self) -> &[f64];
-    /// The KKT method's name for the verbose header.
-    fn method(&self) -> &'static str;
+    /// The Newton system this kernel solves (for `Info` and the verbose header).
+    fn method(&self) -> NewtonSystem;
     /// `out = A x`.
     fn a_mul(&self, x: &[f64], out: &mut [f64]);
     /// `out = Aᵀ z`.
@@ -58,8 +58,7 @@ pub(crate) trait Kernel {
     fn w_t_lambda_div(&mut self, ds: &[f64], out: &mut [f64]);
     /// Scaled directions `s_t = W^{-T}Δs`, `z_t = WΔz` and the largest step keeping
     /// `λ + α s_t` and `λ + α z_t` in the cone.
-    fn scaled_max_step(&mut self, ds: &[f64], dz: &[f64], s_t: &mut [f64], z_t: &mut [f64])
-    -> f64;
+    fn scaled_max_step(&mut self, ds: &[f64], dz: &[f64], s_t: &mut [f64], z_t: &mut [f64]) -> f64;
     /// `acc += u ∘ v` (Jordan product per block).
     fn jordan_add(&mut self, u: &[f64], v: &[f64], acc: &mut [f64]);
     /// `v` cut into its blocks.
@@ -144,11 +143,11 @@ impl Kernel for General<'_> {
     fn b(&self) -> &[f64] {
         &self.data.b
     }
-    fn method(&self) -> &'static str {
+    fn method(&self) -> NewtonSystem {
         if self.kkt.is_separable() {
-            "separable"
+            NewtonSystem::Separable
         } else {
-            "dense"
+            NewtonSystem::Dense
         }
     }
     fn a_mul(&self, x: &[f64], out: &mut [f64]) {
@@ -226,13 +225,7 @@ impl Kernel for General<'_> {
             sc.w_t(&self.tmp[rng.clone()], &mut out[rng], &mut self.blk);
         }
     }
-    fn scaled_max_step(
-        &mut self,
-        ds: &[f64],
-        dz: &[f64],
-        s_t: &mut [f64],
-        z_t: &mut [f64],
-    ) -> f64 {
+    fn scaled_max_step(&mut self, ds: &[f64], dz: &[f64], s_t: &mut [f64], z_t: &mut [f64]) -> f64 {
         let mut a = f64::INFINITY;
         for ((kind, _, rng), sc) in self.kinds().zip(&self.scal) {
             if kind == ConeKind::Zero {
@@ -249,7 +242,14 @@ impl Kernel for General<'_> {
     fn jordan_add(&mut self, u: &[f64], v: &[f64], acc: &mut [f64]) {
         for (kind, dim, rng) in self.kinds() {
             let t = &mut self.tmp[rng.clone()];
-            jordan(kind, dim, &u[rng.clone()], &v[rng.clone()], t, &mut self.blk);
+            jordan(
+                kind,
+                dim,
+                &u[rng.clone()],
+                &v[rng.clone()],
+                t,
+                &mut self.blk,
+            );
             for (a, x) in acc[rng].iter_mut().zip(t.iter()) {
                 *a += x;
             }

@@ -29,5 +29,5 @@ pub use dense::svd_jacobi;
 pub use kkt::KktMethod;
 pub use problem::{Block, ConeKind, ConicProblem, Entry, ProblemError};
 pub use settings::{Settings, SettingsError, Variant};
-pub use solution::{Info, Solution, Status};
+pub use solution::{Info, NewtonSystem, Solution, Status};
 pub use solver::{SolveError, solve, solve_warm};

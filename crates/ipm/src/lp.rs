@@ -15,7 +15,7 @@ use crate::data::{DENSE_A_MAX, dot, norm_inf};
 use crate::dense;
 use crate::kernel::Kernel;
 use crate::kkt::{AUTO_SEPARABLE, DELTA, EPS, RUIZ_PASSES, RUIZ_TOL};
-use crate::{ConeKind, ConicProblem, KktMethod, Settings};
+use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings};
 
 pub(crate) struct DenseLp {
     n: usize,
@@ -196,8 +196,8 @@ impl Kernel for DenseLp {
     fn b(&self) -> &[f64] {
         &self.b
     }
-    fn method(&self) -> &'static str {
-        "dense LP"
+    fn method(&self) -> NewtonSystem {
+        NewtonSystem::DenseLp
     }
     fn a_mul(&self, x: &[f64], out: &mut [f64]) {
         mul_into(&self.a, self.len, x, out);
@@ -315,13 +315,7 @@ impl Kernel for DenseLp {
             out[i] = ds[i] / self.lambda[i] * self.w[i];
         }
     }
-    fn scaled_max_step(
-        &mut self,
-        ds: &[f64],
-        dz: &[f64],
-        s_t: &mut [f64],
-        z_t: &mut [f64],
-    ) -> f64 {
+    fn scaled_max_step(&mut self, ds: &[f64], dz: &[f64], s_t: &mut [f64], z_t: &mut [f64]) -> f64 {
         let (mut a_s, mut a_z) = (f64::INFINITY, f64::INFINITY);
         for i in 0..self.len {
             s_t[i] = ds[i] / self.w[i];
@@ -341,6 +335,9 @@ impl Kernel for DenseLp {
         }
     }
     fn split(&self, v: &[f64]) -> Vec<Vec<f64>> {
-        self.blocks.iter().map(|&(r0, r1)| v[r0..r1].to_vec()).collect()
+        self.blocks
+            .iter()
+            .map(|&(r0, r1)| v[r0..r1].to_vec())
+            .collect()
     }
 }

@@ -68,9 +68,30 @@ pub struct Info {
     pub step: (f64, f64),
     /// KKT factorisations that needed extra regularisation.
     pub regularised_factorisations: usize,
-    /// How the Newton systems were solved: `"dense LP"` (the fused kernel of small dense
-    /// LPs), `"dense"` or `"separable"` (docs/ipm.md §4, §7); empty before a solve.
-    pub kkt: &'static str,
+    /// How the Newton systems were solved (docs/ipm.md §4, §7); `None` before a solve.
+    pub kkt: Option<NewtonSystem>,
+}
+
+/// The kernel and reduced KKT system a solve used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NewtonSystem {
+    /// The flat kernel of small dense pure-inequality LPs (normal equations).
+    DenseLp,
+    /// The general kernel, dense saddle system.
+    Dense,
+    /// The general kernel, block-diagonal Schur complement.
+    Separable,
+}
+
+impl NewtonSystem {
+    /// `"dense LP"`, `"dense"` or `"separable"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            NewtonSystem::DenseLp => "dense LP",
+            NewtonSystem::Dense => "dense",
+            NewtonSystem::Separable => "separable",
+        }
+    }
 }
 
 /// The solver's answer. For PSD blocks `s[k]` and `z[k]` are `dim × dim` column-major.

@@ -414,7 +414,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
         let st = self.st;
         let (n, len) = (self.k.n(), self.k.len());
         let mut info = Info {
-            kkt: self.k.method(),
+            kkt: Some(self.k.method()),
             ..Info::default()
         };
         let start = match warm {
@@ -437,7 +437,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
                 self.k.m_eq(),
                 self.k.degree(),
                 st.variant,
-                self.k.method()
+                self.k.method().as_str()
             );
             eprintln!(
                 "{:>4} {:>14} {:>14} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7}",

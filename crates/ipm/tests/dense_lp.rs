@@ -3,7 +3,7 @@
 //! same order, so the same iterates, status and answer to the last bit — on optimal,
 //! infeasible and unbounded LPs, one block or several, both variants, cold and warm.
 
-use ipm::{ConicProblem, KktMethod, Settings, Solution, Status, Variant};
+use ipm::{ConicProblem, KktMethod, NewtonSystem, Settings, Solution, Status, Variant};
 
 /// A deterministic pseudo-random sequence in [-1, 1) (64-bit LCG, Knuth's constants).
 struct Lcg(u64);
@@ -58,9 +58,17 @@ fn bits(v: &[f64]) -> Vec<u64> {
 
 /// `fast` (from the dense LP kernel) equal to `general` to the bit, the method name aside;
 /// `general_kkt` is the method `general` must have been solved by.
-fn assert_same_by(name: &str, fast: &Solution, general: &Solution, general_kkt: &str) {
-    assert_eq!(fast.info.kkt, "dense LP", "{name}: the fast kernel ran");
-    assert_eq!(general.info.kkt, general_kkt, "{name}: the other kernel ran");
+fn assert_same_by(name: &str, fast: &Solution, general: &Solution, general_kkt: NewtonSystem) {
+    assert_eq!(
+        fast.info.kkt,
+        Some(NewtonSystem::DenseLp),
+        "{name}: the fast kernel ran"
+    );
+    assert_eq!(
+        general.info.kkt,
+        Some(general_kkt),
+        "{name}: the other kernel ran"
+    );
     assert_eq!(fast.status, general.status, "{name}: status");
     let same_kkt = ipm::Info {
         kkt: general.info.kkt,
@@ -75,7 +83,7 @@ fn assert_same_by(name: &str, fast: &Solution, general: &Solution, general_kkt: 
 }
 
 fn assert_same(name: &str, fast: &Solution, general: &Solution) {
-    assert_same_by(name, fast, general, "dense");
+    assert_same_by(name, fast, general, NewtonSystem::Dense);
 }
 
 #[test]
@@ -151,7 +159,7 @@ fn reused_dense_lp_buffers_carry_nothing_over() {
     };
     ipm::solve(&p, &tight).unwrap();
     let again = ipm::solve(&p, &st).unwrap();
-    assert_same_by("P again", &again, &first, "dense LP");
+    assert_same_by("P again", &again, &first, NewtonSystem::DenseLp);
     // and Q's answer is Q's own (the general kernel has no cache)
     let q_general = ipm::solve(&q, &with(KktMethod::Dense, Variant::Mehrotra)).unwrap();
     assert_same("Q", &q_cold, &q_general);
