@@ -1,4 +1,4 @@
-//! The dense LP kernel (docs/ipm.md §7): a problem whose every block is NonNeg, with `A`
+//! The dense LP kernel (docs/ipm.md §4, "Kernels"): a problem whose every block is NonNeg, with `A`
 //! small and at least half full — the thesis' reduced grasp LP (20 × 6, full) and every
 //! vertex of an LP uncertainty sweep.
 //!

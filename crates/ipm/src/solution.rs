@@ -68,7 +68,7 @@ pub struct Info {
     pub step: (f64, f64),
     /// KKT factorisations that needed extra regularisation.
     pub regularised_factorisations: usize,
-    /// How the Newton systems were solved (docs/ipm.md §4, §7); `None` before a solve.
+    /// How the Newton systems were solved (docs/ipm.md §4); `None` before a solve.
     pub kkt: Option<NewtonSystem>,
 }
 
