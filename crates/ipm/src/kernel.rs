@@ -1,5 +1,6 @@
 //! What one iteration of the path-following loop needs from the cones and the Newton system
-//! (docs/ipm.md §4, "Kernels"), behind one interface so that the loop in `solver.rs` is written once:
+//! (docs/ipm.md §4, "Kernels"), behind one interface so that the loop in `solver.rs` is
+//! written once:
 //!
 //! * [`General`]: block by block over the flat layout of [`Data`], an NT [`Scaling`] per
 //!   block and the reduced KKT system of [`Kkt`] (dense or separable). Every problem.

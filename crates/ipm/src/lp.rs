@@ -1,6 +1,6 @@
-//! The dense LP kernel (docs/ipm.md §4, "Kernels"): a problem whose every block is NonNeg, with `A`
-//! small and at least half full — the thesis' reduced grasp LP (20 × 6, full) and every
-//! vertex of an LP uncertainty sweep.
+//! The dense LP kernel (docs/ipm.md §4, "Kernels"): a problem whose every block is NonNeg,
+//! with `A` small and at least half full — the thesis' reduced grasp LP (20 × 6, full) and
+//! every vertex of an LP uncertainty sweep.
 //!
 //! On the orthant the NT scaling is diagonal, `W = diag(w)`, `w = sqrt(s ./ z)`,
 //! `λ = sqrt(s .* z)`, and the reduced KKT system is the normal-equations matrix
