@@ -118,12 +118,7 @@ pub(crate) struct Kkt {
     t: Vec<f64>,
     at: Vec<f64>,
     adx: Vec<f64>,
-    /// `A Δx` of the last [`Kkt::solve`], refinement steps included.
-    adx_sum: Vec<f64>,
-    ex: Vec<f64>,
-    ez: Vec<f64>,
-    cx: Vec<f64>,
-    cz: Vec<f64>,
+    refinement: Refinement,
     hz: Vec<f64>,
     tmp: Vec<f64>,
     T: Vec<f64>,
@@ -279,11 +274,7 @@ impl Kkt {
             t: vec![0.0; len],
             at: vec![0.0; n],
             adx: vec![0.0; len],
-            adx_sum: vec![0.0; len],
-            ex: vec![0.0; n],
-            ez: vec![0.0; len],
-            cx: vec![0.0; n],
-            cz: vec![0.0; len],
+            refinement: Refinement::new(n, len),
             hz: vec![0.0; len],
             tmp: vec![0.0; (maxd * maxd).max(soc_d)],
             T: vec![0.0; (maxd * maxd).max(soc_t)],
@@ -748,7 +739,7 @@ impl Kkt {
     }
 
     /// Solves the KKT system for `(Δx, Δz)` given `(r_x, r_z)` (flat `r_z`), refining the
-    /// answer against the full, unregularised system.
+    /// answer against the full, unregularised system when [`Kkt::refine`] is set.
     pub fn solve(
         &mut self,
         data: &Data,
@@ -758,54 +749,132 @@ impl Kkt {
         dx: &mut [f64],
         dz: &mut [f64],
     ) {
-        self.solve_reduced(data, scalings, rx, rz, dx, dz);
-        // `A Δx` is kept up to date through the corrections (`A(Δx + c) = AΔx + A c`, the
-        // reduced solves form `A c` anyway): the residual needs no product with `A`, and the
-        // solver reads it for `Δs` ([`Kkt::a_dx`]).
-        self.adx_sum.copy_from_slice(&self.adx);
-        let n = self.n;
-        let scale = 1.0 + norm_inf(rx).max(norm_inf(rz));
-        let mut last = f64::INFINITY;
-        let (mut ex, mut ez) = (std::mem::take(&mut self.ex), std::mem::take(&mut self.ez));
-        let (mut cx, mut cz) = (std::mem::take(&mut self.cx), std::mem::take(&mut self.cz));
         let steps = if self.refine { self.refine_steps } else { 0 };
-        for _ in 0..steps {
-            // e_x = r_x − AᵀΔz,  e_z = r_z − (AΔx − HΔz)
-            data.at_mul(dz, &mut ex);
-            for i in 0..n {
-                ex[i] = rx[i] - ex[i];
-            }
-            for (blk, sc) in data.blocks.iter().zip(scalings) {
-                let rng = blk.off..blk.off + blk.len();
-                if blk.kind != ConeKind::Zero {
-                    sc.h(&dz[rng.clone()], &mut self.hz[rng.clone()], &mut self.tmp);
-                } else {
-                    self.hz[rng].fill(0.0);
-                }
-            }
-            for k in 0..data.len {
-                ez[k] = rz[k] - (self.adx_sum[k] - self.hz[k]);
-            }
-            let e = norm_inf(&ex).max(norm_inf(&ez));
-            // Stop at rounding level, or when a step no longer halves the residual.
-            if e.is_nan() || e >= 0.5 * last || e <= 1e-14 * scale {
-                break;
-            }
-            last = e;
-            self.solve_reduced(data, scalings, &ex, &ez, &mut cx, &mut cz);
-            for i in 0..n {
-                dx[i] += cx[i];
-            }
-            for k in 0..data.len {
-                dz[k] += cz[k];
-                self.adx_sum[k] += self.adx[k];
-            }
-        }
-        (self.ex, self.ez, self.cx, self.cz) = (ex, ez, cx, cz);
+        let mut refinement = std::mem::take(&mut self.refinement);
+        let mut system = Blocks {
+            kkt: self,
+            data,
+            scalings,
+        };
+        refinement.solve(&mut system, steps, rx, rz, dx, dz);
+        self.refinement = refinement;
     }
 
     /// `A Δx` for the `Δx` of the last [`Kkt::solve`].
     pub fn a_dx(&self) -> &[f64] {
-        &self.adx_sum
+        &self.refinement.adx_sum
+    }
+}
+
+/// The general kernel's reduced system at given scalings, for [`Refinement`].
+struct Blocks<'a> {
+    kkt: &'a mut Kkt,
+    data: &'a Data,
+    scalings: &'a [Scaling],
+}
+
+impl Reduced for Blocks<'_> {
+    fn solve_reduced(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
+        self.kkt
+            .solve_reduced(self.data, self.scalings, rx, rz, dx, dz);
+    }
+    fn adx(&self) -> &[f64] {
+        &self.kkt.adx
+    }
+    fn at_mul(&self, z: &[f64], out: &mut [f64]) {
+        self.data.at_mul(z, out);
+    }
+    fn h(&mut self, u: &[f64], out: &mut [f64]) {
+        for (blk, sc) in self.data.blocks.iter().zip(self.scalings) {
+            let rng = blk.off..blk.off + blk.len();
+            if blk.kind != ConeKind::Zero {
+                sc.h(&u[rng.clone()], &mut out[rng], &mut self.kkt.tmp);
+            } else {
+                out[rng].fill(0.0);
+            }
+        }
+    }
+}
+
+/// A reduced KKT solver, as [`Refinement`] sees it: `[0 Aᵀ; A −H]` solved through its
+/// reduced system without refinement, and the products the full system's residual needs.
+pub(crate) trait Reduced {
+    /// One solve through the reduced system; `A Δx` into [`Reduced::adx`].
+    fn solve_reduced(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]);
+    /// `A Δx` of the last [`Reduced::solve_reduced`].
+    fn adx(&self) -> &[f64];
+    /// `out = Aᵀ z`.
+    fn at_mul(&self, z: &[f64], out: &mut [f64]);
+    /// `out = H u` (0 on Zero blocks).
+    fn h(&mut self, u: &[f64], out: &mut [f64]);
+}
+
+/// Iterative refinement of a reduced solve against the full, unregularised KKT system, with
+/// `A Δx` kept up to date through the corrections (`A(Δx + c) = AΔx + A c`, the reduced solves
+/// form `A c` anyway): the residual needs no product with `A`, and the solver reads it for
+/// `Δs` (docs/ipm.md §4). The general and the dense LP kernel both solve through it.
+#[derive(Default)]
+pub(crate) struct Refinement {
+    /// `A Δx` of the last [`Refinement::solve`], refinement steps included.
+    pub adx_sum: Vec<f64>,
+    ex: Vec<f64>,
+    ez: Vec<f64>,
+    cx: Vec<f64>,
+    cz: Vec<f64>,
+    hz: Vec<f64>,
+}
+
+impl Refinement {
+    pub fn new(n: usize, len: usize) -> Self {
+        Refinement {
+            adx_sum: vec![0.0; len],
+            ex: vec![0.0; n],
+            ez: vec![0.0; len],
+            cx: vec![0.0; n],
+            cz: vec![0.0; len],
+            hz: vec![0.0; len],
+        }
+    }
+
+    /// Solves for `(Δx, Δz)` with at most `steps` refinement steps; each stops at rounding
+    /// level or when a step no longer halves the residual.
+    pub fn solve(
+        &mut self,
+        sys: &mut impl Reduced,
+        steps: usize,
+        rx: &[f64],
+        rz: &[f64],
+        dx: &mut [f64],
+        dz: &mut [f64],
+    ) {
+        sys.solve_reduced(rx, rz, dx, dz);
+        self.adx_sum.copy_from_slice(sys.adx());
+        let scale = 1.0 + norm_inf(rx).max(norm_inf(rz));
+        let mut last = f64::INFINITY;
+        for _ in 0..steps {
+            // e_x = r_x − AᵀΔz,  e_z = r_z − (AΔx − HΔz)
+            sys.at_mul(dz, &mut self.ex);
+            for (e, r) in self.ex.iter_mut().zip(rx) {
+                *e = r - *e;
+            }
+            sys.h(dz, &mut self.hz);
+            for k in 0..self.ez.len() {
+                self.ez[k] = rz[k] - (self.adx_sum[k] - self.hz[k]);
+            }
+            let e = norm_inf(&self.ex).max(norm_inf(&self.ez));
+            if e.is_nan() || e >= 0.5 * last || e <= 1e-14 * scale {
+                break;
+            }
+            last = e;
+            sys.solve_reduced(&self.ex, &self.ez, &mut self.cx, &mut self.cz);
+            for (d, c) in dx.iter_mut().zip(&self.cx) {
+                *d += c;
+            }
+            let adx = sys.adx();
+            for k in 0..self.cz.len() {
+                dz[k] += self.cz[k];
+                self.adx_sum[k] += adx[k];
+            }
+        }
     }
 }

@@ -11,10 +11,10 @@
 //! passes, static and dynamic regularisation, refinement and stopping tests — so both give
 //! the same iterates to the last bit (test `dense_lp_kernel_matches_the_general_one`).
 
-use crate::data::{DENSE_A_MAX, dot, norm_inf};
+use crate::data::{DENSE_A_MAX, dot};
 use crate::dense;
 use crate::kernel::Kernel;
-use crate::kkt::{AUTO_SEPARABLE, DELTA, EPS, RUIZ_PASSES, RUIZ_TOL};
+use crate::kkt::{AUTO_SEPARABLE, DELTA, EPS, RUIZ_PASSES, RUIZ_TOL, Reduced, Refinement};
 use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings};
 
 pub(crate) struct DenseLp {
@@ -43,11 +43,7 @@ pub(crate) struct DenseLp {
     t: Vec<f64>,
     rhs: Vec<f64>,
     adx: Vec<f64>,
-    adx_sum: Vec<f64>,
-    ex: Vec<f64>,
-    ez: Vec<f64>,
-    cx: Vec<f64>,
-    cz: Vec<f64>,
+    refinement: Refinement,
 }
 
 impl DenseLp {
@@ -93,11 +89,7 @@ impl DenseLp {
             t: z(),
             rhs: vec![0.0; n],
             adx: z(),
-            adx_sum: z(),
-            ex: vec![0.0; n],
-            ez: z(),
-            cx: vec![0.0; n],
-            cz: z(),
+            refinement: Refinement::new(n, len),
         };
         let mut off = 0;
         for blk in &problem.blocks {
@@ -140,7 +132,20 @@ impl DenseLp {
         self.refine = true;
         true
     }
+}
 
+/// `out = A x` for a column-major `A` with `len` rows, column by column.
+fn mul_into(a: &[f64], len: usize, x: &[f64], out: &mut [f64]) {
+    let out = &mut out[..len];
+    out.fill(0.0);
+    for (col, &xv) in a.chunks_exact(len).zip(x) {
+        for (o, &v) in out.iter_mut().zip(col) {
+            *o += v * xv;
+        }
+    }
+}
+
+impl Reduced for DenseLp {
     /// One solve through the normal equations (no refinement); `A Δx` into `self.adx`.
     fn solve_reduced(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
         let n = self.n;
@@ -164,15 +169,15 @@ impl DenseLp {
             dz[i] = self.adx[i] / self.w2[i] - self.t[i];
         }
     }
-}
-
-/// `out = A x` for a column-major `A` with `len` rows, column by column.
-fn mul_into(a: &[f64], len: usize, x: &[f64], out: &mut [f64]) {
-    let out = &mut out[..len];
-    out.fill(0.0);
-    for (col, &xv) in a.chunks_exact(len).zip(x) {
-        for (o, &v) in out.iter_mut().zip(col) {
-            *o += v * xv;
+    fn adx(&self) -> &[f64] {
+        &self.adx
+    }
+    fn at_mul(&self, z: &[f64], out: &mut [f64]) {
+        Kernel::at_mul(self, z, out);
+    }
+    fn h(&mut self, u: &[f64], out: &mut [f64]) {
+        for k in 0..self.len {
+            out[k] = u[k] * self.w[k] * self.w[k];
         }
     }
 }
@@ -266,44 +271,13 @@ impl Kernel for DenseLp {
         self.refine = on;
     }
     fn solve(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
-        // As `Kkt::solve`: refined against the unregularised system, `A Δx` carried along.
-        self.solve_reduced(rx, rz, dx, dz);
-        self.adx_sum.copy_from_slice(&self.adx);
-        let (n, len) = (self.n, self.len);
-        let scale = 1.0 + norm_inf(rx).max(norm_inf(rz));
-        let mut last = f64::INFINITY;
-        let (mut ex, mut ez) = (std::mem::take(&mut self.ex), std::mem::take(&mut self.ez));
-        let (mut cx, mut cz) = (std::mem::take(&mut self.cx), std::mem::take(&mut self.cz));
         let steps = if self.refine { self.refine_steps } else { 0 };
-        for _ in 0..steps {
-            // e_x = r_x − AᵀΔz,  e_z = r_z − (AΔx − HΔz)
-            self.at_mul(dz, &mut ex);
-            for i in 0..n {
-                ex[i] = rx[i] - ex[i];
-            }
-            for k in 0..len {
-                let hz = dz[k] * self.w[k] * self.w[k];
-                ez[k] = rz[k] - (self.adx_sum[k] - hz);
-            }
-            let e = norm_inf(&ex).max(norm_inf(&ez));
-            // Stop at rounding level, or when a step no longer halves the residual.
-            if e.is_nan() || e >= 0.5 * last || e <= 1e-14 * scale {
-                break;
-            }
-            last = e;
-            self.solve_reduced(&ex, &ez, &mut cx, &mut cz);
-            for i in 0..n {
-                dx[i] += cx[i];
-            }
-            for k in 0..len {
-                dz[k] += cz[k];
-                self.adx_sum[k] += self.adx[k];
-            }
-        }
-        (self.ex, self.ez, self.cx, self.cz) = (ex, ez, cx, cz);
+        let mut refinement = std::mem::take(&mut self.refinement);
+        refinement.solve(self, steps, rx, rz, dx, dz);
+        self.refinement = refinement;
     }
     fn a_dx(&self) -> &[f64] {
-        &self.adx_sum
+        &self.refinement.adx_sum
     }
     fn lambda_sq(&self, out: &mut [f64]) {
         for (o, l) in out.iter_mut().zip(&self.lambda) {
