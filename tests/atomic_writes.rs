@@ -63,6 +63,14 @@ fn big_spec(dir: &Path) -> PathBuf {
 
 const OLD: &[u8] = b"old contents, not a report\n";
 
+/// The two tests run `grasp` processes whose timing the second one measures: they take this
+/// lock so that neither slows the other down (the harness runs tests on parallel threads).
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn args<'a>(spec: &'a Path, json: &'a Path, svg: &'a Path) -> Vec<&'a str> {
     vec![
         "bounds",
@@ -84,6 +92,7 @@ fn whole(json: &[u8], svg: &[u8]) -> bool {
 
 #[test]
 fn failed_runs_leave_files_old_or_whole() {
+    let _serial = serial();
     let dir = temp_dir("atomic-failed");
     let spec = big_spec(&dir);
     let (json, svg, csv) = (dir.join("r.json"), dir.join("r.svg"), dir.join("r.csv"));
@@ -136,6 +145,7 @@ fn failed_runs_leave_files_old_or_whole() {
 #[cfg(unix)]
 #[test]
 fn interrupted_runs_leave_old_or_complete_files() {
+    let _serial = serial();
     let dir = temp_dir("atomic-interrupted");
     let spec = big_spec(&dir);
     let (json, svg) = (dir.join("r.json"), dir.join("r.svg"));
@@ -156,59 +166,70 @@ fn interrupted_runs_leave_old_or_complete_files() {
     let (full_json, full_svg) = (std::fs::read(&json).unwrap(), std::fs::read(&svg).unwrap());
     assert!(whole(&full_json, &full_svg));
 
-    let mut interrupted = 0;
-    for (signal, fraction) in [
+    // This machine's speed drifts (up to 2x between runs): when a round interrupts fewer than
+    // two runs, the schedule is repeated at half the moments, at most four rounds.
+    let schedule = [
         ("INT", 0.05),
         ("INT", 0.3),
         ("KILL", 0.5),
         ("INT", 0.8),
         ("INT", 1.5),
-    ] {
-        std::fs::write(&json, OLD).unwrap();
-        std::fs::write(&svg, OLD).unwrap();
-        let mut child = grasp_cmd(&args(&spec, &json, &svg))
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(full_time.mul_f64(fraction));
-        let _ = Command::new("kill")
-            .args([format!("-{signal}"), child.id().to_string()])
-            .status();
-        let status = child.wait().unwrap();
-        if status.code().is_none() {
-            interrupted += 1;
+    ];
+    let (mut interrupted, mut runs) = (0, 0);
+    for round in 0..4 {
+        if interrupted >= 2 {
+            break;
         }
-        let (j, s) = (std::fs::read(&json).unwrap(), std::fs::read(&svg).unwrap());
-        let label = format!("SIG{signal} at {fraction} of the run ({status})");
-        assert!(
-            j == OLD || j == full_json,
-            "{label}: the report is neither old nor complete"
-        );
-        assert!(
-            s == OLD || s == full_svg,
-            "{label}: the plot is neither old nor complete"
-        );
-        // A kill inside the last write leaves that write's hidden temporary file
-        // (`.r.json.<pid>.tmp`, the process cannot remove it), never anything else.
-        let tmp_of_child =
-            |name: &str| name.starts_with('.') && name.ends_with(&format!(".{}.tmp", child.id()));
-        let left: Vec<String> = listing(&dir)
-            .into_iter()
-            .filter(|n| !tmp_of_child(n))
-            .collect();
-        assert_eq!(
-            left,
-            ["big.toml", "r.json", "r.svg"],
-            "{label}: files left over"
-        );
-        for n in listing(&dir).iter().filter(|n| tmp_of_child(n)) {
-            std::fs::remove_file(dir.join(n)).unwrap();
+        for (signal, f) in schedule {
+            let fraction = f * 0.5f64.powi(round);
+            runs += 1;
+            std::fs::write(&json, OLD).unwrap();
+            std::fs::write(&svg, OLD).unwrap();
+            let mut child = grasp_cmd(&args(&spec, &json, &svg))
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .unwrap();
+            std::thread::sleep(full_time.mul_f64(fraction));
+            let _ = Command::new("kill")
+                .args([format!("-{signal}"), child.id().to_string()])
+                .status();
+            let status = child.wait().unwrap();
+            if status.code().is_none() {
+                interrupted += 1;
+            }
+            let (j, s) = (std::fs::read(&json).unwrap(), std::fs::read(&svg).unwrap());
+            let label = format!("SIG{signal} at {fraction} of the run ({status})");
+            assert!(
+                j == OLD || j == full_json,
+                "{label}: the report is neither old nor complete"
+            );
+            assert!(
+                s == OLD || s == full_svg,
+                "{label}: the plot is neither old nor complete"
+            );
+            // A kill inside the last write leaves that write's hidden temporary file
+            // (`.r.json.<pid>.tmp`, the process cannot remove it), never anything else.
+            let tmp_of_child = |name: &str| {
+                name.starts_with('.') && name.ends_with(&format!(".{}.tmp", child.id()))
+            };
+            let left: Vec<String> = listing(&dir)
+                .into_iter()
+                .filter(|n| !tmp_of_child(n))
+                .collect();
+            assert_eq!(
+                left,
+                ["big.toml", "r.json", "r.svg"],
+                "{label}: files left over"
+            );
+            for n in listing(&dir).iter().filter(|n| tmp_of_child(n)) {
+                std::fs::remove_file(dir.join(n)).unwrap();
+            }
         }
     }
     // On a machine so fast that every run finished first the test proves less; say so.
     assert!(
         interrupted >= 2,
-        "only {interrupted} of 5 runs were interrupted (a run takes {full_time:?})"
+        "only {interrupted} of {runs} runs were interrupted (a run takes {full_time:?})"
     );
 }
