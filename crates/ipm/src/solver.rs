@@ -91,12 +91,10 @@ fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Soluti
             let (lp, w) = cache.as_mut()?;
             Some(Ipm::new(lp, st).run(w, warm.take()))
         });
+        // `None`: `A` not dense enough (or the cache in use, which the loop never does):
+        // the general kernel, whose arithmetic is the same.
         if let Some(sol) = cached {
             return sol;
-        }
-        if let Some(mut lp) = DenseLp::new(problem, st) {
-            let mut w = Work::new(&lp);
-            return Ipm::new(&mut lp, st).run(&mut w, warm);
         }
     }
     let data = Data::new(problem);
