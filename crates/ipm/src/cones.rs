@@ -173,15 +173,8 @@ impl Scaling {
         match self.kind {
             ConeKind::Zero => Ok(()),
             ConeKind::NonNeg => {
-                for i in 0..self.d {
-                    let (si, zi) = (s[i], z[i]);
-                    if !(si.is_finite() && zi.is_finite()) || si <= 0.0 || zi <= 0.0 {
-                        return Err(NotInterior);
-                    }
-                    self.w[i] = (si / zi).sqrt();
-                    self.lambda[i] = (si * zi).sqrt();
-                }
-                Ok(())
+                let d = self.d;
+                nonneg_scaling(&s[..d], &z[..d], &mut self.w, &mut self.lambda)
             }
             ConeKind::Soc => self.update_soc(s, z),
             ConeKind::Psd if self.d <= SMALL => self.update_psd_small(s, z),
@@ -555,6 +548,25 @@ pub(crate) fn jordan(
             }
         }
     }
+}
+
+/// The orthant's NT scaling at `(s, z)`: `w = sqrt(s ./ z)`, `λ = sqrt(s .* z)` (both
+/// written for every entry of `s`); not interior unless every `s_i`, `z_i` is finite and > 0.
+pub(crate) fn nonneg_scaling(
+    s: &[f64],
+    z: &[f64],
+    w: &mut [f64],
+    lambda: &mut [f64],
+) -> Result<(), NotInterior> {
+    for i in 0..s.len() {
+        let (si, zi) = (s[i], z[i]);
+        if !(si.is_finite() && zi.is_finite()) || si <= 0.0 || zi <= 0.0 {
+            return Err(NotInterior);
+        }
+        w[i] = (si / zi).sqrt();
+        lambda[i] = (si * zi).sqrt();
+    }
+    Ok(())
 }
 
 /// `‖u‖_J = sqrt(u₀² − ‖u₁‖²)` (0 when `u` is outside the cone), computed as

@@ -237,14 +237,7 @@ impl Data {
     /// `out = A x` (flat).
     pub fn a_mul(&self, x: &[f64], out: &mut [f64]) {
         if let Some(a) = &self.dense {
-            // out = A x, column by column (contiguous, vectorised).
-            let out = &mut out[..self.len];
-            out.fill(0.0);
-            for (col, &xv) in a.chunks_exact(self.len).zip(&x[..self.n]) {
-                for (o, &v) in out.iter_mut().zip(col) {
-                    *o += v * xv;
-                }
-            }
+            dense_mul(a, self.len, &x[..self.n], out);
             return;
         }
         out.fill(0.0);
@@ -268,10 +261,7 @@ impl Data {
     /// `out = A' z` with the trace inner product on PSD blocks.
     pub fn at_mul(&self, z: &[f64], out: &mut [f64]) {
         if let Some(a) = &self.dense {
-            let z = &z[..self.len];
-            for (o, col) in out[..self.n].iter_mut().zip(a.chunks_exact(self.len)) {
-                *o = dot(col, z);
-            }
+            dense_mul_t(a, self.len, z, &mut out[..self.n]);
             return;
         }
         out.fill(0.0);
@@ -291,6 +281,27 @@ impl Data {
             let zi = if e.j != e.i { z[e.i] + z[e.j] } else { z[e.i] };
             out[e.var] += e.val * zi;
         }
+    }
+}
+
+/// `out = A x` for a dense column-major `A` with `len` rows (as many columns as `x` has
+/// entries), column by column: contiguous loops the compiler vectorises.
+pub(crate) fn dense_mul(a: &[f64], len: usize, x: &[f64], out: &mut [f64]) {
+    let out = &mut out[..len];
+    out.fill(0.0);
+    for (col, &xv) in a.chunks_exact(len).zip(x) {
+        for (o, &v) in out.iter_mut().zip(col) {
+            *o += v * xv;
+        }
+    }
+}
+
+/// `out = Aᵀ z` for a dense column-major `A` with `len` rows and `out.len()` columns: one
+/// [`dot`] per column.
+pub(crate) fn dense_mul_t(a: &[f64], len: usize, z: &[f64], out: &mut [f64]) {
+    let z = &z[..len];
+    for (o, col) in out.iter_mut().zip(a.chunks_exact(len)) {
+        *o = dot(col, z);
     }
 }
 

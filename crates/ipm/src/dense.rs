@@ -114,6 +114,35 @@ pub(crate) fn ldlt(
     count
 }
 
+/// `K += A_rᵀ diag(h) A_r` for the rows `rows` of a dense column-major `A` with `len` rows and
+/// `n` columns, into the `dim × dim` matrix `K` (both triangles): per column `p`,
+/// `t = h ∘ a_p` and then `K_qp += a_qᵀ t` for `q ≥ p` — contiguous loops over the rows
+/// instead of a product per pair of entries (`h`, `t`: one entry per row of `rows`).
+pub(crate) fn add_weighted_gram(
+    a: &[f64],
+    (len, n): (usize, usize),
+    rows: std::ops::Range<usize>,
+    h: &[f64],
+    t: &mut [f64],
+    K: &mut [f64],
+    dim: usize,
+) {
+    for p in 0..n {
+        let ap = &a[p * len..(p + 1) * len][rows.clone()];
+        for ((ti, &v), &hi) in t.iter_mut().zip(ap).zip(h) {
+            *ti = v * hi;
+        }
+        for q in p..n {
+            let aq = &a[q * len..(q + 1) * len][rows.clone()];
+            let m = crate::data::dot(aq, t);
+            K[q + p * dim] += m;
+            if q != p {
+                K[p + q * dim] += m;
+            }
+        }
+    }
+}
+
 /// Ruiz equilibration of the symmetric `dim × dim` matrix `K` (column-major) in place:
 /// `K ← S K S` with `S = diag(s)` making every row's max-norm 1, in at most `passes` passes,
 /// stopping when every factor of a pass is within `tol` of 1 (`f` is scratch of `dim`).

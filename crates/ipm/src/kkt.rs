@@ -403,9 +403,7 @@ impl Kkt {
     }
 
     /// `K += A_kᵀ W_k^{-2} A_k` for the NonNeg blocks from the dense column-major `A`
-    /// (`len × n`) into the `dim × dim` matrix `K` (both triangles): per column `p`,
-    /// `t = W^{-2} a_p` and then `K_qp = a_qᵀ t` for `q ≥ p`, contiguous loops over the block's
-    /// rows instead of a product per pair of entries.
+    /// (`len × n`) into the `dim × dim` matrix `K` ([`dense::add_weighted_gram`]).
     fn accumulate_nonneg_dense(
         data: &Data,
         a: &[f64],
@@ -424,20 +422,7 @@ impl Kkt {
             for (i, hi) in h.iter_mut().enumerate() {
                 *hi = 1.0 / sc.w2(i);
             }
-            for p in 0..n {
-                let ap = &a[p * len..(p + 1) * len][rows.clone()];
-                for ((ti, &v), &hi) in t.iter_mut().zip(ap).zip(h.iter()) {
-                    *ti = v * hi;
-                }
-                for q in p..n {
-                    let aq = &a[q * len..(q + 1) * len][rows.clone()];
-                    let m = dot(aq, t);
-                    K[q + p * dim] += m;
-                    if q != p {
-                        K[p + q * dim] += m;
-                    }
-                }
-            }
+            dense::add_weighted_gram(a, (len, n), rows, h, t, K, dim);
         }
     }
 

@@ -11,7 +11,8 @@
 //! passes, static and dynamic regularisation, refinement and stopping tests — so both give
 //! the same iterates to the last bit (test `dense_lp_kernel_matches_the_general_one`).
 
-use crate::data::{DENSE_A_MAX, dot};
+use crate::cones::nonneg_scaling;
+use crate::data::{DENSE_A_MAX, dense_mul, dense_mul_t};
 use crate::dense;
 use crate::kernel::Kernel;
 use crate::kkt::{AUTO_SEPARABLE, DELTA, EPS, RUIZ_PASSES, RUIZ_TOL, Reduced, Refinement};
@@ -134,17 +135,6 @@ impl DenseLp {
     }
 }
 
-/// `out = A x` for a column-major `A` with `len` rows, column by column.
-fn mul_into(a: &[f64], len: usize, x: &[f64], out: &mut [f64]) {
-    let out = &mut out[..len];
-    out.fill(0.0);
-    for (col, &xv) in a.chunks_exact(len).zip(x) {
-        for (o, &v) in out.iter_mut().zip(col) {
-            *o += v * xv;
-        }
-    }
-}
-
 impl Reduced for DenseLp {
     /// One solve through the normal equations (no refinement); `A Δx` into `self.adx`.
     fn solve_reduced(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
@@ -153,9 +143,7 @@ impl Reduced for DenseLp {
         for i in 0..self.len {
             self.t[i] = rz[i] / self.w2[i];
         }
-        for (r, col) in self.rhs.iter_mut().zip(self.a.chunks_exact(self.len)) {
-            *r = dot(col, &self.t);
-        }
+        dense_mul_t(&self.a, self.len, &self.t, &mut self.rhs);
         for i in 0..n {
             dx[i] = (rx[i] + self.rhs[i]) * self.S[i];
         }
@@ -163,9 +151,8 @@ impl Reduced for DenseLp {
         for i in 0..n {
             dx[i] *= self.S[i];
         }
-        let (a, len) = (&self.a, self.len);
-        mul_into(a, len, dx, &mut self.adx);
-        for i in 0..len {
+        dense_mul(&self.a, self.len, &dx[..n], &mut self.adx);
+        for i in 0..self.len {
             dz[i] = self.adx[i] / self.w2[i] - self.t[i];
         }
     }
@@ -205,13 +192,10 @@ impl Kernel for DenseLp {
         NewtonSystem::DenseLp
     }
     fn a_mul(&self, x: &[f64], out: &mut [f64]) {
-        mul_into(&self.a, self.len, x, out);
+        dense_mul(&self.a, self.len, &x[..self.n], out);
     }
     fn at_mul(&self, z: &[f64], out: &mut [f64]) {
-        let z = &z[..self.len];
-        for (o, col) in out[..self.n].iter_mut().zip(self.a.chunks_exact(self.len)) {
-            *o = dot(col, z);
-        }
+        dense_mul_t(&self.a, self.len, z, &mut out[..self.n]);
     }
     fn clear_eq(&self, _: &mut [f64]) {}
     fn add_identity(&self, v: &mut [f64], t: f64) {
@@ -226,14 +210,12 @@ impl Kernel for DenseLp {
         self.lambda.fill(1.0);
     }
     fn update(&mut self, s: &[f64], z: &[f64]) -> bool {
-        for i in 0..self.len {
-            let (si, zi) = (s[i], z[i]);
-            if !(si.is_finite() && zi.is_finite()) || si <= 0.0 || zi <= 0.0 {
-                return false;
-            }
-            self.w[i] = (si / zi).sqrt();
-            self.w2[i] = self.w[i] * self.w[i];
-            self.lambda[i] = (si * zi).sqrt();
+        let len = self.len;
+        if nonneg_scaling(&s[..len], &z[..len], &mut self.w, &mut self.lambda).is_err() {
+            return false;
+        }
+        for (w2, w) in self.w2.iter_mut().zip(&self.w) {
+            *w2 = w * w;
         }
         true
     }
@@ -247,19 +229,7 @@ impl Kernel for DenseLp {
             for (hi, w2) in h.iter_mut().zip(&self.w2[r0..r1]) {
                 *hi = 1.0 / w2;
             }
-            for p in 0..n {
-                let ap = &self.a[p * len + r0..p * len + r1];
-                for ((ti, &v), &hi) in t.iter_mut().zip(ap).zip(h.iter()) {
-                    *ti = v * hi;
-                }
-                for q in p..n {
-                    let m = dot(&self.a[q * len + r0..q * len + r1], t);
-                    K[q + p * n] += m;
-                    if q != p {
-                        K[p + q * n] += m;
-                    }
-                }
-            }
+            dense::add_weighted_gram(&self.a, (len, n), r0..r1, h, t, K, n);
         }
         dense::ruiz(K, n, &mut self.S, &mut self.ruiz, RUIZ_PASSES, RUIZ_TOL);
         for i in 0..n {
