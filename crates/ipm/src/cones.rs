@@ -183,95 +183,16 @@ impl Scaling {
     }
 
     fn update_soc(&mut self, s: &[f64], z: &[f64]) -> Result<(), NotInterior> {
-        let d = self.d;
-        let (ns, nz) = (soc_jnorm(&s[..d]), soc_jnorm(&z[..d]));
-        if !(ns > 0.0 && nz > 0.0 && s[0] > 0.0 && z[0] > 0.0) {
-            return Err(NotInterior);
-        }
-        let dot_sz: f64 = (0..d).map(|i| s[i] * z[i]).sum::<f64>() / (ns * nz);
-        let gamma = ((1.0 + dot_sz) / 2.0).sqrt();
-        self.w[0] = (s[0] / ns + z[0] / nz) / (2.0 * gamma);
-        for i in 1..d {
-            self.w[i] = (s[i] / ns - z[i] / nz) / (2.0 * gamma);
-        }
-        self.eta = (ns / nz).sqrt();
-        if !(self.eta.is_finite() && self.w.iter().all(|v| v.is_finite())) {
-            return Err(NotInterior);
-        }
-        let mut lam = std::mem::take(&mut self.lambda);
-        self.soc_w(z, &mut lam, false);
-        self.lambda = lam;
+        self.eta = soc_scaling(&s[..self.d], &z[..self.d], &mut self.w, &mut self.lambda)?;
         Ok(())
     }
 
-    /// SOC: `out = W u` (`inverse`: `W^{-1} u`), with `W = η (2 w̄ w̄ᵀ − J)` written out:
-    /// `(W u)₀ = η (w̄₀ u₀ ± w̄₁ᵀu₁)`, `(W u)₁ = η (u₁ + (±u₀ + w̄₁ᵀu₁ / (1 + w̄₀)) w̄₁)`.
     fn soc_w(&self, u: &[f64], out: &mut [f64], inverse: bool) {
-        // A grasp contact's cone has order 3 (point contact) or 4 (soft finger): fixed sizes
-        // let the compiler unroll the loops and drop the bounds checks.
-        match self.d {
-            3 => self.soc_w_fixed::<3>(u, out, inverse),
-            4 => self.soc_w_fixed::<4>(u, out, inverse),
-            _ => self.soc_w_any(u, out, inverse),
-        }
+        soc_w(&self.w, self.eta, u, out, inverse);
     }
 
-    /// `W² u` (`inverse`: `W^{-2} u`) as two applications of the factored `W` (an explicit
-    /// `H` loses the small eigenvalue's direction near the boundary, docs/performance.md),
-    /// dispatched on the order once.
     fn soc_w2(&self, u: &[f64], out: &mut [f64], tmp: &mut [f64], inverse: bool) {
-        match self.d {
-            3 => {
-                let mut t = [0.0; 3];
-                self.soc_w_fixed::<3>(u, &mut t, inverse);
-                self.soc_w_fixed::<3>(&t, out, inverse);
-            }
-            4 => {
-                let mut t = [0.0; 4];
-                self.soc_w_fixed::<4>(u, &mut t, inverse);
-                self.soc_w_fixed::<4>(&t, out, inverse);
-            }
-            _ => {
-                self.soc_w_any(u, tmp, inverse);
-                self.soc_w_any(tmp, out, inverse);
-            }
-        }
-    }
-
-    fn soc_w_fixed<const D: usize>(&self, u: &[f64], out: &mut [f64], inverse: bool) {
-        let (w, u, out) = (&self.w[..D], &u[..D], &mut out[..D]);
-        let mut w1u1 = 0.0;
-        for i in 1..D {
-            w1u1 += w[i] * u[i];
-        }
-        let (sign, f) = if inverse {
-            (-1.0, 1.0 / self.eta)
-        } else {
-            (1.0, self.eta)
-        };
-        out[0] = f * (w[0] * u[0] + sign * w1u1);
-        let c = sign * u[0] + w1u1 / (1.0 + w[0]);
-        for i in 1..D {
-            out[i] = f * (u[i] + c * w[i]);
-        }
-    }
-
-    fn soc_w_any(&self, u: &[f64], out: &mut [f64], inverse: bool) {
-        let d = self.d;
-        let (w0, w1) = (self.w[0], &self.w[1..d]);
-        let (u0, u1) = (u[0], &u[1..d]);
-        let (o0, o1) = out[..d].split_at_mut(1);
-        let w1u1: f64 = w1.iter().zip(u1).map(|(a, b)| a * b).sum();
-        let (sign, f) = if inverse {
-            (-1.0, 1.0 / self.eta)
-        } else {
-            (1.0, self.eta)
-        };
-        o0[0] = f * (w0 * u0 + sign * w1u1);
-        let c = sign * u0 + w1u1 / (1.0 + w0);
-        for ((o, &ui), &wi) in o1.iter_mut().zip(u1).zip(w1) {
-            *o = f * (ui + c * wi);
-        }
+        soc_w2(&self.w, self.eta, u, out, tmp, inverse);
     }
 
     fn update_psd_small(&mut self, s: &[f64], z: &[f64]) -> Result<(), NotInterior> {
@@ -431,15 +352,7 @@ impl Scaling {
                     out[i] = u[i] / lambda[i];
                 }
             }
-            ConeKind::Soc => {
-                let l1u1: f64 = (1..d).map(|i| lambda[i] * u[i]).sum();
-                let det = soc_jnorm(lambda).powi(2);
-                let x0 = (lambda[0] * u[0] - l1u1) / det;
-                out[0] = x0;
-                for i in 1..d {
-                    out[i] = (u[i] - x0 * lambda[i]) / lambda[0];
-                }
-            }
+            ConeKind::Soc => soc_lambda_div(&lambda[..d], u, out),
             ConeKind::Psd => {
                 for c in 0..d {
                     for r in 0..d {
@@ -460,12 +373,7 @@ impl Scaling {
                     out[i] = lambda[i] * lambda[i];
                 }
             }
-            ConeKind::Soc => {
-                out[0] = lambda.iter().map(|l| l * l).sum();
-                for i in 1..d {
-                    out[i] = 2.0 * lambda[0] * lambda[i];
-                }
-            }
+            ConeKind::Soc => soc_lambda_sq(&lambda[..d], out),
             ConeKind::Psd => {
                 out.fill(0.0);
                 for i in 0..d {
@@ -569,6 +477,137 @@ pub(crate) fn nonneg_scaling(
     Ok(())
 }
 
+/// The NT scaling of one SOC block at `(s, z)` (CVXOPT's): the scaling point `w̄` into `w`,
+/// `λ = W z` into `lambda`; returns `η`. Not interior unless both are strictly inside.
+pub(crate) fn soc_scaling(
+    s: &[f64],
+    z: &[f64],
+    w: &mut [f64],
+    lambda: &mut [f64],
+) -> Result<f64, NotInterior> {
+    let d = s.len();
+    let (ns, nz) = (soc_jnorm(s), soc_jnorm(z));
+    if !(ns > 0.0 && nz > 0.0 && s[0] > 0.0 && z[0] > 0.0) {
+        return Err(NotInterior);
+    }
+    let dot_sz: f64 = (0..d).map(|i| s[i] * z[i]).sum::<f64>() / (ns * nz);
+    let gamma = ((1.0 + dot_sz) / 2.0).sqrt();
+    w[0] = (s[0] / ns + z[0] / nz) / (2.0 * gamma);
+    for i in 1..d {
+        w[i] = (s[i] / ns - z[i] / nz) / (2.0 * gamma);
+    }
+    let eta = (ns / nz).sqrt();
+    if !(eta.is_finite() && w[..d].iter().all(|v| v.is_finite())) {
+        return Err(NotInterior);
+    }
+    soc_w(&w[..d], eta, z, lambda, false);
+    Ok(eta)
+}
+
+/// SOC: `out = W u` (`inverse`: `W^{-1} u`), with `W = η (2 w̄ w̄ᵀ − J)` written out:
+/// `(W u)₀ = η (w̄₀ u₀ ± w̄₁ᵀu₁)`, `(W u)₁ = η (u₁ + (±u₀ + w̄₁ᵀu₁ / (1 + w̄₀)) w̄₁)`; the
+/// order of the block is that of `w`.
+#[inline]
+pub(crate) fn soc_w(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {
+    // A grasp contact's cone has order 3 (point contact) or 4 (soft finger): fixed sizes
+    // let the compiler unroll the loops and drop the bounds checks.
+    match w.len() {
+        3 => soc_w_fixed::<3>(w, eta, u, out, inverse),
+        4 => soc_w_fixed::<4>(w, eta, u, out, inverse),
+        _ => soc_w_any(w, eta, u, out, inverse),
+    }
+}
+
+/// `W² u` (`inverse`: `W^{-2} u`) as two applications of the factored `W` (an explicit
+/// `H` loses the small eigenvalue's direction near the boundary, docs/performance.md),
+/// dispatched on the order once; `tmp` has the block's order (used above order 4).
+#[inline]
+pub(crate) fn soc_w2(
+    w: &[f64],
+    eta: f64,
+    u: &[f64],
+    out: &mut [f64],
+    tmp: &mut [f64],
+    inverse: bool,
+) {
+    match w.len() {
+        3 => {
+            let mut t = [0.0; 3];
+            soc_w_fixed::<3>(w, eta, u, &mut t, inverse);
+            soc_w_fixed::<3>(w, eta, &t, out, inverse);
+        }
+        4 => {
+            let mut t = [0.0; 4];
+            soc_w_fixed::<4>(w, eta, u, &mut t, inverse);
+            soc_w_fixed::<4>(w, eta, &t, out, inverse);
+        }
+        _ => {
+            soc_w_any(w, eta, u, tmp, inverse);
+            soc_w_any(w, eta, tmp, out, inverse);
+        }
+    }
+}
+
+#[inline]
+fn soc_w_fixed<const D: usize>(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {
+    let (w, u, out) = (&w[..D], &u[..D], &mut out[..D]);
+    let mut w1u1 = 0.0;
+    for i in 1..D {
+        w1u1 += w[i] * u[i];
+    }
+    let (sign, f) = if inverse {
+        (-1.0, 1.0 / eta)
+    } else {
+        (1.0, eta)
+    };
+    out[0] = f * (w[0] * u[0] + sign * w1u1);
+    let c = sign * u[0] + w1u1 / (1.0 + w[0]);
+    for i in 1..D {
+        out[i] = f * (u[i] + c * w[i]);
+    }
+}
+
+fn soc_w_any(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {
+    let d = w.len();
+    let (w0, w1) = (w[0], &w[1..d]);
+    let (u0, u1) = (u[0], &u[1..d]);
+    let (o0, o1) = out[..d].split_at_mut(1);
+    let w1u1: f64 = w1.iter().zip(u1).map(|(a, b)| a * b).sum();
+    let (sign, f) = if inverse {
+        (-1.0, 1.0 / eta)
+    } else {
+        (1.0, eta)
+    };
+    o0[0] = f * (w0 * u0 + sign * w1u1);
+    let c = sign * u0 + w1u1 / (1.0 + w0);
+    for ((o, &ui), &wi) in o1.iter_mut().zip(u1).zip(w1) {
+        *o = f * (ui + c * wi);
+    }
+}
+
+/// SOC: `out = λ \ u` (inverse Jordan product with `λ`, of the order of `lambda`).
+#[inline]
+pub(crate) fn soc_lambda_div(lambda: &[f64], u: &[f64], out: &mut [f64]) {
+    let d = lambda.len();
+    let l1u1: f64 = (1..d).map(|i| lambda[i] * u[i]).sum();
+    let det = soc_jnorm(lambda).powi(2);
+    let x0 = (lambda[0] * u[0] - l1u1) / det;
+    out[0] = x0;
+    for i in 1..d {
+        out[i] = (u[i] - x0 * lambda[i]) / lambda[0];
+    }
+}
+
+/// SOC: `out = λ ∘ λ`.
+#[inline]
+pub(crate) fn soc_lambda_sq(lambda: &[f64], out: &mut [f64]) {
+    let d = lambda.len();
+    out[0] = lambda.iter().map(|l| l * l).sum();
+    for i in 1..d {
+        out[i] = 2.0 * lambda[0] * lambda[i];
+    }
+}
+
 /// `‖u‖_J = sqrt(u₀² − ‖u₁‖²)` (0 when `u` is outside the cone), computed as
 /// `sqrt((u₀ − ‖u₁‖)(u₀ + ‖u₁‖))` for accuracy near the boundary.
 pub(crate) fn soc_jnorm(u: &[f64]) -> f64 {
@@ -585,7 +624,7 @@ pub(crate) fn soc_min(u: &[f64]) -> f64 {
 /// Largest `α` with `x + α y ∈ SOC` for `x` in the interior: the smallest positive root of
 /// `‖x + αy‖_J² = a α² + b α + c` (`a = ‖y‖_J²`, `b = 2 xᵀJy`, `c = ‖x‖_J²`), if the first
 /// component stays positive.
-fn soc_max_step(x: &[f64], y: &[f64]) -> f64 {
+pub(crate) fn soc_max_step(x: &[f64], y: &[f64]) -> f64 {
     let d = x.len();
     let a = y[0] * y[0] - (1..d).map(|i| y[i] * y[i]).sum::<f64>();
     let b = 2.0 * (x[0] * y[0] - (1..d).map(|i| x[i] * y[i]).sum::<f64>());

@@ -84,6 +84,19 @@ pub(crate) fn ldlt(
     eps: f64,
     delta: f64,
 ) -> usize {
+    // The separable method factors one 3 × 3 or 4 × 4 block per contact and iteration: the
+    // order as a constant lets the compiler unroll (3 × 3: 470 → 90 instructions); the same
+    // operations, so the same bits.
+    match n {
+        3 => ldlt_body(a, 3, sign, eps, delta),
+        4 => ldlt_body(a, 4, sign, eps, delta),
+        _ => ldlt_body(a, n, sign, eps, delta),
+    }
+}
+
+#[inline(always)]
+fn ldlt_body(a: &mut [f64], n: usize, sign: impl Fn(usize) -> f64, eps: f64, delta: f64) -> usize {
+    let a = &mut a[..n * n];
     let mut count = 0;
     for j in 0..n {
         let (left, right) = a.split_at_mut((j + 1) * n);

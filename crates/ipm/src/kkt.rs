@@ -45,7 +45,7 @@ pub(crate) const RUIZ_TOL: f64 = 0.1;
 /// The separable method's equilibration, over the implicit saddle matrix, rarely gets within
 /// `RUIZ_TOL` (its equality columns span all variables); two passes give the same iterations
 /// as eight on the benchmark grasps (m = 16-256, cone and pyramid) for a quarter of the cost.
-const SEPARABLE_RUIZ_PASSES: usize = 2;
+pub(crate) const SEPARABLE_RUIZ_PASSES: usize = 2;
 /// `KktMethod::Auto` uses the separable method only above this saddle order: the box grasps
 /// (orders 18-22) stay dense, 16 contacts (order 54) are a third cheaper separable
 /// (callgrind: 6.2 M → 4.3 M instructions per solve, same iterations).

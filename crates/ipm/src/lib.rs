@@ -16,6 +16,7 @@
 mod cones;
 mod data;
 mod dense;
+mod grouped;
 pub mod io;
 mod kernel;
 mod kkt;

@@ -81,15 +81,19 @@ pub enum NewtonSystem {
     Dense,
     /// The general kernel, block-diagonal Schur complement.
     Separable,
+    /// The flat kernel of equality rows and per-group cones (the full-space grasp problem
+    /// of many contacts): the separable method's Schur complement.
+    Grouped,
 }
 
 impl NewtonSystem {
-    /// `"dense LP"`, `"dense"` or `"separable"`.
+    /// `"dense LP"`, `"dense"`, `"separable"` or `"grouped separable"`.
     pub fn as_str(self) -> &'static str {
         match self {
             NewtonSystem::DenseLp => "dense LP",
             NewtonSystem::Dense => "dense",
             NewtonSystem::Separable => "separable",
+            NewtonSystem::Grouped => "grouped separable",
         }
     }
 }

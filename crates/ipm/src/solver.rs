@@ -23,6 +23,7 @@
 //! ≤ `dense::SMALL` (all grasp models).
 
 use crate::data::{Data, dot, norm_inf};
+use crate::grouped::Grouped;
 use crate::kernel::{General, Kernel};
 use crate::lp::DenseLp;
 use crate::settings::Variant;
@@ -96,6 +97,10 @@ fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Soluti
         if let Some(sol) = cached {
             return sol;
         }
+    }
+    if let Some(mut k) = Grouped::new(problem, st) {
+        let mut w = Work::new(&k);
+        return Ipm::new(&mut k, st).run(&mut w, warm);
     }
     let data = Data::new(problem);
     let mut k = General::new(&data, st);

@@ -93,8 +93,28 @@ fn problems() -> Vec<(&'static str, ConicProblem)> {
         &[vec![-1.0, -0.5], vec![-0.5, -1.0], vec![1.0, 1.0]],
         &[-1.0, -1.0, 10.0],
     );
+    // the full-space grasp problem's shape, large enough for the grouped kernel (`grouped.rs`):
+    // twelve SOCs on three variables each, linked by two dense equality rows
+    let n = 36;
+    let mut grouped =
+        ConicProblem::new((0..n).map(|i| if i % 3 == 0 { 3.0 } else { 1.0 }).collect());
+    grouped.push_equalities(
+        &[
+            (0..n).map(|i| 1.0 + 0.1 * i as f64).collect(),
+            (0..n).map(|i| (i % 5) as f64 - 2.0).collect(),
+        ],
+        &[5.0, 1.0],
+    );
+    for g in 0..12 {
+        let mut rows = vec![vec![0.0; n]; 3];
+        for (i, row) in rows.iter_mut().enumerate() {
+            row[3 * g + i] = -1.0;
+        }
+        grouped.push_soc(&rows, &[0.0; 3]);
+    }
     vec![
         ("lmi", lmi),
+        ("grouped", grouped),
         ("soc", soc),
         ("lp", lp),
         ("separable", sep),
@@ -112,6 +132,11 @@ fn no_allocation_inside_the_iterations() {
         };
         // A first solve fills this thread's cache of dense LP buffers (solver.rs); the two
         // measured solves then both reuse it.
+        if name == "grouped" {
+            let sol = ipm::solve(&p, &ipm::Settings::default()).unwrap();
+            assert_eq!(sol.info.kkt, Some(ipm::NewtonSystem::Grouped), "{name}");
+            assert_eq!(sol.status, Status::Optimal, "{name}");
+        }
         let (first, _) = allocations_for(&p, 3, kkt);
         let (a3, s3) = allocations_for(&p, 3, kkt);
         let (a8, s8) = allocations_for(&p, 8, kkt);

@@ -1,0 +1,687 @@
+//! The grouped kernel (docs/ipm.md §4, "Kernels"): a problem of equality rows followed by
+//! cone blocks (orthant or SOC), each cone block on its own run of consecutive variables —
+//! the full-space grasp problem of many contacts: `W c = −f_ext` and one friction cone (or
+//! pyramid) per contact on the contact's own force `c_i`.
+//!
+//! It solves the separable reduced system of the general kernel (`kkt.rs`, `Mode::Separable`):
+//! `M = blockdiag(A_gᵀ H_g^{-1} A_g)` factored group by group, the equality rows through the
+//! small Schur complement `Ẽ M̃^{-1} Ẽᵀ` (6 × 6 for a grasp), after the same Ruiz
+//! equilibration of the implicit saddle matrix. What differs is the storage: every group's
+//! `A_g` is a small dense `d × k` block, `E` is kept per group as `k × m_eq` columns, and the
+//! scalings are flat arrays (`w̄`, `η`, `λ`), so that each operation is one loop over the
+//! groups with no per-block dispatch through `Scaling`, `Data` and closures. The arithmetic
+//! is the general kernel's up to the order of some sums, so the iterates agree to rounding
+//! (tests `crates/ipm/tests/grouped.rs`), not to the bit.
+
+use crate::cones::{
+    nonneg_scaling, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling, soc_w,
+    soc_w2,
+};
+use crate::data::dot;
+use crate::dense;
+use crate::kernel::Kernel;
+use crate::kkt::{
+    AUTO_SEPARABLE, DELTA, EPS, RUIZ_TOL, Reduced, Refinement, SEPARABLE_RUIZ_PASSES,
+};
+use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings};
+
+/// Runs `$body` with `$D`, `$K` bound to a group's order and variable count, as literal
+/// constants for the grasp shapes (point cone 3 × 3, soft finger 4 × 4, pyramid 5 × 3,
+/// soft-finger pyramid 6 × 4, …) so that the inlined loops unroll, and as the values
+/// otherwise.
+macro_rules! with_shape {
+    ($d:expr, $k:expr, |$D:ident, $K:ident| $body:expr) => {
+        match ($d, $k) {
+            (3, 3) => {
+                let ($D, $K) = (3, 3);
+                $body
+            }
+            (4, 4) => {
+                let ($D, $K) = (4, 4);
+                $body
+            }
+            (5, 3) => {
+                let ($D, $K) = (5, 3);
+                $body
+            }
+            (6, 4) => {
+                let ($D, $K) = (6, 4);
+                $body
+            }
+            ($D, $K) => $body,
+        }
+    };
+}
+
+/// `out = A_gᵀ t` (`A_g` column-major `d × k`, `t` the group's rows).
+#[inline(always)]
+fn at_group(a: &[f64], d: usize, k: usize, t: &[f64], out: &mut [f64]) {
+    let (a, t) = (&a[..d * k], &t[..d]);
+    for c in 0..k {
+        out[c] = (0..d).map(|r| a[r + c * d] * t[r]).sum();
+    }
+}
+
+/// `out = A_g x` (`x` the group's variables).
+#[inline(always)]
+fn a_group(a: &[f64], d: usize, k: usize, x: &[f64], out: &mut [f64]) {
+    let (a, x, out) = (&a[..d * k], &x[..k], &mut out[..d]);
+    for r in 0..d {
+        out[r] = (0..k).map(|c| a[r + c * d] * x[c]).sum();
+    }
+}
+
+/// `max(r, |e|)` as one comparison (no NaN rules: a NaN in the matrix fails the factor's
+/// finiteness test).
+#[inline(always)]
+fn max_abs(r: f64, e: f64) -> f64 {
+    let a = e.abs();
+    if a > r { a } else { r }
+}
+
+/// One Ruiz pass over the `k × k` block `M_g`: `f` holds the max of each row's `Ẽ` column
+/// on entry and the row's factor `1/sqrt(max)` on exit, `M_g ← F M_g F`; true if every
+/// factor is within `RUIZ_TOL` of 1.
+#[inline(always)]
+fn ruiz_group(m: &mut [f64], k: usize, f: &mut [f64], fac: impl Fn(f64) -> f64) -> bool {
+    let (m, f) = (&mut m[..k * k], &mut f[..k]);
+    let mut done = true;
+    for a in 0..k {
+        let mut r = f[a];
+        for b in 0..k {
+            r = max_abs(r, m[a + b * k]);
+        }
+        f[a] = fac(r);
+        done &= (f[a] - 1.0).abs() <= RUIZ_TOL;
+    }
+    for b in 0..k {
+        for a in 0..k {
+            m[a + b * k] *= f[a] * f[b];
+        }
+    }
+    done
+}
+
+/// `M = BᵀB` (`B` column-major `d × k`, `M` `k × k`, both triangles).
+#[inline(always)]
+fn gram_group(B: &[f64], d: usize, k: usize, m: &mut [f64]) {
+    let (B, m) = (&B[..d * k], &mut m[..k * k]);
+    for p in 0..k {
+        for q in 0..=p {
+            let v: f64 = (0..d).map(|r| B[r + p * d] * B[r + q * d]).sum();
+            m[p + q * k] = v;
+            m[q + p * k] = v;
+        }
+    }
+}
+
+/// SOC blocks up to this order (the grasp cones have order 3 or 4); `W²u` then needs no
+/// scratch beyond the stack.
+const SOC_MAX: usize = 16;
+
+/// One cone block and the variables it touches.
+#[derive(Clone, Debug)]
+struct Group {
+    kind: ConeKind,
+    /// Offset of the block's rows in the flat `s`/`z` space, and its order.
+    row: usize,
+    d: usize,
+    /// First variable and number of variables.
+    var: usize,
+    k: usize,
+    /// Offset of `A_g` (`d × k`, column-major) in `Grouped::a`, of `M_g` (`k × k`) in
+    /// `Grouped::mg`.
+    a_off: usize,
+    m_off: usize,
+}
+
+pub(crate) struct Grouped {
+    n: usize,
+    len: usize,
+    /// Whether block 0 is the Zero block of the equality rows, and its order.
+    has_eq: bool,
+    m_eq: usize,
+    degree: usize,
+    q: Vec<f64>,
+    b: Vec<f64>,
+    groups: Vec<Group>,
+    a: Vec<f64>,
+    /// The equality rows `E` (rows `0..m_eq` of the flat space), dense row-major
+    /// `m_eq × n` (the grasp matrix `W`: six dense rows).
+    e: Vec<f64>,
+    /// NonNeg rows: `w = sqrt(s/z)`; SOC blocks: the scaling point `w̄`. `λ` on every cone
+    /// row; `η` per group (1 on the orthant).
+    w: Vec<f64>,
+    lambda: Vec<f64>,
+    eta: Vec<f64>,
+    /// Per-group factors of the equilibrated `M̃_g + δI`, the variables' Ruiz scaling `R`,
+    /// the scaled `Ẽ = D E R` and `Ỹᵀ = (M̃^{-1} Ẽᵀ)ᵀ` (both laid out as `e`), the factor of
+    /// `Ẽ Ỹ + δI` and the equality rows' scaling `D`.
+    mg: Vec<f64>,
+    js: Vec<f64>,
+    es: Vec<f64>,
+    y: Vec<f64>,
+    sch: Vec<f64>,
+    ss: Vec<f64>,
+    static_reg: f64,
+    refine_steps: usize,
+    refine: bool,
+    // buffers
+    t: Vec<f64>,
+    adx: Vec<f64>,
+    veq: Vec<f64>,
+    /// The Ruiz factors of one pass, per variable.
+    fv: Vec<f64>,
+    /// `d × k` (`W^{-1} A_g`) and one column of the largest group.
+    bm: Vec<f64>,
+    col: Vec<f64>,
+    refinement: Refinement,
+}
+
+impl Grouped {
+    /// The kernel for `problem` (validated) if the settings leave the method to the solver
+    /// and the problem has the shape: an optional leading Zero block, then NonNeg/SOC blocks
+    /// whose variables are consecutive runs `0..k₁, k₁..k₁+k₂, …` covering all variables —
+    /// and is large enough that the general kernel would choose its separable method
+    /// (saddle order above `AUTO_SEPARABLE`, no group over half the variables).
+    pub fn new(problem: &ConicProblem, st: &Settings) -> Option<Grouped> {
+        if st.kkt != KktMethod::Auto || problem.blocks.is_empty() {
+            return None;
+        }
+        let n = problem.n;
+        let blocks = &problem.blocks;
+        let has_eq = blocks[0].kind == ConeKind::Zero;
+        let m_eq = if has_eq { blocks[0].dim } else { 0 };
+        let cones = &blocks[usize::from(has_eq)..];
+        if cones.is_empty() || n + m_eq <= AUTO_SEPARABLE {
+            return None;
+        }
+        let mut groups = Vec::with_capacity(cones.len());
+        let (mut row, mut var, mut a_len, mut m_len, mut kmax, mut degree) = (m_eq, 0, 0, 0, 0, 0);
+        for blk in cones {
+            let soc_ok = blk.kind == ConeKind::Soc && blk.dim <= SOC_MAX;
+            if !(blk.kind == ConeKind::NonNeg || soc_ok) || blk.a.is_empty() {
+                return None;
+            }
+            let lo = blk.a.iter().map(|e| e.var).min()?;
+            let hi = blk.a.iter().map(|e| e.var).max()?;
+            if lo != var {
+                return None;
+            }
+            let (d, k) = (blk.dim, hi + 1 - lo);
+            groups.push(Group {
+                kind: blk.kind,
+                row,
+                d,
+                var,
+                k,
+                a_off: a_len,
+                m_off: m_len,
+            });
+            row += d;
+            var += k;
+            a_len += d * k;
+            m_len += k * k;
+            kmax = kmax.max(k);
+            degree += blk.degree();
+        }
+        if var != n || 2 * kmax > n {
+            return None;
+        }
+        let len = row;
+        let dmax = groups.iter().map(|g| g.d).max().unwrap_or(0);
+        let mut a = vec![0.0; a_len];
+        let mut b = vec![0.0; len];
+        for (blk, g) in cones.iter().zip(&groups) {
+            for en in &blk.a {
+                a[g.a_off + en.row + (en.var - g.var) * g.d] += en.val;
+            }
+            b[g.row..g.row + g.d].copy_from_slice(&blk.b);
+        }
+        let mut e = vec![0.0; n * m_eq];
+        if m_eq > 0 {
+            b[..m_eq].copy_from_slice(&blocks[0].b);
+            for en in &blocks[0].a {
+                e[en.row * n + en.var] += en.val;
+            }
+        }
+        let mut k = Grouped {
+            n,
+            len,
+            has_eq,
+            m_eq,
+            degree,
+            q: problem.q.clone(),
+            b,
+            eta: vec![1.0; groups.len()],
+            groups,
+            a,
+            es: e.clone(),
+            y: vec![0.0; n * m_eq],
+            e,
+            w: vec![1.0; len],
+            lambda: vec![1.0; len],
+            mg: vec![0.0; m_len],
+            js: vec![1.0; n],
+            sch: vec![0.0; m_eq * m_eq],
+            ss: vec![1.0; m_eq],
+            static_reg: st.static_reg,
+            refine_steps: st.refine_steps,
+            refine: true,
+            t: vec![0.0; len],
+            adx: vec![0.0; len],
+            veq: vec![0.0; m_eq],
+            fv: vec![0.0; n],
+            bm: vec![0.0; dmax * kmax],
+            col: vec![0.0; dmax.max(kmax)],
+            refinement: Refinement::new(n, len),
+        };
+        k.set_identity();
+        Some(k)
+    }
+
+    /// `out = H_g^{-1} u` (`inverse`) or `H_g u` on group `g`'s rows.
+    fn h_group(&self, g: &Group, gi: usize, u: &[f64], out: &mut [f64], inverse: bool) {
+        let r = g.row..g.row + g.d;
+        match g.kind {
+            ConeKind::NonNeg => {
+                for ((o, &ui), &wi) in out[r.clone()].iter_mut().zip(&u[r.clone()]).zip(&self.w[r])
+                {
+                    *o = if inverse {
+                        ui / (wi * wi)
+                    } else {
+                        ui * wi * wi
+                    };
+                }
+            }
+            _ => {
+                let mut tmp = [0.0; SOC_MAX];
+                soc_w2(
+                    &self.w[r.clone()],
+                    self.eta[gi],
+                    &u[r.clone()],
+                    &mut out[r],
+                    &mut tmp,
+                    inverse,
+                )
+            }
+        }
+    }
+}
+
+impl Reduced for Grouped {
+    /// One solve of the separable reduced system (no refinement); `A Δx` into `self.adx`.
+    fn solve_reduced(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
+        let (n, m_eq) = (self.n, self.m_eq);
+        let groups = std::mem::take(&mut self.groups);
+        let mut t = std::mem::take(&mut self.t);
+        // t = H^{-1} r_z on the cone rows; x̃ = R (r_x + Aᵀ t); ũ = M̃^{-1} x̃ group by group.
+        for (gi, g) in groups.iter().enumerate() {
+            self.h_group(g, gi, rz, &mut t, true);
+            let (a, tg) = (&self.a[g.a_off..], &t[g.row..]);
+            let x = &mut dx[g.var..g.var + g.k];
+            with_shape!(g.d, g.k, |D, K| at_group(a, D, K, tg, x));
+            for c in 0..g.k {
+                x[c] = (rx[g.var + c] + x[c]) * self.js[g.var + c];
+            }
+            dense::ldlt_solve(&self.mg[g.m_off..], g.k, x);
+        }
+        // S̃ Δỹ = Ẽ ũ − D r_eq;  Δx̃ = ũ − Ỹ Δỹ;  Δx = R Δx̃;  Δz_eq = D Δỹ.
+        let x = &mut dx[..n];
+        for i in 0..m_eq {
+            self.veq[i] = dot(&self.es[i * n..(i + 1) * n], x) - rz[i] * self.ss[i];
+        }
+        dense::ldlt_solve(&self.sch, m_eq, &mut self.veq);
+        for i in 0..m_eq {
+            let yi = self.veq[i];
+            for (xv, y) in x.iter_mut().zip(&self.y[i * n..(i + 1) * n]) {
+                *xv -= y * yi;
+            }
+            dz[i] = yi * self.ss[i];
+        }
+        for (xv, s) in x.iter_mut().zip(&self.js) {
+            *xv *= s;
+        }
+        // A Δx, and Δz_g = H_g^{-1}(A_g Δx_g) − t_g on the cone rows.
+        for i in 0..m_eq {
+            self.adx[i] = dot(&self.e[i * n..(i + 1) * n], x);
+        }
+        for (gi, g) in groups.iter().enumerate() {
+            let (a, xg) = (&self.a[g.a_off..], &x[g.var..]);
+            let adx = &mut self.adx[g.row..g.row + g.d];
+            with_shape!(g.d, g.k, |D, K| a_group(a, D, K, xg, adx));
+            self.h_group(g, gi, &self.adx, dz, true);
+            for (o, tv) in dz[g.row..g.row + g.d].iter_mut().zip(&t[g.row..]) {
+                *o -= tv;
+            }
+        }
+        self.t = t;
+        self.groups = groups;
+    }
+    fn adx(&self) -> &[f64] {
+        &self.adx
+    }
+    fn at_mul(&self, z: &[f64], out: &mut [f64]) {
+        Kernel::at_mul(self, z, out);
+    }
+    fn h(&mut self, u: &[f64], out: &mut [f64]) {
+        out[..self.m_eq].fill(0.0);
+        for (gi, g) in self.groups.iter().enumerate() {
+            self.h_group(g, gi, u, out, false);
+        }
+    }
+}
+
+impl Kernel for Grouped {
+    fn n(&self) -> usize {
+        self.n
+    }
+    fn len(&self) -> usize {
+        self.len
+    }
+    fn degree(&self) -> usize {
+        self.degree
+    }
+    fn m_eq(&self) -> usize {
+        self.m_eq
+    }
+    fn q(&self) -> &[f64] {
+        &self.q
+    }
+    fn b(&self) -> &[f64] {
+        &self.b
+    }
+    fn method(&self) -> NewtonSystem {
+        NewtonSystem::Grouped
+    }
+    fn a_mul(&self, x: &[f64], out: &mut [f64]) {
+        let (n, m_eq) = (self.n, self.m_eq);
+        for i in 0..m_eq {
+            out[i] = dot(&self.e[i * n..(i + 1) * n], &x[..n]);
+        }
+        for g in &self.groups {
+            let (a, xg) = (&self.a[g.a_off..], &x[g.var..]);
+            let o = &mut out[g.row..g.row + g.d];
+            with_shape!(g.d, g.k, |D, K| a_group(a, D, K, xg, o));
+        }
+    }
+    fn at_mul(&self, z: &[f64], out: &mut [f64]) {
+        let (n, m_eq) = (self.n, self.m_eq);
+        for g in &self.groups {
+            let (a, zg) = (&self.a[g.a_off..], &z[g.row..]);
+            let o = &mut out[g.var..g.var + g.k];
+            with_shape!(g.d, g.k, |D, K| at_group(a, D, K, zg, o));
+        }
+        for i in 0..m_eq {
+            let zi = z[i];
+            for (o, e) in out[..n].iter_mut().zip(&self.e[i * n..(i + 1) * n]) {
+                *o += e * zi;
+            }
+        }
+    }
+    fn clear_eq(&self, v: &mut [f64]) {
+        v[..self.m_eq].fill(0.0);
+    }
+    fn add_identity(&self, v: &mut [f64], t: f64) {
+        for g in &self.groups {
+            match g.kind {
+                ConeKind::NonNeg => v[g.row..g.row + g.d].iter_mut().for_each(|x| *x += t),
+                _ => v[g.row] += t,
+            }
+        }
+    }
+    fn min_eig(&mut self, v: &[f64]) -> f64 {
+        let mut m = f64::INFINITY;
+        for g in &self.groups {
+            let r = &v[g.row..g.row + g.d];
+            m = match g.kind {
+                ConeKind::NonNeg => r.iter().fold(m, |a, &x| a.min(x)),
+                _ => m.min(soc_min(r)),
+            };
+        }
+        m
+    }
+    fn set_identity(&mut self) {
+        self.eta.fill(1.0);
+        for g in &self.groups {
+            let r = g.row..g.row + g.d;
+            match g.kind {
+                ConeKind::NonNeg => {
+                    self.w[r.clone()].fill(1.0);
+                    self.lambda[r].fill(1.0);
+                }
+                _ => {
+                    // w̄ = λ = e = (1, 0)
+                    self.w[r.clone()].fill(0.0);
+                    self.lambda[r].fill(0.0);
+                    self.w[g.row] = 1.0;
+                    self.lambda[g.row] = 1.0;
+                }
+            }
+        }
+    }
+    fn update(&mut self, s: &[f64], z: &[f64]) -> bool {
+        for (g, eta) in self.groups.iter().zip(&mut self.eta) {
+            let r = g.row..g.row + g.d;
+            let (w, lambda) = (&mut self.w[r.clone()], &mut self.lambda[r.clone()]);
+            let ok = match g.kind {
+                ConeKind::NonNeg => nonneg_scaling(&s[r.clone()], &z[r], w, lambda).is_ok(),
+                _ => match soc_scaling(&s[r.clone()], &z[r], w, lambda) {
+                    Ok(e) => {
+                        *eta = e;
+                        true
+                    }
+                    Err(_) => false,
+                },
+            };
+            if !ok {
+                return false;
+            }
+        }
+        true
+    }
+    fn factor(&mut self) -> usize {
+        let (n, m_eq, reg) = (self.n, self.m_eq, self.static_reg);
+        // M_g = A_gᵀ H_g^{-1} A_g = BᵀB with B = W_g^{-1} A_g (column by column on the SOC,
+        // row by row on the orthant).
+        for (gi, g) in self.groups.iter().enumerate() {
+            let (d, k) = (g.d, g.k);
+            let a = &self.a[g.a_off..g.a_off + d * k];
+            let B = &mut self.bm[..d * k];
+            match g.kind {
+                ConeKind::NonNeg => {
+                    let w = &self.w[g.row..g.row + d];
+                    for c in 0..k {
+                        for r in 0..d {
+                            B[r + c * d] = a[r + c * d] / w[r];
+                        }
+                    }
+                }
+                _ => {
+                    let w = &self.w[g.row..g.row + d];
+                    for c in 0..k {
+                        let col = c * d..(c + 1) * d;
+                        soc_w(w, self.eta[gi], &a[col.clone()], &mut B[col], true);
+                    }
+                }
+            }
+            let m = &mut self.mg[g.m_off..g.m_off + k * k];
+            with_shape!(d, k, |D, K| gram_group(B, D, K, m));
+        }
+        // Ruiz equilibration of the implicit saddle matrix [M Eᵀ; E 0], as the general
+        // kernel's separable mode: variables scaled by `js`, equality rows by `ss`, so that
+        // the rows of the scaled saddle matrix have unit max-norm. Each pass takes every
+        // variable's factor from the matrix as the pass found it (Jacobi order, so that the
+        // passes over `Ẽ` run along its rows).
+        self.js.fill(1.0);
+        self.ss.fill(1.0);
+        self.es.copy_from_slice(&self.e);
+        let fac = |r: f64| {
+            if r > 0.0 && r.is_finite() {
+                1.0 / r.sqrt()
+            } else {
+                1.0
+            }
+        };
+        let f = &mut self.fv;
+        for _ in 0..SEPARABLE_RUIZ_PASSES {
+            // variable rows: the max over M_g's row and Ẽ's column
+            f.fill(0.0);
+            for i in 0..m_eq {
+                for (r, e) in f.iter_mut().zip(&self.es[i * n..(i + 1) * n]) {
+                    *r = max_abs(*r, *e);
+                }
+            }
+            let mut done = true;
+            for g in &self.groups {
+                let m = &mut self.mg[g.m_off..];
+                let fg = &mut f[g.var..];
+                done &= with_shape!(g.k, g.k, |K, _K| ruiz_group(m, K, fg, fac));
+            }
+            for (j, fv) in self.js.iter_mut().zip(f.iter()) {
+                *j *= fv;
+            }
+            // equality rows: Ẽ's columns scaled, then its row maxima
+            for i in 0..m_eq {
+                let row = &mut self.es[i * n..(i + 1) * n];
+                let mut r = 0.0f64;
+                for (e, fv) in row.iter_mut().zip(f.iter()) {
+                    *e *= fv;
+                    r = max_abs(r, *e);
+                }
+                let fi = fac(r);
+                done &= (fi - 1.0).abs() <= RUIZ_TOL;
+                self.ss[i] *= fi;
+                row.iter_mut().for_each(|x| *x *= fi);
+            }
+            if done {
+                break;
+            }
+        }
+        // M̃_g + δI factored; Ỹ = M̃^{-1} Ẽᵀ (row i of Ỹᵀ: M̃^{-1} times row i of Ẽ, group
+        // by group, in place); S̃ = Ẽ Ỹ + δI.
+        let mut count = 0;
+        self.y.copy_from_slice(&self.es);
+        for g in &self.groups {
+            let k = g.k;
+            let m = &mut self.mg[g.m_off..g.m_off + k * k];
+            for b in 0..k {
+                m[b + b * k] += reg;
+            }
+            count += dense::ldlt(m, k, |_| 1.0, EPS, DELTA);
+            for i in 0..m_eq {
+                dense::ldlt_solve(m, k, &mut self.y[i * n + g.var..i * n + g.var + k]);
+            }
+        }
+        for j in 0..m_eq {
+            for i in j..m_eq {
+                let v = dot(&self.es[i * n..(i + 1) * n], &self.y[j * n..(j + 1) * n]);
+                self.sch[i + j * m_eq] = v;
+                self.sch[j + i * m_eq] = v;
+            }
+            self.sch[j + j * m_eq] += reg;
+        }
+        count + dense::ldlt(&mut self.sch, m_eq, |_| 1.0, EPS, DELTA)
+    }
+    fn set_refine(&mut self, on: bool) {
+        self.refine = on;
+    }
+    fn solve(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
+        let steps = if self.refine { self.refine_steps } else { 0 };
+        let mut refinement = std::mem::take(&mut self.refinement);
+        refinement.solve(self, steps, rx, rz, dx, dz);
+        self.refinement = refinement;
+    }
+    fn a_dx(&self) -> &[f64] {
+        &self.refinement.adx_sum
+    }
+    fn lambda_sq(&self, out: &mut [f64]) {
+        out[..self.m_eq].fill(0.0);
+        for g in &self.groups {
+            let r = g.row..g.row + g.d;
+            match g.kind {
+                ConeKind::NonNeg => {
+                    for (o, l) in out[r.clone()].iter_mut().zip(&self.lambda[r]) {
+                        *o = l * l;
+                    }
+                }
+                _ => soc_lambda_sq(&self.lambda[r.clone()], &mut out[r]),
+            }
+        }
+    }
+    fn w_t_lambda_div(&mut self, ds: &[f64], out: &mut [f64]) {
+        out[..self.m_eq].fill(0.0);
+        for (gi, g) in self.groups.iter().enumerate() {
+            let r = g.row..g.row + g.d;
+            match g.kind {
+                ConeKind::NonNeg => {
+                    for i in r {
+                        out[i] = ds[i] / self.lambda[i] * self.w[i];
+                    }
+                }
+                _ => {
+                    let t = &mut self.col[..g.d];
+                    soc_lambda_div(&self.lambda[r.clone()], &ds[r.clone()], t);
+                    soc_w(&self.w[r.clone()], self.eta[gi], t, &mut out[r], false);
+                }
+            }
+        }
+    }
+    fn scaled_max_step(&mut self, ds: &[f64], dz: &[f64], s_t: &mut [f64], z_t: &mut [f64]) -> f64 {
+        let mut a = f64::INFINITY;
+        for (gi, g) in self.groups.iter().enumerate() {
+            let r = g.row..g.row + g.d;
+            match g.kind {
+                ConeKind::NonNeg => {
+                    for i in r {
+                        s_t[i] = ds[i] / self.w[i];
+                        z_t[i] = dz[i] * self.w[i];
+                        if s_t[i] < 0.0 {
+                            a = a.min(-self.lambda[i] / s_t[i]);
+                        }
+                        if z_t[i] < 0.0 {
+                            a = a.min(-self.lambda[i] / z_t[i]);
+                        }
+                    }
+                }
+                _ => {
+                    let (w, eta, l) = (&self.w[r.clone()], self.eta[gi], &self.lambda[r.clone()]);
+                    soc_w(w, eta, &ds[r.clone()], &mut s_t[r.clone()], true);
+                    soc_w(w, eta, &dz[r.clone()], &mut z_t[r.clone()], false);
+                    a = a
+                        .min(soc_max_step(l, &s_t[r.clone()]))
+                        .min(soc_max_step(l, &z_t[r]));
+                }
+            }
+        }
+        a
+    }
+    fn jordan_add(&mut self, u: &[f64], v: &[f64], acc: &mut [f64]) {
+        for g in &self.groups {
+            let r = g.row..g.row + g.d;
+            match g.kind {
+                ConeKind::NonNeg => {
+                    for i in r {
+                        acc[i] += u[i] * v[i];
+                    }
+                }
+                _ => {
+                    let (u, v) = (&u[r.clone()], &v[r.clone()]);
+                    let acc = &mut acc[r];
+                    acc[0] += u.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
+                    for i in 1..g.d {
+                        acc[i] += u[0] * v[i] + v[0] * u[i];
+                    }
+                }
+            }
+        }
+    }
+    fn split(&self, v: &[f64]) -> Vec<Vec<f64>> {
+        let mut out = Vec::with_capacity(self.groups.len() + 1);
+        if self.has_eq {
+            out.push(v[..self.m_eq].to_vec());
+        }
+        out.extend(self.groups.iter().map(|g| v[g.row..g.row + g.d].to_vec()));
+        out
+    }
+}

@@ -1,0 +1,244 @@
+//! The grouped kernel (`grouped.rs`, chosen by `KktMethod::Auto` for equality rows followed by
+//! cone blocks on their own runs of variables, above saddle order 32) against the general
+//! kernel's separable method (`KktMethod::Separable`), which solves the same reduced system
+//! block by block: the same status, and the same answer to rounding, on optimal, primal
+//! infeasible and unbounded problems with SOC blocks of order 3 and 4 and orthant blocks
+//! (the full-space grasp problem's point cones, soft-finger cones and pyramids).
+
+use ipm::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings, Solution, Status, Variant};
+
+/// A deterministic pseudo-random sequence in [-1, 1) (64-bit LCG, Knuth's constants).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// The shape of one group: a cone block of order `d` on `k` variables of its own.
+#[derive(Clone, Copy)]
+enum Shape {
+    Soc3,
+    Soc4,
+    Pyramid,
+}
+
+impl Shape {
+    fn dims(self) -> (ConeKind, usize, usize) {
+        match self {
+            Shape::Soc3 => (ConeKind::Soc, 3, 3),
+            Shape::Soc4 => (ConeKind::Soc, 4, 4),
+            Shape::Pyramid => (ConeKind::NonNeg, 5, 3),
+        }
+    }
+}
+
+/// A point strictly inside the cone of order `d`.
+fn interior(kind: ConeKind, d: usize, r: &mut Lcg) -> Vec<f64> {
+    let mut v: Vec<f64> = (0..d).map(|_| r.next()).collect();
+    match kind {
+        ConeKind::Soc => {
+            v[0] = 0.1 + r.next().abs() + v[1..].iter().map(|x| x * x).sum::<f64>().sqrt()
+        }
+        _ => v.iter_mut().for_each(|x| *x = 0.1 + x.abs()),
+    }
+    v
+}
+
+/// `m_eq` dense equality rows and one cone block per group, `A_g` random `d × k` on the
+/// group's variables, built around a primal point `(x0, s0)` and a dual point `z0` strictly
+/// inside: primal and dual feasible, so optimal.
+fn random_grouped(seed: u64, shapes: &[Shape], m_eq: usize) -> ConicProblem {
+    let mut r = Lcg(seed);
+    let n: usize = shapes.iter().map(|s| s.dims().2).sum();
+    let x0: Vec<f64> = (0..n).map(|_| r.next()).collect();
+    let e: Vec<Vec<f64>> = (0..m_eq)
+        .map(|_| (0..n).map(|_| r.next()).collect())
+        .collect();
+    let z_eq: Vec<f64> = (0..m_eq).map(|_| r.next()).collect();
+    let mut q = vec![0.0; n];
+    for (row, zi) in e.iter().zip(&z_eq) {
+        for (qv, a) in q.iter_mut().zip(row) {
+            *qv -= a * zi;
+        }
+    }
+    let mut blocks = Vec::new();
+    let mut var = 0;
+    for &shape in shapes {
+        let (kind, d, k) = shape.dims();
+        let a: Vec<Vec<f64>> = (0..d).map(|_| (0..k).map(|_| r.next()).collect()).collect();
+        let (s0, z0) = (interior(kind, d, &mut r), interior(kind, d, &mut r));
+        let mut rows = Vec::new();
+        let mut b = Vec::new();
+        for (i, ai) in a.iter().enumerate() {
+            let mut row = vec![0.0; n];
+            row[var..var + k].copy_from_slice(ai);
+            b.push(
+                ai.iter()
+                    .zip(&x0[var..var + k])
+                    .map(|(u, v)| u * v)
+                    .sum::<f64>()
+                    + s0[i],
+            );
+            for c in 0..k {
+                q[var + c] -= ai[c] * z0[i];
+            }
+            rows.push(row);
+        }
+        blocks.push((kind, rows, b));
+        var += k;
+    }
+    let mut p = ConicProblem::new(q);
+    let b_eq: Vec<f64> = e
+        .iter()
+        .map(|row| row.iter().zip(&x0).map(|(u, v)| u * v).sum())
+        .collect();
+    p.push_equalities(&e, &b_eq);
+    for (kind, rows, b) in blocks {
+        match kind {
+            ConeKind::Soc => p.push_soc(&rows, &b),
+            _ => p.push_inequalities(&rows, &b),
+        }
+    }
+    p
+}
+
+fn with(kkt: KktMethod, variant: Variant) -> Settings {
+    Settings {
+        kkt,
+        variant,
+        ..Settings::default()
+    }
+}
+
+/// `fast` (the grouped kernel) against `general` (the separable method of the general
+/// kernel): same status and, when optimal, the same objective and point to rounding.
+fn assert_agree(name: &str, fast: &Solution, general: &Solution) {
+    assert_eq!(
+        fast.info.kkt,
+        Some(NewtonSystem::Grouped),
+        "{name}: the grouped kernel ran"
+    );
+    assert_eq!(
+        general.info.kkt,
+        Some(NewtonSystem::Separable),
+        "{name}: the separable method ran"
+    );
+    assert_eq!(fast.status, general.status, "{name}: status");
+    assert_eq!(fast.s.len(), general.s.len(), "{name}: blocks");
+    let (i, j) = (fast.info.iterations, general.info.iterations);
+    assert!(i.abs_diff(j) <= 1, "{name}: {i} iterations against {j}");
+    if fast.status == Status::Optimal {
+        let (p, g) = (fast.info.primal_objective, general.info.primal_objective);
+        assert!(
+            (p - g).abs() <= 1e-7 * (1.0 + g.abs()),
+            "{name}: p* {p} against {g}"
+        );
+        let scale = 1.0 + general.x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        for (a, b) in fast.x.iter().zip(&general.x) {
+            assert!((a - b).abs() <= 1e-5 * scale, "{name}: x {a} against {b}");
+        }
+    }
+}
+
+#[test]
+fn grouped_kernel_matches_the_separable_method() {
+    let mut statuses = Vec::new();
+    let all = [Shape::Soc3, Shape::Soc4, Shape::Pyramid];
+    for seed in 0..24u64 {
+        // 12 to 40 groups of one shape or of all three mixed, 6 equality rows (a grasp's
+        // wrench) or 3.
+        let m = 12 + (seed as usize * 7) % 29;
+        let shapes: Vec<Shape> = (0..m)
+            .map(|i| {
+                if seed % 4 == 3 {
+                    all[i % 3]
+                } else {
+                    all[seed as usize % 3]
+                }
+            })
+            .collect();
+        let m_eq = if seed % 5 == 4 { 3 } else { 6 };
+        let p = random_grouped(seed, &shapes, m_eq);
+        for variant in [Variant::Mehrotra, Variant::Basic { sigma: 0.3 }] {
+            let fast = ipm::solve(&p, &with(KktMethod::Auto, variant)).unwrap();
+            let general = ipm::solve(&p, &with(KktMethod::Separable, variant)).unwrap();
+            assert_agree(&format!("seed {seed} {variant:?}"), &fast, &general);
+            statuses.push(fast.status);
+        }
+    }
+    assert!(
+        statuses.iter().all(|s| *s == Status::Optimal),
+        "{statuses:?}"
+    );
+}
+
+/// `x_g ∈ SOC` for 12 groups of three variables (`s = 0 − (−I) x_g`), with equality rows on
+/// the sum of the first components and on the sum of the second ones.
+fn cones_with_sums(q: Vec<f64>, first_sum: f64) -> ConicProblem {
+    let n = 36;
+    let mut p = ConicProblem::new(q);
+    let mut rows = vec![vec![0.0; n]; 2];
+    for g in 0..12 {
+        rows[0][3 * g] = 1.0;
+        rows[1][3 * g + 1] = 1.0;
+    }
+    p.push_equalities(&rows, &[first_sum, 0.5]);
+    for g in 0..12 {
+        let mut a = vec![vec![0.0; n]; 3];
+        for (i, row) in a.iter_mut().enumerate() {
+            row[3 * g + i] = -1.0;
+        }
+        p.push_soc(&a, &[0.0; 3]);
+    }
+    p
+}
+
+#[test]
+fn grouped_kernel_matches_on_infeasible_and_unbounded_problems() {
+    let st = |k| with(k, Variant::Mehrotra);
+    // Σ x_g0 = −1 with every x_g0 ≥ ‖x_g1‖ ≥ 0: primal infeasible.
+    let p = cones_with_sums(vec![1.0; 36], -1.0);
+    let fast = ipm::solve(&p, &st(KktMethod::Auto)).unwrap();
+    let general = ipm::solve(&p, &st(KktMethod::Separable)).unwrap();
+    assert_eq!(fast.status, Status::PrimalInfeasible);
+    assert_agree("infeasible", &fast, &general);
+    // min −x_01 with only Σ x_g1 = 0.5: x_01 = t, x_11 = 0.5 − t, x_00 = t, x_10 = |0.5 − t|
+    // is feasible for every t, the objective −t unbounded below.
+    let mut q = vec![0.0; 36];
+    q[1] = -1.0;
+    let mut p = cones_with_sums(q, 0.0);
+    p.blocks[0].a.retain(|e| e.row == 1);
+    p.blocks[0].a.iter_mut().for_each(|e| e.row = 0);
+    p.blocks[0].dim = 1;
+    p.blocks[0].b = vec![0.5];
+    let fast = ipm::solve(&p, &st(KktMethod::Auto)).unwrap();
+    let general = ipm::solve(&p, &st(KktMethod::Separable)).unwrap();
+    assert_eq!(fast.status, Status::DualInfeasible);
+    assert_agree("unbounded", &fast, &general);
+}
+
+#[test]
+fn grouped_kernel_needs_its_shape() {
+    // Too small (saddle order 2·3 + 6 ≤ 32), a group sharing a variable with the next, a
+    // variable in no cone block, and an explicit method: the general kernel runs.
+    let st = with(KktMethod::Auto, Variant::Mehrotra);
+    let small = random_grouped(1, &[Shape::Soc3; 2], 6);
+    let kkt = |p: &ConicProblem, st: &Settings| ipm::solve(p, st).unwrap().info.kkt;
+    assert_eq!(kkt(&small, &st), Some(NewtonSystem::Dense));
+    let big = random_grouped(2, &[Shape::Soc3; 14], 6);
+    assert_eq!(kkt(&big, &st), Some(NewtonSystem::Grouped));
+    let mut shared = big.clone();
+    shared.blocks[3].a[0].var = 12; // block 3 (group 2, variables 6..9) reaches into group 4
+    assert_ne!(kkt(&shared, &st), Some(NewtonSystem::Grouped));
+    let mut uncovered = big.clone();
+    uncovered.n += 1;
+    uncovered.q.push(0.0);
+    assert_ne!(kkt(&uncovered, &st), Some(NewtonSystem::Grouped));
+    let forced = with(KktMethod::Separable, Variant::Mehrotra);
+    assert_eq!(kkt(&big, &forced), Some(NewtonSystem::Separable));
+}
