@@ -181,9 +181,10 @@ pub(crate) struct Grouped {
 impl Grouped {
     /// The kernel for `problem` (validated) if the settings leave the method to the solver
     /// and the problem has the shape: an optional leading Zero block, then NonNeg/SOC blocks
-    /// whose variables are consecutive runs `0..k₁, k₁..k₁+k₂, …` covering all variables —
-    /// and is large enough that the general kernel would choose its separable method
-    /// (saddle order above `AUTO_SEPARABLE`, no group over half the variables).
+    /// whose variables are consecutive runs `0..k₁, k₁..k₁+k₂, …` covering all variables.
+    /// Any size: on small problems (saddle order up to `AUTO_SEPARABLE`, where the general
+    /// kernel factors the saddle matrix densely) the solver falls back to the general kernel
+    /// when this one ends without an answer ([`Grouped::small`]).
     pub fn new(problem: &ConicProblem, st: &Settings) -> Option<Grouped> {
         if st.kkt != KktMethod::Auto || problem.blocks.is_empty() {
             return None;
@@ -193,7 +194,7 @@ impl Grouped {
         let has_eq = blocks[0].kind == ConeKind::Zero;
         let m_eq = if has_eq { blocks[0].dim } else { 0 };
         let cones = &blocks[usize::from(has_eq)..];
-        if cones.is_empty() || n + m_eq <= AUTO_SEPARABLE {
+        if cones.is_empty() {
             return None;
         }
         let mut groups = Vec::with_capacity(cones.len());
@@ -225,7 +226,7 @@ impl Grouped {
             kmax = kmax.max(k);
             degree += blk.degree();
         }
-        if var != n || 2 * kmax > n {
+        if var != n {
             return None;
         }
         let len = row;
@@ -278,6 +279,12 @@ impl Grouped {
         };
         k.set_identity();
         Some(k)
+    }
+
+    /// Whether the general kernel would factor this problem's saddle matrix densely
+    /// (order up to `AUTO_SEPARABLE`): small enough to be solved again that way.
+    pub fn small(&self) -> bool {
+        self.n + self.m_eq <= AUTO_SEPARABLE
     }
 
     /// `out = H_g^{-1} u` (`inverse`) or `H_g u` on group `g`'s rows.

@@ -100,7 +100,19 @@ fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Soluti
     }
     if let Some(mut k) = Grouped::new(problem, st) {
         let mut w = Work::new(&k);
-        return Ipm::new(&mut k, st).run(&mut w, warm);
+        let retry = k.small().then(|| warm.clone());
+        let sol = Ipm::new(&mut k, st).run(&mut w, warm);
+        let answered = matches!(
+            sol.status,
+            Status::Optimal | Status::PrimalInfeasible | Status::DualInfeasible
+        );
+        match retry {
+            // Small and without an answer: the dense saddle system of the general kernel,
+            // more robust on badly scaled grasps (tests/stress.rs, fuzz grasp 5b25e86f:
+            // forces up to 8e6, where the Schur complement ends at reduced accuracy).
+            Some(start) if !answered => warm = start,
+            _ => return sol,
+        }
     }
     let data = Data::new(problem);
     let mut k = General::new(&data, st);

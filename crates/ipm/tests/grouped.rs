@@ -1,5 +1,5 @@
 //! The grouped kernel (`grouped.rs`, chosen by `KktMethod::Auto` for equality rows followed by
-//! cone blocks on their own runs of variables, above saddle order 32) against the general
+//! cone blocks on their own runs of variables) against the general
 //! kernel's separable method (`KktMethod::Separable`), which solves the same reduced system
 //! block by block: the same status, and the same answer to rounding, on optimal, primal
 //! infeasible and unbounded problems with SOC blocks of order 3 and 4 and orthant blocks
@@ -150,9 +150,9 @@ fn grouped_kernel_matches_the_separable_method() {
     let mut statuses = Vec::new();
     let all = [Shape::Soc3, Shape::Soc4, Shape::Pyramid];
     for seed in 0..24u64 {
-        // 12 to 40 groups of one shape or of all three mixed, 6 equality rows (a grasp's
+        // 2 to 40 groups of one shape or of all three mixed, 6 equality rows (a grasp's
         // wrench) or 3.
-        let m = 12 + (seed as usize * 7) % 29;
+        let m = 2 + (seed as usize * 7) % 39;
         let shapes: Vec<Shape> = (0..m)
             .map(|i| {
                 if seed % 4 == 3 {
@@ -224,12 +224,13 @@ fn grouped_kernel_matches_on_infeasible_and_unbounded_problems() {
 
 #[test]
 fn grouped_kernel_needs_its_shape() {
-    // Too small (saddle order 2·3 + 6 ≤ 32), a group sharing a variable with the next, a
-    // variable in no cone block, and an explicit method: the general kernel runs.
+    // Any size with the shape (two contacts: saddle order 12), not with a group sharing a
+    // variable with the next, a variable in no cone block, or an explicit method: then the
+    // general kernel runs.
     let st = with(KktMethod::Auto, Variant::Mehrotra);
     let small = random_grouped(1, &[Shape::Soc3; 2], 6);
     let kkt = |p: &ConicProblem, st: &Settings| ipm::solve(p, st).unwrap().info.kkt;
-    assert_eq!(kkt(&small, &st), Some(NewtonSystem::Dense));
+    assert_eq!(kkt(&small, &st), Some(NewtonSystem::Grouped));
     let big = random_grouped(2, &[Shape::Soc3; 14], 6);
     assert_eq!(kkt(&big, &st), Some(NewtonSystem::Grouped));
     let mut shared = big.clone();
