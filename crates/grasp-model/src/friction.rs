@@ -53,31 +53,66 @@ pub fn pyramid_matrix(grasp: &Grasp) -> Mat<f64> {
     A
 }
 
+/// At most this many force components per contact (soft finger: normal, two tangential,
+/// torsion) and arm rows per block (soft-elliptic: three).
+const MAX_K: usize = 4;
+const MAX_ARM: usize = 3;
+
 /// One arrow LMI block `P(c) = [[a I, v], [vᵀ, a]]` of a contact, linear in the contact's
-/// force `c_i` (module documentation).
-#[derive(Clone, Debug, PartialEq)]
+/// force `c_i` (module documentation). Fixed-size storage: the blocks are built per contact
+/// in every solve and verification, without allocating.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArrowLmi {
-    /// Coefficients of `a(c) = diag · c`, one per force component.
-    pub diag: Vec<f64>,
-    /// Coefficients of the arm `v_r(c) = arm[r] · c`, `r = 0 .. dim − 1`.
-    pub arm: Vec<Vec<f64>>,
+    /// Number of force components (the length of `diag` and of each arm row) and of arm
+    /// rows (`dim − 1`).
+    k: usize,
+    rows: usize,
+    diag: [f64; MAX_K],
+    arm: [[f64; MAX_K]; MAX_ARM],
 }
 
 impl ArrowLmi {
-    /// Matrix order (`arm.len() + 1`).
+    /// The block with `a(c) = diag · c` and arm rows `arm` (each as long as `diag`, at most
+    /// four components and three rows).
+    pub fn new(diag: &[f64], arm: &[&[f64]]) -> ArrowLmi {
+        let (k, rows) = (diag.len(), arm.len());
+        assert!(k <= MAX_K && rows <= MAX_ARM && arm.iter().all(|r| r.len() == k));
+        let mut b = ArrowLmi {
+            k,
+            rows,
+            diag: [0.0; MAX_K],
+            arm: [[0.0; MAX_K]; MAX_ARM],
+        };
+        b.diag[..k].copy_from_slice(diag);
+        for (dst, src) in b.arm.iter_mut().zip(arm) {
+            dst[..k].copy_from_slice(src);
+        }
+        b
+    }
+
+    /// Matrix order (arm rows + 1).
     pub fn dim(&self) -> usize {
-        self.arm.len() + 1
+        self.rows + 1
+    }
+
+    /// Coefficients of `a(c) = diag · c`, one per force component.
+    pub fn diag(&self) -> &[f64] {
+        &self.diag[..self.k]
+    }
+
+    /// Coefficients of the arm `v_r(c) = arm_r · c`, `r = 0 .. dim − 1`.
+    pub fn arm(&self) -> impl Iterator<Item = &[f64]> {
+        self.arm[..self.rows].iter().map(|r| &r[..self.k])
     }
 
     /// The diagonal value `a(c)`.
     pub fn a(&self, c: &[f64]) -> f64 {
-        self.diag.iter().zip(c).map(|(d, x)| d * x).sum()
+        self.diag().iter().zip(c).map(|(d, x)| d * x).sum()
     }
 
     /// The arm `v(c)`.
     pub fn v(&self, c: &[f64]) -> Vec<f64> {
-        self.arm
-            .iter()
+        self.arm()
             .map(|row| row.iter().zip(c).map(|(d, x)| d * x).sum())
             .collect()
     }
@@ -100,7 +135,11 @@ impl ArrowLmi {
 
     /// `λ_min(P(c)) = a − ‖v‖` (closed form for an arrow matrix with constant diagonal).
     pub fn min_eig(&self, c: &[f64]) -> f64 {
-        self.a(c) - norm(&self.v(c))
+        let mut v = [0.0; 3];
+        for (vr, row) in v.iter_mut().zip(self.arm()) {
+            *vr = row.iter().zip(c).map(|(d, x)| d * x).sum();
+        }
+        self.a(c) - norm(&v)
     }
 
     /// The adjoint `P*(Z)`: the vector `g` with `g'c = ⟨P(c), Z⟩` for a symmetric `Z`
@@ -108,8 +147,8 @@ impl ArrowLmi {
     pub fn adjoint(&self, Z: &[f64]) -> Vec<f64> {
         let d = self.dim();
         let trace: f64 = (0..d).map(|r| Z[r + r * d]).sum();
-        let mut g: Vec<f64> = self.diag.iter().map(|x| x * trace).collect();
-        for (r, row) in self.arm.iter().enumerate() {
+        let mut g: Vec<f64> = self.diag().iter().map(|x| x * trace).collect();
+        for (r, row) in self.arm().enumerate() {
             let z = Z[r + (d - 1) * d] + Z[(d - 1) + r * d]; // 2 × the symmetric part
             for (gk, a) in g.iter_mut().zip(row) {
                 *gk += a * z;
@@ -119,52 +158,64 @@ impl ArrowLmi {
     }
 }
 
+/// The LMI blocks of one contact under `model` (none for the LP model): at most two.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactLmis {
+    blocks: [ArrowLmi; 2],
+    len: usize,
+}
+
+impl std::ops::Deref for ContactLmis {
+    type Target = [ArrowLmi];
+    fn deref(&self) -> &[ArrowLmi] {
+        &self.blocks[..self.len]
+    }
+}
+
 /// The LMI blocks of one contact under `model` (empty for the LP model).
 ///
 /// # Panics
 /// For a soft model when `contact.mu_t` is `None` (a validated grasp always has it).
-pub fn contact_lmis(model: FrictionModel, contact: &Contact) -> Vec<ArrowLmi> {
+pub fn contact_lmis(model: FrictionModel, contact: &Contact) -> ContactLmis {
     let mu = contact.mu;
     let mu_t = || {
         contact
             .mu_t
             .expect("soft-finger model needs mu_t (validate the grasp first)")
     };
-    match model {
-        FrictionModel::PointPyramid => Vec::new(),
+    let none = ArrowLmi::new(&[], &[]);
+    let (blocks, len) = match model {
+        FrictionModel::PointPyramid => ([none, none], 0),
         FrictionModel::PointCone => {
-            vec![ArrowLmi {
-                diag: vec![mu, 0.0, 0.0],
-                arm: vec![vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0]],
-            }]
+            let b = ArrowLmi::new(&[mu, 0.0, 0.0], &[&[0.0, 1.0, 0.0], &[0.0, 0.0, 1.0]]);
+            ([b, none], 1)
         }
         FrictionModel::SoftLinear => {
             let r = mu / mu_t();
-            let arm = vec![vec![0.0, 1.0, 0.0, 0.0], vec![0.0, 0.0, 1.0, 0.0]];
-            vec![
-                ArrowLmi {
-                    diag: vec![mu, 0.0, 0.0, r],
-                    arm: arm.clone(),
-                },
-                ArrowLmi {
-                    diag: vec![mu, 0.0, 0.0, -r],
-                    arm,
-                },
-            ]
+            let arm: [&[f64]; 2] = [&[0.0, 1.0, 0.0, 0.0], &[0.0, 0.0, 1.0, 0.0]];
+            (
+                [
+                    ArrowLmi::new(&[mu, 0.0, 0.0, r], &arm),
+                    ArrowLmi::new(&[mu, 0.0, 0.0, -r], &arm),
+                ],
+                2,
+            )
         }
         FrictionModel::SoftElliptic => {
             let al = 1.0 / mu.sqrt();
             let be = 1.0 / mu_t().sqrt();
-            vec![ArrowLmi {
-                diag: vec![1.0, 0.0, 0.0, 0.0],
-                arm: vec![
-                    vec![0.0, al, 0.0, 0.0],
-                    vec![0.0, 0.0, al, 0.0],
-                    vec![0.0, 0.0, 0.0, be],
+            let b = ArrowLmi::new(
+                &[1.0, 0.0, 0.0, 0.0],
+                &[
+                    &[0.0, al, 0.0, 0.0],
+                    &[0.0, 0.0, al, 0.0],
+                    &[0.0, 0.0, 0.0, be],
                 ],
-            }]
+            );
+            ([b, none], 1)
         }
-    }
+    };
+    ContactLmis { blocks, len }
 }
 
 /// All LMI blocks of the grasp, in contact order, each with its contact's index. This is
@@ -175,9 +226,8 @@ pub fn lmi_blocks(grasp: &Grasp) -> Vec<(usize, ArrowLmi)> {
         .iter()
         .enumerate()
         .flat_map(|(i, c)| {
-            contact_lmis(grasp.model, c)
-                .into_iter()
-                .map(move |b| (i, b))
+            let blocks = contact_lmis(grasp.model, c);
+            (0..blocks.len()).map(move |k| (i, blocks[k]))
         })
         .collect()
 }
@@ -256,7 +306,7 @@ mod tests {
             FrictionModel::SoftLinear,
             FrictionModel::SoftElliptic,
         ] {
-            for b in contact_lmis(model, &contact) {
+            for b in contact_lmis(model, &contact).iter() {
                 let m = dense(&b.matrix(&c), b.dim());
                 let eig = m.self_adjoint_eigenvalues(Side::Lower).unwrap();
                 assert!(
@@ -289,7 +339,7 @@ mod tests {
     fn adjoint_is_the_trace_pairing() {
         let contact = Contact::new([0.0; 3], [0.0, 0.0, 1.0], 0.7).with_torsion(0.3);
         let c = [0.9, -0.4, 0.25, 0.05];
-        for b in contact_lmis(FrictionModel::SoftElliptic, &contact) {
+        for b in contact_lmis(FrictionModel::SoftElliptic, &contact).iter() {
             let d = b.dim();
             let Z: Vec<f64> = (0..d * d)
                 .map(|k| ((k / d) + (k % d)) as f64 * 0.1 + 0.3)

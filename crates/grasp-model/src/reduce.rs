@@ -590,7 +590,7 @@ pub fn full_space_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
             b[r + r * d] = -grasp.margin;
         }
         let mut a = Vec::new();
-        for (t, &coef) in lmi.diag.iter().enumerate() {
+        for (t, &coef) in lmi.diag().iter().enumerate() {
             if coef != 0.0 {
                 a.extend((0..d).map(|r| Entry {
                     row: r,
@@ -600,7 +600,7 @@ pub fn full_space_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
                 }));
             }
         }
-        for (r, row) in lmi.arm.iter().enumerate() {
+        for (r, row) in lmi.arm().enumerate() {
             for (t, &coef) in row.iter().enumerate() {
                 if coef != 0.0 {
                     a.push(Entry {

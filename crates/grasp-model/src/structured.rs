@@ -60,7 +60,7 @@ pub fn structured_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
         let d = lmi.dim();
         let mut a = Vec::new();
         // s = b − A c: row 0 is a(c) − ε, rows 1.. are v(c).
-        for (t, &coef) in lmi.diag.iter().enumerate() {
+        for (t, &coef) in lmi.diag().iter().enumerate() {
             if coef != 0.0 {
                 a.push(Entry {
                     row: 0,
@@ -70,7 +70,7 @@ pub fn structured_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
                 });
             }
         }
-        for (r, arm) in lmi.arm.iter().enumerate() {
+        for (r, arm) in lmi.arm().enumerate() {
             for (t, &coef) in arm.iter().enumerate() {
                 if coef != 0.0 {
                     a.push(Entry {
