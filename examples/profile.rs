@@ -3,6 +3,8 @@
 //! The case names are those of `benches/compare.rs` (`benches/common/mod.rs`), or a spec
 //! file (`examples/thesis-sdp.toml`); a third
 //! argument `clarabel` repeats Clarabel's solve instead (the reference, a dev-dependency).
+//! Environment: `KKT=sep|dense` forces the Newton system, `FORM=reduced|full|structured` the
+//! formulation (`grasp_model::solve_with`, no fallback).
 #[path = "../benches/common/mod.rs"]
 mod common;
 
@@ -35,11 +37,22 @@ fn main() {
         Ok("dense") => st.kkt = ipm::KktMethod::Dense,
         _ => {}
     }
+    let form = match std::env::var("FORM").as_deref() {
+        Ok("reduced") => Some(grasp_model::Formulation::Reduced),
+        Ok("full") => Some(grasp_model::Formulation::FullSpace),
+        Ok("structured") => Some(grasp_model::Formulation::Structured),
+        _ => None,
+    };
     let clarabel = args.next().as_deref() == Some("clarabel");
     let mut p = 0.0;
     for _ in 0..n {
         p = if clarabel {
             common::clarabel(std::hint::black_box(&grasp), st.tol_gap_rel)
+        } else if let Some(f) = form {
+            match grasp_model::solve_with(std::hint::black_box(&grasp), &st, f) {
+                Ok(grasp_model::GraspOutcome::Optimal(s)) => s.objective,
+                _ => f64::NAN,
+            }
         } else {
             common::ours(std::hint::black_box(&grasp), &st)
         };

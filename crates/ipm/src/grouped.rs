@@ -53,6 +53,18 @@ macro_rules! with_shape {
     };
 }
 
+/// The first and last variable of a cone block this kernel takes (orthant, or SOC up to
+/// `SOC_MAX`, with at least one entry).
+fn group_vars(blk: &crate::Block) -> Option<(usize, usize)> {
+    let kind_ok = blk.kind == ConeKind::NonNeg || (blk.kind == ConeKind::Soc && blk.dim <= SOC_MAX);
+    if !kind_ok {
+        return None;
+    }
+    let lo = blk.a.iter().map(|e| e.var).min()?;
+    let hi = blk.a.iter().map(|e| e.var).max()?;
+    Some((lo, hi))
+}
+
 /// `out = A_gᵀ t` (`A_g` column-major `d × k`, `t` the group's rows).
 #[inline(always)]
 fn at_group(a: &[f64], d: usize, k: usize, t: &[f64], out: &mut [f64]) {
@@ -200,12 +212,7 @@ impl Grouped {
         let mut groups = Vec::with_capacity(cones.len());
         let (mut row, mut var, mut a_len, mut m_len, mut kmax, mut degree) = (m_eq, 0, 0, 0, 0, 0);
         for blk in cones {
-            let soc_ok = blk.kind == ConeKind::Soc && blk.dim <= SOC_MAX;
-            if !(blk.kind == ConeKind::NonNeg || soc_ok) || blk.a.is_empty() {
-                return None;
-            }
-            let lo = blk.a.iter().map(|e| e.var).min()?;
-            let hi = blk.a.iter().map(|e| e.var).max()?;
+            let (lo, hi) = group_vars(blk)?;
             if lo != var {
                 return None;
             }
@@ -231,35 +238,20 @@ impl Grouped {
         }
         let len = row;
         let dmax = groups.iter().map(|g| g.d).max().unwrap_or(0);
-        let mut a = vec![0.0; a_len];
-        let mut b = vec![0.0; len];
-        for (blk, g) in cones.iter().zip(&groups) {
-            for en in &blk.a {
-                a[g.a_off + en.row + (en.var - g.var) * g.d] += en.val;
-            }
-            b[g.row..g.row + g.d].copy_from_slice(&blk.b);
-        }
-        let mut e = vec![0.0; n * m_eq];
-        if m_eq > 0 {
-            b[..m_eq].copy_from_slice(&blocks[0].b);
-            for en in &blocks[0].a {
-                e[en.row * n + en.var] += en.val;
-            }
-        }
         let mut k = Grouped {
             n,
             len,
             has_eq,
             m_eq,
             degree,
-            q: problem.q.clone(),
-            b,
+            q: vec![0.0; n],
+            b: vec![0.0; len],
             eta: vec![1.0; groups.len()],
             groups,
-            a,
-            es: e.clone(),
+            a: vec![0.0; a_len],
+            es: vec![0.0; n * m_eq],
             y: vec![0.0; n * m_eq],
-            e,
+            e: vec![0.0; n * m_eq],
             w: vec![1.0; len],
             lambda: vec![1.0; len],
             mg: vec![0.0; m_len],
@@ -277,8 +269,61 @@ impl Grouped {
             col: vec![0.0; dmax.max(kmax)],
             refinement: Refinement::new(n, len),
         };
-        k.set_identity();
+        k.fill(problem, st);
         Some(k)
+    }
+
+    /// Takes over the data of `problem` if it has this kernel's shape (the same blocks on
+    /// the same runs of variables) and the settings still leave the method to the solver;
+    /// false (and the kernel unusable until the next successful load) otherwise. Allocates
+    /// nothing: the per-thread cache of the solver (`solver.rs`) reuses the kernel for the
+    /// next problem of the same grasp shape (the vertices of a sweep, a control loop).
+    pub fn load(&mut self, problem: &ConicProblem, st: &Settings) -> bool {
+        let blocks = &problem.blocks;
+        let has_eq = blocks.first().is_some_and(|b| b.kind == ConeKind::Zero);
+        let fits = st.kkt == KktMethod::Auto
+            && problem.n == self.n
+            && has_eq == self.has_eq
+            && (!has_eq || blocks[0].dim == self.m_eq)
+            && blocks.len() == self.groups.len() + usize::from(has_eq)
+            && blocks[usize::from(has_eq)..]
+                .iter()
+                .zip(&self.groups)
+                .all(|(blk, g)| {
+                    blk.kind == g.kind
+                        && blk.dim == g.d
+                        && group_vars(blk) == Some((g.var, g.var + g.k - 1))
+                });
+        if fits {
+            self.fill(problem, st);
+        }
+        fits
+    }
+
+    /// Copies `A`, `b`, `q` and the settings of `problem` (of this kernel's shape) in, and
+    /// resets the scalings to `W = I`.
+    fn fill(&mut self, problem: &ConicProblem, st: &Settings) {
+        let (n, m_eq) = (self.n, self.m_eq);
+        let blocks = &problem.blocks;
+        self.a.fill(0.0);
+        for (blk, g) in blocks[usize::from(self.has_eq)..].iter().zip(&self.groups) {
+            for en in &blk.a {
+                self.a[g.a_off + en.row + (en.var - g.var) * g.d] += en.val;
+            }
+            self.b[g.row..g.row + g.d].copy_from_slice(&blk.b);
+        }
+        self.e.fill(0.0);
+        if self.has_eq {
+            self.b[..m_eq].copy_from_slice(&blocks[0].b);
+            for en in &blocks[0].a {
+                self.e[en.row * n + en.var] += en.val;
+            }
+        }
+        self.q.copy_from_slice(&problem.q);
+        self.static_reg = st.static_reg;
+        self.refine_steps = st.refine_steps;
+        self.refine = true;
+        self.set_identity();
     }
 
     /// Whether the general kernel would factor this problem's saddle matrix densely

@@ -67,6 +67,9 @@ thread_local! {
     /// the loop reads is set from the new problem (`DenseLp::load`, `Work::load`).
     static LP_CACHE: std::cell::RefCell<Option<(DenseLp, Work)>> =
         const { std::cell::RefCell::new(None) };
+    /// The same for the grouped kernel (`grouped.rs`): the last grasp problem's shape.
+    static GROUPED_CACHE: std::cell::RefCell<Option<(Grouped, Work)>> =
+        const { std::cell::RefCell::new(None) };
 }
 
 /// Runs the loop with the kernel that fits `problem` (validated).
@@ -98,10 +101,28 @@ fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Soluti
             return sol;
         }
     }
-    if let Some(mut k) = Grouped::new(problem, st) {
-        let mut w = Work::new(&k);
+    let grouped = GROUPED_CACHE.with(|cache| {
+        let mut cache = cache.try_borrow_mut().ok()?;
+        let fits = match cache.as_mut() {
+            Some((k, w)) => {
+                let ok = k.load(problem, st);
+                if ok {
+                    w.load(k);
+                }
+                ok
+            }
+            None => false,
+        };
+        if !fits {
+            let k = Grouped::new(problem, st)?;
+            let w = Work::new(&k);
+            *cache = Some((k, w));
+        }
+        let (k, w) = cache.as_mut()?;
         let retry = k.small().then(|| warm.clone());
-        let sol = Ipm::new(&mut k, st).run(&mut w, warm);
+        Some((Ipm::new(k, st).run(w, warm.take()), retry))
+    });
+    if let Some((sol, retry)) = grouped {
         let answered = matches!(
             sol.status,
             Status::Optimal | Status::PrimalInfeasible | Status::DualInfeasible

@@ -243,3 +243,44 @@ fn grouped_kernel_needs_its_shape() {
     let forced = with(KktMethod::Separable, Variant::Mehrotra);
     assert_eq!(kkt(&big, &forced), Some(NewtonSystem::Separable));
 }
+
+fn bits(s: &Solution) -> Vec<u64> {
+    s.x.iter()
+        .chain(s.s.concat().iter())
+        .chain(s.z.concat().iter())
+        .map(|v| v.to_bits())
+        .collect()
+}
+
+#[test]
+fn reused_grouped_buffers_carry_nothing_over() {
+    // Solves on one thread reuse the last grouped kernel and loop buffers when the shape
+    // matches (solver.rs, `GROUPED_CACHE`): P, then Q of P's shape (other data), R of another
+    // shape, Q warm-started from P, P with other settings, then P again must give P's first
+    // answer to the bit.
+    let st = with(KktMethod::Auto, Variant::Mehrotra);
+    let shapes = [Shape::Soc3, Shape::Pyramid, Shape::Soc4].repeat(5);
+    let p = random_grouped(31, &shapes, 6);
+    let q = random_grouped(32, &shapes, 6);
+    let r = random_grouped(33, &[Shape::Soc3; 9], 6);
+    let first = ipm::solve(&p, &st).unwrap();
+    assert_eq!(first.status, Status::Optimal);
+    assert_eq!(first.info.kkt, Some(NewtonSystem::Grouped));
+    let q_cold = ipm::solve(&q, &st).unwrap();
+    ipm::solve(&r, &st).unwrap();
+    ipm::solve_warm(&q, &st, &first).unwrap();
+    let tight = Settings {
+        tol_gap_rel: 1e-12,
+        refine_steps: 1,
+        ..st.clone()
+    };
+    ipm::solve(&p, &tight).unwrap();
+    let again = ipm::solve(&p, &st).unwrap();
+    assert_eq!(bits(&again), bits(&first), "P again");
+    assert_eq!(again.info, first.info, "P again: info");
+    // Q's own answer: Q solved on a fresh thread (an empty cache) gives the same bits.
+    let q_fresh = std::thread::spawn(move || ipm::solve(&q, &st).unwrap())
+        .join()
+        .unwrap();
+    assert_eq!(bits(&q_cold), bits(&q_fresh), "Q");
+}
