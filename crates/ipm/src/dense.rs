@@ -201,7 +201,9 @@ pub(crate) fn ruiz(
     }
 }
 
-/// Solves `L D Lᵀ x = b` in place with the factor of [`ldlt`].
+/// Solves `L D Lᵀ x = b` in place with the factor of [`ldlt`]. Inlined: where the caller
+/// knows the order (the grouped kernel's per-contact blocks) the dispatch folds away.
+#[inline]
 pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
     // The per-contact blocks of the separable method are 3 × 3 or 4 × 4 and solved many
     // times per iteration, the thesis' reduced problems are of order 6 and 10: fixed sizes
@@ -236,6 +238,7 @@ pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
 }
 
 /// [`ldlt_solve`] for a fixed order `N`.
+#[inline]
 fn ldlt_solve_fixed<const N: usize>(f: &[f64], x: &mut [f64]) {
     let (f, x) = (&f[..N * N], &mut x[..N]);
     for j in 0..N {

@@ -376,7 +376,8 @@ impl Reduced for Grouped {
             for c in 0..g.k {
                 x[c] = (rx[g.var + c] + x[c]) * self.js[g.var + c];
             }
-            dense::ldlt_solve(&self.mg[g.m_off..], g.k, x);
+            let m = &self.mg[g.m_off..];
+            with_shape!(g.k, g.k, |K, _K| dense::ldlt_solve(m, K, x));
         }
         // S̃ Δỹ = Ẽ ũ − D r_eq;  Δx̃ = ũ − Ỹ Δỹ;  Δx = R Δx̃;  Δz_eq = D Δỹ.
         let x = &mut dx[..n];
@@ -622,7 +623,8 @@ impl Kernel for Grouped {
             }
             count += dense::ldlt(m, k, |_| 1.0, EPS, DELTA);
             for i in 0..m_eq {
-                dense::ldlt_solve(m, k, &mut self.y[i * n + g.var..i * n + g.var + k]);
+                let y = &mut self.y[i * n + g.var..i * n + g.var + k];
+                with_shape!(k, k, |K, _K| dense::ldlt_solve(m, K, y));
             }
         }
         for j in 0..m_eq {
