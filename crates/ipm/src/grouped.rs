@@ -21,7 +21,7 @@ use crate::data::dot;
 use crate::dense;
 use crate::kernel::Kernel;
 use crate::kkt::{
-    AUTO_SEPARABLE, DELTA, EPS, RUIZ_TOL, Reduced, Refinement, SEPARABLE_RUIZ_PASSES,
+    AUTO_SEPARABLE, DELTA, EPS, RUIZ_TOL, Reduced, Refined, Refinement, SEPARABLE_RUIZ_PASSES,
 };
 use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings};
 
@@ -176,8 +176,6 @@ pub(crate) struct Grouped {
     sch: Vec<f64>,
     ss: Vec<f64>,
     static_reg: f64,
-    refine_steps: usize,
-    refine: bool,
     // buffers
     t: Vec<f64>,
     adx: Vec<f64>,
@@ -259,15 +257,13 @@ impl Grouped {
             sch: vec![0.0; m_eq * m_eq],
             ss: vec![1.0; m_eq],
             static_reg: st.static_reg,
-            refine_steps: st.refine_steps,
-            refine: true,
             t: vec![0.0; len],
             adx: vec![0.0; len],
             veq: vec![0.0; m_eq],
             fv: vec![0.0; n],
             bm: vec![0.0; dmax * kmax],
             col: vec![0.0; dmax.max(kmax)],
-            refinement: Refinement::new(n, len),
+            refinement: Refinement::new(n, len, st.refine_steps),
         };
         k.fill(problem, st);
         Some(k)
@@ -321,8 +317,8 @@ impl Grouped {
         }
         self.q.copy_from_slice(&problem.q);
         self.static_reg = st.static_reg;
-        self.refine_steps = st.refine_steps;
-        self.refine = true;
+        self.refinement.steps = st.refine_steps;
+        self.refinement.on = true;
         self.set_identity();
     }
 
@@ -422,6 +418,12 @@ impl Reduced for Grouped {
         for (gi, g) in self.groups.iter().enumerate() {
             self.h_group(g, gi, u, out, false);
         }
+    }
+}
+
+impl Refined for Grouped {
+    fn refinement(&mut self) -> &mut Refinement {
+        &mut self.refinement
     }
 }
 
@@ -638,13 +640,10 @@ impl Kernel for Grouped {
         count + dense::ldlt(&mut self.sch, m_eq, |_| 1.0, EPS, DELTA)
     }
     fn set_refine(&mut self, on: bool) {
-        self.refine = on;
+        self.refinement.on = on;
     }
     fn solve(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
-        let steps = if self.refine { self.refine_steps } else { 0 };
-        let mut refinement = std::mem::take(&mut self.refinement);
-        refinement.solve(self, steps, rx, rz, dx, dz);
-        self.refinement = refinement;
+        self.solve_refined(rx, rz, dx, dz);
     }
     fn a_dx(&self) -> &[f64] {
         &self.refinement.adx_sum

@@ -207,7 +207,7 @@ impl Kernel for General<'_> {
         self.kkt.regularised_pivots
     }
     fn set_refine(&mut self, on: bool) {
-        self.kkt.refine = on;
+        self.kkt.set_refine(on);
     }
     fn solve(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
         self.kkt.solve(self.data, &self.scal, rx, rz, dx, dz);

@@ -109,9 +109,6 @@ pub(crate) struct Kkt {
     mode: Mode,
     /// Pivots the last factorisation had to replace.
     pub regularised_pivots: usize,
-    refine_steps: usize,
-    /// Whether [`Kkt::solve`] refines (set by the solver each iteration; true initially).
-    pub refine: bool,
     static_reg: f64,
     // buffers
     rhs: Vec<f64>,
@@ -267,14 +264,12 @@ impl Kkt {
             m_eq,
             mode,
             regularised_pivots: 0,
-            refine_steps,
-            refine: true,
             static_reg,
             rhs: vec![0.0; dim],
             t: vec![0.0; len],
             at: vec![0.0; n],
             adx: vec![0.0; len],
-            refinement: Refinement::new(n, len),
+            refinement: Refinement::new(n, len, refine_steps),
             hz: vec![0.0; len],
             tmp: vec![0.0; (maxd * maxd).max(soc_d)],
             T: vec![0.0; (maxd * maxd).max(soc_t)],
@@ -282,6 +277,11 @@ impl Kkt {
             QA: vec![0.0; (maxd * maxd).max(soc_d)],
             u: vec![0.0; dim],
         }
+    }
+
+    /// Whether the next solves refine (set by the solver each iteration; true initially).
+    pub fn set_refine(&mut self, on: bool) {
+        self.refinement.on = on;
     }
 
     /// True when the separable (block-diagonal) method is in use.
@@ -724,7 +724,7 @@ impl Kkt {
     }
 
     /// Solves the KKT system for `(Δx, Δz)` given `(r_x, r_z)` (flat `r_z`), refining the
-    /// answer against the full, unregularised system when [`Kkt::refine`] is set.
+    /// answer against the full, unregularised system when [`Kkt::set_refine`] asked for it.
     pub fn solve(
         &mut self,
         data: &Data,
@@ -734,8 +734,8 @@ impl Kkt {
         dx: &mut [f64],
         dz: &mut [f64],
     ) {
-        let steps = if self.refine { self.refine_steps } else { 0 };
         let mut refinement = std::mem::take(&mut self.refinement);
+        let steps = refinement.steps_now();
         let mut system = Blocks {
             kkt: self,
             data,
@@ -794,6 +794,21 @@ pub(crate) trait Reduced {
     fn h(&mut self, u: &[f64], out: &mut [f64]);
 }
 
+/// A reduced system that keeps its own [`Refinement`] buffers: the flat kernels' solves.
+pub(crate) trait Refined: Reduced + Sized {
+    /// The buffers and settings, taken out for the duration of a solve.
+    fn refinement(&mut self) -> &mut Refinement;
+
+    /// Solves `[0 Aᵀ; A −H][Δx; Δz] = [r_x; r_z]`, refined ([`Refinement::solve`]) when
+    /// [`Refinement::on`].
+    fn solve_refined(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
+        let mut refinement = std::mem::take(self.refinement());
+        let steps = refinement.steps_now();
+        refinement.solve(self, steps, rx, rz, dx, dz);
+        *self.refinement() = refinement;
+    }
+}
+
 /// Iterative refinement of a reduced solve against the full, unregularised KKT system, with
 /// `A Δx` kept up to date through the corrections (`A(Δx + c) = AΔx + A c`, the reduced solves
 /// form `A c` anyway): the residual needs no product with `A`, and the solver reads it for
@@ -807,10 +822,14 @@ pub(crate) struct Refinement {
     cx: Vec<f64>,
     cz: Vec<f64>,
     hz: Vec<f64>,
+    /// At most this many steps per solve (`Settings::refine_steps`), and whether the solver
+    /// asks for refinement at this iteration (true initially).
+    pub steps: usize,
+    pub on: bool,
 }
 
 impl Refinement {
-    pub fn new(n: usize, len: usize) -> Self {
+    pub fn new(n: usize, len: usize, steps: usize) -> Self {
         Refinement {
             adx_sum: vec![0.0; len],
             ex: vec![0.0; n],
@@ -818,7 +837,14 @@ impl Refinement {
             cx: vec![0.0; n],
             cz: vec![0.0; len],
             hz: vec![0.0; len],
+            steps,
+            on: true,
         }
+    }
+
+    /// The steps the next solve may take: [`Refinement::steps`] while on, else 0.
+    pub fn steps_now(&self) -> usize {
+        if self.on { self.steps } else { 0 }
     }
 
     /// Solves for `(Δx, Δz)` with at most `steps` refinement steps; each stops at rounding

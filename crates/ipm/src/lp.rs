@@ -15,7 +15,7 @@ use crate::cones::nonneg_scaling;
 use crate::data::{DENSE_A_MAX, dense_mul, dense_mul_t};
 use crate::dense;
 use crate::kernel::Kernel;
-use crate::kkt::{AUTO_SEPARABLE, DELTA, EPS, RUIZ_PASSES, RUIZ_TOL, Reduced, Refinement};
+use crate::kkt::{AUTO_SEPARABLE, DELTA, EPS, RUIZ_PASSES, RUIZ_TOL, Reduced, Refined, Refinement};
 use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings};
 
 pub(crate) struct DenseLp {
@@ -37,8 +37,6 @@ pub(crate) struct DenseLp {
     S: Vec<f64>,
     ruiz: Vec<f64>,
     static_reg: f64,
-    refine_steps: usize,
-    refine: bool,
     // buffers of the solves
     h: Vec<f64>,
     t: Vec<f64>,
@@ -84,13 +82,11 @@ impl DenseLp {
             S: vec![1.0; n],
             ruiz: vec![0.0; n],
             static_reg: st.static_reg,
-            refine_steps: st.refine_steps,
-            refine: true,
             h: z(),
             t: z(),
             rhs: vec![0.0; n],
             adx: z(),
-            refinement: Refinement::new(n, len),
+            refinement: Refinement::new(n, len, st.refine_steps),
         };
         let mut off = 0;
         for blk in &problem.blocks {
@@ -129,8 +125,8 @@ impl DenseLp {
         }
         self.q.copy_from_slice(&problem.q);
         self.static_reg = st.static_reg;
-        self.refine_steps = st.refine_steps;
-        self.refine = true;
+        self.refinement.steps = st.refine_steps;
+        self.refinement.on = true;
         true
     }
 }
@@ -166,6 +162,12 @@ impl Reduced for DenseLp {
         for k in 0..self.len {
             out[k] = u[k] * self.w[k] * self.w[k];
         }
+    }
+}
+
+impl Refined for DenseLp {
+    fn refinement(&mut self) -> &mut Refinement {
+        &mut self.refinement
     }
 }
 
@@ -238,13 +240,10 @@ impl Kernel for DenseLp {
         dense::ldlt(K, n, |_| 1.0, EPS, DELTA)
     }
     fn set_refine(&mut self, on: bool) {
-        self.refine = on;
+        self.refinement.on = on;
     }
     fn solve(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
-        let steps = if self.refine { self.refine_steps } else { 0 };
-        let mut refinement = std::mem::take(&mut self.refinement);
-        refinement.solve(self, steps, rx, rz, dx, dz);
-        self.refinement = refinement;
+        self.solve_refined(rx, rz, dx, dz);
     }
     fn a_dx(&self) -> &[f64] {
         &self.refinement.adx_sum

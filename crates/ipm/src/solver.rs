@@ -72,40 +72,45 @@ thread_local! {
         const { std::cell::RefCell::new(None) };
 }
 
-/// Runs the loop with the kernel that fits `problem` (validated).
-fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Solution {
-    if DenseLp::applies(problem, st) {
-        let cached = LP_CACHE.with(|cache| {
-            let mut cache = cache.try_borrow_mut().ok()?;
-            let fits = match cache.as_mut() {
-                Some((lp, w)) => {
-                    let ok = lp.load(problem, st);
-                    if ok {
-                        w.load(lp);
-                    }
-                    ok
-                }
-                None => false,
-            };
-            if !fits {
-                let lp = DenseLp::new(problem, st)?;
-                let w = Work::new(&lp);
-                *cache = Some((lp, w));
-            }
-            let (lp, w) = cache.as_mut()?;
-            Some(Ipm::new(lp, st).run(w, warm.take()))
-        });
-        // `None`: `A` not dense enough (or the cache in use, which the loop never does):
-        // the general kernel, whose arithmetic is the same.
-        if let Some(sol) = cached {
-            return sol;
-        }
+/// A flat kernel kept per thread with the loop's buffers, for the next problem of its shape.
+trait Cached: Kernel + Sized + 'static {
+    /// The kernel for `problem` if it applies.
+    fn build(problem: &ConicProblem, st: &Settings) -> Option<Self>;
+    /// Takes over `problem` if it has this kernel's shape.
+    fn reload(&mut self, problem: &ConicProblem, st: &Settings) -> bool;
+}
+
+impl Cached for DenseLp {
+    fn build(problem: &ConicProblem, st: &Settings) -> Option<Self> {
+        DenseLp::new(problem, st)
     }
-    let grouped = GROUPED_CACHE.with(|cache| {
+    fn reload(&mut self, problem: &ConicProblem, st: &Settings) -> bool {
+        self.load(problem, st)
+    }
+}
+
+impl Cached for Grouped {
+    fn build(problem: &ConicProblem, st: &Settings) -> Option<Self> {
+        Grouped::new(problem, st)
+    }
+    fn reload(&mut self, problem: &ConicProblem, st: &Settings) -> bool {
+        self.load(problem, st)
+    }
+}
+
+/// Runs `f` on this thread's cached kernel of type `K`, reloaded with `problem` or built for
+/// it; `None` if `K` does not apply (or the cache is in use, which the loop never does).
+fn with_cached<K: Cached, R>(
+    cache: &'static std::thread::LocalKey<std::cell::RefCell<Option<(K, Work)>>>,
+    problem: &ConicProblem,
+    st: &Settings,
+    f: impl FnOnce(&mut K, &mut Work) -> R,
+) -> Option<R> {
+    cache.with(|cache| {
         let mut cache = cache.try_borrow_mut().ok()?;
         let fits = match cache.as_mut() {
             Some((k, w)) => {
-                let ok = k.load(problem, st);
+                let ok = k.reload(problem, st);
                 if ok {
                     w.load(k);
                 }
@@ -114,13 +119,29 @@ fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Soluti
             None => false,
         };
         if !fits {
-            let k = Grouped::new(problem, st)?;
+            let k = K::build(problem, st)?;
             let w = Work::new(&k);
             *cache = Some((k, w));
         }
         let (k, w) = cache.as_mut()?;
+        Some(f(k, w))
+    })
+}
+
+/// Runs the loop with the kernel that fits `problem` (validated).
+fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Solution {
+    if DenseLp::applies(problem, st) {
+        // `None`: `A` not dense enough: the general kernel, whose arithmetic is the same.
+        let cached = with_cached(&LP_CACHE, problem, st, |lp: &mut DenseLp, w| {
+            Ipm::new(lp, st).run(w, warm.take())
+        });
+        if let Some(sol) = cached {
+            return sol;
+        }
+    }
+    let grouped = with_cached(&GROUPED_CACHE, problem, st, |k: &mut Grouped, w| {
         let retry = k.small().then(|| warm.clone());
-        Some((Ipm::new(k, st).run(w, warm.take()), retry))
+        (Ipm::new(k, st).run(w, warm.take()), retry)
     });
     if let Some((sol, retry)) = grouped {
         let answered = matches!(
