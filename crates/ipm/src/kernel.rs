@@ -7,6 +7,10 @@
 //! * [`crate::lp::DenseLp`]: small, dense, pure-inequality LPs (the thesis' reduced grasp
 //!   LP, 20 × 6) with every operation a flat loop over one `A` and no per-block dispatch.
 //!   Same arithmetic in the same order as [`General`], so the same iterates to the last bit.
+//! * [`crate::grouped::Grouped`]: equality rows plus one orthant or SOC block per run of
+//!   variables (the full-space grasp problem: one friction cone per contact), the separable
+//!   system with dense per-contact blocks and flat scalings. The same system as [`General`]'s
+//!   separable method, equal to rounding.
 
 use crate::cones::{Scaling, jordan, min_eig};
 use crate::data::{Data, norm_inf};

@@ -46,9 +46,11 @@ pub(crate) const RUIZ_TOL: f64 = 0.1;
 /// `RUIZ_TOL` (its equality columns span all variables); two passes give the same iterations
 /// as eight on the benchmark grasps (m = 16-256, cone and pyramid) for a quarter of the cost.
 pub(crate) const SEPARABLE_RUIZ_PASSES: usize = 2;
-/// `KktMethod::Auto` uses the separable method only above this saddle order: the box grasps
-/// (orders 18-22) stay dense, 16 contacts (order 54) are a third cheaper separable
-/// (callgrind: 6.2 M → 4.3 M instructions per solve, same iterations).
+/// `KktMethod::Auto` in the general kernel uses the separable method only above this saddle
+/// order: the box grasps (orders 18-22) stay dense, 16 contacts (order 54) are a third cheaper
+/// separable (callgrind: 6.2 M → 4.3 M instructions per solve, same iterations). The grouped
+/// kernel (`grouped.rs`), which takes the grasp problems first, falls back to the dense system
+/// at or below it.
 pub(crate) const AUTO_SEPARABLE: usize = 32;
 /// Dynamic regularisation: pivots below `EPS` (relative) become `±DELTA` (relative).
 pub(crate) const EPS: f64 = 1e-13;
