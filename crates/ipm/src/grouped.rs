@@ -7,11 +7,16 @@
 //! `M = blockdiag(A_gᵀ H_g^{-1} A_g)` factored group by group, the equality rows through the
 //! small Schur complement `Ẽ M̃^{-1} Ẽᵀ` (6 × 6 for a grasp), after the same Ruiz
 //! equilibration of the implicit saddle matrix. What differs is the storage: every group's
-//! `A_g` is a small dense `d × k` block, `E` is kept per group as `k × m_eq` columns, and the
+//! `A_g` is a small dense `d × k` block, `E` a dense row-major `m_eq × n` matrix, and the
 //! scalings are flat arrays (`w̄`, `η`, `λ`), so that each operation is one loop over the
-//! groups with no per-block dispatch through `Scaling`, `Data` and closures. The arithmetic
-//! is the general kernel's up to the order of some sums, so the iterates agree to rounding
-//! (tests `crates/ipm/tests/grouped.rs`), not to the bit.
+//! groups with no per-block dispatch through `Scaling`, `Data` and closures, and the
+//! per-group loops are compiled for the grasp shapes as constants (`with_shape!`). The
+//! arithmetic is the general kernel's up to the order of some sums and of the Ruiz updates
+//! (Jacobi here, in place there), so the iterates agree to rounding (tests
+//! `crates/ipm/tests/grouped.rs`), not to the bit.
+//!
+//! One cone block per group: the soft-linear model's two SOC blocks on the same four
+//! variables of a contact do not fit and go to the general kernel.
 
 use crate::cones::{
     nonneg_scaling, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling, soc_w,
@@ -26,9 +31,8 @@ use crate::kkt::{
 use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings};
 
 /// Runs `$body` with `$D`, `$K` bound to a group's order and variable count, as literal
-/// constants for the grasp shapes (point cone 3 × 3, soft finger 4 × 4, pyramid 5 × 3,
-/// soft-finger pyramid 6 × 4, …) so that the inlined loops unroll, and as the values
-/// otherwise.
+/// constants for the grasp shapes (point cone 3 × 3, soft-elliptic 4 × 4, pyramid 5 × 3,
+/// and 6 × 4) so that the inlined loops unroll, and as the values otherwise.
 macro_rules! with_shape {
     ($d:expr, $k:expr, |$D:ident, $K:ident| $body:expr) => {
         match ($d, $k) {
