@@ -15,8 +15,8 @@
 //! (Jacobi here, in place there), so the iterates agree to rounding (tests
 //! `crates/ipm/tests/grouped.rs`), not to the bit.
 //!
-//! One cone block per group: the soft-linear model's two SOC blocks on the same four
-//! variables of a contact do not fit and go to the general kernel.
+//! A group may hold several blocks on the same run of variables (the soft-linear model's two
+//! SOC blocks on a contact's four variables): `M_g` is then their sum.
 
 use crate::cones::{
     nonneg_scaling, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling, soc_w,
@@ -25,9 +25,7 @@ use crate::cones::{
 use crate::data::dot;
 use crate::dense;
 use crate::kernel::Kernel;
-use crate::kkt::{
-    AUTO_SEPARABLE, DELTA, EPS, RUIZ_TOL, Reduced, Refined, Refinement, SEPARABLE_RUIZ_PASSES,
-};
+use crate::kkt::{DELTA, EPS, RUIZ_TOL, Reduced, Refined, Refinement, SEPARABLE_RUIZ_PASSES};
 use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings};
 
 /// Runs `$body` with `$D`, `$K` bound to a group's order and variable count, as literal
@@ -69,12 +67,14 @@ fn group_vars(blk: &crate::Block) -> Option<(usize, usize)> {
     Some((lo, hi))
 }
 
-/// `out = A_gᵀ t` (`A_g` column-major `d × k`, `t` the group's rows).
+/// `out = A_gᵀ t` (`A_g` column-major `d × k`, `t` the group's rows); `out += A_gᵀ t` when
+/// `add` (the second block on a run of variables).
 #[inline(always)]
-fn at_group(a: &[f64], d: usize, k: usize, t: &[f64], out: &mut [f64]) {
+fn at_group(a: &[f64], d: usize, k: usize, t: &[f64], out: &mut [f64], add: bool) {
     let (a, t) = (&a[..d * k], &t[..d]);
     for c in 0..k {
-        out[c] = (0..d).map(|r| a[r + c * d] * t[r]).sum();
+        let v: f64 = (0..d).map(|r| a[r + c * d] * t[r]).sum();
+        out[c] = if add { out[c] + v } else { v };
     }
 }
 
@@ -118,13 +118,16 @@ fn ruiz_group(m: &mut [f64], k: usize, f: &mut [f64], fac: impl Fn(f64) -> f64) 
     done
 }
 
-/// `M = BᵀB` (`B` column-major `d × k`, `M` `k × k`, both triangles).
+/// `M = BᵀB` (`B` column-major `d × k`, `M` `k × k`, both triangles); `M += BᵀB` when `add`.
 #[inline(always)]
-fn gram_group(B: &[f64], d: usize, k: usize, m: &mut [f64]) {
+fn gram_group(B: &[f64], d: usize, k: usize, m: &mut [f64], add: bool) {
     let (B, m) = (&B[..d * k], &mut m[..k * k]);
     for p in 0..k {
         for q in 0..=p {
-            let v: f64 = (0..d).map(|r| B[r + p * d] * B[r + q * d]).sum();
+            let mut v: f64 = (0..d).map(|r| B[r + p * d] * B[r + q * d]).sum();
+            if add {
+                v += m[p + q * k];
+            }
             m[p + q * k] = v;
             m[q + p * k] = v;
         }
@@ -149,6 +152,10 @@ struct Group {
     /// `Grouped::mg`.
     a_off: usize,
     m_off: usize,
+    /// Whether this block is the first / the last on its run of variables (a soft-linear
+    /// contact has two blocks on one run; they share `var`, `k` and `M_g`).
+    first: bool,
+    last: bool,
 }
 
 pub(crate) struct Grouped {
@@ -196,9 +203,8 @@ impl Grouped {
     /// The kernel for `problem` (validated) if the settings leave the method to the solver
     /// and the problem has the shape: an optional leading Zero block, then NonNeg/SOC blocks
     /// whose variables are consecutive runs `0..k₁, k₁..k₁+k₂, …` covering all variables.
-    /// Any size: on small problems (saddle order up to `AUTO_SEPARABLE`, where the general
-    /// kernel factors the saddle matrix densely) the solver falls back to the general kernel
-    /// when this one ends without an answer ([`Grouped::small`]).
+    /// Any size; the solver falls back to the general kernel when this one ends without an
+    /// answer (`solver.rs`, `run`).
     pub fn new(problem: &ConicProblem, st: &Settings) -> Option<Grouped> {
         if st.kkt != KktMethod::Auto || problem.blocks.is_empty() {
             return None;
@@ -211,14 +217,36 @@ impl Grouped {
         if cones.is_empty() {
             return None;
         }
-        let mut groups = Vec::with_capacity(cones.len());
+        let mut groups: Vec<Group> = Vec::with_capacity(cones.len());
         let (mut row, mut var, mut a_len, mut m_len, mut kmax, mut degree) = (m_eq, 0, 0, 0, 0, 0);
         for blk in cones {
             let (lo, hi) = group_vars(blk)?;
+            let d = blk.dim;
+            // another block on the run of the last one
+            if let Some(prev) = groups
+                .last_mut()
+                .filter(|g| g.var == lo && g.var + g.k == hi + 1)
+            {
+                prev.last = false;
+                let g = Group {
+                    kind: blk.kind,
+                    row,
+                    d,
+                    a_off: a_len,
+                    first: false,
+                    last: true,
+                    ..prev.clone()
+                };
+                row += d;
+                a_len += d * g.k;
+                degree += blk.degree();
+                groups.push(g);
+                continue;
+            }
             if lo != var {
                 return None;
             }
-            let (d, k) = (blk.dim, hi + 1 - lo);
+            let k = hi + 1 - lo;
             groups.push(Group {
                 kind: blk.kind,
                 row,
@@ -227,6 +255,8 @@ impl Grouped {
                 k,
                 a_off: a_len,
                 m_off: m_len,
+                first: true,
+                last: true,
             });
             row += d;
             var += k;
@@ -326,12 +356,6 @@ impl Grouped {
         self.set_identity();
     }
 
-    /// Whether the general kernel would factor this problem's saddle matrix densely
-    /// (order up to `AUTO_SEPARABLE`): small enough to be solved again that way.
-    pub fn small(&self) -> bool {
-        self.n + self.m_eq <= AUTO_SEPARABLE
-    }
-
     /// `out = H_g^{-1} u` (`inverse`) or `H_g u` on group `g`'s rows.
     fn h_group(&self, g: &Group, gi: usize, u: &[f64], out: &mut [f64], inverse: bool) {
         let r = g.row..g.row + g.d;
@@ -372,7 +396,15 @@ impl Reduced for Grouped {
             self.h_group(g, gi, rz, &mut t, true);
             let (a, tg) = (&self.a[g.a_off..], &t[g.row..]);
             let x = &mut dx[g.var..g.var + g.k];
-            with_shape!(g.d, g.k, |D, K| at_group(a, D, K, tg, x));
+            let add = !g.first;
+            if add {
+                with_shape!(g.d, g.k, |D, K| at_group(a, D, K, tg, x, true));
+            } else {
+                with_shape!(g.d, g.k, |D, K| at_group(a, D, K, tg, x, false));
+            }
+            if !g.last {
+                continue;
+            }
             for c in 0..g.k {
                 x[c] = (rx[g.var + c] + x[c]) * self.js[g.var + c];
             }
@@ -468,8 +500,12 @@ impl Kernel for Grouped {
         let (n, m_eq) = (self.n, self.m_eq);
         for g in &self.groups {
             let (a, zg) = (&self.a[g.a_off..], &z[g.row..]);
-            let o = &mut out[g.var..g.var + g.k];
-            with_shape!(g.d, g.k, |D, K| at_group(a, D, K, zg, o));
+            let (o, add) = (&mut out[g.var..g.var + g.k], !g.first);
+            if add {
+                with_shape!(g.d, g.k, |D, K| at_group(a, D, K, zg, o, true));
+            } else {
+                with_shape!(g.d, g.k, |D, K| at_group(a, D, K, zg, o, false));
+            }
         }
         for i in 0..m_eq {
             let zi = z[i];
@@ -564,8 +600,12 @@ impl Kernel for Grouped {
                     }
                 }
             }
-            let m = &mut self.mg[g.m_off..g.m_off + k * k];
-            with_shape!(d, k, |D, K| gram_group(B, D, K, m));
+            let (m, add) = (&mut self.mg[g.m_off..g.m_off + k * k], !g.first);
+            if add {
+                with_shape!(d, k, |D, K| gram_group(B, D, K, m, true));
+            } else {
+                with_shape!(d, k, |D, K| gram_group(B, D, K, m, false));
+            }
         }
         // Ruiz equilibration of the implicit saddle matrix [M Eᵀ; E 0], as the general
         // kernel's separable mode: variables scaled by `js`, equality rows by `ss`, so that
@@ -592,7 +632,7 @@ impl Kernel for Grouped {
                 }
             }
             let mut done = true;
-            for g in &self.groups {
+            for g in self.groups.iter().filter(|g| g.first) {
                 let m = &mut self.mg[g.m_off..];
                 let fg = &mut f[g.var..];
                 done &= with_shape!(g.k, g.k, |K, _K| ruiz_group(m, K, fg, fac));
@@ -621,7 +661,7 @@ impl Kernel for Grouped {
         // by group, in place); S̃ = Ẽ Ỹ + δI.
         let mut count = 0;
         self.y.copy_from_slice(&self.es);
-        for g in &self.groups {
+        for g in self.groups.iter().filter(|g| g.first) {
             let k = g.k;
             let m = &mut self.mg[g.m_off..g.m_off + k * k];
             for b in 0..k {

@@ -139,22 +139,24 @@ fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Soluti
             return sol;
         }
     }
+    let start = warm.clone();
     let grouped = with_cached(&GROUPED_CACHE, problem, st, |k: &mut Grouped, w| {
-        let retry = k.small().then(|| warm.clone());
-        (Ipm::new(k, st).run(w, warm.take()), retry)
+        Ipm::new(k, st).run(w, warm.take())
     });
-    if let Some((sol, retry)) = grouped {
-        let answered = matches!(
+    if let Some(sol) = grouped {
+        // Without an answer (not optimal, not certified infeasible): solved again by the
+        // general kernel, the reference — its dense saddle system on small problems, more
+        // robust on badly scaled grasps (grasp-model tests/stress.rs, fuzz grasp 5b25e86f:
+        // forces up to 8e6, where the Schur complement ends at reduced accuracy), and the
+        // same separable system in its own rounding on large ones (the degenerate fuzz grasp
+        // 16976b7d, soft-linear, p* = 0, verified there and not here).
+        if matches!(
             sol.status,
             Status::Optimal | Status::PrimalInfeasible | Status::DualInfeasible
-        );
-        match retry {
-            // Small and without an answer: the dense saddle system of the general kernel,
-            // more robust on badly scaled grasps (tests/stress.rs, fuzz grasp 5b25e86f:
-            // forces up to 8e6, where the Schur complement ends at reduced accuracy).
-            Some(start) if !answered => warm = start,
-            _ => return sol,
+        ) {
+            return sol;
         }
+        warm = start;
     }
     let data = Data::new(problem);
     let mut k = General::new(&data, st);

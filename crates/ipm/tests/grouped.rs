@@ -2,8 +2,9 @@
 //! cone blocks on their own runs of variables) against the general
 //! kernel's separable method (`KktMethod::Separable`), which solves the same reduced system
 //! block by block: the same status, and the same answer to rounding, on optimal, primal
-//! infeasible and unbounded problems with SOC blocks of order 3 and 4 and orthant blocks
-//! (the full-space grasp problem's point cones, soft-finger cones and pyramids).
+//! infeasible and unbounded problems with SOC blocks of order 3 and 4, orthant blocks and
+//! pairs of SOC blocks on one group (the full-space grasp problem's point cones, soft-finger
+//! cones, pyramids and soft-linear cones).
 
 use ipm::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings, Solution, Status, Variant};
 
@@ -25,6 +26,8 @@ enum Shape {
     Soc3,
     Soc4,
     Pyramid,
+    /// Two SOC blocks of order 3 on the same four variables (the soft-linear model).
+    SoftLinear,
 }
 
 impl Shape {
@@ -33,6 +36,15 @@ impl Shape {
             Shape::Soc3 => (ConeKind::Soc, 3, 3),
             Shape::Soc4 => (ConeKind::Soc, 4, 4),
             Shape::Pyramid => (ConeKind::NonNeg, 5, 3),
+            Shape::SoftLinear => (ConeKind::Soc, 3, 4),
+        }
+    }
+
+    /// Cone blocks on the group's variables.
+    fn blocks(self) -> usize {
+        match self {
+            Shape::SoftLinear => 2,
+            _ => 1,
         }
     }
 }
@@ -70,26 +82,23 @@ fn random_grouped(seed: u64, shapes: &[Shape], m_eq: usize) -> ConicProblem {
     let mut var = 0;
     for &shape in shapes {
         let (kind, d, k) = shape.dims();
-        let a: Vec<Vec<f64>> = (0..d).map(|_| (0..k).map(|_| r.next()).collect()).collect();
-        let (s0, z0) = (interior(kind, d, &mut r), interior(kind, d, &mut r));
-        let mut rows = Vec::new();
-        let mut b = Vec::new();
-        for (i, ai) in a.iter().enumerate() {
-            let mut row = vec![0.0; n];
-            row[var..var + k].copy_from_slice(ai);
-            b.push(
-                ai.iter()
-                    .zip(&x0[var..var + k])
-                    .map(|(u, v)| u * v)
-                    .sum::<f64>()
-                    + s0[i],
-            );
-            for c in 0..k {
-                q[var + c] -= ai[c] * z0[i];
+        for _ in 0..shape.blocks() {
+            let a: Vec<Vec<f64>> = (0..d).map(|_| (0..k).map(|_| r.next()).collect()).collect();
+            let (s0, z0) = (interior(kind, d, &mut r), interior(kind, d, &mut r));
+            let mut rows = Vec::new();
+            let mut b = Vec::new();
+            for (i, ai) in a.iter().enumerate() {
+                let mut row = vec![0.0; n];
+                row[var..var + k].copy_from_slice(ai);
+                let ax: f64 = ai.iter().zip(&x0[var..var + k]).map(|(u, v)| u * v).sum();
+                b.push(ax + s0[i]);
+                for c in 0..k {
+                    q[var + c] -= ai[c] * z0[i];
+                }
+                rows.push(row);
             }
-            rows.push(row);
+            blocks.push((kind, rows, b));
         }
-        blocks.push((kind, rows, b));
         var += k;
     }
     let mut p = ConicProblem::new(q);
@@ -148,21 +157,21 @@ fn assert_agree(name: &str, fast: &Solution, general: &Solution) {
 #[test]
 fn grouped_kernel_matches_the_separable_method() {
     let mut statuses = Vec::new();
-    let all = [Shape::Soc3, Shape::Soc4, Shape::Pyramid];
-    for seed in 0..24u64 {
-        // 2 to 40 groups of one shape or of all three mixed, 6 equality rows (a grasp's
+    let all = [Shape::Soc3, Shape::Soc4, Shape::Pyramid, Shape::SoftLinear];
+    for seed in 0..30u64 {
+        // 2 to 40 groups of one shape or of all four mixed, 6 equality rows (a grasp's
         // wrench) or 3.
         let m = 2 + (seed as usize * 7) % 39;
         let shapes: Vec<Shape> = (0..m)
             .map(|i| {
-                if seed % 4 == 3 {
-                    all[i % 3]
+                if seed % 5 == 4 {
+                    all[i % 4]
                 } else {
-                    all[seed as usize % 3]
+                    all[seed as usize % 4]
                 }
             })
             .collect();
-        let m_eq = if seed % 5 == 4 { 3 } else { 6 };
+        let m_eq = if seed % 7 == 6 { 3 } else { 6 };
         let p = random_grouped(seed, &shapes, m_eq);
         for variant in [Variant::Mehrotra, Variant::Basic { sigma: 0.3 }] {
             let fast = ipm::solve(&p, &with(KktMethod::Auto, variant)).unwrap();
@@ -259,7 +268,7 @@ fn reused_grouped_buffers_carry_nothing_over() {
     // shape, Q warm-started from P, P with other settings, then P again must give P's first
     // answer to the bit.
     let st = with(KktMethod::Auto, Variant::Mehrotra);
-    let shapes = [Shape::Soc3, Shape::Pyramid, Shape::Soc4].repeat(5);
+    let shapes = [Shape::Soc3, Shape::Pyramid, Shape::Soc4, Shape::SoftLinear].repeat(4);
     let p = random_grouped(31, &shapes, 6);
     let q = random_grouped(32, &shapes, 6);
     let r = random_grouped(33, &[Shape::Soc3; 9], 6);
