@@ -37,6 +37,9 @@ fn main() {
         Ok("dense") => st.kkt = ipm::KktMethod::Dense,
         _ => {}
     }
+    if let Some(r) = std::env::var("REFINE").ok().and_then(|v| v.parse().ok()) {
+        st.refine_steps = r;
+    }
     let form = match std::env::var("FORM").as_deref() {
         Ok("reduced") => Some(grasp_model::Formulation::Reduced),
         Ok("full") => Some(grasp_model::Formulation::FullSpace),

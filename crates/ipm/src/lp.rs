@@ -11,12 +11,16 @@
 //! passes, static and dynamic regularisation, refinement and stopping tests — so both give
 //! the same iterates to the last bit (test `dense_lp_kernel_matches_the_general_one`).
 
+mod lean;
+
 use crate::cones::nonneg_scaling;
 use crate::data::{DENSE_A_MAX, dense_mul, dense_mul_t};
 use crate::dense;
 use crate::kernel::Kernel;
 use crate::kkt::{AUTO_SEPARABLE, DELTA, EPS, RUIZ_PASSES, RUIZ_TOL, Reduced, Refined, Refinement};
-use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings};
+use crate::solver::{Point, answer};
+use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings, Solution};
+use lean::LeanPass;
 
 pub(crate) struct DenseLp {
     n: usize,
@@ -43,6 +47,8 @@ pub(crate) struct DenseLp {
     rhs: Vec<f64>,
     adx: Vec<f64>,
     refinement: Refinement,
+    /// The lean pass of this shape (`lean.rs`), if its order has one.
+    lean: Option<Box<dyn LeanPass>>,
 }
 
 impl DenseLp {
@@ -87,6 +93,7 @@ impl DenseLp {
             rhs: vec![0.0; n],
             adx: z(),
             refinement: Refinement::new(n, len, st.refine_steps),
+            lean: lean::lean_pass(n, len),
         };
         let mut off = 0;
         for blk in &problem.blocks {
@@ -127,7 +134,33 @@ impl DenseLp {
         self.static_reg = st.static_reg;
         self.refinement.steps = st.refine_steps;
         self.refinement.on = true;
+        if let Some(lean) = self.lean.as_mut() {
+            lean.load(&self.a, &self.q, &self.b);
+        }
         true
+    }
+
+    /// The lean pass on the loaded LP (`lean.rs`): `Some` for an optimum or a certificate,
+    /// `None` when this kernel has to solve it (or its order has no lean pass).
+    pub fn solve_lean(&mut self, st: &Settings, warm: Option<&Point>) -> Option<Solution> {
+        let lean = self.lean.as_mut()?;
+        let result = lean.run(st, warm);
+        if st.verbose {
+            match &result {
+                Some((status, info)) => {
+                    eprintln!(
+                        "ipm: lean LP pass: {status} in {} iterations",
+                        info.iterations
+                    )
+                }
+                None => eprintln!("ipm: lean LP pass without an answer: the dense LP kernel"),
+            }
+        }
+        let (status, info) = result?;
+        let p = lean.point();
+        Some(answer(Some(&p), status, info, (&self.b, &self.q), |v| {
+            self.split(v)
+        }))
     }
 }
 

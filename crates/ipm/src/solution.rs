@@ -77,6 +77,9 @@ pub struct Info {
 pub enum NewtonSystem {
     /// The flat kernel of small dense pure-inequality LPs (normal equations).
     DenseLp,
+    /// That kernel's lean pass (`Settings::lean_lp`): the normal equations scaled by their
+    /// diagonal, refined once per solve near the end.
+    LeanLp,
     /// The general kernel, dense saddle system.
     Dense,
     /// The general kernel, block-diagonal Schur complement.
@@ -87,10 +90,11 @@ pub enum NewtonSystem {
 }
 
 impl NewtonSystem {
-    /// `"dense LP"`, `"dense"`, `"separable"` or `"grouped separable"`.
+    /// `"dense LP"`, `"lean LP"`, `"dense"`, `"separable"` or `"grouped separable"`.
     pub fn as_str(self) -> &'static str {
         match self {
             NewtonSystem::DenseLp => "dense LP",
+            NewtonSystem::LeanLp => "lean LP",
             NewtonSystem::Dense => "dense",
             NewtonSystem::Separable => "separable",
             NewtonSystem::Grouped => "grouped separable",

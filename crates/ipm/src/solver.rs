@@ -133,7 +133,10 @@ fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Soluti
     if DenseLp::applies(problem, st) {
         // `None`: `A` not dense enough: the general kernel, whose arithmetic is the same.
         let cached = with_cached(&LP_CACHE, problem, st, |lp: &mut DenseLp, w| {
-            Ipm::new(lp, st).run(w, warm.take())
+            let lean = (st.lean_lp && st.variant == Variant::Mehrotra)
+                .then(|| lp.solve_lean(st, warm.as_ref()))
+                .flatten();
+            lean.unwrap_or_else(|| Ipm::new(lp, st).run(w, warm.take()))
         });
         if let Some(sol) = cached {
             return sol;
@@ -200,12 +203,12 @@ pub fn solve_warm(
 
 /// The iterate of the embedding.
 #[derive(Clone)]
-struct Point {
-    x: Vec<f64>,
-    s: Vec<f64>,
-    z: Vec<f64>,
-    tau: f64,
-    kappa: f64,
+pub(crate) struct Point {
+    pub x: Vec<f64>,
+    pub s: Vec<f64>,
+    pub z: Vec<f64>,
+    pub tau: f64,
+    pub kappa: f64,
 }
 
 /// A search direction.
@@ -236,15 +239,148 @@ const REFINE_BELOW: f64 = 1e-5;
 
 /// Residuals and objectives at the current point, normalised by τ.
 #[derive(Default)]
-struct Measures {
-    rtau: f64,
-    pobj: f64,
-    dobj: f64,
-    pres: f64,
-    dres: f64,
-    gap_abs: f64,
-    gap_rel: f64,
-    mu: f64,
+pub(crate) struct Measures {
+    pub rtau: f64,
+    pub pobj: f64,
+    pub dobj: f64,
+    pub pres: f64,
+    pub dres: f64,
+    pub gap_abs: f64,
+    pub gap_rel: f64,
+    pub mu: f64,
+}
+
+/// The products and norms at a point from which its [`Measures`] follow (`‖·‖∞` norms).
+pub(crate) struct Parts {
+    pub tau: f64,
+    pub kappa: f64,
+    /// `q'x`, `b'z`, `s'z` (the orthant's and PSD blocks' inner product).
+    pub qx: f64,
+    pub bz: f64,
+    pub sz: f64,
+    /// `‖A'z + qτ‖`, `‖A x + s − bτ‖`, `‖A'z‖`, `‖A x‖`, `‖s‖`, `‖b‖`, `‖q‖`.
+    pub n_rx: f64,
+    pub n_rz: f64,
+    pub n_atz: f64,
+    pub n_ax: f64,
+    pub n_s: f64,
+    pub n_b: f64,
+    pub n_q: f64,
+    /// The cone's degree.
+    pub degree: usize,
+}
+
+impl Measures {
+    pub fn new(p: &Parts) -> Measures {
+        // Residuals relative to the sizes of the terms that cancel in them (as SCS measures
+        // them): `‖A'z + qτ‖ / (τ + ‖qτ‖ + ‖A'z‖)`, `‖Ax + s − bτ‖ / (τ + ‖bτ‖ + ‖Ax‖ + ‖s‖)`.
+        // Not relative to `‖x‖ + ‖z‖`: a huge iterate then hides an `A'z + q` far from zero,
+        // and the dual objective is no bound (issue 6: a grasp LP reported optimal 1.5e-4
+        // above its optimum, with `z` near 1e6 and `A'z + q` at 2.7e-3).
+        let pobj = p.qx / p.tau;
+        let dobj = -p.bz / p.tau;
+        let gap_abs = (pobj - dobj).abs();
+        Measures {
+            rtau: p.qx + p.bz + p.kappa,
+            pobj,
+            dobj,
+            pres: p.n_rz / (p.tau * (1.0 + p.n_b) + p.n_ax + p.n_s),
+            dres: p.n_rx / (p.tau * (1.0 + p.n_q) + p.n_atz),
+            gap_abs,
+            gap_rel: gap_abs / pobj.abs().min(dobj.abs()).max(1.0),
+            mu: (p.sz + p.tau * p.kappa) / (p.degree as f64 + 1.0),
+        }
+    }
+
+    /// Every measure finite.
+    pub fn finite(&self) -> bool {
+        [self.pobj, self.dobj, self.pres, self.dres, self.mu]
+            .iter()
+            .all(|v| v.is_finite())
+    }
+
+    /// The largest of the residuals and the gap (the smaller of absolute and relative).
+    pub fn merit(&self) -> f64 {
+        self.pres.max(self.dres).max(self.gap_rel.min(self.gap_abs))
+    }
+
+    /// The stopping test of an optimum.
+    pub fn converged(&self, st: &Settings) -> bool {
+        self.pres <= st.tol_feas
+            && self.dres <= st.tol_feas
+            && (self.gap_abs <= st.tol_gap_abs || self.gap_rel <= st.tol_gap_rel)
+    }
+
+    /// The measures into `info` (at iteration `iter`).
+    pub fn record(&self, iter: usize, info: &mut Info) {
+        info.iterations = iter;
+        info.primal_objective = self.pobj;
+        info.dual_objective = self.dobj;
+        info.gap_abs = self.gap_abs;
+        info.gap_rel = self.gap_rel;
+        info.primal_residual = self.pres;
+        info.dual_residual = self.dres;
+        info.mu = self.mu;
+    }
+}
+
+/// A certificate of infeasibility at a point: `b'z < 0` with `‖A'z‖ ≤ tol·(−b'z)` (primal
+/// infeasible), or `q'x < 0` with `‖A x + s‖ ≤ tol·(−q'x)` (dual infeasible).
+pub(crate) fn certificate(bz: f64, n_atz: f64, qx: f64, n_ax_s: f64, tol: f64) -> Option<Status> {
+    if bz < 0.0 && n_atz <= tol * -bz {
+        return Some(Status::PrimalInfeasible);
+    }
+    if qx < 0.0 && n_ax_s <= tol * -qx {
+        return Some(Status::DualInfeasible);
+    }
+    None
+}
+
+/// The answer at `p` for `status`: `(x, s, z)/τ`, or the normalised certificate
+/// (`z/(−b'z)`, `(x, s)/(−q'x)`) with the other part NaN; `split` cuts a flat cone vector
+/// into its blocks.
+pub(crate) fn answer(
+    p: Option<&Point>,
+    status: Status,
+    info: Info,
+    (b, q): (&[f64], &[f64]),
+    split: impl Fn(&[f64]) -> Vec<Vec<f64>>,
+) -> Solution {
+    let (n, len) = (q.len(), b.len());
+    let Some(p) = p else {
+        return Solution {
+            status,
+            x: vec![f64::NAN; n],
+            s: vec![],
+            z: vec![],
+            info,
+        };
+    };
+    let (x, s, z) = match status {
+        Status::PrimalInfeasible => {
+            let f = -1.0 / dot(b, &p.z);
+            let z: Vec<f64> = p.z.iter().map(|v| v * f).collect();
+            (vec![f64::NAN; n], vec![f64::NAN; len], z)
+        }
+        Status::DualInfeasible => {
+            let f = -1.0 / dot(q, &p.x);
+            let x: Vec<f64> = p.x.iter().map(|v| v * f).collect();
+            let s: Vec<f64> = p.s.iter().map(|v| v * f).collect();
+            (x, s, vec![f64::NAN; len])
+        }
+        _ => {
+            let f = 1.0 / p.tau;
+            let sc = |v: &[f64]| v.iter().map(|a| a * f).collect::<Vec<f64>>();
+            (sc(&p.x), sc(&p.s), sc(&p.z))
+        }
+    };
+    Solution {
+        status,
+        x,
+        s: split(&s),
+        z: split(&z),
+        info,
+    }
 }
 
 /// All buffers of one solve.
@@ -367,13 +503,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
         let (rx, rz) = (&mut w.rx, &mut w.rz);
         let k = &*self.k;
         let (q, b) = (k.q(), &w.b);
-        // Residuals relative to the sizes of the terms that cancel in them (as SCS measures
-        // them): `‖A'z + qτ‖ / (τ + ‖qτ‖ + ‖A'z‖)`, `‖Ax + s − bτ‖ / (τ + ‖bτ‖ + ‖Ax‖ + ‖s‖)`.
-        // Not relative to `‖x‖ + ‖z‖`: a huge iterate then hides an `A'z + q` far from zero,
-        // and the dual objective is no bound (issue 6: a grasp LP reported optimal 1.5e-4
-        // above its optimum, with `z` near 1e6 and `A'z + q` at 2.7e-3).
         k.at_mul(&p.z, &mut w.atz);
-        let n_atz = norm_inf(&w.atz);
         for i in 0..k.n() {
             rx[i] = w.atz[i] + q[i] * p.tau;
         }
@@ -383,26 +513,21 @@ impl<'s, K: Kernel> Ipm<'s, K> {
             w.ax_s[i] += p.s[i];
             rz[i] = w.ax_s[i] - b[i] * p.tau;
         }
-        let qx = dot(q, &p.x);
-        let bz = dot(b, &p.z);
-        let rtau = qx + bz + p.kappa;
-        let pobj = qx / p.tau;
-        let dobj = -bz / p.tau;
-        let pres = norm_inf(rz) / (p.tau * (1.0 + norm_inf(b)) + n_ax + norm_inf(&p.s));
-        let dres = norm_inf(rx) / (p.tau * (1.0 + norm_inf(q)) + n_atz);
-        let gap_abs = (pobj - dobj).abs();
-        let gap_rel = gap_abs / pobj.abs().min(dobj.abs()).max(1.0);
-        let mu = (dot(&p.s, &p.z) + p.tau * p.kappa) / (k.degree() as f64 + 1.0);
-        Measures {
-            rtau,
-            pobj,
-            dobj,
-            pres,
-            dres,
-            gap_abs,
-            gap_rel,
-            mu,
-        }
+        Measures::new(&Parts {
+            tau: p.tau,
+            kappa: p.kappa,
+            qx: dot(q, &p.x),
+            bz: dot(b, &p.z),
+            sz: dot(&p.s, &p.z),
+            n_rx: norm_inf(rx),
+            n_rz: norm_inf(rz),
+            n_atz: norm_inf(&w.atz),
+            n_ax,
+            n_s: norm_inf(&p.s),
+            n_b: norm_inf(b),
+            n_q: norm_inf(q),
+            degree: k.degree(),
+        })
     }
 
     /// Solves the linearised embedding for the right-hand sides `(d_x, d_z, d_τ, d_s, d_κ)`
@@ -519,14 +644,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
         let mut mu0 = f64::INFINITY;
         for iter in 0..=st.max_iter {
             let m = self.measures(&p, w);
-            info.iterations = iter;
-            info.primal_objective = m.pobj;
-            info.dual_objective = m.dobj;
-            info.gap_abs = m.gap_abs;
-            info.gap_rel = m.gap_rel;
-            info.primal_residual = m.pres;
-            info.dual_residual = m.dres;
-            info.mu = m.mu;
+            m.record(iter, &mut info);
             if st.verbose {
                 eprintln!(
                     "{:>4} {:>14.7e} {:>14.7e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>7.4} {:>7.4}",
@@ -543,23 +661,17 @@ impl<'s, K: Kernel> Ipm<'s, K> {
                     last_sigma
                 );
             }
-            if ![m.pobj, m.dobj, m.pres, m.dres, m.mu]
-                .iter()
-                .all(|v| v.is_finite())
-            {
+            if !m.finite() {
                 return self.give_up(w, have_best, Status::NumericalError, info);
             }
-            let merit = m.pres.max(m.dres).max(m.gap_rel.min(m.gap_abs));
+            let merit = m.merit();
             if merit < w.best_merit {
                 w.best_merit = merit;
                 clone_point(&p, &mut w.best);
                 w.best_info = info.clone();
                 have_best = true;
             }
-            if m.pres <= st.tol_feas
-                && m.dres <= st.tol_feas
-                && (m.gap_abs <= st.tol_gap_abs || m.gap_rel <= st.tol_gap_rel)
-            {
+            if m.converged(st) {
                 return self.finish(Some(p), Status::Optimal, info);
             }
             if let Some(status) = self.infeasibility(&p, w) {
@@ -670,55 +782,19 @@ impl<'s, K: Kernel> Ipm<'s, K> {
     /// Tests the current point for a certificate of primal or dual infeasibility (with the
     /// products `Aᵀz`, `A x + s` that [`Ipm::measures`] formed at this point).
     fn infeasibility(&self, p: &Point, w: &Work) -> Option<Status> {
-        let tol = self.st.tol_infeas;
-        let bz = dot(&w.b, &p.z);
-        if bz < 0.0 && norm_inf(&w.atz) <= tol * -bz {
-            return Some(Status::PrimalInfeasible);
-        }
-        let qx = dot(self.k.q(), &p.x);
-        if qx < 0.0 && norm_inf(&w.ax_s) <= tol * -qx {
-            return Some(Status::DualInfeasible);
-        }
-        None
+        let (bz, qx) = (dot(&w.b, &p.z), dot(self.k.q(), &p.x));
+        certificate(
+            bz,
+            norm_inf(&w.atz),
+            qx,
+            norm_inf(&w.ax_s),
+            self.st.tol_infeas,
+        )
     }
 
     fn finish(&self, p: Option<Point>, status: Status, info: Info) -> Solution {
         let k = &*self.k;
-        let (n, len) = (k.n(), k.len());
-        let Some(p) = p else {
-            return Solution {
-                status,
-                x: vec![f64::NAN; n],
-                s: vec![],
-                z: vec![],
-                info,
-            };
-        };
-        let (x, s, z) = match status {
-            Status::PrimalInfeasible => {
-                let f = -1.0 / dot(k.b(), &p.z);
-                let z: Vec<f64> = p.z.iter().map(|v| v * f).collect();
-                (vec![f64::NAN; n], vec![f64::NAN; len], z)
-            }
-            Status::DualInfeasible => {
-                let f = -1.0 / dot(k.q(), &p.x);
-                let x: Vec<f64> = p.x.iter().map(|v| v * f).collect();
-                let s: Vec<f64> = p.s.iter().map(|v| v * f).collect();
-                (x, s, vec![f64::NAN; len])
-            }
-            _ => {
-                let f = 1.0 / p.tau;
-                let sc = |v: &[f64]| v.iter().map(|a| a * f).collect::<Vec<f64>>();
-                (sc(&p.x), sc(&p.s), sc(&p.z))
-            }
-        };
-        Solution {
-            status,
-            x,
-            s: k.split(&s),
-            z: k.split(&z),
-            info,
-        }
+        answer(p.as_ref(), status, info, (k.b(), k.q()), |v| k.split(v))
     }
 }
 

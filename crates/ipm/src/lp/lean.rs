@@ -1,0 +1,579 @@
+//! The lean pass of the dense LP kernel (docs/ipm.md §4, "Kernels"): the same path-following
+//! method on the same embedding — the measures, stopping tests and certificates of
+//! `solver.rs`, Mehrotra's predictor and corrector, one step length — with the Newton systems
+//! solved in their plainest form:
+//!
+//! * the normal equations `M = Aᵀ D A`, `D = diag(z ./ s)`, formed from `s` and `z` directly
+//!   (on the orthant `W⁻² = D`, `λ∘λ = s∘z`, `W⁻ᵀΔs ∘ WΔz = Δs∘Δz`: no scaling vectors);
+//! * `M` scaled symmetrically by its diagonal (one pass, not Ruiz' three) and factored
+//!   `LDLᵀ` with the kernel's static and dynamic regularisation;
+//! * one refinement step per solve near the end, against the normal equations in product
+//!   form `Aᵀ(D(A Δx))` (not the full KKT system with its own residual and second solve);
+//! * the order `n` of `M` a constant (`n ≤ 12`, [`lean_pass`]; the reduced grasp LP of m point
+//!   contacts has `n = 3m − 6`) and `A` stored by rows of `n`: every product with `A` is one
+//!   loop over the rows with its inner loop unrolled.
+//!
+//! The pass answers only when it ends optimal or with a certificate of infeasibility, by the
+//! tests of the reference loop; anything else — a stall, a collapsed step, a non-finite
+//! measure, more than [`LEAN_MAX_ITER`] iterations — hands the problem to the dense LP
+//! kernel, which solves it again from the start (`solver.rs`, `run`).
+
+use crate::data::{dot, norm_inf};
+use crate::kkt::{DELTA, EPS};
+use crate::solver::{Measures, Parts, Point, certificate};
+use crate::{Info, NewtonSystem, Settings, Status};
+
+/// Iterations after which the lean pass hands the problem to the dense LP kernel.
+const LEAN_MAX_ITER: usize = 50;
+
+/// Below this merit (or `μ` below it relative to the first `μ`) each solve is refined once,
+/// as the reference loop refines (`REFINE_BELOW` of `solver.rs`).
+const REFINE_BELOW: f64 = 1e-5;
+
+/// The lean pass of one LP shape, behind the order `N` of its normal equations.
+pub(crate) trait LeanPass {
+    /// Takes over `A` (column-major `len × n`), `q` and `b` of an LP of this shape.
+    fn load(&mut self, a: &[f64], q: &[f64], b: &[f64]);
+    /// Runs the pass; `Some` only for an optimum or a certificate, whose point is then
+    /// [`LeanPass::point`].
+    fn run(&mut self, st: &Settings, warm: Option<&Point>) -> Option<(Status, Info)>;
+    /// The last point, as the reference loop holds it.
+    fn point(&self) -> Point;
+}
+
+/// The lean pass for `n` variables and `len` rows, if `n` has one.
+pub(crate) fn lean_pass(n: usize, len: usize) -> Option<Box<dyn LeanPass>> {
+    macro_rules! orders {
+        ($($k:literal)*) => {
+            match n {
+                $($k => Some(Box::new(Lean::<$k>::new(len)) as Box<dyn LeanPass>),)*
+                _ => None,
+            }
+        };
+    }
+    orders!(1 2 3 4 5 6 7 8 9 10 11 12)
+}
+
+/// The lean pass' data, iterate and buffers (allocated once, reused by every solve).
+struct Lean<const N: usize> {
+    len: usize,
+    /// The rows of `A`.
+    rows: Vec<[f64; N]>,
+    q: [f64; N],
+    b: Vec<f64>,
+    n_b: f64,
+    n_q: f64,
+    // the iterate
+    x: [f64; N],
+    s: Vec<f64>,
+    z: Vec<f64>,
+    tau: f64,
+    kappa: f64,
+    /// `D = z ./ s`.
+    d: Vec<f64>,
+    /// `L` (below the diagonal) of `S M S + δI = L diag(dd) Lᵀ`, `S = diag(M)^{-1/2}`.
+    l: [[f64; N]; N],
+    dd: [f64; N],
+    sc: [f64; N],
+    /// Residuals `r_x = Aᵀz + qτ`, `r_z = A x + s − bτ`; `Aᵀz`; `A x + s`.
+    rx: [f64; N],
+    rz: Vec<f64>,
+    atz: [f64; N],
+    ax_s: Vec<f64>,
+    /// The constant system's solution `K [x1; z1] = [−q; b]` and `A x1`.
+    x1: [f64; N],
+    z1: Vec<f64>,
+    ax1: Vec<f64>,
+    /// A Newton solve's `(x2, z2)` and `A x2`.
+    x2: [f64; N],
+    z2: Vec<f64>,
+    ax2: Vec<f64>,
+    /// The direction (affine, then combined) and the complementarity right-hand side `d_s`.
+    dx: [f64; N],
+    ds: Vec<f64>,
+    dz: Vec<f64>,
+    dtau: f64,
+    dkappa: f64,
+    d_s: Vec<f64>,
+    /// A solve's row-space right-hand side.
+    r2: Vec<f64>,
+    refine: bool,
+}
+
+/// Where a solve writes.
+#[derive(Clone, Copy)]
+enum Out {
+    Constant,
+    Newton,
+}
+
+impl<const N: usize> Lean<N> {
+    fn new(len: usize) -> Self {
+        let v = || vec![0.0; len];
+        Lean {
+            len,
+            rows: vec![[0.0; N]; len],
+            q: [0.0; N],
+            b: v(),
+            n_b: 0.0,
+            n_q: 0.0,
+            x: [0.0; N],
+            s: v(),
+            z: v(),
+            tau: 1.0,
+            kappa: 1.0,
+            d: v(),
+            l: [[0.0; N]; N],
+            dd: [0.0; N],
+            sc: [0.0; N],
+            rx: [0.0; N],
+            rz: v(),
+            atz: [0.0; N],
+            ax_s: v(),
+            x1: [0.0; N],
+            z1: v(),
+            ax1: v(),
+            x2: [0.0; N],
+            z2: v(),
+            ax2: v(),
+            dx: [0.0; N],
+            ds: v(),
+            dz: v(),
+            dtau: 0.0,
+            dkappa: 0.0,
+            d_s: v(),
+            r2: v(),
+            refine: false,
+        }
+    }
+
+    /// `M = Aᵀ D A` scaled by its diagonal, `+ δI`, factored; the number of replaced pivots.
+    fn factor(&mut self, static_reg: f64) -> usize {
+        let mut m = [[0.0; N]; N];
+        for (r, &d) in self.rows.iter().zip(&self.d) {
+            for p in 0..N {
+                let t = d * r[p];
+                for q in p..N {
+                    m[p][q] += t * r[q];
+                }
+            }
+        }
+        for p in 0..N {
+            let d = m[p][p];
+            self.sc[p] = if d > 0.0 && d.is_finite() {
+                1.0 / d.sqrt()
+            } else {
+                1.0
+            };
+        }
+        // L D Lᵀ of the scaled matrix (left-looking, the lower triangle from m's upper one);
+        // a pivot at or below EPS becomes DELTA, as `dense::ldlt` does.
+        let mut count = 0;
+        for j in 0..N {
+            let mut d = m[j][j] * self.sc[j] * self.sc[j] + static_reg;
+            for k in 0..j {
+                d -= self.l[j][k] * self.l[j][k] * self.dd[k];
+            }
+            if d.is_nan() || d <= EPS {
+                d = DELTA;
+                count += 1;
+            }
+            self.dd[j] = d;
+            for i in j + 1..N {
+                let mut v = m[j][i] * self.sc[i] * self.sc[j];
+                for k in 0..j {
+                    v -= self.l[i][k] * self.l[j][k] * self.dd[k];
+                }
+                self.l[i][j] = v / d;
+            }
+        }
+        count
+    }
+
+    /// The factor of the last [`Lean::factor`].
+    fn fac(&self) -> Factor<'_, N> {
+        Factor {
+            l: &self.l,
+            dd: &self.dd,
+            sc: &self.sc,
+        }
+    }
+
+    /// `[0 Aᵀ; A −D⁻¹][x; z] = [r1; r2]` (`r2` in `self.r2`) through the normal equations
+    /// `M x = r1 + Aᵀ D r2`, `z = D (A x − r2)`, with `A x`; refined once against
+    /// `Aᵀ D A` in product form when `self.refine`.
+    fn solve(&mut self, r1: [f64; N], out: Out) {
+        let mut rhs = r1;
+        for ((r, &d), &r2) in self.rows.iter().zip(&self.d).zip(&self.r2) {
+            let t = d * r2;
+            for p in 0..N {
+                rhs[p] += t * r[p];
+            }
+        }
+        let mut x = rhs;
+        self.fac().solve(&mut x);
+        let (xo, z, ax) = match out {
+            Out::Constant => (&mut self.x1, &mut self.z1, &mut self.ax1),
+            Out::Newton => (&mut self.x2, &mut self.z2, &mut self.ax2),
+        };
+        for (a, r) in ax.iter_mut().zip(&self.rows) {
+            *a = row_dot(r, &x);
+        }
+        if self.refine {
+            // e = rhs − Aᵀ D (A x); x += M⁻¹ e and A x += A (M⁻¹ e).
+            let mut e = rhs;
+            for ((r, &d), &a) in self.rows.iter().zip(&self.d).zip(ax.iter()) {
+                let t = d * a;
+                for p in 0..N {
+                    e[p] -= t * r[p];
+                }
+            }
+            Factor {
+                l: &self.l,
+                dd: &self.dd,
+                sc: &self.sc,
+            }
+            .solve(&mut e);
+            for p in 0..N {
+                x[p] += e[p];
+            }
+            for (a, r) in ax.iter_mut().zip(&self.rows) {
+                *a += row_dot(r, &e);
+            }
+        }
+        *xo = x;
+        for ((z, &a), (&d, &r2)) in z.iter_mut().zip(ax.iter()).zip(self.d.iter().zip(&self.r2)) {
+            *z = d * (a - r2);
+        }
+    }
+
+    /// The Newton direction of the embedding (`Ipm::newton` of `solver.rs`) for the
+    /// right-hand sides `d_x = f r_x`, `d_z = f r_z`, `d_τ`, `d_s` (`self.d_s`), `d_κ`.
+    fn newton(&mut self, f: f64, dtau: f64, dkappa: f64) {
+        let len = self.len;
+        let mut r1 = [0.0; N];
+        for p in 0..N {
+            r1[p] = -f * self.rx[p];
+        }
+        {
+            // every slice cut to `len` once: the loops run without bounds checks
+            let (r2, rz, d_s, z) = (
+                &mut self.r2[..len],
+                &self.rz[..len],
+                &self.d_s[..len],
+                &self.z[..len],
+            );
+            for i in 0..len {
+                r2[i] = -f * rz[i] + d_s[i] / z[i];
+            }
+        }
+        self.solve(r1, Out::Newton);
+        let num = -dtau + dkappa / self.tau - row_dot(&self.q, &self.x2) - dot(&self.b, &self.z2);
+        let den = row_dot(&self.q, &self.x1) + dot(&self.b, &self.z1) - self.kappa / self.tau;
+        let t = num / den;
+        self.dtau = t;
+        for p in 0..N {
+            self.dx[p] = self.x2[p] + t * self.x1[p];
+        }
+        let (dz, ds) = (&mut self.dz[..len], &mut self.ds[..len]);
+        let (z1, z2, ax1, ax2) = (
+            &self.z1[..len],
+            &self.z2[..len],
+            &self.ax1[..len],
+            &self.ax2[..len],
+        );
+        let (rz, b) = (&self.rz[..len], &self.b[..len]);
+        for i in 0..len {
+            dz[i] = z2[i] + t * z1[i];
+            // Δs from the primal equation, as the reference loop takes it.
+            ds[i] = -f * rz[i] - (ax2[i] + t * ax1[i]) + b[i] * t;
+        }
+        self.dkappa = -(dkappa + self.kappa * t) / self.tau;
+    }
+
+    /// The largest step along the direction keeping `s, z, τ, κ` positive.
+    fn max_step(&self) -> f64 {
+        let len = self.len;
+        let (s, z, ds, dz) = (
+            &self.s[..len],
+            &self.z[..len],
+            &self.ds[..len],
+            &self.dz[..len],
+        );
+        let mut a = f64::INFINITY;
+        for i in 0..len {
+            if ds[i] < 0.0 {
+                a = a.min(-s[i] / ds[i]);
+            }
+            if dz[i] < 0.0 {
+                a = a.min(-z[i] / dz[i]);
+            }
+        }
+        if self.dtau < 0.0 {
+            a = a.min(-self.tau / self.dtau);
+        }
+        if self.dkappa < 0.0 {
+            a = a.min(-self.kappa / self.dkappa);
+        }
+        a
+    }
+
+    /// The measures at the current point (and `r_x`, `r_z`, `Aᵀz`, `A x + s`).
+    fn measures(&mut self) -> Measures {
+        let len = self.len;
+        let mut atz = [0.0; N];
+        let mut n_ax: f64 = 0.0;
+        let mut n_rz: f64 = 0.0;
+        let (rows, z, s, b) = (
+            &self.rows[..len],
+            &self.z[..len],
+            &self.s[..len],
+            &self.b[..len],
+        );
+        let (ax_s, rz) = (&mut self.ax_s[..len], &mut self.rz[..len]);
+        for i in 0..len {
+            let r = &rows[i];
+            for p in 0..N {
+                atz[p] += z[i] * r[p];
+            }
+            let ax = row_dot(r, &self.x);
+            n_ax = n_ax.max(ax.abs());
+            ax_s[i] = ax + s[i];
+            rz[i] = ax_s[i] - b[i] * self.tau;
+            n_rz = n_rz.max(rz[i].abs());
+        }
+        for p in 0..N {
+            self.rx[p] = atz[p] + self.q[p] * self.tau;
+        }
+        self.atz = atz;
+        Measures::new(&Parts {
+            tau: self.tau,
+            kappa: self.kappa,
+            qx: row_dot(&self.q, &self.x),
+            bz: dot(&self.b, &self.z),
+            sz: dot(&self.s, &self.z),
+            n_rx: norm_inf(&self.rx),
+            n_rz,
+            n_atz: norm_inf(&atz),
+            n_ax,
+            n_s: norm_inf(&self.s),
+            n_b: self.n_b,
+            n_q: self.n_q,
+            degree: self.len,
+        })
+    }
+
+    /// The starting point of the reference loop: the least-squares `s` of `A x + s = b` and
+    /// `z` of `Aᵀz + q = 0` (the solves with `D = I`), each shifted into the orthant; false
+    /// if `AᵀA` is singular to working precision.
+    fn initial_point(&mut self, static_reg: f64) -> bool {
+        self.d.fill(1.0);
+        if self.factor(static_reg) > 0 {
+            return false;
+        }
+        self.refine = false;
+        self.r2.copy_from_slice(&self.b);
+        self.solve([0.0; N], Out::Newton);
+        self.x = self.x2;
+        for i in 0..self.len {
+            self.s[i] = -self.z2[i];
+        }
+        shift_into_orthant(&mut self.s);
+        self.r2.fill(0.0);
+        self.solve(self.q.map(|v| -v), Out::Newton);
+        self.z.copy_from_slice(&self.z2);
+        shift_into_orthant(&mut self.z);
+        self.tau = 1.0;
+        self.kappa = 1.0;
+        true
+    }
+}
+
+/// The factor of [`Lean::factor`], borrowed: `x ← M⁻¹ x` by [`Factor::solve`].
+struct Factor<'a, const N: usize> {
+    l: &'a [[f64; N]; N],
+    dd: &'a [f64; N],
+    sc: &'a [f64; N],
+}
+
+impl<const N: usize> Factor<'_, N> {
+    fn solve(&self, x: &mut [f64; N]) {
+        for i in 0..N {
+            x[i] *= self.sc[i];
+        }
+        for i in 0..N {
+            let mut v = x[i];
+            for k in 0..i {
+                v -= self.l[i][k] * x[k];
+            }
+            x[i] = v;
+        }
+        for i in 0..N {
+            x[i] /= self.dd[i];
+        }
+        for i in (0..N).rev() {
+            let mut v = x[i];
+            for k in i + 1..N {
+                v -= self.l[k][i] * x[k];
+            }
+            x[i] = v;
+        }
+        for i in 0..N {
+            x[i] *= self.sc[i];
+        }
+    }
+}
+
+#[inline(always)]
+fn row_dot<const N: usize>(r: &[f64; N], x: &[f64; N]) -> f64 {
+    let mut s = 0.0;
+    for p in 0..N {
+        s += r[p] * x[p];
+    }
+    s
+}
+
+impl<const N: usize> LeanPass for Lean<N> {
+    fn load(&mut self, a: &[f64], q: &[f64], b: &[f64]) {
+        let len = self.len;
+        for (i, r) in self.rows.iter_mut().enumerate() {
+            for p in 0..N {
+                r[p] = a[i + p * len];
+            }
+        }
+        self.q.copy_from_slice(q);
+        self.b.copy_from_slice(b);
+        self.n_b = norm_inf(b);
+        self.n_q = norm_inf(q);
+    }
+
+    fn run(&mut self, st: &Settings, warm: Option<&Point>) -> Option<(Status, Info)> {
+        match warm {
+            Some(w) => {
+                self.x.copy_from_slice(&w.x);
+                self.s.copy_from_slice(&w.s);
+                self.z.copy_from_slice(&w.z);
+                self.tau = w.tau;
+                self.kappa = w.kappa;
+                recentre_warm(&mut self.s);
+                recentre_warm(&mut self.z);
+            }
+            None => {
+                if !self.initial_point(st.static_reg) {
+                    return None;
+                }
+            }
+        }
+        let mut info = Info {
+            kkt: Some(NewtonSystem::LeanLp),
+            ..Info::default()
+        };
+        let mut small_steps = 0;
+        let mut mu0 = f64::INFINITY;
+        for iter in 0..=st.max_iter.min(LEAN_MAX_ITER) {
+            let m = self.measures();
+            m.record(iter, &mut info);
+            if !m.finite() {
+                return None;
+            }
+            if m.converged(st) {
+                return Some((Status::Optimal, info));
+            }
+            let (bz, qx) = (dot(&self.b, &self.z), row_dot(&self.q, &self.x));
+            let cert = certificate(
+                bz,
+                norm_inf(&self.atz),
+                qx,
+                norm_inf(&self.ax_s),
+                st.tol_infeas,
+            );
+            if let Some(status) = cert {
+                return Some((status, info));
+            }
+            if iter == st.max_iter.min(LEAN_MAX_ITER) {
+                return None;
+            }
+            for ((d, &s), &z) in self.d.iter_mut().zip(&self.s).zip(&self.z) {
+                if !(s > 0.0 && z > 0.0) {
+                    return None;
+                }
+                *d = z / s;
+            }
+            // A pivot replaced: `M` singular to working precision (`A` without full column
+            // rank, an iterate at the edge): the kernel's regularised and refined solves.
+            if self.factor(st.static_reg) > 0 {
+                return None;
+            }
+            if iter == 0 {
+                mu0 = m.mu;
+            }
+            self.refine = m.merit() <= REFINE_BELOW || m.mu <= REFINE_BELOW * mu0;
+            // Constant system K [x1; z1] = [−q; b].
+            self.r2.copy_from_slice(&self.b);
+            self.solve(self.q.map(|v| -v), Out::Constant);
+            // Predictor: d_s = s∘z, d_κ = τκ.
+            for ((o, &s), &z) in self.d_s.iter_mut().zip(&self.s).zip(&self.z) {
+                *o = s * z;
+            }
+            let tk = self.tau * self.kappa;
+            self.newton(1.0, m.rtau, tk);
+            let a_aff = self.max_step().min(1.0);
+            let sigma = (1.0 - a_aff).powi(3);
+            // Corrector: d_s = s∘z + Δs_a∘Δz_a − σμ, d_κ = τκ + Δτ_a Δκ_a − σμ.
+            let smu = sigma * m.mu;
+            for ((o, &ds), &dz) in self.d_s.iter_mut().zip(&self.ds).zip(&self.dz) {
+                *o += ds * dz - smu;
+            }
+            let dk = tk + self.dtau * self.dkappa - smu;
+            self.newton(1.0 - sigma, (1.0 - sigma) * m.rtau, dk);
+            let alpha = (st.gamma * self.max_step()).min(1.0);
+            if !alpha.is_finite() || !self.dtau.is_finite() {
+                return None;
+            }
+            for p in 0..N {
+                self.x[p] += alpha * self.dx[p];
+            }
+            for (s, ds) in self.s.iter_mut().zip(&self.ds) {
+                *s += alpha * ds;
+            }
+            for (z, dz) in self.z.iter_mut().zip(&self.dz) {
+                *z += alpha * dz;
+            }
+            self.tau += alpha * self.dtau;
+            self.kappa += alpha * self.dkappa;
+            info.step = (alpha, alpha);
+            small_steps = if alpha < 1e-8 { small_steps + 1 } else { 0 };
+            if small_steps >= 5 {
+                return None;
+            }
+        }
+        None
+    }
+
+    fn point(&self) -> Point {
+        Point {
+            x: self.x.to_vec(),
+            s: self.s.clone(),
+            z: self.z.clone(),
+            tau: self.tau,
+            kappa: self.kappa,
+        }
+    }
+}
+
+/// `v + (1 − min v) e` if `v` is not well inside the orthant (`Kernel::shift_into_cone`).
+fn shift_into_orthant(v: &mut [f64]) {
+    let t = -v.iter().fold(f64::INFINITY, |a, &x| a.min(x));
+    if t.is_finite() && t >= -1e-8 * norm_inf(v).max(1.0) {
+        v.iter_mut().for_each(|x| *x += 1.0 + t);
+    }
+}
+
+/// A warm start's `s` or `z` moved into the interior (`Kernel::recentre_warm`).
+fn recentre_warm(v: &mut [f64]) {
+    let omega = 1e-2 * (1.0 + norm_inf(v)).sqrt();
+    let t = -v.iter().fold(f64::INFINITY, |a, &x| a.min(x));
+    if t.is_finite() {
+        v.iter_mut().for_each(|x| *x += omega + t.max(0.0));
+    }
+}
