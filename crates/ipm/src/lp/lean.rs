@@ -302,11 +302,18 @@ impl<const N: usize> Lean<N> {
         );
         let mut a = f64::INFINITY;
         for i in 0..len {
+            // plain comparisons: the ratios are never NaN (s, z > 0 and the step negative)
             if ds[i] < 0.0 {
-                a = a.min(-s[i] / ds[i]);
+                let r = -s[i] / ds[i];
+                if r < a {
+                    a = r;
+                }
             }
             if dz[i] < 0.0 {
-                a = a.min(-z[i] / dz[i]);
+                let r = -z[i] / dz[i];
+                if r < a {
+                    a = r;
+                }
             }
         }
         if self.dtau < 0.0 {
