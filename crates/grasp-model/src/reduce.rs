@@ -25,7 +25,7 @@ use faer::{Mat, MatRef};
 use ipm::{Block, ConeKind, ConicProblem, Entry};
 
 use crate::error::GraspError;
-use crate::friction::{lmi_blocks, pyramid_matrix};
+use crate::friction::{lmi_blocks, pyramid_matrix, pyramid_rows};
 use crate::model::{Grasp, contact_label};
 use crate::vec3::{cross, dot, norm, scale, sub};
 use crate::words;
@@ -472,27 +472,40 @@ impl Reduction {
             .collect();
         let mut problem = ConicProblem::new(q);
         if grasp.model.is_lp() {
-            let A = pyramid_matrix(grasp);
-            let G = &A * &self.V_eta;
-            let b: Vec<f64> = (0..A.nrows())
-                .map(|r| (0..n).map(|i| A[(r, i)] * self.c0[i]).sum())
-                .collect();
-            let mut a = Vec::new();
+            // G = A V_η and b = A c0 contact by contact: each row of the block-diagonal
+            // pyramid matrix A (friction::pyramid_matrix) reads only its contact's
+            // components, so each entry is a sum of 3 products, not of n.
+            let kk = grasp.components_per_contact();
+            let rows = 5 * grasp.contacts.len();
+            let mut G = vec![0.0; rows * k];
+            let mut b = Vec::with_capacity(rows);
+            for (i, c) in grasp.contacts.iter().enumerate() {
+                let off = kk * i;
+                for (r, row) in pyramid_rows(c.mu).iter().enumerate() {
+                    let rr = 5 * i + r;
+                    b.push((0..3).map(|t| row[t] * self.c0[off + t]).sum());
+                    for j in 0..k {
+                        G[rr + j * rows] = (0..3).map(|t| row[t] * self.V_eta[(off + t, j)]).sum();
+                    }
+                }
+            }
+            let mut a = Vec::with_capacity(rows * k);
             for j in 0..k {
-                for r in 0..G.nrows() {
-                    if G[(r, j)] != 0.0 {
+                for r in 0..rows {
+                    let v = G[r + j * rows];
+                    if v != 0.0 {
                         a.push(Entry {
                             row: r,
                             col: 0,
                             var: j,
-                            val: -G[(r, j)],
+                            val: -v,
                         });
                     }
                 }
             }
             problem.blocks.push(Block {
                 kind: ConeKind::NonNeg,
-                dim: b.len(),
+                dim: rows,
                 b,
                 a,
             });
