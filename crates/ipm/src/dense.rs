@@ -266,6 +266,19 @@ fn ldlt_solve_fixed<const N: usize>(f: &[f64], x: &mut [f64]) {
 /// a singular value is zero or the sweeps did not converge. Public for the 6 × 6 SVD that
 /// `grasp-model` reduces the grasp matrix to (one kernel, not two).
 pub fn svd_jacobi(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) -> bool {
+    // The grasp matrix' 6 × 6 and the friction blocks' 3 × 3 and 4 × 4: the order as a
+    // constant lets the compiler unroll and drop the bounds checks; the same operations in
+    // the same order, so the same bits.
+    match n {
+        3 => svd_jacobi_body(&mut b[..9], &mut v[..9], &mut sigma[..3], 3),
+        4 => svd_jacobi_body(&mut b[..16], &mut v[..16], &mut sigma[..4], 4),
+        6 => svd_jacobi_body(&mut b[..36], &mut v[..36], &mut sigma[..6], 6),
+        _ => svd_jacobi_body(b, v, sigma, n),
+    }
+}
+
+#[inline(always)]
+fn svd_jacobi_body(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) -> bool {
     v.fill(0.0);
     for i in 0..n {
         v[i + i * n] = 1.0;
