@@ -17,6 +17,9 @@
 //!
 //! The loop is written once over a [`Kernel`] (`kernel.rs`): the cone and KKT operations of
 //! any problem block by block, or of a small dense LP in flat loops (`lp.rs`, same arithmetic).
+//! A small dense LP first goes through that kernel's lean pass (`lp/lean.rs`): the same method
+//! and tests ([`Measures`], [`certificate`], [`answer`] are shared with it) on the plain normal
+//! equations, kept when it ends optimal or certified infeasible.
 //!
 //! Every buffer is allocated once in [`Work::new`] and the kernel's constructor; the
 //! iterations themselves do not allocate for problems whose PSD blocks have order
