@@ -61,8 +61,18 @@ pub struct GraspSvd {
 /// `full = false` forms only `V`'s first 6 columns. `None` when `n < 6`, when `R` is
 /// singular or the sweeps do not converge; singular values sorted nonincreasing.
 fn wide_svd(W: &Mat<f64>, full: bool) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> {
+    // Four point or soft-finger contacts (the thesis' grasps, every sweep vertex): the order
+    // as a constant lets the compiler unroll; the same operations, so the same bits.
+    match W.ncols() {
+        12 => wide_svd_body(W, full, 12),
+        16 => wide_svd_body(W, full, 16),
+        n => wide_svd_body(W, full, n),
+    }
+}
+
+#[inline(always)]
+fn wide_svd_body(W: &Mat<f64>, full: bool, n: usize) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> {
     const K: usize = 6;
-    let n = W.ncols();
     if W.nrows() != K || n < K {
         return None;
     }
