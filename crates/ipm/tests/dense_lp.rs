@@ -244,8 +244,13 @@ fn lean_pass_answers_as_the_kernel_does() {
     // to the kernel and still agree. Where `A` has fewer rows than columns (`AᵀA` singular)
     // it hands over at once, and the answer is the kernel's to the bit.
     let mut statuses = Vec::new();
-    for seed in 0..72u64 {
-        let n = 1 + seed as usize % 12;
+    for seed in 0..84u64 {
+        // every order the pass has: 1..=12, 15, 18 (lp/lean.rs, `lean_pass`)
+        let n = match seed % 14 {
+            k @ 0..=11 => k as usize + 1,
+            12 => 15,
+            _ => 18,
+        };
         let kind = seed % 6;
         let (p, m) = match kind {
             0..=3 => {

@@ -6,16 +6,18 @@
 //! * the normal equations `M = Aᵀ D A`, `D = diag(z ./ s)`, formed from `s` and `z` directly
 //!   (on the orthant `W⁻² = D`, `λ∘λ = s∘z`, `W⁻ᵀΔs ∘ WΔz = Δs∘Δz`: no scaling vectors);
 //! * `M` scaled symmetrically by its diagonal (one pass, not Ruiz' three) and factored
-//!   `LDLᵀ` with the kernel's static and dynamic regularisation;
+//!   `LDLᵀ` with the kernel's static regularisation (a pivot its dynamic regularisation
+//!   would replace hands the problem over);
 //! * one refinement step per solve near the end, against the normal equations in product
 //!   form `Aᵀ(D(A Δx))` (not the full KKT system with its own residual and second solve);
-//! * the order `n` of `M` a constant (`n ≤ 12`, [`lean_pass`]; the reduced grasp LP of m point
-//!   contacts has `n = 3m − 6`) and `A` stored by rows of `n`: every product with `A` is one
-//!   loop over the rows with its inner loop unrolled.
+//! * the order `n` of `M` a constant (`n ≤ 12`, 15 or 18, [`lean_pass`]; the reduced grasp
+//!   LP of m point contacts has `n = 3m − 6`) and `A` stored by rows of `n`: every product
+//!   with `A` is one loop over the rows with its inner loop unrolled.
 //!
 //! The pass answers only when it ends optimal or with a certificate of infeasibility, by the
-//! tests of the reference loop; anything else — a stall, a collapsed step, a non-finite
-//! measure, more than [`LEAN_MAX_ITER`] iterations — hands the problem to the dense LP
+//! tests of the reference loop; anything else — a replaced pivot, a stall, a collapsed step,
+//! a non-finite measure, more than [`LEAN_MAX_ITER`] iterations — hands the problem to the
+//! dense LP
 //! kernel, which solves it again from the start (`solver.rs`, `run`).
 
 use crate::data::{dot, norm_inf};
@@ -51,7 +53,9 @@ pub(crate) fn lean_pass(n: usize, len: usize) -> Option<Box<dyn LeanPass>> {
             }
         };
     }
-    orders!(1 2 3 4 5 6 7 8 9 10 11 12)
+    // every order up to 12, and the reduced LPs of 7 and 8 point contacts (3m − 6: the
+    // reduced formulation's range, grasp_model::Formulation::auto)
+    orders!(1 2 3 4 5 6 7 8 9 10 11 12 15 18)
 }
 
 /// The lean pass' data, iterate and buffers (allocated once, reused by every solve).
