@@ -239,7 +239,7 @@ pub(crate) fn scale_back(
     if sigma == 1.0 {
         return outcome;
     }
-    let scaled_by = format!(" (solved with the wrench and margin divided by {sigma:e})");
+    let scaled_by = || format!(" (solved with the wrench and margin divided by {sigma:e})");
     match outcome {
         Ok(GraspOutcome::Optimal(sol)) => {
             let info = scale_info(&sol.info, sigma);
@@ -248,7 +248,7 @@ pub(crate) fn scale_back(
             if let Err(reason) = check_feasible(grasp, &c, &res, verify_tolerance(settings)) {
                 return Err(GraspError::Unverified {
                     status: sol.status,
-                    reason: reason + &scaled_by,
+                    reason: reason + &scaled_by(),
                     info: Box::new(info),
                 });
             }
@@ -271,7 +271,7 @@ pub(crate) fn scale_back(
             if let GraspError::NotConverged { reason, info, .. }
             | GraspError::Unverified { reason, info, .. } = &mut e
             {
-                reason.push_str(&scaled_by);
+                reason.push_str(&scaled_by());
                 **info = scale_info(info, sigma);
             }
             Err(e)
