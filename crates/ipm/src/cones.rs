@@ -479,6 +479,7 @@ pub(crate) fn nonneg_scaling(
 
 /// The NT scaling of one SOC block at `(s, z)` (CVXOPT's): the scaling point `w̄` into `w`,
 /// `λ = W z` into `lambda`; returns `η`. Not interior unless both are strictly inside.
+#[inline]
 pub(crate) fn soc_scaling(
     s: &[f64],
     z: &[f64],
@@ -610,6 +611,7 @@ pub(crate) fn soc_lambda_sq(lambda: &[f64], out: &mut [f64]) {
 
 /// `‖u‖_J = sqrt(u₀² − ‖u₁‖²)` (0 when `u` is outside the cone), computed as
 /// `sqrt((u₀ − ‖u₁‖)(u₀ + ‖u₁‖))` for accuracy near the boundary.
+#[inline]
 pub(crate) fn soc_jnorm(u: &[f64]) -> f64 {
     let n1 = u[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
     let p = (u[0] - n1) * (u[0] + n1);
@@ -624,6 +626,7 @@ pub(crate) fn soc_min(u: &[f64]) -> f64 {
 /// Largest `α` with `x + α y ∈ SOC` for `x` in the interior: the smallest positive root of
 /// `‖x + αy‖_J² = a α² + b α + c` (`a = ‖y‖_J²`, `b = 2 xᵀJy`, `c = ‖x‖_J²`), if the first
 /// component stays positive.
+#[inline]
 pub(crate) fn soc_max_step(x: &[f64], y: &[f64]) -> f64 {
     let d = x.len();
     let a = y[0] * y[0] - (1..d).map(|i| y[i] * y[i]).sum::<f64>();

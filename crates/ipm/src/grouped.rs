@@ -55,6 +55,24 @@ macro_rules! with_shape {
     };
 }
 
+/// `$body` with `$D` the SOC order `$d` as a literal for the grasp cones (3, 4), so that
+/// the inlined SOC functions of `cones.rs` unroll; the same operations, so the same bits.
+macro_rules! soc_order {
+    ($d:expr, |$D:ident| $body:expr) => {
+        match $d {
+            3 => {
+                let $D = 3;
+                $body
+            }
+            4 => {
+                let $D = 4;
+                $body
+            }
+            $D => $body,
+        }
+    };
+}
+
 /// The first and last variable of a cone block this kernel takes (orthant, or SOC up to
 /// `SOC_MAX`, with at least one entry).
 fn group_vars(blk: &crate::Block) -> Option<(usize, usize)> {
@@ -371,15 +389,8 @@ impl Grouped {
                 }
             }
             _ => {
-                let mut tmp = [0.0; SOC_MAX];
-                soc_w2(
-                    &self.w[r.clone()],
-                    self.eta[gi],
-                    &u[r.clone()],
-                    &mut out[r],
-                    &mut tmp,
-                    inverse,
-                )
+                let (w, eta) = (&self.w[..], self.eta[gi]);
+                soc_order!(g.d, |D| soc_h((g.row, D, eta), w, u, out, inverse))
             }
         }
     }
@@ -557,17 +568,23 @@ impl Kernel for Grouped {
     }
     fn update(&mut self, s: &[f64], z: &[f64]) -> bool {
         for (g, eta) in self.groups.iter().zip(&mut self.eta) {
-            let r = g.row..g.row + g.d;
-            let (w, lambda) = (&mut self.w[r.clone()], &mut self.lambda[r.clone()]);
             let ok = match g.kind {
-                ConeKind::NonNeg => nonneg_scaling(&s[r.clone()], &z[r], w, lambda).is_ok(),
-                _ => match soc_scaling(&s[r.clone()], &z[r], w, lambda) {
-                    Ok(e) => {
-                        *eta = e;
-                        true
+                ConeKind::NonNeg => {
+                    let r = g.row..g.row + g.d;
+                    let (w, lambda) = (&mut self.w[r.clone()], &mut self.lambda[r.clone()]);
+                    nonneg_scaling(&s[r.clone()], &z[r], w, lambda).is_ok()
+                }
+                _ => soc_order!(g.d, |D| {
+                    let r = g.row..g.row + D;
+                    let (w, lambda) = (&mut self.w[r.clone()], &mut self.lambda[r.clone()]);
+                    match soc_scaling(&s[r.clone()], &z[r], w, lambda) {
+                        Ok(e) => {
+                            *eta = e;
+                            true
+                        }
+                        Err(_) => false,
                     }
-                    Err(_) => false,
-                },
+                }),
             };
             if !ok {
                 return false;
@@ -592,13 +609,13 @@ impl Kernel for Grouped {
                         }
                     }
                 }
-                _ => {
-                    let w = &self.w[g.row..g.row + d];
+                _ => soc_order!(d, |D| {
+                    let w = &self.w[g.row..g.row + D];
                     for c in 0..k {
-                        let col = c * d..(c + 1) * d;
+                        let col = c * D..(c + 1) * D;
                         soc_w(w, self.eta[gi], &a[col.clone()], &mut B[col], true);
                     }
-                }
+                }),
             }
             let (m, add) = (&mut self.mg[g.m_off..g.m_off + k * k], !g.first);
             if add {
@@ -702,7 +719,10 @@ impl Kernel for Grouped {
                         *o = l * l;
                     }
                 }
-                _ => soc_lambda_sq(&self.lambda[r.clone()], &mut out[r]),
+                _ => soc_order!(g.d, |D| {
+                    let r = g.row..g.row + D;
+                    soc_lambda_sq(&self.lambda[r.clone()], &mut out[r])
+                }),
             }
         }
     }
@@ -716,11 +736,11 @@ impl Kernel for Grouped {
                         out[i] = ds[i] / self.lambda[i] * self.w[i];
                     }
                 }
-                _ => {
-                    let t = &mut self.col[..g.d];
+                _ => soc_order!(g.d, |D| {
+                    let (r, t) = (g.row..g.row + D, &mut self.col[..D]);
                     soc_lambda_div(&self.lambda[r.clone()], &ds[r.clone()], t);
                     soc_w(&self.w[r.clone()], self.eta[gi], t, &mut out[r], false);
-                }
+                }),
             }
         }
     }
@@ -742,12 +762,10 @@ impl Kernel for Grouped {
                     }
                 }
                 _ => {
-                    let (w, eta, l) = (&self.w[r.clone()], self.eta[gi], &self.lambda[r.clone()]);
-                    soc_w(w, eta, &ds[r.clone()], &mut s_t[r.clone()], true);
-                    soc_w(w, eta, &dz[r.clone()], &mut z_t[r.clone()], false);
-                    a = a
-                        .min(soc_max_step(l, &s_t[r.clone()]))
-                        .min(soc_max_step(l, &z_t[r]));
+                    let (row, eta) = (g.row, self.eta[gi]);
+                    let v = (&self.w[..], &self.lambda[..], ds, dz);
+                    let step = soc_order!(g.d, |D| soc_step((row, D, eta), v, s_t, z_t));
+                    a = a.min(step);
                 }
             }
         }
@@ -762,14 +780,15 @@ impl Kernel for Grouped {
                         acc[i] += u[i] * v[i];
                     }
                 }
-                _ => {
+                _ => soc_order!(g.d, |D| {
+                    let r = g.row..g.row + D;
                     let (u, v) = (&u[r.clone()], &v[r.clone()]);
                     let acc = &mut acc[r];
                     acc[0] += u.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
-                    for i in 1..g.d {
+                    for i in 1..D {
                         acc[i] += u[0] * v[i] + v[0] * u[i];
                     }
-                }
+                }),
             }
         }
     }
@@ -781,4 +800,39 @@ impl Kernel for Grouped {
         out.extend(self.groups.iter().map(|g| v[g.row..g.row + g.d].to_vec()));
         out
     }
+}
+
+/// `out = H u` or `H⁻¹ u` (`inverse`) on one SOC block of order `d` at `row`
+/// (`Grouped::h_group`). Inlined, so that a constant `d` unrolls it.
+#[inline(always)]
+fn soc_h((row, d, eta): (usize, usize, f64), w: &[f64], u: &[f64], out: &mut [f64], inverse: bool) {
+    let r = row..row + d;
+    let mut tmp = [0.0; SOC_MAX];
+    soc_w2(
+        &w[r.clone()],
+        eta,
+        &u[r.clone()],
+        &mut out[r],
+        &mut tmp,
+        inverse,
+    )
+}
+
+type StepInputs<'a> = (&'a [f64], &'a [f64], &'a [f64], &'a [f64]);
+
+/// The scaled directions `W⁻ᵀΔs`, `WΔz` of one SOC block of order `d` at `row` (into
+/// `s_t`, `z_t`) and its largest step (`Grouped::scaled_max_step`). Inlined, so that a
+/// constant `d` unrolls it.
+#[inline(always)]
+fn soc_step(
+    (row, d, eta): (usize, usize, f64),
+    (w, l, ds, dz): StepInputs,
+    s_t: &mut [f64],
+    z_t: &mut [f64],
+) -> f64 {
+    let r = row..row + d;
+    let (w, l) = (&w[r.clone()], &l[r.clone()]);
+    soc_w(w, eta, &ds[r.clone()], &mut s_t[r.clone()], true);
+    soc_w(w, eta, &dz[r.clone()], &mut z_t[r.clone()], false);
+    soc_max_step(l, &s_t[r.clone()]).min(soc_max_step(l, &z_t[r]))
 }
