@@ -72,21 +72,33 @@ pub(crate) trait Kernel {
     /// Pushes `v` into the interior of `K` the way CVXOPT does: if it is not clearly inside,
     /// add `(1 + t) e` with `t = −λ_min`.
     fn shift_into_cone(&mut self, v: &mut [f64]) {
-        let t = -self.min_eig(v);
-        if t.is_finite() && t >= -1e-8 * norm_inf(v).max(1.0) {
-            self.add_identity(v, 1.0 + t);
+        if let Some(t) = into_cone_shift(self.min_eig(v), norm_inf(v)) {
+            self.add_identity(v, t);
         }
     }
 
     /// Moves a warm start's `s` or `z` into the interior: `+ ω e` with `ω` a small fraction
     /// of its size, or more if it is outside.
     fn recentre_warm(&mut self, v: &mut [f64]) {
-        let omega = 1e-2 * (1.0 + norm_inf(v)).sqrt();
-        let t = -self.min_eig(v);
-        if t.is_finite() {
-            self.add_identity(v, omega + t.max(0.0));
+        if let Some(t) = warm_shift(self.min_eig(v), norm_inf(v)) {
+            self.add_identity(v, t);
         }
     }
+}
+
+/// The multiple of `e` that [`Kernel::shift_into_cone`] adds to a `v` with smallest
+/// eigenvalue `min_eig` and `‖v‖∞ = norm`: `1 − λ_min` unless `v` is clearly inside.
+pub(crate) fn into_cone_shift(min_eig: f64, norm: f64) -> Option<f64> {
+    let t = -min_eig;
+    (t.is_finite() && t >= -1e-8 * norm.max(1.0)).then_some(1.0 + t)
+}
+
+/// The multiple of `e` that [`Kernel::recentre_warm`] adds: `ω = 10⁻² sqrt(1 + ‖v‖∞)`, plus
+/// `−λ_min` if `v` is outside.
+pub(crate) fn warm_shift(min_eig: f64, norm: f64) -> Option<f64> {
+    let omega = 1e-2 * (1.0 + norm).sqrt();
+    let t = -min_eig;
+    t.is_finite().then_some(omega + t.max(0.0))
 }
 
 /// The block-by-block kernel of every problem.

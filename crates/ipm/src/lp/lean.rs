@@ -21,6 +21,7 @@
 //! kernel, which solves it again from the start (`solver.rs`, `run`).
 
 use crate::data::{dot, norm_inf};
+use crate::kernel::{into_cone_shift, warm_shift};
 use crate::kkt::{DELTA, EPS};
 use crate::solver::{Measures, Parts, Point, certificate};
 use crate::{Info, NewtonSystem, Settings, Status};
@@ -572,19 +573,18 @@ impl<const N: usize> LeanPass for Lean<N> {
     }
 }
 
-/// `v + (1 − min v) e` if `v` is not well inside the orthant (`Kernel::shift_into_cone`).
+/// `Kernel::shift_into_cone` on the orthant.
 fn shift_into_orthant(v: &mut [f64]) {
-    let t = -v.iter().fold(f64::INFINITY, |a, &x| a.min(x));
-    if t.is_finite() && t >= -1e-8 * norm_inf(v).max(1.0) {
-        v.iter_mut().for_each(|x| *x += 1.0 + t);
+    let min = v.iter().fold(f64::INFINITY, |a, &x| a.min(x));
+    if let Some(t) = into_cone_shift(min, norm_inf(v)) {
+        v.iter_mut().for_each(|x| *x += t);
     }
 }
 
-/// A warm start's `s` or `z` moved into the interior (`Kernel::recentre_warm`).
+/// `Kernel::recentre_warm` on the orthant: a warm start's `s` or `z` moved into the interior.
 fn recentre_warm(v: &mut [f64]) {
-    let omega = 1e-2 * (1.0 + norm_inf(v)).sqrt();
-    let t = -v.iter().fold(f64::INFINITY, |a, &x| a.min(x));
-    if t.is_finite() {
-        v.iter_mut().for_each(|x| *x += omega + t.max(0.0));
+    let min = v.iter().fold(f64::INFINITY, |a, &x| a.min(x));
+    if let Some(t) = warm_shift(min, norm_inf(v)) {
+        v.iter_mut().for_each(|x| *x += t);
     }
 }
