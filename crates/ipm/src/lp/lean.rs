@@ -172,7 +172,9 @@ impl<const N: usize> Lean<N> {
             };
         }
         // L D Lᵀ of the scaled matrix (left-looking, the lower triangle from m's upper one);
-        // a pivot at or below EPS becomes DELTA, as `dense::ldlt` does.
+        // a pivot at or below EPS becomes DELTA, as `dense::ldlt` does. Its own loops on the
+        // fixed-size array, not `dense::ldlt` and `ldlt_solve` on a flat copy: 13 k fewer
+        // instructions per thesis LP solve (measured, session 6).
         let mut count = 0;
         for j in 0..N {
             let mut d = m[j][j] * self.sc[j] * self.sc[j] + static_reg;
