@@ -141,3 +141,74 @@ fn the_thesis_basic_method_also_solves_the_examples() {
         );
     }
 }
+
+/// Fuzz-corpus grasp 0a285493 (fuzz/, soft-linear): torsion coefficients from 1.6e-5 to
+/// 0.13 next to friction 0.03-1.6, millimetre positions. At `grasp solve`'s tolerance 1e-11
+/// the grouped kernel's lean first pass (no equilibration) stalls on it, the dual residual
+/// near 1e-3, and so does the equilibrated kernel after it; the general kernel's dense
+/// system answers.
+const BADLY_SCALED: &str = r#"
+model = "soft-linear"
+torsion_axis = "outward"
+
+[wrench]
+force = [0.018992853578032272, -0.011469230877429619, 0.005636538980862889]
+torque = [-0.00020532527997658815, -0.00016676331728475324, 0.00013112539145860967]
+
+[[contact]]
+position = [-0.01219672636162658, 0.00041999178939135636, 0.009942390744247234]
+normal = [-0.9238720499795399, 0.3260733389303679, -0.20034124114970442]
+friction = 0.3382785290854183
+torsion = 2.0034461610270897e-05
+weight = 0.3632410162508583
+
+[[contact]]
+position = [0.015427730710250694, 0.007516956336729227, -0.013125894578895172]
+normal = [-0.05685977752080167, 0.496964928976042, -0.8659057830203712]
+friction = 0.27564165821499603
+torsion = 1.5910304533710588e-05
+weight = 1.5396658274204624
+
+[[contact]]
+position = [0.009942390744247234, -0.015482017011937747, 0.005464255554187507]
+normal = [-0.3231352687922306, 0.4045430568587059, -0.8555282071387165]
+friction = 1.5680548762237578
+torsion = 0.13469476863055577
+weight = 0.26033417257953767
+
+[[contact]]
+position = [-0.0036020415266726784, -0.011848227692760586, -0.008584748502948686]
+normal = [-0.625557745986052, 0.5976278520400881, 0.5015161581672126]
+friction = 0.029038486927176043
+torsion = 0.0005072548580218993
+weight = 1.7459372854200046
+"#;
+
+#[test]
+fn a_grasp_the_lean_pass_cannot_answer_gets_the_answer_it_would_get_without_it() {
+    let spec = grasp_model::parse_spec(BADLY_SCALED).unwrap();
+    let grasp = Grasp::from_spec(&spec).unwrap();
+    // `grasp solve`'s default tolerance (src/main.rs)
+    let cli = ipm::Settings {
+        tol_gap_rel: 1e-11,
+        tol_gap_abs: 1e-11,
+        tol_feas: 1e-11,
+        ..ipm::Settings::default()
+    };
+    let optimal = |st: &ipm::Settings| match solve(&grasp, st) {
+        Ok(GraspOutcome::Optimal(sol)) => sol,
+        other => panic!("{other:?}"),
+    };
+    let lean = optimal(&cli);
+    let without = optimal(&ipm::Settings {
+        lean_pass: false,
+        ..cli.clone()
+    });
+    // answered by the general kernel after both grouped runs, from the same start: the same
+    // answer to the bit
+    assert_eq!(lean.info.kkt, Some(ipm::NewtonSystem::Dense));
+    assert_eq!(without.info.kkt, Some(ipm::NewtonSystem::Dense));
+    let bits = |c: &[f64]| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&lean.c), bits(&without.c));
+    assert_eq!(lean.info, without.info);
+}

@@ -205,6 +205,9 @@ pub(crate) struct Grouped {
     sch: Vec<f64>,
     ss: Vec<f64>,
     static_reg: f64,
+    /// Whether `factor` runs the Ruiz passes (off for the lean first pass,
+    /// `Settings::lean_pass`).
+    equilibrate: bool,
     // buffers
     t: Vec<f64>,
     adx: Vec<f64>,
@@ -309,6 +312,7 @@ impl Grouped {
             sch: vec![0.0; m_eq * m_eq],
             ss: vec![1.0; m_eq],
             static_reg: st.static_reg,
+            equilibrate: true,
             t: vec![0.0; len],
             adx: vec![0.0; len],
             veq: vec![0.0; m_eq],
@@ -371,7 +375,14 @@ impl Grouped {
         self.static_reg = st.static_reg;
         self.refinement.steps = st.refine_steps;
         self.refinement.on = true;
+        self.equilibrate = true;
         self.set_identity();
+    }
+
+    /// With or without the Ruiz equilibration of the saddle matrix in [`Kernel::factor`]
+    /// (without: `Ẽ = E`, `M̃ = M`; the lean first pass of `solver.rs`).
+    pub fn set_equilibrate(&mut self, on: bool) {
+        self.equilibrate = on;
     }
 
     /// `out = H_g^{-1} u` (`inverse`) or `H_g u` on group `g`'s rows.
@@ -494,7 +505,11 @@ impl Kernel for Grouped {
         &self.b
     }
     fn method(&self) -> NewtonSystem {
-        NewtonSystem::Grouped
+        if self.equilibrate {
+            NewtonSystem::Grouped
+        } else {
+            NewtonSystem::GroupedLean
+        }
     }
     fn a_mul(&self, x: &[f64], out: &mut [f64]) {
         let (n, m_eq) = (self.n, self.m_eq);
@@ -640,7 +655,12 @@ impl Kernel for Grouped {
             }
         };
         let f = &mut self.fv;
-        for _ in 0..SEPARABLE_RUIZ_PASSES {
+        let passes = if self.equilibrate {
+            SEPARABLE_RUIZ_PASSES
+        } else {
+            0
+        };
+        for _ in 0..passes {
             // variable rows: the max over M_g's row and Ẽ's column
             f.fill(0.0);
             for i in 0..m_eq {

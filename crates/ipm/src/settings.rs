@@ -46,12 +46,13 @@ pub struct Settings {
     /// How the reduced KKT system is solved (default: separable when the cone blocks split
     /// the variables into groups, as in the full-space grasp problem; dense otherwise).
     pub kkt: crate::KktMethod,
-    /// Solve small dense LPs (the thesis' reduced grasp LP, the vertices of an LP sweep)
-    /// first by the dense LP kernel's lean pass: plain normal equations, one refinement step
-    /// near the end. Its answer is kept when it is an optimum or a certificate by the
-    /// stopping tests of the loop; otherwise the full kernel solves the problem again
-    /// (docs/ipm.md §4; default true).
-    pub lean_lp: bool,
+    /// Solve first by the flat kernels' lean variants, the plain forms of their Newton
+    /// systems: the dense LP kernel's lean pass (the normal equations scaled by their
+    /// diagonal, one refinement step near the end) for small dense LPs, and the grouped
+    /// kernel without its Ruiz equilibration for the full-space grasp problems. The answer is
+    /// kept when it is an optimum or a certificate by the loop's tests; otherwise the full
+    /// method solves the problem again (docs/ipm.md §4; default true).
+    pub lean_pass: bool,
     /// Print a per-iteration table to stderr (default false).
     pub verbose: bool,
 }
@@ -70,7 +71,7 @@ impl Default for Settings {
             refine_steps: 3,
             tol_reduced: 1e-6,
             kkt: crate::KktMethod::Auto,
-            lean_lp: true,
+            lean_pass: true,
             verbose: false,
         }
     }

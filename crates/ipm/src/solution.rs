@@ -77,7 +77,7 @@ pub struct Info {
 pub enum NewtonSystem {
     /// The flat kernel of small dense pure-inequality LPs (normal equations).
     DenseLp,
-    /// That kernel's lean pass (`Settings::lean_lp`): the normal equations scaled by their
+    /// That kernel's lean pass (`Settings::lean_pass`): the normal equations scaled by their
     /// diagonal, refined once per solve near the end.
     LeanLp,
     /// The general kernel, dense saddle system.
@@ -87,10 +87,13 @@ pub enum NewtonSystem {
     /// The flat kernel of equality rows and per-group cones (the full-space grasp problem
     /// of many contacts): the separable method's Schur complement.
     Grouped,
+    /// That kernel without its Ruiz equilibration (`Settings::lean_pass`).
+    GroupedLean,
 }
 
 impl NewtonSystem {
-    /// `"dense LP"`, `"lean LP"`, `"dense"`, `"separable"` or `"grouped separable"`.
+    /// `"dense LP"`, `"lean LP"`, `"dense"`, `"separable"`, `"grouped separable"` or
+    /// `"grouped separable, not equilibrated"`.
     pub fn as_str(self) -> &'static str {
         match self {
             NewtonSystem::DenseLp => "dense LP",
@@ -98,6 +101,7 @@ impl NewtonSystem {
             NewtonSystem::Dense => "dense",
             NewtonSystem::Separable => "separable",
             NewtonSystem::Grouped => "grouped separable",
+            NewtonSystem::GroupedLean => "grouped separable, not equilibrated",
         }
     }
 }

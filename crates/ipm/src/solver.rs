@@ -131,12 +131,18 @@ fn with_cached<K: Cached, R>(
     })
 }
 
+/// Iterations after which the grouped kernel's lean first pass hands the problem to the
+/// equilibrated kernel: the fuzz corpus' grasps the pass answers take 5-30 (most 6-12); the
+/// ones it cannot answer stall with the dual residual far from zero, some for 190
+/// iterations.
+const LEAN_MAX_ITER: usize = 30;
+
 /// Runs the loop with the kernel that fits `problem` (validated).
 fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Solution {
     if DenseLp::applies(problem, st) {
         // `None`: `A` not dense enough: the general kernel, whose arithmetic is the same.
         let cached = with_cached(&LP_CACHE, problem, st, |lp: &mut DenseLp, w| {
-            let lean = (st.lean_lp && st.variant == Variant::Mehrotra)
+            let lean = (st.lean_pass && st.variant == Variant::Mehrotra)
                 .then(|| lp.solve_lean(st, warm.as_ref()))
                 .flatten();
             lean.unwrap_or_else(|| Ipm::new(lp, st).run(w, warm.take()))
@@ -146,7 +152,29 @@ fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Soluti
         }
     }
     let start = warm.clone();
+    let answered = |s: &Solution| {
+        matches!(
+            s.status,
+            Status::Optimal | Status::PrimalInfeasible | Status::DualInfeasible
+        )
+    };
     let grouped = with_cached(&GROUPED_CACHE, problem, st, |k: &mut Grouped, w| {
+        // The lean first pass without the Ruiz equilibration (8-9 % of the solve on the
+        // grasp problems), for at most LEAN_MAX_ITER iterations; without an answer, the
+        // kernel with it, from the same start.
+        if st.lean_pass {
+            k.set_equilibrate(false);
+            let lean = Settings {
+                max_iter: st.max_iter.min(LEAN_MAX_ITER),
+                ..st.clone()
+            };
+            let sol = Ipm::new(k, &lean).run(w, warm.clone());
+            k.set_equilibrate(true);
+            if answered(&sol) {
+                return sol;
+            }
+            w.load(k);
+        }
         Ipm::new(k, st).run(w, warm.take())
     });
     if let Some(sol) = grouped {
@@ -156,10 +184,7 @@ fn run(problem: &ConicProblem, st: &Settings, mut warm: Option<Point>) -> Soluti
         // forces up to 8e6, where the Schur complement ends at reduced accuracy), and the
         // same separable system in its own rounding on large ones (the degenerate fuzz grasp
         // 16976b7d, soft-linear, p* = 0, verified there and not here).
-        if matches!(
-            sol.status,
-            Status::Optimal | Status::PrimalInfeasible | Status::DualInfeasible
-        ) {
+        if answered(&sol) {
             return sol;
         }
         warm = start;

@@ -134,7 +134,13 @@ fn no_allocation_inside_the_iterations() {
         // measured solves then both reuse it.
         if name == "grouped" {
             let sol = ipm::solve(&p, &ipm::Settings::default()).unwrap();
-            assert_eq!(sol.info.kkt, Some(ipm::NewtonSystem::Grouped), "{name}");
+            assert!(
+                matches!(
+                    sol.info.kkt,
+                    Some(ipm::NewtonSystem::Grouped | ipm::NewtonSystem::GroupedLean)
+                ),
+                "{name}"
+            );
             assert_eq!(sol.status, Status::Optimal, "{name}");
         }
         let (first, _) = allocations_for(&p, 3, kkt);

@@ -2,7 +2,7 @@
 //! LPs) against the general block kernel (`KktMethod::Dense`): the same arithmetic in the
 //! same order, so the same iterates, status and answer to the last bit — on optimal,
 //! infeasible and unbounded LPs, one block or several, both variants, cold and warm. The
-//! kernel's lean pass (`Settings::lean_lp`, tests/lean_lp.rs) is off here: it solves the
+//! kernel's lean pass (`Settings::lean_pass`, tests/lean_pass.rs) is off here: it solves the
 //! Newton systems differently and answers first when it converges.
 
 use ipm::{ConicProblem, KktMethod, NewtonSystem, Settings, Solution, Status, Variant};
@@ -50,7 +50,7 @@ fn with(kkt: KktMethod, variant: Variant) -> Settings {
     Settings {
         kkt,
         variant,
-        lean_lp: false,
+        lean_pass: false,
         ..Settings::default()
     }
 }
@@ -150,7 +150,7 @@ fn reused_dense_lp_buffers_carry_nothing_over() {
     // cached with the kernel's).
     for lean in [false, true] {
         let st = Settings {
-            lean_lp: lean,
+            lean_pass: lean,
             ..with(KktMethod::Auto, Variant::Mehrotra)
         };
         let ran = if lean {
@@ -237,7 +237,7 @@ fn ray_lp(seed: u64, n: usize, m: usize) -> ConicProblem {
 
 #[test]
 fn lean_pass_answers_as_the_kernel_does() {
-    // The lean pass (lp/lean.rs, on by default) against the kernel alone (`lean_lp: false`,
+    // The lean pass (lp/lean.rs, on by default) against the kernel alone (`lean_pass: false`,
     // the reference): the same status, p* within 1e-7, a feasible x, certificates that
     // certify — and the lean pass itself answering (`NewtonSystem::LeanLp`) in about as many
     // iterations, where `A` has full column rank: a broken lean pass would hand every problem
@@ -368,7 +368,7 @@ fn lean_pass_without_an_answer_hands_over_to_the_kernel() {
     let p = random_lp(7, 6, 20, true);
     let short = |lean| Settings {
         max_iter: 3,
-        lean_lp: lean,
+        lean_pass: lean,
         ..Settings::default()
     };
     let handed = ipm::solve(&p, &short(true)).unwrap();
