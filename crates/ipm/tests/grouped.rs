@@ -155,25 +155,29 @@ fn assert_agree(name: &str, fast: &Solution, general: &Solution) {
     }
 }
 
+/// Problem `seed` of the sample: 2 to 40 groups of one shape or of all four mixed, 6
+/// equality rows (a grasp's wrench) or 3.
+fn sample_problem(seed: u64) -> ConicProblem {
+    let all = [Shape::Soc3, Shape::Soc4, Shape::Pyramid, Shape::SoftLinear];
+    let m = 2 + (seed as usize * 7) % 39;
+    let shapes: Vec<Shape> = (0..m)
+        .map(|i| {
+            if seed % 5 == 4 {
+                all[i % 4]
+            } else {
+                all[seed as usize % 4]
+            }
+        })
+        .collect();
+    let m_eq = if seed % 7 == 6 { 3 } else { 6 };
+    random_grouped(seed, &shapes, m_eq)
+}
+
 #[test]
 fn grouped_kernel_matches_the_separable_method() {
     let mut statuses = Vec::new();
-    let all = [Shape::Soc3, Shape::Soc4, Shape::Pyramid, Shape::SoftLinear];
     for seed in 0..30u64 {
-        // 2 to 40 groups of one shape or of all four mixed, 6 equality rows (a grasp's
-        // wrench) or 3.
-        let m = 2 + (seed as usize * 7) % 39;
-        let shapes: Vec<Shape> = (0..m)
-            .map(|i| {
-                if seed % 5 == 4 {
-                    all[i % 4]
-                } else {
-                    all[seed as usize % 4]
-                }
-            })
-            .collect();
-        let m_eq = if seed % 7 == 6 { 3 } else { 6 };
-        let p = random_grouped(seed, &shapes, m_eq);
+        let p = sample_problem(seed);
         for variant in [Variant::Mehrotra, Variant::Basic { sigma: 0.3 }] {
             let fast = ipm::solve(&p, &with(KktMethod::Auto, variant)).unwrap();
             let general = ipm::solve(&p, &with(KktMethod::Separable, variant)).unwrap();
@@ -373,21 +377,9 @@ fn lean_pass_answers_as_the_equilibrated_kernel_does() {
     // 1e-7, in at most six more iterations (measured: at most two); where the equilibrated
     // kernel fails, an optimum checked here from the data; a problem handed over gets the
     // equilibrated kernel's answer to the bit.
-    let all = [Shape::Soc3, Shape::Soc4, Shape::Pyramid, Shape::SoftLinear];
     let mut problems = Vec::new();
     for seed in 0..30u64 {
-        let m = 2 + (seed as usize * 7) % 39;
-        let shapes: Vec<Shape> = (0..m)
-            .map(|i| {
-                if seed % 5 == 4 {
-                    all[i % 4]
-                } else {
-                    all[seed as usize % 4]
-                }
-            })
-            .collect();
-        let m_eq = if seed % 7 == 6 { 3 } else { 6 };
-        let p = random_grouped(seed, &shapes, m_eq);
+        let p = sample_problem(seed);
         let mut scaled = p.clone();
         let f = 10f64.powi((seed % 9) as i32);
         for e in &mut scaled.blocks[0].a {
