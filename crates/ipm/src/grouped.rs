@@ -186,6 +186,10 @@ pub(crate) struct Grouped {
     q: Vec<f64>,
     b: Vec<f64>,
     groups: Vec<Group>,
+    /// The groups' common shape `(kind, d, k)` when every group is a single block of the
+    /// same kind and size (a grasp of one friction model other than soft-linear): the
+    /// hottest loops then run over fixed-size chunks ([`Grouped::solve_uniform`]).
+    uniform: Option<(ConeKind, usize, usize)>,
     a: Vec<f64>,
     /// The equality rows `E` (rows `0..m_eq` of the flat space), dense row-major
     /// `m_eq × n` (the grasp matrix `W`: six dense rows).
@@ -291,6 +295,11 @@ impl Grouped {
         }
         let len = row;
         let dmax = groups.iter().map(|g| g.d).max().unwrap_or(0);
+        let g0 = &groups[0];
+        let uniform = groups
+            .iter()
+            .all(|g| g.first && g.last && (g.kind, g.d, g.k) == (g0.kind, g0.d, g0.k))
+            .then_some((g0.kind, g0.d, g0.k));
         let mut k = Grouped {
             n,
             len,
@@ -301,6 +310,7 @@ impl Grouped {
             b: vec![0.0; len],
             eta: vec![1.0; groups.len()],
             groups,
+            uniform,
             a: vec![0.0; a_len],
             es: vec![0.0; n * m_eq],
             y: vec![0.0; n * m_eq],
@@ -407,9 +417,102 @@ impl Grouped {
     }
 }
 
+impl Grouped {
+    /// [`Reduced::solve_reduced`] for a uniform kernel ([`Grouped::uniform`]) of `K`
+    /// variables and `D` rows per group, SOC or orthant: the same operations in the same
+    /// order (so the same bits) over fixed-size chunks, without the per-group dispatch.
+    fn solve_uniform<const D: usize, const K: usize, const SOC: bool>(
+        &mut self,
+        rx: &[f64],
+        rz: &[f64],
+        dx: &mut [f64],
+        dz: &mut [f64],
+    ) {
+        let (n, m_eq) = (self.n, self.m_eq);
+        let ng = self.groups.len();
+        let h_inv = |w: &[f64; D], eta: f64, u: &[f64; D], out: &mut [f64; D]| {
+            if SOC {
+                let mut tmp = [0.0; SOC_MAX];
+                soc_w2(w, eta, u, out, &mut tmp, true);
+            } else {
+                for r in 0..D {
+                    out[r] = u[r] / (w[r] * w[r]);
+                }
+            }
+        };
+        // t = H^{-1} r_z on the cone rows; x̃ = R (r_x + Aᵀ t); ũ = M̃^{-1} x̃ group by group.
+        for g in 0..ng {
+            let row = m_eq + g * D;
+            let w: &[f64; D] = fixed(&self.w, row);
+            let tg: &mut [f64; D] = fixed_mut(&mut self.t, row);
+            h_inv(w, self.eta[g], fixed(rz, row), tg);
+            let a = &self.a[g * D * K..(g + 1) * D * K];
+            let x: &mut [f64; K] = fixed_mut(dx, g * K);
+            at_group(a, D, K, tg, x, false);
+            let (rxg, js): (&[f64; K], &[f64; K]) = (fixed(rx, g * K), fixed(&self.js, g * K));
+            for c in 0..K {
+                x[c] = (rxg[c] + x[c]) * js[c];
+            }
+            dense::ldlt_solve(&self.mg[g * K * K..(g + 1) * K * K], K, x);
+        }
+        // S̃ Δỹ = Ẽ ũ − D r_eq;  Δx̃ = ũ − Ỹ Δỹ;  Δx = R Δx̃;  Δz_eq = D Δỹ.
+        let x = &mut dx[..n];
+        for i in 0..m_eq {
+            self.veq[i] = dot(&self.es[i * n..(i + 1) * n], x) - rz[i] * self.ss[i];
+        }
+        dense::ldlt_solve(&self.sch, m_eq, &mut self.veq);
+        for i in 0..m_eq {
+            let yi = self.veq[i];
+            for (xv, y) in x.iter_mut().zip(&self.y[i * n..(i + 1) * n]) {
+                *xv -= y * yi;
+            }
+            dz[i] = yi * self.ss[i];
+        }
+        for (xv, s) in x.iter_mut().zip(&self.js) {
+            *xv *= s;
+        }
+        // A Δx, and Δz_g = H_g^{-1}(A_g Δx_g) − t_g on the cone rows.
+        for i in 0..m_eq {
+            self.adx[i] = dot(&self.e[i * n..(i + 1) * n], x);
+        }
+        for g in 0..ng {
+            let row = m_eq + g * D;
+            let adx: &mut [f64; D] = fixed_mut(&mut self.adx, row);
+            let a = &self.a[g * D * K..(g + 1) * D * K];
+            a_group(a, D, K, fixed::<K>(x, g * K), adx);
+            let dzg: &mut [f64; D] = fixed_mut(dz, row);
+            h_inv(fixed(&self.w, row), self.eta[g], adx, dzg);
+            let tg: &[f64; D] = fixed(&self.t, row);
+            for r in 0..D {
+                dzg[r] -= tg[r];
+            }
+        }
+    }
+}
+
+/// `v[at..at + N]` as an array (one bounds check for the chunk).
+#[inline(always)]
+fn fixed<const N: usize>(v: &[f64], at: usize) -> &[f64; N] {
+    v[at..at + N].try_into().expect("chunk of N")
+}
+
+/// `v[at..at + N]` as a mutable array.
+#[inline(always)]
+fn fixed_mut<const N: usize>(v: &mut [f64], at: usize) -> &mut [f64; N] {
+    (&mut v[at..at + N]).try_into().expect("chunk of N")
+}
+
 impl Reduced for Grouped {
     /// One solve of the separable reduced system (no refinement); `A Δx` into `self.adx`.
     fn solve_reduced(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
+        match self.uniform {
+            Some((ConeKind::Soc, 3, 3)) => return self.solve_uniform::<3, 3, true>(rx, rz, dx, dz),
+            Some((ConeKind::Soc, 4, 4)) => return self.solve_uniform::<4, 4, true>(rx, rz, dx, dz),
+            Some((ConeKind::NonNeg, 5, 3)) => {
+                return self.solve_uniform::<5, 3, false>(rx, rz, dx, dz);
+            }
+            _ => {}
+        }
         let (n, m_eq) = (self.n, self.m_eq);
         let groups = std::mem::take(&mut self.groups);
         let mut t = std::mem::take(&mut self.t);
