@@ -73,6 +73,43 @@ macro_rules! soc_order {
     };
 }
 
+/// `Some($body)` with `$D`, `$K`, `$SOC` bound to the shape of a uniform kernel
+/// ([`Grouped::uniform`]) as constants, `None` when the groups differ or have another shape.
+macro_rules! with_uniform {
+    ($u:expr, |$D:ident, $K:ident, $SOC:ident| $body:expr) => {
+        match $u {
+            Some((ConeKind::Soc, 3, 3)) => {
+                #[allow(dead_code)]
+                const $D: usize = 3;
+                #[allow(dead_code)]
+                const $K: usize = 3;
+                #[allow(dead_code)]
+                const $SOC: bool = true;
+                Some($body)
+            }
+            Some((ConeKind::Soc, 4, 4)) => {
+                #[allow(dead_code)]
+                const $D: usize = 4;
+                #[allow(dead_code)]
+                const $K: usize = 4;
+                #[allow(dead_code)]
+                const $SOC: bool = true;
+                Some($body)
+            }
+            Some((ConeKind::NonNeg, 5, 3)) => {
+                #[allow(dead_code)]
+                const $D: usize = 5;
+                #[allow(dead_code)]
+                const $K: usize = 3;
+                #[allow(dead_code)]
+                const $SOC: bool = false;
+                Some($body)
+            }
+            _ => None,
+        }
+    };
+}
+
 /// The first and last variable of a cone block this kernel takes (orthant, or SOC up to
 /// `SOC_MAX`, with at least one entry).
 fn group_vars(blk: &crate::Block) -> Option<(usize, usize)> {
@@ -490,6 +527,98 @@ impl Grouped {
     }
 }
 
+impl Grouped {
+    /// `out = H u` on the cone rows of a uniform kernel (the refinement's residual).
+    fn h_uniform<const D: usize, const SOC: bool>(&self, u: &[f64], out: &mut [f64]) {
+        let m_eq = self.m_eq;
+        for g in 0..self.groups.len() {
+            let row = m_eq + g * D;
+            let (w, ug): (&[f64; D], &[f64; D]) = (fixed(&self.w, row), fixed(u, row));
+            let o: &mut [f64; D] = fixed_mut(out, row);
+            if SOC {
+                let mut tmp = [0.0; SOC_MAX];
+                soc_w2(w, self.eta[g], ug, o, &mut tmp, false);
+            } else {
+                for r in 0..D {
+                    o[r] = ug[r] * w[r] * w[r];
+                }
+            }
+        }
+    }
+
+    /// [`Kernel::scaled_max_step`] of a uniform kernel.
+    fn max_step_uniform<const D: usize, const SOC: bool>(
+        &self,
+        ds: &[f64],
+        dz: &[f64],
+        s_t: &mut [f64],
+        z_t: &mut [f64],
+    ) -> f64 {
+        let m_eq = self.m_eq;
+        let mut a = f64::INFINITY;
+        for g in 0..self.groups.len() {
+            let row = m_eq + g * D;
+            if SOC {
+                let v = (&self.w[..], &self.lambda[..], ds, dz);
+                a = a.min(soc_step((row, D, self.eta[g]), v, s_t, z_t));
+            } else {
+                for i in row..row + D {
+                    s_t[i] = ds[i] / self.w[i];
+                    z_t[i] = dz[i] * self.w[i];
+                    if s_t[i] < 0.0 {
+                        a = a.min(-self.lambda[i] / s_t[i]);
+                    }
+                    if z_t[i] < 0.0 {
+                        a = a.min(-self.lambda[i] / z_t[i]);
+                    }
+                }
+            }
+        }
+        a
+    }
+
+    /// `M_g = BᵀB` with `B = W_g^{-1} A_g` for every group of a uniform kernel (the first
+    /// loop of [`Kernel::factor`]).
+    fn gram_uniform<const D: usize, const K: usize, const SOC: bool>(&mut self) {
+        let m_eq = self.m_eq;
+        for g in 0..self.groups.len() {
+            let row = m_eq + g * D;
+            let a = &self.a[g * D * K..(g + 1) * D * K];
+            let w: &[f64; D] = fixed(&self.w, row);
+            let B = &mut self.bm[..D * K];
+            for c in 0..K {
+                let col = c * D..(c + 1) * D;
+                if SOC {
+                    soc_w(w, self.eta[g], &a[col.clone()], &mut B[col], true);
+                } else {
+                    for r in 0..D {
+                        B[r + c * D] = a[r + c * D] / w[r];
+                    }
+                }
+            }
+            gram_group(B, D, K, &mut self.mg[g * K * K..(g + 1) * K * K], false);
+        }
+    }
+
+    /// `M̃_g + δI` factored and `Ỹ`'s rows solved for every group of a uniform kernel (the
+    /// last group loop of [`Kernel::factor`]); the count of replaced pivots.
+    fn factor_uniform<const K: usize>(&mut self) -> usize {
+        let (n, m_eq, reg) = (self.n, self.m_eq, self.static_reg);
+        let mut count = 0;
+        for g in 0..self.groups.len() {
+            let m = &mut self.mg[g * K * K..(g + 1) * K * K];
+            for b in 0..K {
+                m[b + b * K] += reg;
+            }
+            count += dense::ldlt(m, K, |_| 1.0, EPS, DELTA);
+            for i in 0..m_eq {
+                dense::ldlt_solve(m, K, fixed_mut::<K>(&mut self.y, i * n + g * K));
+            }
+        }
+        count
+    }
+}
+
 /// `v[at..at + N]` as an array (one bounds check for the chunk).
 #[inline(always)]
 fn fixed<const N: usize>(v: &[f64], at: usize) -> &[f64; N] {
@@ -505,13 +634,12 @@ fn fixed_mut<const N: usize>(v: &mut [f64], at: usize) -> &mut [f64; N] {
 impl Reduced for Grouped {
     /// One solve of the separable reduced system (no refinement); `A Δx` into `self.adx`.
     fn solve_reduced(&mut self, rx: &[f64], rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
-        match self.uniform {
-            Some((ConeKind::Soc, 3, 3)) => return self.solve_uniform::<3, 3, true>(rx, rz, dx, dz),
-            Some((ConeKind::Soc, 4, 4)) => return self.solve_uniform::<4, 4, true>(rx, rz, dx, dz),
-            Some((ConeKind::NonNeg, 5, 3)) => {
-                return self.solve_uniform::<5, 3, false>(rx, rz, dx, dz);
-            }
-            _ => {}
+        if with_uniform!(self.uniform, |D, K, SOC| {
+            self.solve_uniform::<D, K, SOC>(rx, rz, dx, dz)
+        })
+        .is_some()
+        {
+            return;
         }
         let (n, m_eq) = (self.n, self.m_eq);
         let groups = std::mem::take(&mut self.groups);
@@ -576,6 +704,9 @@ impl Reduced for Grouped {
     }
     fn h(&mut self, u: &[f64], out: &mut [f64]) {
         out[..self.m_eq].fill(0.0);
+        if with_uniform!(self.uniform, |D, K, SOC| self.h_uniform::<D, SOC>(u, out)).is_some() {
+            return;
+        }
         for (gi, g) in self.groups.iter().enumerate() {
             self.h_group(g, gi, u, out, false);
         }
@@ -627,7 +758,20 @@ impl Kernel for Grouped {
     }
     fn at_mul(&self, z: &[f64], out: &mut [f64]) {
         let (n, m_eq) = (self.n, self.m_eq);
-        for g in &self.groups {
+        let uniform = with_uniform!(self.uniform, |D, K, SOC| {
+            for g in 0..self.groups.len() {
+                let a = &self.a[g * D * K..(g + 1) * D * K];
+                at_group(
+                    a,
+                    D,
+                    K,
+                    fixed::<D>(z, m_eq + g * D),
+                    fixed_mut::<K>(out, g * K),
+                    false,
+                );
+            }
+        });
+        for g in self.groups.iter().filter(|_| uniform.is_none()) {
             let (a, zg) = (&self.a[g.a_off..], &z[g.row..]);
             let (o, add) = (&mut out[g.var..g.var + g.k], !g.first);
             if add {
@@ -714,7 +858,8 @@ impl Kernel for Grouped {
         let (n, m_eq, reg) = (self.n, self.m_eq, self.static_reg);
         // M_g = A_gᵀ H_g^{-1} A_g = BᵀB with B = W_g^{-1} A_g (column by column on the SOC,
         // row by row on the orthant).
-        for (gi, g) in self.groups.iter().enumerate() {
+        let uniform = with_uniform!(self.uniform, |D, K, SOC| self.gram_uniform::<D, K, SOC>());
+        for (gi, g) in self.groups.iter().enumerate().filter(|_| uniform.is_none()) {
             let (d, k) = (g.d, g.k);
             let a = &self.a[g.a_off..g.a_off + d * k];
             let B = &mut self.bm[..d * k];
@@ -801,7 +946,11 @@ impl Kernel for Grouped {
         // by group, in place); S̃ = Ẽ Ỹ + δI.
         let mut count = 0;
         self.y.copy_from_slice(&self.es);
-        for g in self.groups.iter().filter(|g| g.first) {
+        let uniform = with_uniform!(self.uniform, |D, K, SOC| self.factor_uniform::<K>());
+        if let Some(c) = uniform {
+            count = c;
+        }
+        for g in self.groups.iter().filter(|g| g.first && uniform.is_none()) {
             let k = g.k;
             let m = &mut self.mg[g.m_off..g.m_off + k * k];
             for b in 0..k {
@@ -868,6 +1017,11 @@ impl Kernel for Grouped {
         }
     }
     fn scaled_max_step(&mut self, ds: &[f64], dz: &[f64], s_t: &mut [f64], z_t: &mut [f64]) -> f64 {
+        if let Some(a) = with_uniform!(self.uniform, |D, K, SOC| {
+            self.max_step_uniform::<D, SOC>(ds, dz, s_t, z_t)
+        }) {
+            return a;
+        }
         let mut a = f64::INFINITY;
         for (gi, g) in self.groups.iter().enumerate() {
             let r = g.row..g.row + g.d;
