@@ -76,7 +76,8 @@ pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
 /// `sign(i)` or whose magnitude is below `eps` becomes `sign(i) · delta`. `L` (unit) is stored
 /// below the diagonal, `D` on it (the strict upper triangle is left as it was). Right-looking,
 /// column by column, so every inner loop runs over a contiguous column. Returns the number of
-/// replaced pivots.
+/// replaced pivots. Inlined, so that a caller's constant order picks its body.
+#[inline]
 pub(crate) fn ldlt(
     a: &mut [f64],
     n: usize,

@@ -246,6 +246,9 @@ pub(crate) struct Grouped {
     sch: Vec<f64>,
     ss: Vec<f64>,
     static_reg: f64,
+    /// Whether `es` holds `E` unscaled (the last factorisation ran no Ruiz pass since
+    /// the data were loaded): the lean pass then copies it once.
+    es_is_e: bool,
     /// Whether `factor` runs the Ruiz passes (off for the lean first pass,
     /// `Settings::lean_pass`).
     equilibrate: bool,
@@ -360,6 +363,7 @@ impl Grouped {
             ss: vec![1.0; m_eq],
             static_reg: st.static_reg,
             equilibrate: true,
+            es_is_e: false,
             t: vec![0.0; len],
             adx: vec![0.0; len],
             veq: vec![0.0; m_eq],
@@ -419,6 +423,7 @@ impl Grouped {
             }
         }
         self.q.copy_from_slice(&problem.q);
+        self.es_is_e = false;
         self.static_reg = st.static_reg;
         self.refinement.steps = st.refine_steps;
         self.refinement.on = true;
@@ -612,7 +617,10 @@ impl Grouped {
             }
             count += dense::ldlt(m, K, |_| 1.0, EPS, DELTA);
             for i in 0..m_eq {
-                dense::ldlt_solve(m, K, fixed_mut::<K>(&mut self.y, i * n + g * K));
+                let at = i * n + g * K;
+                let y: &mut [f64; K] = fixed_mut(&mut self.y, at);
+                *y = *fixed(&self.es, at);
+                dense::ldlt_solve(m, K, y);
             }
         }
         count
@@ -894,7 +902,10 @@ impl Kernel for Grouped {
         // passes over `Ẽ` run along its rows).
         self.js.fill(1.0);
         self.ss.fill(1.0);
-        self.es.copy_from_slice(&self.e);
+        if self.equilibrate || !self.es_is_e {
+            self.es.copy_from_slice(&self.e);
+        }
+        self.es_is_e = !self.equilibrate;
         let fac = |r: f64| {
             if r > 0.0 && r.is_finite() {
                 1.0 / r.sqrt()
@@ -945,10 +956,11 @@ impl Kernel for Grouped {
         // M̃_g + δI factored; Ỹ = M̃^{-1} Ẽᵀ (row i of Ỹᵀ: M̃^{-1} times row i of Ẽ, group
         // by group, in place); S̃ = Ẽ Ỹ + δI.
         let mut count = 0;
-        self.y.copy_from_slice(&self.es);
         let uniform = with_uniform!(self.uniform, |D, K, SOC| self.factor_uniform::<K>());
         if let Some(c) = uniform {
             count = c;
+        } else {
+            self.y.copy_from_slice(&self.es);
         }
         for g in self.groups.iter().filter(|g| g.first && uniform.is_none()) {
             let k = g.k;
