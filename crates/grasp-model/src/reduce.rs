@@ -558,12 +558,12 @@ impl Reduction {
     }
 }
 
-/// The full-space problem in `c` (module documentation): block 0 is the Zero block
-/// `W c = −f_ext`; then the friction blocks in the order of [`Reduction::conic_problem`].
-pub fn full_space_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
+/// The objective `wᵀc` and the equality block `W c = −f_ext` of the full-space problems
+/// (this one and the structured one), without their cones.
+pub(crate) fn equilibrium_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
     let n = grasp.components();
     let mut problem = ConicProblem::new(grasp.objective_vector());
-    let mut a = Vec::new();
+    let mut a = Vec::with_capacity(6 * n);
     for j in 0..n {
         for r in 0..6 {
             if W[(r, j)] != 0.0 {
@@ -582,6 +582,14 @@ pub fn full_space_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
         b: grasp.wrench.iter().map(|f| -f).collect(),
         a,
     });
+    problem
+}
+
+/// The full-space problem in `c` (module documentation): block 0 is the Zero block
+/// `W c = −f_ext`; then the friction blocks in the order of [`Reduction::conic_problem`].
+pub fn full_space_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
+    let n = grasp.components();
+    let mut problem = equilibrium_problem(grasp, W);
     if grasp.model.is_lp() {
         let A = pyramid_matrix(grasp);
         let mut a = Vec::new();

@@ -23,11 +23,11 @@ use ipm::{Block, ConeKind, ConicProblem, Entry};
 
 use crate::friction::{lmi_blocks, pyramid_rows};
 use crate::model::Grasp;
-use crate::reduce::full_space_problem;
+use crate::reduce::equilibrium_problem;
 
 /// `min wᵀc s.t. W c = −f_ext, (a(c) − ε, v(c)) ∈ SOC per arrow block` (module documentation).
 pub fn structured_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
-    let mut problem = full_space_problem_equilibrium(grasp, W);
+    let mut problem = equilibrium_problem(grasp, W);
     if grasp.model.is_lp() {
         // One orthant block of five pyramid rows (3.3) per contact, so that the solver sees
         // the block structure: `A_i c_i ≥ 0` is `s = 0 − (−A_i) c_i ∈ R₊⁵`.
@@ -92,12 +92,4 @@ pub fn structured_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
         });
     }
     problem
-}
-
-/// The objective and the equality block of the full-space problem, without its cones.
-fn full_space_problem_equilibrium(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
-    let mut p = full_space_problem(grasp, W);
-    p.blocks.truncate(1);
-    debug_assert_eq!(p.blocks[0].kind, ConeKind::Zero);
-    p
 }
