@@ -28,13 +28,15 @@ use crate::reduce::equilibrium_problem;
 /// `min wᵀc s.t. W c = −f_ext, (a(c) − ε, v(c)) ∈ SOC per arrow block` (module documentation).
 pub fn structured_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
     let mut problem = equilibrium_problem(grasp, W);
+    problem.blocks.reserve(grasp.contacts.len() * 2);
     if grasp.model.is_lp() {
         // One orthant block of five pyramid rows (3.3) per contact, so that the solver sees
         // the block structure: `A_i c_i ≥ 0` is `s = 0 − (−A_i) c_i ∈ R₊⁵`.
         for (i, c) in grasp.contacts.iter().enumerate() {
             let off = grasp.offset(i);
-            let mut a = Vec::new();
-            for (r, row) in pyramid_rows(c.mu).iter().enumerate() {
+            let rows = pyramid_rows(c.mu);
+            let mut a = Vec::with_capacity(rows.len() * 3);
+            for (r, row) in rows.iter().enumerate() {
                 for (t, &v) in row.iter().enumerate() {
                     if v != 0.0 {
                         a.push(Entry {
@@ -58,7 +60,7 @@ pub fn structured_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
     for (i, lmi) in lmi_blocks(grasp) {
         let off = grasp.offset(i);
         let d = lmi.dim();
-        let mut a = Vec::new();
+        let mut a = Vec::with_capacity(d * lmi.diag().len());
         // s = b − A c: row 0 is a(c) − ε, rows 1.. are v(c).
         for (t, &coef) in lmi.diag().iter().enumerate() {
             if coef != 0.0 {

@@ -551,6 +551,32 @@ impl Grouped {
         }
     }
 
+    /// [`Kernel::update`] of a uniform kernel.
+    fn update_uniform<const D: usize, const SOC: bool>(&mut self, s: &[f64], z: &[f64]) -> bool {
+        let m_eq = self.m_eq;
+        for g in 0..self.groups.len() {
+            let row = m_eq + g * D;
+            let (sg, zg): (&[f64; D], &[f64; D]) = (fixed(s, row), fixed(z, row));
+            let w: &mut [f64; D] = fixed_mut(&mut self.w, row);
+            let lambda: &mut [f64; D] = fixed_mut(&mut self.lambda, row);
+            let ok = if SOC {
+                match soc_scaling(sg, zg, w, lambda) {
+                    Ok(e) => {
+                        self.eta[g] = e;
+                        true
+                    }
+                    Err(_) => false,
+                }
+            } else {
+                nonneg_scaling(sg, zg, w, lambda).is_ok()
+            };
+            if !ok {
+                return false;
+            }
+        }
+        true
+    }
+
     /// [`Kernel::scaled_max_step`] of a uniform kernel.
     fn max_step_uniform<const D: usize, const SOC: bool>(
         &self,
@@ -837,6 +863,11 @@ impl Kernel for Grouped {
         }
     }
     fn update(&mut self, s: &[f64], z: &[f64]) -> bool {
+        if let Some(ok) = with_uniform!(self.uniform, |D, K, SOC| {
+            self.update_uniform::<D, SOC>(s, z)
+        }) {
+            return ok;
+        }
         for (g, eta) in self.groups.iter().zip(&mut self.eta) {
             let ok = match g.kind {
                 ConeKind::NonNeg => {
@@ -995,7 +1026,22 @@ impl Kernel for Grouped {
     }
     fn lambda_sq(&self, out: &mut [f64]) {
         out[..self.m_eq].fill(0.0);
-        for g in &self.groups {
+        let m_eq = self.m_eq;
+        let uniform = with_uniform!(self.uniform, |D, K, SOC| {
+            for g in 0..self.groups.len() {
+                let row = m_eq + g * D;
+                let (l, o): (&[f64; D], &mut [f64; D]) =
+                    (fixed(&self.lambda, row), fixed_mut(out, row));
+                if SOC {
+                    soc_lambda_sq(l, o);
+                } else {
+                    for r in 0..D {
+                        o[r] = l[r] * l[r];
+                    }
+                }
+            }
+        });
+        for g in self.groups.iter().filter(|_| uniform.is_none()) {
             let r = g.row..g.row + g.d;
             match g.kind {
                 ConeKind::NonNeg => {
@@ -1012,7 +1058,25 @@ impl Kernel for Grouped {
     }
     fn w_t_lambda_div(&mut self, ds: &[f64], out: &mut [f64]) {
         out[..self.m_eq].fill(0.0);
-        for (gi, g) in self.groups.iter().enumerate() {
+        let m_eq = self.m_eq;
+        let uniform = with_uniform!(self.uniform, |D, K, SOC| {
+            for g in 0..self.groups.len() {
+                let row = m_eq + g * D;
+                let (l, w): (&[f64; D], &[f64; D]) =
+                    (fixed(&self.lambda, row), fixed(&self.w, row));
+                let (d, o): (&[f64; D], &mut [f64; D]) = (fixed(ds, row), fixed_mut(out, row));
+                if SOC {
+                    let mut t = [0.0; D];
+                    soc_lambda_div(l, d, &mut t);
+                    soc_w(w, self.eta[g], &t, o, false);
+                } else {
+                    for r in 0..D {
+                        o[r] = d[r] / l[r] * w[r];
+                    }
+                }
+            }
+        });
+        for (gi, g) in self.groups.iter().enumerate().filter(|_| uniform.is_none()) {
             let r = g.row..g.row + g.d;
             match g.kind {
                 ConeKind::NonNeg => {
@@ -1061,7 +1125,25 @@ impl Kernel for Grouped {
         a
     }
     fn jordan_add(&mut self, u: &[f64], v: &[f64], acc: &mut [f64]) {
-        for g in &self.groups {
+        let m_eq = self.m_eq;
+        let uniform = with_uniform!(self.uniform, |D, K, SOC| {
+            for g in 0..self.groups.len() {
+                let row = m_eq + g * D;
+                let (u, v): (&[f64; D], &[f64; D]) = (fixed(u, row), fixed(v, row));
+                let acc: &mut [f64; D] = fixed_mut(acc, row);
+                if SOC {
+                    acc[0] += u.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
+                    for i in 1..D {
+                        acc[i] += u[0] * v[i] + v[0] * u[i];
+                    }
+                } else {
+                    for i in 0..D {
+                        acc[i] += u[i] * v[i];
+                    }
+                }
+            }
+        });
+        for g in self.groups.iter().filter(|_| uniform.is_none()) {
             let r = g.row..g.row + g.d;
             match g.kind {
                 ConeKind::NonNeg => {
