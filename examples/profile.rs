@@ -37,6 +37,7 @@ fn main() {
         Ok("dense") => st.kkt = ipm::KktMethod::Dense,
         _ => {}
     }
+    st.verbose = std::env::var("VERBOSE").is_ok();
     if let Some(r) = std::env::var("REFINE").ok().and_then(|v| v.parse().ok()) {
         st.refine_steps = r;
     }

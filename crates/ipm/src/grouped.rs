@@ -491,9 +491,17 @@ impl Grouped {
             let a = &self.a[g * D * K..(g + 1) * D * K];
             let x: &mut [f64; K] = fixed_mut(dx, g * K);
             at_group(a, D, K, tg, x, false);
-            let (rxg, js): (&[f64; K], &[f64; K]) = (fixed(rx, g * K), fixed(&self.js, g * K));
-            for c in 0..K {
-                x[c] = (rxg[c] + x[c]) * js[c];
+            let rxg: &[f64; K] = fixed(rx, g * K);
+            if self.equilibrate {
+                let js: &[f64; K] = fixed(&self.js, g * K);
+                for c in 0..K {
+                    x[c] = (rxg[c] + x[c]) * js[c];
+                }
+            } else {
+                // R = I: the same values without the products by 1
+                for c in 0..K {
+                    x[c] += rxg[c];
+                }
             }
             dense::ldlt_solve(&self.mg[g * K * K..(g + 1) * K * K], K, x);
         }
@@ -510,8 +518,10 @@ impl Grouped {
             }
             dz[i] = yi * self.ss[i];
         }
-        for (xv, s) in x.iter_mut().zip(&self.js) {
-            *xv *= s;
+        if self.equilibrate {
+            for (xv, s) in x.iter_mut().zip(&self.js) {
+                *xv *= s;
+            }
         }
         // A Δx, and Δz_g = H_g^{-1}(A_g Δx_g) − t_g on the cone rows.
         for i in 0..m_eq {

@@ -532,14 +532,14 @@ impl<'s, K: Kernel> Ipm<'s, K> {
         let k = &*self.k;
         let (q, b) = (k.q(), &w.b);
         k.at_mul(&p.z, &mut w.atz);
-        for i in 0..k.n() {
-            rx[i] = w.atz[i] + q[i] * p.tau;
+        for ((r, a), qi) in rx.iter_mut().zip(&w.atz).zip(q) {
+            *r = a + qi * p.tau;
         }
         k.a_mul(&p.x, &mut w.ax_s);
         let n_ax = norm_inf(&w.ax_s);
-        for i in 0..k.len() {
-            w.ax_s[i] += p.s[i];
-            rz[i] = w.ax_s[i] - b[i] * p.tau;
+        for (((r, ax), si), bi) in rz.iter_mut().zip(&mut w.ax_s).zip(&p.s).zip(b) {
+            *ax += si;
+            *r = *ax - bi * p.tau;
         }
         Measures::new(&Parts {
             tau: p.tau,
@@ -567,30 +567,25 @@ impl<'s, K: Kernel> Ipm<'s, K> {
     /// ```
     fn newton(&mut self, p: &Point, w: &mut Work, dtau: f64, dkappa: f64, affine: bool) {
         let k = &mut *self.k;
-        let (n, len) = (k.n(), k.len());
         // r_z = −d_z + Wᵀ(λ \ d_s), r_x = −d_x.
         k.w_t_lambda_div(&w.ds, &mut w.wl);
-        for i in 0..len {
-            w.tmp2[i] = -w.srz[i] + w.wl[i];
+        for ((t, r), l) in w.tmp2.iter_mut().zip(&w.srz).zip(&w.wl) {
+            *t = -r + l;
         }
-        for i in 0..n {
-            w.srx[i] = -w.srx[i];
-        }
+        w.srx.iter_mut().for_each(|r| *r = -*r);
         k.solve(&w.srx, &w.tmp2, &mut w.x2, &mut w.z2);
-        for i in 0..n {
-            w.srx[i] = -w.srx[i];
-        }
+        w.srx.iter_mut().for_each(|r| *r = -*r);
         let (q, b) = (k.q(), &w.b);
         let num = -dtau + dkappa / p.tau - dot(q, &w.x2) - dot(b, &w.z2);
         let den = dot(q, &w.x1) + dot(b, &w.z1) - p.kappa / p.tau;
         let t = num / den;
         let out = if affine { &mut w.aff } else { &mut w.dir };
         out.tau = t;
-        for i in 0..n {
-            out.x[i] = w.x2[i] + t * w.x1[i];
+        for ((o, x2), x1) in out.x.iter_mut().zip(&w.x2).zip(&w.x1) {
+            *o = x2 + t * x1;
         }
-        for i in 0..len {
-            out.z[i] = w.z2[i] + t * w.z1[i];
+        for ((o, z2), z1) in out.z.iter_mut().zip(&w.z2).zip(&w.z1) {
+            *o = z2 + t * z1;
         }
         // Δs from the primal equation, Δs = −d_z − AΔx + bΔτ, rather than from the
         // complementarity row (−Wᵀ(λ \ d_s) − HΔz, equal in exact arithmetic): the primal
@@ -599,8 +594,9 @@ impl<'s, K: Kernel> Ipm<'s, K> {
         // (as SDPT3 does for its dual slack).
         // AΔx = A x2 + t A x1, both from the KKT solves.
         let ax2 = k.a_dx();
-        for i in 0..len {
-            out.s[i] = -w.srz[i] - (ax2[i] + t * w.ax1[i]) + b[i] * t;
+        let rows = out.s.iter_mut().zip(&w.srz).zip(ax2).zip(&w.ax1).zip(b);
+        for ((((o, r), a2), a1), bi) in rows {
+            *o = -r - (a2 + t * a1) + bi * t;
         }
         k.clear_eq(&mut out.s);
         out.kappa = -(dkappa + p.kappa * t) / p.tau;
@@ -758,12 +754,14 @@ impl<'s, K: Kernel> Ipm<'s, K> {
             if !alpha.is_finite() || !w.dir.tau.is_finite() {
                 return self.give_up(w, have_best, Status::NumericalError, info);
             }
-            for i in 0..n {
-                p.x[i] += alpha * w.dir.x[i];
+            for (x, d) in p.x.iter_mut().zip(&w.dir.x) {
+                *x += alpha * d;
             }
-            for i in 0..len {
-                p.s[i] += alpha * w.dir.s[i];
-                p.z[i] += alpha * w.dir.z[i];
+            for (s, d) in p.s.iter_mut().zip(&w.dir.s) {
+                *s += alpha * d;
+            }
+            for (z, d) in p.z.iter_mut().zip(&w.dir.z) {
+                *z += alpha * d;
             }
             p.tau += alpha * w.dir.tau;
             p.kappa += alpha * w.dir.kappa;
@@ -781,11 +779,11 @@ impl<'s, K: Kernel> Ipm<'s, K> {
     /// The direction towards `σμ` with residuals scaled by `1 − σ` into `w.dir`.
     fn combined(&mut self, p: &Point, w: &mut Work, m: &Measures, sigma: f64, dkappa: f64) {
         let f = 1.0 - sigma;
-        for i in 0..self.k.n() {
-            w.srx[i] = f * w.rx[i];
+        for (s, r) in w.srx.iter_mut().zip(&w.rx) {
+            *s = f * r;
         }
-        for k in 0..self.k.len() {
-            w.srz[k] = f * w.rz[k];
+        for (s, r) in w.srz.iter_mut().zip(&w.rz) {
+            *s = f * r;
         }
         self.newton(p, w, f * m.rtau, dkappa, false);
     }
