@@ -327,6 +327,22 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
+/// `max |a_i|` (0 for an empty slice; NaN entries ignored, as `f64::max` does). In four
+/// interleaved running maxima, each a comparison: the maximum does not depend on the order,
+/// so the value is that of one sequential fold, and the compiler can vectorise it.
+#[inline]
 pub(crate) fn norm_inf(a: &[f64]) -> f64 {
-    a.iter().fold(0.0, |m, v| m.max(v.abs()))
+    let bigger = |m: f64, v: f64| {
+        let v = v.abs();
+        if v > m { v } else { m }
+    };
+    let chunks = a.chunks_exact(4);
+    let tail = chunks.remainder().iter().fold(0.0, |m, &v| bigger(m, v));
+    let mut acc = [0.0f64; 4];
+    for c in chunks {
+        for k in 0..4 {
+            acc[k] = bigger(acc[k], c[k]);
+        }
+    }
+    acc.iter().fold(tail, |m, &v| bigger(m, v))
 }
