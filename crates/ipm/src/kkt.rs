@@ -871,8 +871,8 @@ impl Refinement {
                 *e = r - *e;
             }
             sys.h(dz, &mut self.hz);
-            for k in 0..self.ez.len() {
-                self.ez[k] = rz[k] - (self.adx_sum[k] - self.hz[k]);
+            for (((e, r), adx), hz) in self.ez.iter_mut().zip(rz).zip(&self.adx_sum).zip(&self.hz) {
+                *e = r - (adx - hz);
             }
             let e = norm_inf(&self.ex).max(norm_inf(&self.ez));
             if e.is_nan() || e >= 0.5 * last || e <= 1e-14 * scale {
@@ -883,10 +883,11 @@ impl Refinement {
             for (d, c) in dx.iter_mut().zip(&self.cx) {
                 *d += c;
             }
-            let adx = sys.adx();
-            for k in 0..self.cz.len() {
-                dz[k] += self.cz[k];
-                self.adx_sum[k] += adx[k];
+            for (d, c) in dz.iter_mut().zip(&self.cz) {
+                *d += c;
+            }
+            for (sum, a) in self.adx_sum.iter_mut().zip(sys.adx()) {
+                *sum += a;
             }
         }
     }
