@@ -1217,3 +1217,144 @@ fn soc_step(
     soc_w(w, eta, &dz[r.clone()], &mut z_t[r.clone()], false);
     soc_max_step(l, &s_t[r.clone()]).min(soc_max_step(l, &z_t[r]))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// Six dense equality rows and `groups` cone blocks of one shape, each on its own
+    /// `k` variables with a random `A_g`.
+    fn uniform_problem(
+        kind: ConeKind,
+        d: usize,
+        k: usize,
+        groups: usize,
+        seed: u64,
+    ) -> ConicProblem {
+        let mut r = seed;
+        let n = k * groups;
+        let mut p = ConicProblem::new((0..n).map(|_| lcg(&mut r)).collect());
+        let e: Vec<Vec<f64>> = (0..6)
+            .map(|_| (0..n).map(|_| lcg(&mut r)).collect())
+            .collect();
+        p.push_equalities(&e, &[1.0; 6]);
+        for g in 0..groups {
+            let rows: Vec<Vec<f64>> = (0..d)
+                .map(|_| {
+                    let mut row = vec![0.0; n];
+                    row[g * k..(g + 1) * k]
+                        .iter_mut()
+                        .for_each(|v| *v = lcg(&mut r));
+                    row
+                })
+                .collect();
+            let b: Vec<f64> = (0..d).map(|_| lcg(&mut r)).collect();
+            match kind {
+                ConeKind::Soc => p.push_soc(&rows, &b),
+                _ => p.push_inequalities(&rows, &b),
+            }
+        }
+        p
+    }
+
+    /// A point strictly inside every cone block of `k` (per group, as `update` takes it).
+    fn interior(k: &Grouped, r: &mut u64) -> Vec<f64> {
+        let mut v: Vec<f64> = (0..k.len).map(|_| lcg(r)).collect();
+        for g in &k.groups {
+            let blk = &mut v[g.row..g.row + g.d];
+            match g.kind {
+                ConeKind::Soc => {
+                    blk[0] = 0.1 + blk[0].abs() + blk[1..].iter().map(|x| x * x).sum::<f64>().sqrt()
+                }
+                _ => blk.iter_mut().for_each(|x| *x = 0.1 + x.abs()),
+            }
+        }
+        v
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// The fixed-size loops of a uniform kernel (point cone, soft-elliptic, pyramid shapes)
+    /// give the per-group loops' values to the bit, equilibrated and not: the scaling update,
+    /// the factorisation, the reduced solve, `H u`, `Aᵀz`, the step length, `λ∘λ`,
+    /// `Wᵀ(λ\d)` and the Jordan products. The test fails if either path is changed alone.
+    #[test]
+    fn uniform_loops_give_the_per_group_loops_bits() {
+        let st = Settings::default();
+        for (kind, d, kk) in [
+            (ConeKind::Soc, 3, 3),
+            (ConeKind::Soc, 4, 4),
+            (ConeKind::NonNeg, 5, 3),
+        ] {
+            for (seed, equilibrate) in [(1u64, true), (2, false), (3, true)] {
+                let p = uniform_problem(kind, d, kk, 9, seed);
+                let mut fast = Grouped::new(&p, &st).expect("grouped shape");
+                assert_eq!(fast.uniform, Some((kind, d, kk)));
+                let mut slow = Grouped::new(&p, &st).expect("grouped shape");
+                slow.uniform = None;
+                let mut r = seed * 7919;
+                let (s, z) = (interior(&fast, &mut r), interior(&fast, &mut r));
+                let (n, len) = (fast.n, fast.len);
+                let u: Vec<f64> = (0..len).map(|_| lcg(&mut r)).collect();
+                let v: Vec<f64> = (0..len).map(|_| lcg(&mut r)).collect();
+                let rx: Vec<f64> = (0..n).map(|_| lcg(&mut r)).collect();
+                let mut outs: Vec<Vec<Vec<u64>>> = Vec::new();
+                for k in [&mut fast, &mut slow] {
+                    k.set_equilibrate(equilibrate);
+                    assert!(k.update(&s, &z));
+                    let count = k.factor();
+                    let (mut dx, mut dz) = (vec![0.0; n], vec![0.0; len]);
+                    k.solve_reduced(&rx, &u, &mut dx, &mut dz);
+                    let adx = k.adx.clone();
+                    let mut hu = vec![0.0; len];
+                    Reduced::h(k, &u, &mut hu);
+                    let mut atz = vec![0.0; n];
+                    Kernel::at_mul(k, &u, &mut atz);
+                    let (mut s_t, mut z_t) = (vec![0.0; len], vec![0.0; len]);
+                    let step = k.scaled_max_step(&u, &v, &mut s_t, &mut z_t);
+                    let mut lsq = vec![0.0; len];
+                    k.lambda_sq(&mut lsq);
+                    let mut wl = vec![0.0; len];
+                    k.w_t_lambda_div(&v, &mut wl);
+                    let mut acc = v.clone();
+                    k.jordan_add(&u, &s_t, &mut acc);
+                    outs.push(vec![
+                        vec![count as u64, step.to_bits()],
+                        bits(&k.w),
+                        bits(&k.lambda),
+                        bits(&k.eta),
+                        bits(&k.mg),
+                        bits(&k.y),
+                        bits(&k.sch),
+                        bits(&dx),
+                        bits(&dz),
+                        bits(&adx),
+                        bits(&hu),
+                        bits(&atz),
+                        bits(&s_t),
+                        bits(&z_t),
+                        bits(&lsq),
+                        bits(&wl),
+                        bits(&acc),
+                    ]);
+                }
+                assert!(
+                    outs[0][7].iter().any(|&b| b != 0),
+                    "a solve that did something"
+                );
+                for (i, (a, b)) in outs[0].iter().zip(&outs[1]).enumerate() {
+                    assert_eq!(a, b, "{kind:?} {d}×{kk} seed {seed}: output {i} differs");
+                }
+            }
+        }
+    }
+}
