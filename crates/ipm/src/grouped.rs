@@ -16,7 +16,10 @@
 //! `crates/ipm/tests/grouped.rs`), not to the bit.
 //!
 //! A group may hold several blocks on the same run of variables (the soft-linear model's two
-//! SOC blocks on a contact's four variables): `M_g` is then their sum.
+//! SOC blocks on a contact's four variables): `M_g` is then their sum. When every group is a
+//! single block of one grasp shape (`Grouped::uniform`), the hot loops run over fixed-size
+//! chunks instead (`with_uniform!`): the same operations in the same order, so the same bits
+//! (unit tests below).
 
 use crate::cones::{
     nonneg_scaling, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling, soc_w,
