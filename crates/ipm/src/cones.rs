@@ -477,6 +477,29 @@ pub(crate) fn nonneg_scaling(
     Ok(())
 }
 
+/// The scaled directions `W⁻ᵀΔs = Δs ./ w`, `WΔz = Δz .* w` of orthant rows (into `s_t`,
+/// `z_t`) and their largest step `min(−λ_i / (·)_i)` over the negative entries (∞ if none).
+#[inline]
+pub(crate) fn nonneg_step(
+    (w, lambda): (&[f64], &[f64]),
+    (ds, dz): (&[f64], &[f64]),
+    s_t: &mut [f64],
+    z_t: &mut [f64],
+) -> f64 {
+    let mut a = f64::INFINITY;
+    for i in 0..w.len() {
+        s_t[i] = ds[i] / w[i];
+        z_t[i] = dz[i] * w[i];
+        if s_t[i] < 0.0 {
+            a = a.min(-lambda[i] / s_t[i]);
+        }
+        if z_t[i] < 0.0 {
+            a = a.min(-lambda[i] / z_t[i]);
+        }
+    }
+    a
+}
+
 /// The NT scaling of one SOC block at `(s, z)` (CVXOPT's): the scaling point `w̄` into `w`,
 /// `λ = W z` into `lambda`; returns `η`. Not interior unless both are strictly inside.
 #[inline]

@@ -22,8 +22,8 @@
 //! (unit tests below).
 
 use crate::cones::{
-    nonneg_scaling, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling, soc_w,
-    soc_w2,
+    nonneg_scaling, nonneg_step, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling,
+    soc_w, soc_w2,
 };
 use crate::data::dot;
 use crate::dense;
@@ -79,34 +79,21 @@ macro_rules! soc_order {
 /// `Some($body)` with `$D`, `$K`, `$SOC` bound to the shape of a uniform kernel
 /// ([`Grouped::uniform`]) as constants, `None` when the groups differ or have another shape.
 macro_rules! with_uniform {
+    (@shape $d:literal, $k:literal, $soc:literal, |$D:ident, $K:ident, $SOC:ident| $body:expr) => {{
+        #[allow(dead_code)]
+        const $D: usize = $d;
+        #[allow(dead_code)]
+        const $K: usize = $k;
+        #[allow(dead_code)]
+        const $SOC: bool = $soc;
+        Some($body)
+    }};
     ($u:expr, |$D:ident, $K:ident, $SOC:ident| $body:expr) => {
         match $u {
-            Some((ConeKind::Soc, 3, 3)) => {
-                #[allow(dead_code)]
-                const $D: usize = 3;
-                #[allow(dead_code)]
-                const $K: usize = 3;
-                #[allow(dead_code)]
-                const $SOC: bool = true;
-                Some($body)
-            }
-            Some((ConeKind::Soc, 4, 4)) => {
-                #[allow(dead_code)]
-                const $D: usize = 4;
-                #[allow(dead_code)]
-                const $K: usize = 4;
-                #[allow(dead_code)]
-                const $SOC: bool = true;
-                Some($body)
-            }
+            Some((ConeKind::Soc, 3, 3)) => with_uniform!(@shape 3, 3, true, |$D, $K, $SOC| $body),
+            Some((ConeKind::Soc, 4, 4)) => with_uniform!(@shape 4, 4, true, |$D, $K, $SOC| $body),
             Some((ConeKind::NonNeg, 5, 3)) => {
-                #[allow(dead_code)]
-                const $D: usize = 5;
-                #[allow(dead_code)]
-                const $K: usize = 3;
-                #[allow(dead_code)]
-                const $SOC: bool = false;
-                Some($body)
+                with_uniform!(@shape 5, 3, false, |$D, $K, $SOC| $body)
             }
             _ => None,
         }
@@ -599,24 +586,17 @@ impl Grouped {
         z_t: &mut [f64],
     ) -> f64 {
         let m_eq = self.m_eq;
+        if !SOC {
+            // every cone row is an orthant row: one pass, the same minima in the same order
+            let r = m_eq..self.len;
+            let scaling = (&self.w[r.clone()], &self.lambda[r.clone()]);
+            let (s_r, z_r) = (&mut s_t[r.clone()], &mut z_t[r.clone()]);
+            return nonneg_step(scaling, (&ds[r.clone()], &dz[r]), s_r, z_r);
+        }
         let mut a = f64::INFINITY;
         for g in 0..self.groups.len() {
-            let row = m_eq + g * D;
-            if SOC {
-                let v = (&self.w[..], &self.lambda[..], ds, dz);
-                a = a.min(soc_step((row, D, self.eta[g]), v, s_t, z_t));
-            } else {
-                for i in row..row + D {
-                    s_t[i] = ds[i] / self.w[i];
-                    z_t[i] = dz[i] * self.w[i];
-                    if s_t[i] < 0.0 {
-                        a = a.min(-self.lambda[i] / s_t[i]);
-                    }
-                    if z_t[i] < 0.0 {
-                        a = a.min(-self.lambda[i] / z_t[i]);
-                    }
-                }
-            }
+            let v = (&self.w[..], &self.lambda[..], ds, dz);
+            a = a.min(soc_step((m_eq + g * D, D, self.eta[g]), v, s_t, z_t));
         }
         a
     }
@@ -1116,16 +1096,9 @@ impl Kernel for Grouped {
             let r = g.row..g.row + g.d;
             match g.kind {
                 ConeKind::NonNeg => {
-                    for i in r {
-                        s_t[i] = ds[i] / self.w[i];
-                        z_t[i] = dz[i] * self.w[i];
-                        if s_t[i] < 0.0 {
-                            a = a.min(-self.lambda[i] / s_t[i]);
-                        }
-                        if z_t[i] < 0.0 {
-                            a = a.min(-self.lambda[i] / z_t[i]);
-                        }
-                    }
+                    let scaling = (&self.w[r.clone()], &self.lambda[r.clone()]);
+                    let (s_r, z_r) = (&mut s_t[r.clone()], &mut z_t[r.clone()]);
+                    a = a.min(nonneg_step(scaling, (&ds[r.clone()], &dz[r]), s_r, z_r));
                 }
                 _ => {
                     let (row, eta) = (g.row, self.eta[gi]);

@@ -13,7 +13,7 @@
 
 mod lean;
 
-use crate::cones::nonneg_scaling;
+use crate::cones::{nonneg_scaling, nonneg_step};
 use crate::data::{DENSE_A_MAX, dense_mul, dense_mul_t};
 use crate::dense;
 use crate::kernel::Kernel;
@@ -292,18 +292,9 @@ impl Kernel for DenseLp {
         }
     }
     fn scaled_max_step(&mut self, ds: &[f64], dz: &[f64], s_t: &mut [f64], z_t: &mut [f64]) -> f64 {
-        let (mut a_s, mut a_z) = (f64::INFINITY, f64::INFINITY);
-        for i in 0..self.len {
-            s_t[i] = ds[i] / self.w[i];
-            z_t[i] = dz[i] * self.w[i];
-            if s_t[i] < 0.0 {
-                a_s = a_s.min(-self.lambda[i] / s_t[i]);
-            }
-            if z_t[i] < 0.0 {
-                a_z = a_z.min(-self.lambda[i] / z_t[i]);
-            }
-        }
-        a_s.min(a_z)
+        let len = self.len;
+        let scaling = (&self.w[..len], &self.lambda[..len]);
+        nonneg_step(scaling, (&ds[..len], &dz[..len]), s_t, z_t)
     }
     fn jordan_add(&mut self, u: &[f64], v: &[f64], acc: &mut [f64]) {
         for i in 0..self.len {
