@@ -450,6 +450,33 @@ impl Grouped {
 }
 
 impl Grouped {
+    /// The equality rows of a reduced solve, `x̃ = M̃^{-1} x̃` given in `dx`:
+    /// `S̃ Δỹ = Ẽ ũ − D r_eq`, `Δx̃ = ũ − Ỹ Δỹ`, `Δx = R Δx̃` (into `dx`), `Δz_eq = D Δỹ` and
+    /// `(A Δx)_eq = E Δx`. Without equilibration `R = I` and the products by it are skipped.
+    fn solve_equalities(&mut self, rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
+        let (n, m_eq) = (self.n, self.m_eq);
+        let x = &mut dx[..n];
+        for i in 0..m_eq {
+            self.veq[i] = dot(&self.es[i * n..(i + 1) * n], x) - rz[i] * self.ss[i];
+        }
+        dense::ldlt_solve(&self.sch, m_eq, &mut self.veq);
+        for i in 0..m_eq {
+            let yi = self.veq[i];
+            for (xv, y) in x.iter_mut().zip(&self.y[i * n..(i + 1) * n]) {
+                *xv -= y * yi;
+            }
+            dz[i] = yi * self.ss[i];
+        }
+        if self.equilibrate {
+            for (xv, s) in x.iter_mut().zip(&self.js) {
+                *xv *= s;
+            }
+        }
+        for i in 0..m_eq {
+            self.adx[i] = dot(&self.e[i * n..(i + 1) * n], x);
+        }
+    }
+
     /// [`Reduced::solve_reduced`] for a uniform kernel ([`Grouped::uniform`]) of `K`
     /// variables and `D` rows per group, SOC or orthant: the same operations in the same
     /// order (so the same bits) over fixed-size chunks, without the per-group dispatch.
@@ -495,28 +522,9 @@ impl Grouped {
             }
             dense::ldlt_solve(&self.mg[g * K * K..(g + 1) * K * K], K, x);
         }
-        // S̃ Δỹ = Ẽ ũ − D r_eq;  Δx̃ = ũ − Ỹ Δỹ;  Δx = R Δx̃;  Δz_eq = D Δỹ.
-        let x = &mut dx[..n];
-        for i in 0..m_eq {
-            self.veq[i] = dot(&self.es[i * n..(i + 1) * n], x) - rz[i] * self.ss[i];
-        }
-        dense::ldlt_solve(&self.sch, m_eq, &mut self.veq);
-        for i in 0..m_eq {
-            let yi = self.veq[i];
-            for (xv, y) in x.iter_mut().zip(&self.y[i * n..(i + 1) * n]) {
-                *xv -= y * yi;
-            }
-            dz[i] = yi * self.ss[i];
-        }
-        if self.equilibrate {
-            for (xv, s) in x.iter_mut().zip(&self.js) {
-                *xv *= s;
-            }
-        }
-        // A Δx, and Δz_g = H_g^{-1}(A_g Δx_g) − t_g on the cone rows.
-        for i in 0..m_eq {
-            self.adx[i] = dot(&self.e[i * n..(i + 1) * n], x);
-        }
+        self.solve_equalities(rz, dx, dz);
+        let x = &dx[..n];
+        // Δz_g = H_g^{-1}(A_g Δx_g) − t_g on the cone rows.
         for g in 0..ng {
             let row = m_eq + g * D;
             let adx: &mut [f64; D] = fixed_mut(&mut self.adx, row);
@@ -668,7 +676,7 @@ impl Reduced for Grouped {
         {
             return;
         }
-        let (n, m_eq) = (self.n, self.m_eq);
+        let n = self.n;
         let groups = std::mem::take(&mut self.groups);
         let mut t = std::mem::take(&mut self.t);
         // t = H^{-1} r_z on the cone rows; x̃ = R (r_x + Aᵀ t); ũ = M̃^{-1} x̃ group by group.
@@ -691,26 +699,9 @@ impl Reduced for Grouped {
             let m = &self.mg[g.m_off..];
             with_shape!(g.k, g.k, |K, _K| dense::ldlt_solve(m, K, x));
         }
-        // S̃ Δỹ = Ẽ ũ − D r_eq;  Δx̃ = ũ − Ỹ Δỹ;  Δx = R Δx̃;  Δz_eq = D Δỹ.
-        let x = &mut dx[..n];
-        for i in 0..m_eq {
-            self.veq[i] = dot(&self.es[i * n..(i + 1) * n], x) - rz[i] * self.ss[i];
-        }
-        dense::ldlt_solve(&self.sch, m_eq, &mut self.veq);
-        for i in 0..m_eq {
-            let yi = self.veq[i];
-            for (xv, y) in x.iter_mut().zip(&self.y[i * n..(i + 1) * n]) {
-                *xv -= y * yi;
-            }
-            dz[i] = yi * self.ss[i];
-        }
-        for (xv, s) in x.iter_mut().zip(&self.js) {
-            *xv *= s;
-        }
-        // A Δx, and Δz_g = H_g^{-1}(A_g Δx_g) − t_g on the cone rows.
-        for i in 0..m_eq {
-            self.adx[i] = dot(&self.e[i * n..(i + 1) * n], x);
-        }
+        self.solve_equalities(rz, dx, dz);
+        let x = &dx[..n];
+        // Δz_g = H_g^{-1}(A_g Δx_g) − t_g on the cone rows.
         for (gi, g) in groups.iter().enumerate() {
             let (a, xg) = (&self.a[g.a_off..], &x[g.var..]);
             let adx = &mut self.adx[g.row..g.row + g.d];
