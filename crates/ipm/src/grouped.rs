@@ -538,9 +538,7 @@ impl Grouped {
             }
         }
     }
-}
 
-impl Grouped {
     /// `out = H u` on the cone rows of a uniform kernel (the refinement's residual).
     fn h_uniform<const D: usize, const SOC: bool>(&self, u: &[f64], out: &mut [f64]) {
         let m_eq = self.m_eq;
