@@ -346,3 +346,45 @@ pub(crate) fn norm_inf(a: &[f64]) -> f64 {
     }
     acc.iter().fold(tail, |m, &v| bigger(m, v))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::norm_inf;
+
+    /// `norm_inf` is the sequential `f64::max` fold it replaced, to the bit, at every length
+    /// (the four running maxima and the remainder), with NaN entries ignored as that fold
+    /// ignores them, infinities kept, and signed zeros.
+    #[test]
+    fn norm_inf_is_the_sequential_max_fold() {
+        let fold = |a: &[f64]| a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut seed = 7u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        };
+        let specials = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -0.0,
+            0.0,
+            1e-300,
+        ];
+        for len in 0..40usize {
+            for trial in 0..20usize {
+                let scale = 10f64.powi(trial as i32 % 7 - 3);
+                let mut a: Vec<f64> = (0..len).map(|_| next() * scale).collect();
+                if trial % 3 == 1 && len > 0 {
+                    let at = (trial * 7 + len) % len;
+                    a[at] = specials[trial % specials.len()];
+                }
+                if trial % 5 == 4 {
+                    a.iter_mut().for_each(|v| *v = f64::NAN);
+                }
+                assert_eq!(norm_inf(&a).to_bits(), fold(&a).to_bits(), "{a:?}");
+            }
+        }
+    }
+}
