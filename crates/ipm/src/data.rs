@@ -347,9 +347,18 @@ pub(crate) fn norm_inf(a: &[f64]) -> f64 {
     acc.iter().fold(tail, |m, &v| bigger(m, v))
 }
 
+/// The unit tests' pseudo-random numbers in [−1, 1): a 64-bit LCG stepped in `seed`.
+#[cfg(test)]
+pub(crate) fn test_random(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    (*seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
 #[cfg(test)]
 mod tests {
-    use super::norm_inf;
+    use super::{norm_inf, test_random};
 
     /// `norm_inf` is the sequential `f64::max` fold it replaced, to the bit, at every length
     /// (the four running maxima and the remainder), with NaN entries ignored as that fold
@@ -358,12 +367,7 @@ mod tests {
     fn norm_inf_is_the_sequential_max_fold() {
         let fold = |a: &[f64]| a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut seed = 7u64;
-        let mut next = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        };
+        let mut next = move || test_random(&mut seed);
         let specials = [
             f64::NAN,
             f64::INFINITY,

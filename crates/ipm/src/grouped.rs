@@ -1186,13 +1186,7 @@ fn soc_step(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
+    use crate::data::test_random as lcg;
 
     /// Six dense equality rows and `groups` cone blocks of one shape, each on its own
     /// `k` variables with a random `A_g`.
