@@ -327,6 +327,85 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
+/// `out[i] = rowsᵢ · x` for the rows of a dense row-major `out.len() × n` matrix, each the
+/// value of [`dot`] to the bit (its four partial sums, its remainder, its final sum), three
+/// rows per pass over `x`: a pass loads `x` once for three rows, and three rows' partial
+/// sums still fit the registers (six rows in one pass spilled them, docs/performance.md).
+pub(crate) fn rows_dot(rows: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
+    let x = &x[..n];
+    let tail_from = n - n % 4;
+    let mut start = 0;
+    while start < out.len() {
+        let k = (out.len() - start).min(3);
+        let row = |i: usize| &rows[(start + i) * n..(start + i + 1) * n];
+        let r: [&[f64]; 3] = std::array::from_fn(|i| row(i.min(k - 1)));
+        // named partial sums: in an array the compiler rotated them through registers
+        let (mut a0, mut a1, mut a2, mut a3) = (0.0, 0.0, 0.0, 0.0);
+        let (mut b0, mut b1, mut b2, mut b3) = (0.0, 0.0, 0.0, 0.0);
+        let (mut c0, mut c1, mut c2, mut c3) = (0.0, 0.0, 0.0, 0.0);
+        let chunks = x[..tail_from]
+            .chunks_exact(4)
+            .zip(r[0].chunks_exact(4))
+            .zip(r[1].chunks_exact(4).zip(r[2].chunks_exact(4)));
+        for ((xc, p), (q, t)) in chunks {
+            a0 += p[0] * xc[0];
+            a1 += p[1] * xc[1];
+            a2 += p[2] * xc[2];
+            a3 += p[3] * xc[3];
+            b0 += q[0] * xc[0];
+            b1 += q[1] * xc[1];
+            b2 += q[2] * xc[2];
+            b3 += q[3] * xc[3];
+            c0 += t[0] * xc[0];
+            c1 += t[1] * xc[1];
+            c2 += t[2] * xc[2];
+            c3 += t[3] * xc[3];
+        }
+        let acc = [[a0, a1, a2, a3], [b0, b1, b2, b3], [c0, c1, c2, c3]];
+        for i in 0..k {
+            let tail: f64 = r[i][tail_from..]
+                .iter()
+                .zip(&x[tail_from..])
+                .map(|(a, b)| a * b)
+                .sum();
+            let a = &acc[i];
+            out[start + i] = (a[0] + a[2]) + (a[1] + a[3]) + tail;
+        }
+        start += k;
+    }
+}
+
+/// `x += rowsᵀ v` for a dense row-major `v.len() × n` matrix: `x_j ← x_j + rows_ij v_i` for
+/// `i = 0, 1, …` in turn (the bits of one axpy per row, row after row), three rows per pass
+/// over `x`.
+pub(crate) fn add_rows_t(rows: &[f64], n: usize, v: &[f64], x: &mut [f64]) {
+    let x = &mut x[..n];
+    let mut start = 0;
+    while start < v.len() {
+        let row = |i: usize| &rows[(start + i) * n..(start + i + 1) * n];
+        match v.len() - start {
+            1 => {
+                for (xj, r0) in x.iter_mut().zip(row(0)) {
+                    *xj += r0 * v[start];
+                }
+            }
+            2 => {
+                let (v0, v1) = (v[start], v[start + 1]);
+                for ((xj, r0), r1) in x.iter_mut().zip(row(0)).zip(row(1)) {
+                    *xj = (*xj + r0 * v0) + r1 * v1;
+                }
+            }
+            _ => {
+                let (v0, v1, v2) = (v[start], v[start + 1], v[start + 2]);
+                for (((xj, r0), r1), r2) in x.iter_mut().zip(row(0)).zip(row(1)).zip(row(2)) {
+                    *xj = ((*xj + r0 * v0) + r1 * v1) + r2 * v2;
+                }
+            }
+        }
+        start += 3;
+    }
+}
+
 /// `max |a_i|` (0 for an empty slice; NaN entries ignored, as `f64::max` does). In four
 /// interleaved running maxima, each a comparison: the maximum does not depend on the order,
 /// so the value is that of one sequential fold, and the compiler can vectorise it.
@@ -358,7 +437,39 @@ pub(crate) fn test_random(seed: &mut u64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::{norm_inf, test_random};
+    use super::{add_rows_t, dot, norm_inf, rows_dot, test_random};
+
+    /// The fused row loops give the bits of the loops they replaced: `rows_dot` one [`dot`]
+    /// per row, `add_rows_t` one axpy per row, row after row — for every row count (full and
+    /// partial passes of three) and every length (the four-wide chunks and the remainder).
+    #[test]
+    fn fused_row_loops_give_the_per_row_bits() {
+        let mut seed = 11u64;
+        let mut next = move || test_random(&mut seed);
+        for rows_n in 0..8usize {
+            for n in 0..23usize {
+                let rows: Vec<f64> = (0..rows_n * n).map(|_| next() * 1e3).collect();
+                let x: Vec<f64> = (0..n).map(|_| next()).collect();
+                let v: Vec<f64> = (0..rows_n).map(|_| next() * 1e-2).collect();
+                let mut out = vec![f64::NAN; rows_n];
+                rows_dot(&rows, n, &x, &mut out);
+                for (i, o) in out.iter().enumerate() {
+                    let want = dot(&rows[i * n..(i + 1) * n], &x);
+                    assert_eq!(o.to_bits(), want.to_bits(), "rows {rows_n}, n {n}, row {i}");
+                }
+                let mut fused = x.clone();
+                add_rows_t(&rows, n, &v, &mut fused);
+                let mut want = x.clone();
+                for (i, vi) in v.iter().enumerate() {
+                    for (w, r) in want.iter_mut().zip(&rows[i * n..(i + 1) * n]) {
+                        *w += r * vi;
+                    }
+                }
+                let bits = |a: &[f64]| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&fused), bits(&want), "rows {rows_n}, n {n}");
+            }
+        }
+    }
 
     /// `norm_inf` is the sequential `f64::max` fold it replaced, to the bit, at every length
     /// (the four running maxima and the remainder), with NaN entries ignored as that fold

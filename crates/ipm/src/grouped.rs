@@ -25,7 +25,7 @@ use crate::cones::{
     nonneg_scaling, nonneg_step, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling,
     soc_w, soc_w2,
 };
-use crate::data::dot;
+use crate::data::{add_rows_t, rows_dot};
 use crate::dense;
 use crate::kernel::Kernel;
 use crate::kkt::{DELTA, EPS, RUIZ_TOL, Reduced, Refined, Refinement, SEPARABLE_RUIZ_PASSES};
@@ -456,25 +456,24 @@ impl Grouped {
     fn solve_equalities(&mut self, rz: &[f64], dx: &mut [f64], dz: &mut [f64]) {
         let (n, m_eq) = (self.n, self.m_eq);
         let x = &mut dx[..n];
-        for i in 0..m_eq {
-            self.veq[i] = dot(&self.es[i * n..(i + 1) * n], x) - rz[i] * self.ss[i];
+        let veq = &mut self.veq[..m_eq];
+        rows_dot(&self.es, n, x, veq);
+        for ((v, r), s) in veq.iter_mut().zip(rz).zip(&self.ss) {
+            *v -= r * s;
         }
-        dense::ldlt_solve(&self.sch, m_eq, &mut self.veq);
-        for i in 0..m_eq {
-            let yi = self.veq[i];
-            for (xv, y) in x.iter_mut().zip(&self.y[i * n..(i + 1) * n]) {
-                *xv -= y * yi;
-            }
-            dz[i] = yi * self.ss[i];
+        dense::ldlt_solve(&self.sch, m_eq, veq);
+        // x −= Ỹ Δỹ, row after row (as x + Ỹᵢ(−Δỹᵢ): the same bits)
+        for ((d, v), s) in dz.iter_mut().zip(veq.iter_mut()).zip(&self.ss) {
+            *d = *v * s;
+            *v = -*v;
         }
+        add_rows_t(&self.y, n, veq, x);
         if self.equilibrate {
             for (xv, s) in x.iter_mut().zip(&self.js) {
                 *xv *= s;
             }
         }
-        for i in 0..m_eq {
-            self.adx[i] = dot(&self.e[i * n..(i + 1) * n], x);
-        }
+        rows_dot(&self.e, n, x, &mut self.adx[..m_eq]);
     }
 
     /// [`Reduced::solve_reduced`] for a uniform kernel ([`Grouped::uniform`]) of `K`
@@ -763,9 +762,7 @@ impl Kernel for Grouped {
     }
     fn a_mul(&self, x: &[f64], out: &mut [f64]) {
         let (n, m_eq) = (self.n, self.m_eq);
-        for i in 0..m_eq {
-            out[i] = dot(&self.e[i * n..(i + 1) * n], &x[..n]);
-        }
+        rows_dot(&self.e, n, x, &mut out[..m_eq]);
         for g in &self.groups {
             let (a, xg) = (&self.a[g.a_off..], &x[g.var..]);
             let o = &mut out[g.row..g.row + g.d];
@@ -796,12 +793,7 @@ impl Kernel for Grouped {
                 with_shape!(g.d, g.k, |D, K| at_group(a, D, K, zg, o, false));
             }
         }
-        for i in 0..m_eq {
-            let zi = z[i];
-            for (o, e) in out[..n].iter_mut().zip(&self.e[i * n..(i + 1) * n]) {
-                *o += e * zi;
-            }
-        }
+        add_rows_t(&self.e, n, &z[..m_eq], out);
     }
     fn clear_eq(&self, v: &mut [f64]) {
         v[..self.m_eq].fill(0.0);
@@ -988,10 +980,11 @@ impl Kernel for Grouped {
             }
         }
         for j in 0..m_eq {
-            for i in j..m_eq {
-                let v = dot(&self.es[i * n..(i + 1) * n], &self.y[j * n..(j + 1) * n]);
-                self.sch[i + j * m_eq] = v;
-                self.sch[j + i * m_eq] = v;
+            // column j from row j down: Ẽᵢ · Ỹⱼ for i ≥ j
+            let col = &mut self.sch[j + j * m_eq..(j + 1) * m_eq];
+            rows_dot(&self.es[j * n..], n, &self.y[j * n..(j + 1) * n], col);
+            for i in j + 1..m_eq {
+                self.sch[j + i * m_eq] = self.sch[i + j * m_eq];
             }
             self.sch[j + j * m_eq] += reg;
         }
