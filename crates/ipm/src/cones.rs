@@ -22,6 +22,7 @@
 
 use crate::ConeKind;
 use crate::dense::{self, SMALL};
+use crate::lanes::Lane;
 use faer::linalg::matmul::matmul;
 use faer::prelude::*;
 use faer::{Accum, Side};
@@ -574,21 +575,52 @@ pub(crate) fn soc_w2(
 
 #[inline]
 fn soc_w_fixed<const D: usize>(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {
-    let (w, u, out) = (&w[..D], &u[..D], &mut out[..D]);
-    let mut w1u1 = 0.0;
+    let (w, u) = (fixed::<D>(w), fixed::<D>(u));
+    let o: &mut [f64; D] = (&mut out[..D]).try_into().expect("chunk of D");
+    *o = soc_w_lanes(w, eta, u, inverse);
+}
+
+fn fixed<const D: usize>(v: &[f64]) -> &[f64; D] {
+    v[..D].try_into().expect("chunk of D")
+}
+
+/// `W u` (`inverse`: `W^{-1} u`) on an SOC block of order `D` with scaling point `w̄` and
+/// `η`, in [`Lane`]s: one contact or two side by side, the same bits per contact.
+#[inline(always)]
+pub(crate) fn soc_w_lanes<L: Lane, const D: usize>(
+    w: &[L; D],
+    eta: L,
+    u: &[L; D],
+    inverse: bool,
+) -> [L; D] {
+    let mut w1u1 = L::splat(0.0);
     for i in 1..D {
-        w1u1 += w[i] * u[i];
+        w1u1 = w1u1 + w[i] * u[i];
     }
     let (sign, f) = if inverse {
-        (-1.0, 1.0 / eta)
+        (L::splat(-1.0), L::splat(1.0) / eta)
     } else {
-        (1.0, eta)
+        (L::splat(1.0), eta)
     };
+    let mut out = [L::splat(0.0); D];
     out[0] = f * (w[0] * u[0] + sign * w1u1);
-    let c = sign * u[0] + w1u1 / (1.0 + w[0]);
+    let c = sign * u[0] + w1u1 / (L::splat(1.0) + w[0]);
     for i in 1..D {
         out[i] = f * (u[i] + c * w[i]);
     }
+    out
+}
+
+/// `W² u` (`inverse`: `W^{-2} u`) in [`Lane`]s, as [`soc_w2`] applies it: `W` twice.
+#[inline(always)]
+pub(crate) fn soc_w2_lanes<L: Lane, const D: usize>(
+    w: &[L; D],
+    eta: L,
+    u: &[L; D],
+    inverse: bool,
+) -> [L; D] {
+    let t = soc_w_lanes(w, eta, u, inverse);
+    soc_w_lanes(w, eta, &t, inverse)
 }
 
 fn soc_w_any(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {

@@ -3,6 +3,8 @@
 //! (about a microsecond, `notes/faer-small-matrix-costs.md`) exceeds the arithmetic. All
 //! matrices are column-major slices; nothing here allocates. Larger matrices go to faer.
 
+use crate::lanes::Lane;
+
 /// Order up to which the hand-written kernels are used instead of faer.
 pub(crate) const SMALL: usize = 12;
 
@@ -241,22 +243,30 @@ pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
 /// [`ldlt_solve`] for a fixed order `N`.
 #[inline]
 fn ldlt_solve_fixed<const N: usize>(f: &[f64], x: &mut [f64]) {
-    let (f, x) = (&f[..N * N], &mut x[..N]);
+    let x: &mut [f64; N] = (&mut x[..N]).try_into().expect("N entries");
+    ldlt_solve_lanes(f, x);
+}
+
+/// [`ldlt_solve`] of order `N` in [`Lane`]s (`f` column-major `N × N`): one factor or two
+/// side by side, the same bits per factor.
+#[inline(always)]
+pub(crate) fn ldlt_solve_lanes<L: Lane, const N: usize>(f: &[L], x: &mut [L; N]) {
+    let f = &f[..N * N];
     for j in 0..N {
         let xj = x[j];
         for i in j + 1..N {
-            x[i] -= f[i + j * N] * xj;
+            x[i] = x[i] - f[i + j * N] * xj;
         }
     }
     for j in 0..N {
-        x[j] /= f[j + j * N];
+        x[j] = x[j] / f[j + j * N];
     }
     for j in (0..N).rev() {
-        let mut s = 0.0;
+        let mut s = L::splat(0.0);
         for i in j + 1..N {
-            s += x[i] * f[i + j * N];
+            s = s + x[i] * f[i + j * N];
         }
-        x[j] -= s;
+        x[j] = x[j] - s;
     }
 }
 

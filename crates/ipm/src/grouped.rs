@@ -23,12 +23,13 @@
 
 use crate::cones::{
     nonneg_scaling, nonneg_step, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling,
-    soc_w, soc_w2,
+    soc_w, soc_w2, soc_w2_lanes,
 };
 use crate::data::{add_rows_t, rows_dot};
 use crate::dense;
 use crate::kernel::Kernel;
 use crate::kkt::{DELTA, EPS, RUIZ_TOL, Reduced, Refined, Refinement, SEPARABLE_RUIZ_PASSES};
+use crate::lanes::{F2, Lane, load_cols};
 use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings};
 
 /// Runs `$body` with `$D`, `$K` bound to a group's order and variable count, as literal
@@ -113,22 +114,23 @@ fn group_vars(blk: &crate::Block) -> Option<(usize, usize)> {
 }
 
 /// `out = A_gᵀ t` (`A_g` column-major `d × k`, `t` the group's rows); `out += A_gᵀ t` when
-/// `add` (the second block on a run of variables).
+/// `add` (the second block on a run of variables). In [`Lane`]s: one group or two.
 #[inline(always)]
-fn at_group(a: &[f64], d: usize, k: usize, t: &[f64], out: &mut [f64], add: bool) {
+fn at_group<L: Lane>(a: &[L], d: usize, k: usize, t: &[L], out: &mut [L], add: bool) {
     let (a, t) = (&a[..d * k], &t[..d]);
     for c in 0..k {
-        let v: f64 = (0..d).map(|r| a[r + c * d] * t[r]).sum();
+        // `Σ_r` from the first product: the bits of `.sum()`, whose `−0 + p` is `p`
+        let v = (1..d).fold(a[c * d] * t[0], |s, r| s + a[r + c * d] * t[r]);
         out[c] = if add { out[c] + v } else { v };
     }
 }
 
-/// `out = A_g x` (`x` the group's variables).
+/// `out = A_g x` (`x` the group's variables), in [`Lane`]s.
 #[inline(always)]
-fn a_group(a: &[f64], d: usize, k: usize, x: &[f64], out: &mut [f64]) {
+fn a_group<L: Lane>(a: &[L], d: usize, k: usize, x: &[L], out: &mut [L]) {
     let (a, x, out) = (&a[..d * k], &x[..k], &mut out[..d]);
     for r in 0..d {
-        out[r] = (0..k).map(|c| a[r + c * d] * x[c]).sum();
+        out[r] = (1..k).fold(a[r] * x[0], |s, c| s + a[r + c * d] * x[c]);
     }
 }
 
@@ -478,7 +480,8 @@ impl Grouped {
 
     /// [`Reduced::solve_reduced`] for a uniform kernel ([`Grouped::uniform`]) of `K`
     /// variables and `D` rows per group, SOC or orthant: the same operations in the same
-    /// order (so the same bits) over fixed-size chunks, without the per-group dispatch.
+    /// order (so the same bits) over fixed-size chunks, without the per-group dispatch, two
+    /// groups at a time in [`F2`] lanes (an odd last group alone).
     fn solve_uniform<const D: usize, const K: usize, const SOC: bool>(
         &mut self,
         rx: &[f64],
@@ -486,55 +489,73 @@ impl Grouped {
         dx: &mut [f64],
         dz: &mut [f64],
     ) {
-        let (n, m_eq) = (self.n, self.m_eq);
-        let ng = self.groups.len();
-        let h_inv = |w: &[f64; D], eta: f64, u: &[f64; D], out: &mut [f64; D]| {
-            if SOC {
-                let mut tmp = [0.0; SOC_MAX];
-                soc_w2(w, eta, u, out, &mut tmp, true);
-            } else {
-                for r in 0..D {
-                    out[r] = u[r] / (w[r] * w[r]);
-                }
+        let (m_eq, n, ng) = (self.m_eq, self.n, self.groups.len());
+        let (rows, even) = (m_eq..m_eq + ng * D, ng - ng % 2);
+        let equilibrate = self.equilibrate;
+        // taken out for the loops, which read the other buffers (moved, not copied)
+        let (mut t_buf, mut adx_buf) = (std::mem::take(&mut self.t), std::mem::take(&mut self.adx));
+        {
+            let data = self.group_data::<D, K>();
+            let t = &mut t_buf[rows.clone()];
+            let (rz, rx, dx) = (&rz[rows.clone()], &rx[..n], &mut dx[..n]);
+            let pairs = data
+                .pairs()
+                .zip(t.chunks_exact_mut(2 * D))
+                .zip(rz.chunks_exact(2 * D).zip(rx.chunks_exact(2 * K)))
+                .zip(dx.chunks_exact_mut(2 * K));
+            for (((g, t), (rz, rx)), dx) in pairs {
+                solve_groups::<F2, D, K, SOC>(&g, rz, rx, t, dx, equilibrate);
             }
-        };
-        // t = H^{-1} r_z on the cone rows; x̃ = R (r_x + Aᵀ t); ũ = M̃^{-1} x̃ group by group.
-        for g in 0..ng {
-            let row = m_eq + g * D;
-            let w: &[f64; D] = fixed(&self.w, row);
-            let tg: &mut [f64; D] = fixed_mut(&mut self.t, row);
-            h_inv(w, self.eta[g], fixed(rz, row), tg);
-            let a = &self.a[g * D * K..(g + 1) * D * K];
-            let x: &mut [f64; K] = fixed_mut(dx, g * K);
-            at_group(a, D, K, tg, x, false);
-            let rxg: &[f64; K] = fixed(rx, g * K);
-            if self.equilibrate {
-                let js: &[f64; K] = fixed(&self.js, g * K);
-                for c in 0..K {
-                    x[c] = (rxg[c] + x[c]) * js[c];
-                }
-            } else {
-                // R = I: the same values without the products by 1
-                for c in 0..K {
-                    x[c] += rxg[c];
-                }
+            if even < ng {
+                let (r, v) = ((ng - 1) * D..ng * D, (ng - 1) * K..ng * K);
+                let g = data.group(ng - 1);
+                solve_groups::<f64, D, K, SOC>(
+                    &g,
+                    &rz[r.clone()],
+                    &rx[v.clone()],
+                    &mut t[r],
+                    &mut dx[v],
+                    equilibrate,
+                );
             }
-            dense::ldlt_solve(&self.mg[g * K * K..(g + 1) * K * K], K, x);
         }
+        self.adx = adx_buf;
         self.solve_equalities(rz, dx, dz);
-        let x = &dx[..n];
-        // Δz_g = H_g^{-1}(A_g Δx_g) − t_g on the cone rows.
-        for g in 0..ng {
-            let row = m_eq + g * D;
-            let adx: &mut [f64; D] = fixed_mut(&mut self.adx, row);
-            let a = &self.a[g * D * K..(g + 1) * D * K];
-            a_group(a, D, K, fixed::<K>(x, g * K), adx);
-            let dzg: &mut [f64; D] = fixed_mut(dz, row);
-            h_inv(fixed(&self.w, row), self.eta[g], adx, dzg);
-            let tg: &[f64; D] = fixed(&self.t, row);
-            for r in 0..D {
-                dzg[r] -= tg[r];
-            }
+        adx_buf = std::mem::take(&mut self.adx);
+        let data = self.group_data::<D, K>();
+        let (t, adx) = (&t_buf[rows.clone()], &mut adx_buf[rows.clone()]);
+        let (dx, dz) = (&dx[..n], &mut dz[rows]);
+        let pairs = data
+            .pairs()
+            .zip(t.chunks_exact(2 * D).zip(dx.chunks_exact(2 * K)))
+            .zip(adx.chunks_exact_mut(2 * D).zip(dz.chunks_exact_mut(2 * D)));
+        for ((g, (t, dx)), (adx, dz)) in pairs {
+            finish_groups::<F2, D, K, SOC>(&g, t, dx, adx, dz);
+        }
+        if even < ng {
+            let (r, v) = ((ng - 1) * D..ng * D, (ng - 1) * K..ng * K);
+            let g = data.group(ng - 1);
+            finish_groups::<f64, D, K, SOC>(
+                &g,
+                &t[r.clone()],
+                &dx[v],
+                &mut adx[r.clone()],
+                &mut dz[r],
+            );
+        }
+        (self.t, self.adx) = (t_buf, adx_buf);
+    }
+
+    /// The per-group data of a uniform kernel, for [`GroupData::pairs`] and
+    /// [`GroupData::group`].
+    fn group_data<const D: usize, const K: usize>(&self) -> GroupData<'_, D, K> {
+        let (m_eq, ng) = (self.m_eq, self.groups.len());
+        GroupData {
+            w: &self.w[m_eq..m_eq + ng * D],
+            eta: &self.eta[..ng],
+            a: &self.a[..ng * D * K],
+            mg: &self.mg[..ng * K * K],
+            js: &self.js[..ng * K],
         }
     }
 
@@ -649,6 +670,110 @@ impl Grouped {
         }
         count
     }
+}
+
+/// The per-group data of a uniform kernel of `D` rows and `K` variables per group, cut to
+/// the groups: one group's or two groups' chunks at a time, each of a length the compiler
+/// knows (no bounds checks inside the loops).
+struct GroupData<'a, const D: usize, const K: usize> {
+    w: &'a [f64],
+    eta: &'a [f64],
+    a: &'a [f64],
+    mg: &'a [f64],
+    js: &'a [f64],
+}
+
+impl<'a, const D: usize, const K: usize> GroupData<'a, D, K> {
+    /// Groups `2i, 2i + 1` for every `i` (the last group left out when their number is odd).
+    fn pairs(&self) -> impl Iterator<Item = GroupData<'a, D, K>> + use<'a, D, K> {
+        let (w, eta) = (self.w.chunks_exact(2 * D), self.eta.chunks_exact(2));
+        let (a, mg, js) = (
+            self.a.chunks_exact(2 * D * K),
+            self.mg.chunks_exact(2 * K * K),
+            self.js.chunks_exact(2 * K),
+        );
+        w.zip(eta)
+            .zip(a.zip(mg).zip(js))
+            .map(|((w, eta), ((a, mg), js))| GroupData { w, eta, a, mg, js })
+    }
+
+    /// Group `g` alone.
+    fn group(&self, g: usize) -> GroupData<'a, D, K> {
+        GroupData {
+            w: &self.w[g * D..(g + 1) * D],
+            eta: &self.eta[g..g + 1],
+            a: &self.a[g * D * K..(g + 1) * D * K],
+            mg: &self.mg[g * K * K..(g + 1) * K * K],
+            js: &self.js[g * K..(g + 1) * K],
+        }
+    }
+
+    /// `H_g^{-1} u` on these groups.
+    #[inline(always)]
+    fn h_inv<L: Lane, const SOC: bool>(&self, u: &[L; D]) -> [L; D] {
+        let w: [L; D] = L::load(self.w, 0, D);
+        if SOC {
+            let [eta] = L::load::<1>(self.eta, 0, 1);
+            soc_w2_lanes(&w, eta, u, true)
+        } else {
+            std::array::from_fn(|r| u[r] / (w[r] * w[r]))
+        }
+    }
+}
+
+/// The group part of a uniform reduced solve on one group's or two groups' chunks (`L`):
+/// `t = H^{-1} r_z`, `x̃ = R (r_x + Aᵀ t)`, `ũ = M̃^{-1} x̃` into `dx`.
+#[inline(always)]
+fn solve_groups<L: Lane, const D: usize, const K: usize, const SOC: bool>(
+    g: &GroupData<'_, D, K>,
+    rz: &[f64],
+    rx: &[f64],
+    t_out: &mut [f64],
+    dx: &mut [f64],
+    equilibrate: bool,
+) {
+    let t = g.h_inv::<L, SOC>(&L::load(rz, 0, D));
+    L::store(&t, t_out, 0, D);
+    let a = load_cols::<L, D, K>(g.a, 0, D * K);
+    let mut x = [L::splat(0.0); K];
+    at_group(a.as_flattened(), D, K, &t, &mut x, false);
+    let rxg: [L; K] = L::load(rx, 0, K);
+    if equilibrate {
+        let js: [L; K] = L::load(g.js, 0, K);
+        for c in 0..K {
+            x[c] = (rxg[c] + x[c]) * js[c];
+        }
+    } else {
+        // R = I: the same values without the products by 1
+        for c in 0..K {
+            x[c] = x[c] + rxg[c];
+        }
+    }
+    let m = load_cols::<L, K, K>(g.mg, 0, K * K);
+    dense::ldlt_solve_lanes(m.as_flattened(), &mut x);
+    L::store(&x, dx, 0, K);
+}
+
+/// The rest of a uniform reduced solve on one group's or two groups' chunks:
+/// `Δz_g = H_g^{-1}(A_g Δx_g) − t_g`, with `A_g Δx_g` into `adx`.
+#[inline(always)]
+fn finish_groups<L: Lane, const D: usize, const K: usize, const SOC: bool>(
+    g: &GroupData<'_, D, K>,
+    t: &[f64],
+    dx: &[f64],
+    adx: &mut [f64],
+    dz: &mut [f64],
+) {
+    let a = load_cols::<L, D, K>(g.a, 0, D * K);
+    let mut ax = [L::splat(0.0); D];
+    a_group(a.as_flattened(), D, K, &L::load::<K>(dx, 0, K), &mut ax);
+    L::store(&ax, adx, 0, D);
+    let mut dzg = g.h_inv::<L, SOC>(&ax);
+    let t: [L; D] = L::load(t, 0, D);
+    for r in 0..D {
+        dzg[r] = dzg[r] - t[r];
+    }
+    L::store(&dzg, dz, 0, D);
 }
 
 /// `v[at..at + N]` as an array (one bounds check for the chunk).
@@ -1238,7 +1363,9 @@ mod tests {
     /// The fixed-size loops of a uniform kernel (point cone, soft-elliptic, pyramid shapes)
     /// give the per-group loops' values to the bit, equilibrated and not: the scaling update,
     /// the factorisation, the reduced solve, `H u`, `Aᵀz`, the step length, `λ∘λ`,
-    /// `Wᵀ(λ\d)` and the Jordan products. The test fails if either path is changed alone.
+    /// `Wᵀ(λ\d)` and the Jordan products — the uniform loops two groups at a time in `F2`
+    /// lanes, the per-group loops one at a time. The test fails if either path is changed
+    /// alone.
     #[test]
     fn uniform_loops_give_the_per_group_loops_bits() {
         let st = Settings::default();
@@ -1247,8 +1374,9 @@ mod tests {
             (ConeKind::Soc, 4, 4),
             (ConeKind::NonNeg, 5, 3),
         ] {
-            for (seed, equilibrate) in [(1u64, true), (2, false), (3, true)] {
-                let p = uniform_problem(kind, d, kk, 9, seed);
+            // 9 groups: four pairs in `F2` lanes and one alone; 8: pairs only
+            for (seed, equilibrate, groups) in [(1u64, true, 9), (2, false, 9), (3, true, 8)] {
+                let p = uniform_problem(kind, d, kk, groups, seed);
                 let mut fast = Grouped::new(&p, &st).expect("grouped shape");
                 assert_eq!(fast.uniform, Some((kind, d, kk)));
                 let mut slow = Grouped::new(&p, &st).expect("grouped shape");

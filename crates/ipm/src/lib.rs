@@ -20,6 +20,7 @@ mod grouped;
 pub mod io;
 mod kernel;
 mod kkt;
+mod lanes;
 mod lp;
 pub mod problem;
 pub mod settings;

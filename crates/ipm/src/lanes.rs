@@ -1,0 +1,181 @@
+//! Two contacts at once (docs/ipm.md §4, "Its uniform path"): the per-contact arithmetic of
+//! the grouped kernel written once over a [`Lane`], which is one contact's `f64` or two
+//! contacts' [`F2`] side by side.
+//!
+//! `F2`'s operations are those of `f64` on each lane, so a contact computed in a lane of an
+//! `F2` gets the bits it gets alone; the compiler maps them onto the two-wide vector
+//! instructions every x86-64 processor has (SSE2; NEON on aarch64), which halves the
+//! arithmetic of the hot loops without a runtime dispatch.
+
+use std::ops::{Add, Div, Mul, Sub};
+
+/// One contact's value (`f64`) or two contacts' values in lanes (`F2`).
+pub(crate) trait Lane:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
+{
+    /// The same value in every lane.
+    fn splat(v: f64) -> Self;
+    /// `N` consecutive entries of `v` from `at` for the first lane, from `at + stride` for
+    /// the second.
+    fn load<const N: usize>(v: &[f64], at: usize, stride: usize) -> [Self; N];
+    /// The inverse of [`Lane::load`].
+    fn store<const N: usize>(x: &[Self; N], v: &mut [f64], at: usize, stride: usize);
+}
+
+impl Lane for f64 {
+    #[inline(always)]
+    fn splat(v: f64) -> f64 {
+        v
+    }
+    #[inline(always)]
+    fn load<const N: usize>(v: &[f64], at: usize, _: usize) -> [f64; N] {
+        v[at..at + N].try_into().expect("chunk of N")
+    }
+    #[inline(always)]
+    fn store<const N: usize>(x: &[f64; N], v: &mut [f64], at: usize, _: usize) {
+        v[at..at + N].copy_from_slice(x);
+    }
+}
+
+/// Two lanes of `f64`: an SSE2 register on x86-64 (every x86-64 processor has SSE2), a pair
+/// elsewhere. The register keeps the compiler from regrouping the lanes: given a pair of
+/// plain `f64`s it paired one contact's neighbouring entries instead, and shuffled between
+/// the two groupings (more instructions than one contact at a time, measured).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct F2(Pair);
+
+#[cfg(target_arch = "x86_64")]
+type Pair = std::arch::x86_64::__m128d;
+#[cfg(not(target_arch = "x86_64"))]
+type Pair = [f64; 2];
+
+#[cfg(target_arch = "x86_64")]
+mod sse2 {
+    //! `F2` on SSE2. SAFETY (every `unsafe` block): SSE2 is part of the x86-64 target's
+    //! baseline, so these instructions exist on every processor the binary runs on; none
+    //! of them takes a pointer.
+    use super::F2;
+    use std::arch::x86_64::*;
+
+    impl F2 {
+        #[inline(always)]
+        pub(crate) fn new(a: f64, b: f64) -> F2 {
+            F2(unsafe { _mm_set_pd(b, a) })
+        }
+        #[inline(always)]
+        pub(crate) fn lanes(self) -> [f64; 2] {
+            unsafe {
+                [
+                    _mm_cvtsd_f64(self.0),
+                    _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0)),
+                ]
+            }
+        }
+    }
+
+    macro_rules! lanewise {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl std::ops::$tr for F2 {
+                type Output = F2;
+                #[inline(always)]
+                fn $f(self, o: F2) -> F2 {
+                    F2(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    lanewise!(Add, add, _mm_add_pd);
+    lanewise!(Sub, sub, _mm_sub_pd);
+    lanewise!(Mul, mul, _mm_mul_pd);
+    lanewise!(Div, div, _mm_div_pd);
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+mod pair {
+    use super::F2;
+
+    impl F2 {
+        #[inline(always)]
+        pub(crate) fn new(a: f64, b: f64) -> F2 {
+            F2([a, b])
+        }
+        #[inline(always)]
+        pub(crate) fn lanes(self) -> [f64; 2] {
+            self.0
+        }
+    }
+
+    macro_rules! lanewise {
+        ($tr:ident, $f:ident, $op:tt) => {
+            impl std::ops::$tr for F2 {
+                type Output = F2;
+                #[inline(always)]
+                fn $f(self, o: F2) -> F2 {
+                    F2([self.0[0] $op o.0[0], self.0[1] $op o.0[1]])
+                }
+            }
+        };
+    }
+    lanewise!(Add, add, +);
+    lanewise!(Sub, sub, -);
+    lanewise!(Mul, mul, *);
+    lanewise!(Div, div, /);
+}
+
+impl Lane for F2 {
+    #[inline(always)]
+    fn splat(v: f64) -> F2 {
+        F2::new(v, v)
+    }
+    #[inline(always)]
+    fn load<const N: usize>(v: &[f64], at: usize, stride: usize) -> [F2; N] {
+        let (a, b) = (&v[at..at + N], &v[at + stride..at + stride + N]);
+        std::array::from_fn(|i| F2::new(a[i], b[i]))
+    }
+    #[inline(always)]
+    fn store<const N: usize>(x: &[F2; N], v: &mut [f64], at: usize, stride: usize) {
+        let l: [[f64; 2]; N] = x.map(F2::lanes);
+        for (o, x) in v[at..at + N].iter_mut().zip(&l) {
+            *o = x[0];
+        }
+        for (o, x) in v[at + stride..at + stride + N].iter_mut().zip(&l) {
+            *o = x[1];
+        }
+    }
+}
+
+/// `A`'s `K` columns of `D` entries (column-major `D × K` from `at`; the second lane's
+/// block `stride` further on).
+#[inline(always)]
+pub(crate) fn load_cols<L: Lane, const D: usize, const K: usize>(
+    v: &[f64],
+    at: usize,
+    stride: usize,
+) -> [[L; D]; K] {
+    std::array::from_fn(|c| L::load(v, at + c * D, stride))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Loads and stores move each lane's chunk, and `F2`'s operations are `f64`'s per lane.
+    #[test]
+    fn lanes_are_two_contacts() {
+        let v: Vec<f64> = (0..10).map(|i| i as f64).collect();
+        let x: [F2; 3] = F2::load(&v, 1, 5);
+        assert_eq!(x.map(F2::lanes), [[1.0, 6.0], [2.0, 7.0], [3.0, 8.0]]);
+        let mut w = vec![0.0; 10];
+        F2::store(&x, &mut w, 1, 5);
+        assert_eq!(w, [0.0, 1.0, 2.0, 3.0, 0.0, 0.0, 6.0, 7.0, 8.0, 0.0]);
+        let (a, b) = (F2::new(0.1, -3.0), F2::new(0.7, 1e-300));
+        for (got, want) in [
+            ((a + b).lanes(), [0.1 + 0.7, -3.0 + 1e-300]),
+            ((a - b).lanes(), [0.1 - 0.7, -3.0 - 1e-300]),
+            ((a * b).lanes(), [0.1 * 0.7, -3.0 * 1e-300]),
+            ((a / b).lanes(), [0.1 / 0.7, -3.0 / 1e-300]),
+        ] {
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits));
+        }
+    }
+}
