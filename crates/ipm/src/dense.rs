@@ -91,10 +91,42 @@ pub(crate) fn ldlt(
     // order as a constant lets the compiler unroll (3 × 3: 470 → 90 instructions); the same
     // operations, so the same bits.
     match n {
-        3 => ldlt_body(a, 3, sign, eps, delta),
-        4 => ldlt_body(a, 4, sign, eps, delta),
+        3 => ldlt_lanes::<f64, 3>(a, sign, eps, delta),
+        4 => ldlt_lanes::<f64, 4>(a, sign, eps, delta),
         _ => ldlt_body(a, n, sign, eps, delta),
     }
+}
+
+/// [`ldlt`] of order `N` in [`Lane`]s (`a` column-major `N × N`): one matrix or two side by
+/// side, the operations of [`ldlt_body`] lane by lane (a pivot replaced and a zero
+/// multiplier skipped per lane), so the same bits per matrix; the replaced pivots of all
+/// lanes counted.
+#[inline(always)]
+pub(crate) fn ldlt_lanes<L: Lane, const N: usize>(
+    a: &mut [L],
+    sign: impl Fn(usize) -> f64,
+    eps: f64,
+    delta: f64,
+) -> usize {
+    let a = &mut a[..N * N];
+    let mut count = 0;
+    for j in 0..N {
+        let (d, replaced) = L::pivot(a[j + j * N], sign(j), eps, delta);
+        count += replaced;
+        a[j + j * N] = d;
+        let inv = L::splat(1.0) / d;
+        for i in j + 1..N {
+            a[i + j * N] = a[i + j * N] * inv;
+        }
+        // trailing update: column c (> j) loses L_cj · d · L_{·j} on and below its diagonal
+        for c in j + 1..N {
+            let f = a[c + j * N] * d;
+            for i in c..N {
+                a[i + c * N] = L::where_nonzero(f, a[i + c * N] - a[i + j * N] * f, a[i + c * N]);
+            }
+        }
+    }
+    count
 }
 
 #[inline(always)]

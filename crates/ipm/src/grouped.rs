@@ -23,7 +23,7 @@
 
 use crate::cones::{
     nonneg_scaling, nonneg_step, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling,
-    soc_w, soc_w2, soc_w2_lanes,
+    soc_w, soc_w_lanes, soc_w2, soc_w2_lanes,
 };
 use crate::data::{add_rows_t, rows_dot};
 use crate::dense;
@@ -628,45 +628,44 @@ impl Grouped {
     }
 
     /// `M_g = BᵀB` with `B = W_g^{-1} A_g` for every group of a uniform kernel (the first
-    /// loop of [`Kernel::factor`]).
+    /// loop of [`Kernel::factor`]), two groups at a time in [`F2`] lanes.
     fn gram_uniform<const D: usize, const K: usize, const SOC: bool>(&mut self) {
-        let m_eq = self.m_eq;
-        for g in 0..self.groups.len() {
-            let row = m_eq + g * D;
-            let a = &self.a[g * D * K..(g + 1) * D * K];
-            let w: &[f64; D] = fixed(&self.w, row);
-            let B = &mut self.bm[..D * K];
-            for c in 0..K {
-                let col = c * D..(c + 1) * D;
-                if SOC {
-                    soc_w(w, self.eta[g], &a[col.clone()], &mut B[col], true);
-                } else {
-                    for r in 0..D {
-                        B[r + c * D] = a[r + c * D] / w[r];
-                    }
-                }
-            }
-            gram_group(B, D, K, &mut self.mg[g * K * K..(g + 1) * K * K], false);
+        let (m_eq, ng) = (self.m_eq, self.groups.len());
+        let (w, eta) = (&self.w[m_eq..m_eq + ng * D], &self.eta[..ng]);
+        let (a, mg) = (&self.a[..ng * D * K], &mut self.mg[..ng * K * K]);
+        let pairs = w.chunks_exact(2 * D).zip(eta.chunks_exact(2)).zip(
+            a.chunks_exact(2 * D * K)
+                .zip(mg.chunks_exact_mut(2 * K * K)),
+        );
+        for ((w, eta), (a, m)) in pairs {
+            gram_groups::<F2, D, K, SOC>(w, eta, a, m);
+        }
+        if ng % 2 == 1 {
+            let g = ng - 1;
+            let (w, a) = (&w[g * D..], &a[g * D * K..]);
+            gram_groups::<f64, D, K, SOC>(w, &eta[g..], a, &mut mg[g * K * K..]);
         }
     }
 
     /// `M̃_g + δI` factored and `Ỹ`'s rows solved for every group of a uniform kernel (the
-    /// last group loop of [`Kernel::factor`]); the count of replaced pivots.
+    /// last group loop of [`Kernel::factor`]), two groups at a time in [`F2`] lanes; the
+    /// count of replaced pivots.
     fn factor_uniform<const K: usize>(&mut self) -> usize {
-        let (n, m_eq, reg) = (self.n, self.m_eq, self.static_reg);
+        let ng = self.groups.len();
+        let fac = FactorData {
+            n: self.n,
+            m_eq: self.m_eq,
+            reg: self.static_reg,
+            es: &self.es,
+        };
+        let (mg, y) = (&mut self.mg[..ng * K * K], &mut self.y);
         let mut count = 0;
-        for g in 0..self.groups.len() {
-            let m = &mut self.mg[g * K * K..(g + 1) * K * K];
-            for b in 0..K {
-                m[b + b * K] += reg;
-            }
-            count += dense::ldlt(m, K, |_| 1.0, EPS, DELTA);
-            for i in 0..m_eq {
-                let at = i * n + g * K;
-                let y: &mut [f64; K] = fixed_mut(&mut self.y, at);
-                *y = *fixed(&self.es, at);
-                dense::ldlt_solve(m, K, y);
-            }
+        for (p, m) in mg.chunks_exact_mut(2 * K * K).enumerate() {
+            count += fac.groups::<F2, K>(2 * p, m, y);
+        }
+        if ng % 2 == 1 {
+            let g = ng - 1;
+            count += fac.groups::<f64, K>(g, &mut mg[g * K * K..], y);
         }
         count
     }
@@ -718,6 +717,67 @@ impl<'a, const D: usize, const K: usize> GroupData<'a, D, K> {
         } else {
             std::array::from_fn(|r| u[r] / (w[r] * w[r]))
         }
+    }
+}
+
+/// `M_g = BᵀB`, `B = W_g^{-1} A_g`, of one group's or two groups' chunks (`L`) into `m`.
+#[inline(always)]
+fn gram_groups<L: Lane, const D: usize, const K: usize, const SOC: bool>(
+    w: &[f64],
+    eta: &[f64],
+    a: &[f64],
+    m: &mut [f64],
+) {
+    let w: [L; D] = L::load(w, 0, D);
+    let a = load_cols::<L, D, K>(a, 0, D * K);
+    let B: [[L; D]; K] = if SOC {
+        let [eta] = L::load::<1>(eta, 0, 1);
+        a.map(|col| soc_w_lanes(&w, eta, &col, true))
+    } else {
+        a.map(|col| std::array::from_fn(|r| col[r] / w[r]))
+    };
+    let mut cols = [[L::splat(0.0); K]; K];
+    for p in 0..K {
+        for q in 0..=p {
+            // `Σ_r` from the first product, as `gram_group`'s `.sum()`
+            let v = (1..D).fold(B[p][0] * B[q][0], |s, r| s + B[p][r] * B[q][r]);
+            cols[q][p] = v;
+            cols[p][q] = v;
+        }
+    }
+    for (c, col) in cols.iter().enumerate() {
+        L::store(col, m, c * K, K * K);
+    }
+}
+
+/// What the factorisation of the groups of a uniform kernel reads besides `M_g`.
+struct FactorData<'a> {
+    n: usize,
+    m_eq: usize,
+    reg: f64,
+    es: &'a [f64],
+}
+
+impl FactorData<'_> {
+    /// `M̃_g + δI` of group `g` (and `g + 1`, lanes `L`) factored in place in `m`, and its
+    /// rows of `Ỹᵀ = M̃^{-1} Ẽᵀ` into `y`; the count of replaced pivots.
+    #[inline(always)]
+    fn groups<L: Lane, const K: usize>(&self, g: usize, m: &mut [f64], y: &mut [f64]) -> usize {
+        let mut cols = load_cols::<L, K, K>(m, 0, K * K);
+        for (b, col) in cols.iter_mut().enumerate() {
+            col[b] = col[b] + L::splat(self.reg);
+        }
+        let count = dense::ldlt_lanes::<L, K>(cols.as_flattened_mut(), |_| 1.0, EPS, DELTA);
+        for (c, col) in cols.iter().enumerate() {
+            L::store(col, m, c * K, K * K);
+        }
+        for i in 0..self.m_eq {
+            let at = i * self.n + g * K;
+            let mut row: [L; K] = L::load(self.es, at, K);
+            dense::ldlt_solve_lanes(cols.as_flattened(), &mut row);
+            L::store(&row, y, at, K);
+        }
+        count
     }
 }
 

@@ -20,6 +20,12 @@ pub(crate) trait Lane:
     fn load<const N: usize>(v: &[f64], at: usize, stride: usize) -> [Self; N];
     /// The inverse of [`Lane::load`].
     fn store<const N: usize>(x: &[Self; N], v: &mut [f64], at: usize, stride: usize);
+    /// An `LDLᵀ` pivot `d` of sign `sg` checked lane by lane: where `d` is NaN or
+    /// `d sg ≤ eps` it becomes `sg δ`; with the number of lanes replaced.
+    fn pivot(d: Self, sg: f64, eps: f64, delta: f64) -> (Self, usize);
+    /// `new` in the lanes where `f ≠ 0` (NaN included), `old` elsewhere: the lane-by-lane
+    /// `if f != 0.0 { new } else { old }`.
+    fn where_nonzero(f: Self, new: Self, old: Self) -> Self;
 }
 
 impl Lane for f64 {
@@ -34,6 +40,18 @@ impl Lane for f64 {
     #[inline(always)]
     fn store<const N: usize>(x: &[f64; N], v: &mut [f64], at: usize, _: usize) {
         v[at..at + N].copy_from_slice(x);
+    }
+    #[inline(always)]
+    fn pivot(d: f64, sg: f64, eps: f64, delta: f64) -> (f64, usize) {
+        if d.is_nan() || d * sg <= eps {
+            (sg * delta, 1)
+        } else {
+            (d, 0)
+        }
+    }
+    #[inline(always)]
+    fn where_nonzero(f: f64, new: f64, old: f64) -> f64 {
+        if f != 0.0 { new } else { old }
     }
 }
 
@@ -56,6 +74,28 @@ mod sse2 {
     //! of them takes a pointer.
     use super::F2;
     use std::arch::x86_64::*;
+
+    impl F2 {
+        /// `yes` where `mask` is set, `no` elsewhere.
+        #[inline(always)]
+        fn blend(mask: __m128d, yes: F2, no: F2) -> F2 {
+            F2(unsafe { _mm_or_pd(_mm_and_pd(mask, yes.0), _mm_andnot_pd(mask, no.0)) })
+        }
+        #[inline(always)]
+        pub(crate) fn pivot(d: F2, sg: f64, eps: f64, delta: f64) -> (F2, usize) {
+            // kept where d sg > eps (false for NaN): the negation of the scalar test
+            let keep = unsafe { _mm_cmpgt_pd((d * F2::new(sg, sg)).0, _mm_set1_pd(eps)) };
+            let kept = unsafe { _mm_movemask_pd(keep) }.count_ones() as usize;
+            let replaced = F2::new(sg * delta, sg * delta);
+            (F2::blend(keep, d, replaced), 2 - kept)
+        }
+        #[inline(always)]
+        pub(crate) fn where_nonzero(f: F2, new: F2, old: F2) -> F2 {
+            // f ≠ 0 is true for NaN, as in the scalar test
+            let nz = unsafe { _mm_cmpneq_pd(f.0, _mm_setzero_pd()) };
+            F2::blend(nz, new, old)
+        }
+    }
 
     impl F2 {
         #[inline(always)]
@@ -92,7 +132,23 @@ mod sse2 {
 
 #[cfg(not(target_arch = "x86_64"))]
 mod pair {
-    use super::F2;
+    use super::{F2, Lane};
+
+    impl F2 {
+        #[inline(always)]
+        pub(crate) fn pivot(d: F2, sg: f64, eps: f64, delta: f64) -> (F2, usize) {
+            let (a, i) = f64::pivot(d.0[0], sg, eps, delta);
+            let (b, j) = f64::pivot(d.0[1], sg, eps, delta);
+            (F2([a, b]), i + j)
+        }
+        #[inline(always)]
+        pub(crate) fn where_nonzero(f: F2, new: F2, old: F2) -> F2 {
+            F2([
+                f64::where_nonzero(f.0[0], new.0[0], old.0[0]),
+                f64::where_nonzero(f.0[1], new.0[1], old.0[1]),
+            ])
+        }
+    }
 
     impl F2 {
         #[inline(always)]
@@ -131,6 +187,14 @@ impl Lane for F2 {
     fn load<const N: usize>(v: &[f64], at: usize, stride: usize) -> [F2; N] {
         let (a, b) = (&v[at..at + N], &v[at + stride..at + stride + N]);
         std::array::from_fn(|i| F2::new(a[i], b[i]))
+    }
+    #[inline(always)]
+    fn pivot(d: F2, sg: f64, eps: f64, delta: f64) -> (F2, usize) {
+        F2::pivot(d, sg, eps, delta)
+    }
+    #[inline(always)]
+    fn where_nonzero(f: F2, new: F2, old: F2) -> F2 {
+        F2::where_nonzero(f, new, old)
     }
     #[inline(always)]
     fn store<const N: usize>(x: &[F2; N], v: &mut [f64], at: usize, stride: usize) {
