@@ -681,7 +681,7 @@ pub(crate) fn soc_min(u: &[f64]) -> f64 {
 /// Largest `α` with `x + α y ∈ SOC` for `x` in the interior: the smallest positive root of
 /// `‖x + αy‖_J² = a α² + b α + c` (`a = ‖y‖_J²`, `b = 2 xᵀJy`, `c = ‖x‖_J²`), if the first
 /// component stays positive.
-#[inline]
+#[inline(always)]
 pub(crate) fn soc_max_step(x: &[f64], y: &[f64]) -> f64 {
     let d = x.len();
     let a = y[0] * y[0] - (1..d).map(|i| y[i] * y[i]).sum::<f64>();

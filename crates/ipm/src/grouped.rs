@@ -559,21 +559,23 @@ impl Grouped {
         }
     }
 
-    /// `out = H u` on the cone rows of a uniform kernel (the refinement's residual).
+    /// `out = H u` on the cone rows of a uniform kernel (the refinement's residual), two
+    /// groups at a time in [`F2`] lanes.
     fn h_uniform<const D: usize, const SOC: bool>(&self, u: &[f64], out: &mut [f64]) {
-        let m_eq = self.m_eq;
-        for g in 0..self.groups.len() {
-            let row = m_eq + g * D;
-            let (w, ug): (&[f64; D], &[f64; D]) = (fixed(&self.w, row), fixed(u, row));
-            let o: &mut [f64; D] = fixed_mut(out, row);
-            if SOC {
-                let mut tmp = [0.0; SOC_MAX];
-                soc_w2(w, self.eta[g], ug, o, &mut tmp, false);
-            } else {
-                for r in 0..D {
-                    o[r] = ug[r] * w[r] * w[r];
-                }
-            }
+        let (m_eq, ng) = (self.m_eq, self.groups.len());
+        let rows = m_eq..m_eq + ng * D;
+        let (w, eta) = (&self.w[rows.clone()], &self.eta[..ng]);
+        let (u, out) = (&u[rows.clone()], &mut out[rows]);
+        let pairs = w
+            .chunks_exact(2 * D)
+            .zip(eta.chunks_exact(2))
+            .zip(u.chunks_exact(2 * D).zip(out.chunks_exact_mut(2 * D)));
+        for ((w, eta), (u, o)) in pairs {
+            h_groups::<F2, D, SOC>(w, eta, u, o);
+        }
+        if ng % 2 == 1 {
+            let (g, r) = (ng - 1, (ng - 1) * D..ng * D);
+            h_groups::<f64, D, SOC>(&w[r.clone()], &eta[g..], &u[r.clone()], &mut out[r]);
         }
     }
 
@@ -619,10 +621,39 @@ impl Grouped {
             let (s_r, z_r) = (&mut s_t[r.clone()], &mut z_t[r.clone()]);
             return nonneg_step(scaling, (&ds[r.clone()], &dz[r]), s_r, z_r);
         }
+        // the scaled directions two groups at a time in `F2` lanes, then each group's step
+        // in turn (soc_step's operations, in its order)
+        let ng = self.groups.len();
+        let rows = m_eq..m_eq + ng * D;
+        let (w, eta, l) = (
+            &self.w[rows.clone()],
+            &self.eta[..ng],
+            &self.lambda[rows.clone()],
+        );
+        let (ds, dz) = (&ds[rows.clone()], &dz[rows.clone()]);
+        let (s_t, z_t) = (&mut s_t[rows.clone()], &mut z_t[rows]);
+        let pairs = w
+            .chunks_exact(2 * D)
+            .zip(eta.chunks_exact(2))
+            .zip(ds.chunks_exact(2 * D).zip(dz.chunks_exact(2 * D)))
+            .zip(s_t.chunks_exact_mut(2 * D).zip(z_t.chunks_exact_mut(2 * D)));
+        for (((w, eta), (ds, dz)), (s_t, z_t)) in pairs {
+            scaled_groups::<F2, D>(w, eta, (ds, dz), (s_t, z_t));
+        }
+        if ng % 2 == 1 {
+            let (g, r) = (ng - 1, (ng - 1) * D..ng * D);
+            let (d, t) = (
+                (&ds[r.clone()], &dz[r.clone()]),
+                (&mut s_t[r.clone()], &mut z_t[r.clone()]),
+            );
+            scaled_groups::<f64, D>(&w[r], &eta[g..], d, t);
+        }
+        let steps = l
+            .chunks_exact(D)
+            .zip(s_t.chunks_exact(D).zip(z_t.chunks_exact(D)));
         let mut a = f64::INFINITY;
-        for g in 0..self.groups.len() {
-            let v = (&self.w[..], &self.lambda[..], ds, dz);
-            a = a.min(soc_step((m_eq + g * D, D, self.eta[g]), v, s_t, z_t));
+        for (l, (s, z)) in steps {
+            a = a.min(soc_step_fixed::<D>(l, s, z));
         }
         a
     }
@@ -748,6 +779,62 @@ fn gram_groups<L: Lane, const D: usize, const K: usize, const SOC: bool>(
     for (c, col) in cols.iter().enumerate() {
         L::store(col, m, c * K, K * K);
     }
+}
+
+/// `out = A_gᵀ z` on one group's or two groups' chunks (`L`).
+#[inline(always)]
+fn at_groups<L: Lane, const D: usize, const K: usize>(a: &[f64], z: &[f64], out: &mut [f64]) {
+    let a = load_cols::<L, D, K>(a, 0, D * K);
+    let mut x = [L::splat(0.0); K];
+    at_group(
+        a.as_flattened(),
+        D,
+        K,
+        &L::load::<D>(z, 0, D),
+        &mut x,
+        false,
+    );
+    L::store(&x, out, 0, K);
+}
+
+/// The step to the boundary of one SOC block of order `D` along the scaled directions
+/// `s`, `z` from `λ` (`l`): the order a constant, so that the compiler inlines and unrolls.
+#[inline(always)]
+fn soc_step_fixed<const D: usize>(l: &[f64], s: &[f64], z: &[f64]) -> f64 {
+    let (l, s, z) = (&l[..D], &s[..D], &z[..D]);
+    soc_max_step(l, s).min(soc_max_step(l, z))
+}
+
+/// The scaled directions `W^{-T}Δs`, `WΔz` of one group's or two groups' chunks (`L`).
+#[inline(always)]
+fn scaled_groups<L: Lane, const D: usize>(
+    w: &[f64],
+    eta: &[f64],
+    (ds, dz): (&[f64], &[f64]),
+    (s_t, z_t): (&mut [f64], &mut [f64]),
+) {
+    let w: [L; D] = L::load(w, 0, D);
+    let [eta] = L::load::<1>(eta, 0, 1);
+    L::store(&soc_w_lanes(&w, eta, &L::load(ds, 0, D), true), s_t, 0, D);
+    L::store(&soc_w_lanes(&w, eta, &L::load(dz, 0, D), false), z_t, 0, D);
+}
+
+/// `H u` on one group's or two groups' chunks (`L`).
+#[inline(always)]
+fn h_groups<L: Lane, const D: usize, const SOC: bool>(
+    w: &[f64],
+    eta: &[f64],
+    u: &[f64],
+    out: &mut [f64],
+) {
+    let (w, u): ([L; D], [L; D]) = (L::load(w, 0, D), L::load(u, 0, D));
+    let o = if SOC {
+        let [eta] = L::load::<1>(eta, 0, 1);
+        soc_w2_lanes(&w, eta, &u, false)
+    } else {
+        std::array::from_fn(|r| u[r] * w[r] * w[r])
+    };
+    L::store(&o, out, 0, D);
 }
 
 /// What the factorisation of the groups of a uniform kernel reads besides `M_g`.
@@ -957,16 +1044,22 @@ impl Kernel for Grouped {
     fn at_mul(&self, z: &[f64], out: &mut [f64]) {
         let (n, m_eq) = (self.n, self.m_eq);
         let uniform = with_uniform!(self.uniform, |D, K, SOC| {
-            for g in 0..self.groups.len() {
-                let a = &self.a[g * D * K..(g + 1) * D * K];
-                at_group(
-                    a,
-                    D,
-                    K,
-                    fixed::<D>(z, m_eq + g * D),
-                    fixed_mut::<K>(out, g * K),
-                    false,
-                );
+            // two groups at a time in `F2` lanes
+            let ng = self.groups.len();
+            let (a, z, o) = (
+                &self.a[..ng * D * K],
+                &z[m_eq..m_eq + ng * D],
+                &mut out[..ng * K],
+            );
+            let pairs = a
+                .chunks_exact(2 * D * K)
+                .zip(z.chunks_exact(2 * D).zip(o.chunks_exact_mut(2 * K)));
+            for (a, (z, o)) in pairs {
+                at_groups::<F2, D, K>(a, z, o);
+            }
+            if ng % 2 == 1 {
+                let g = ng - 1;
+                at_groups::<f64, D, K>(&a[g * D * K..], &z[g * D..], &mut o[g * K..]);
             }
         });
         for g in self.groups.iter().filter(|_| uniform.is_none()) {
