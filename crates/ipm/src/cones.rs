@@ -467,15 +467,16 @@ pub(crate) fn nonneg_scaling(
     w: &mut [f64],
     lambda: &mut [f64],
 ) -> Result<(), NotInterior> {
-    for i in 0..s.len() {
-        let (si, zi) = (s[i], z[i]);
-        if !(si.is_finite() && zi.is_finite()) || si <= 0.0 || zi <= 0.0 {
-            return Err(NotInterior);
-        }
-        w[i] = (si / zi).sqrt();
-        lambda[i] = (si * zi).sqrt();
+    // One pass without an early exit, which the compiler vectorises; on failure `w` and
+    // `λ` hold whatever the pass left (the caller gives up on the point).
+    let mut interior = true;
+    let rows = s.iter().zip(z).zip(w.iter_mut().zip(lambda.iter_mut()));
+    for ((&si, &zi), (w, l)) in rows {
+        interior &= si.is_finite() & zi.is_finite() & (si > 0.0) & (zi > 0.0);
+        *w = (si / zi).sqrt();
+        *l = (si * zi).sqrt();
     }
-    Ok(())
+    if interior { Ok(()) } else { Err(NotInterior) }
 }
 
 /// The scaled directions `W⁻ᵀΔs = Δs ./ w`, `WΔz = Δz .* w` of orthant rows (into `s_t`,
@@ -510,6 +511,13 @@ pub(crate) fn soc_scaling(
     w: &mut [f64],
     lambda: &mut [f64],
 ) -> Result<f64, NotInterior> {
+    if let (3, Ok(s), Ok(z)) = (s.len(), s.try_into(), z.try_into()) {
+        let (w, l): (&mut [f64; 3], &mut [f64; 3]) = (
+            (&mut w[..3]).try_into().expect("order 3"),
+            (&mut lambda[..3]).try_into().expect("order 3"),
+        );
+        return soc_scaling_lanes::<f64, 3>(s, z, w, l).ok_or(NotInterior);
+    }
     let d = s.len();
     let (ns, nz) = (soc_jnorm(s), soc_jnorm(z));
     if !(ns > 0.0 && nz > 0.0 && s[0] > 0.0 && z[0] > 0.0) {
@@ -527,6 +535,42 @@ pub(crate) fn soc_scaling(
     }
     soc_w(&w[..d], eta, z, lambda, false);
     Ok(eta)
+}
+
+/// [`soc_scaling`] of order `D` in [`Lane`]s: the same operations per block (its
+/// `soc_jnorm`s, sums and tests), `None` unless every lane is interior.
+#[inline(always)]
+pub(crate) fn soc_scaling_lanes<L: Lane, const D: usize>(
+    s: &[L; D],
+    z: &[L; D],
+    w: &mut [L; D],
+    lambda: &mut [L; D],
+) -> Option<L> {
+    let jnorm = |u: &[L; D]| {
+        // soc_jnorm: the sum from its first term (`.sum()`'s −0 + t is t)
+        let n1 = L::sqrt((2..D).fold(u[1] * u[1], |a, i| a + u[i] * u[i]));
+        L::sqrt_positive((u[0] - n1) * (u[0] + n1))
+    };
+    let (ns, nz) = (jnorm(s), jnorm(z));
+    if !(L::all_positive(ns)
+        && L::all_positive(nz)
+        && L::all_positive(s[0])
+        && L::all_positive(z[0]))
+    {
+        return None;
+    }
+    let dot_sz = (1..D).fold(s[0] * z[0], |a, i| a + s[i] * z[i]) / (ns * nz);
+    let gamma = L::sqrt((L::splat(1.0) + dot_sz) / L::splat(2.0));
+    w[0] = (s[0] / ns + z[0] / nz) / (L::splat(2.0) * gamma);
+    for i in 1..D {
+        w[i] = (s[i] / ns - z[i] / nz) / (L::splat(2.0) * gamma);
+    }
+    let eta = L::sqrt(ns / nz);
+    if !(L::all_finite(eta) && w.iter().all(|&v| L::all_finite(v))) {
+        return None;
+    }
+    *lambda = soc_w_lanes(w, eta, z, false);
+    Some(eta)
 }
 
 /// SOC: `out = W u` (`inverse`: `W^{-1} u`), with `W = η (2 w̄ w̄ᵀ − J)` written out:

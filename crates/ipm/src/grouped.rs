@@ -23,7 +23,7 @@
 
 use crate::cones::{
     nonneg_scaling, nonneg_step, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling,
-    soc_w, soc_w_lanes, soc_w2, soc_w2_lanes,
+    soc_scaling_lanes, soc_w, soc_w_lanes, soc_w2, soc_w2_lanes,
 };
 use crate::data::{add_rows_t, rows_dot};
 use crate::dense;
@@ -579,28 +579,36 @@ impl Grouped {
         }
     }
 
-    /// [`Kernel::update`] of a uniform kernel.
+    /// [`Kernel::update`] of a uniform kernel (SOC blocks two at a time in [`F2`] lanes).
     fn update_uniform<const D: usize, const SOC: bool>(&mut self, s: &[f64], z: &[f64]) -> bool {
-        let m_eq = self.m_eq;
-        for g in 0..self.groups.len() {
-            let row = m_eq + g * D;
-            let (sg, zg): (&[f64; D], &[f64; D]) = (fixed(s, row), fixed(z, row));
-            let w: &mut [f64; D] = fixed_mut(&mut self.w, row);
-            let lambda: &mut [f64; D] = fixed_mut(&mut self.lambda, row);
-            let ok = if SOC {
-                match soc_scaling(sg, zg, w, lambda) {
-                    Ok(e) => {
-                        self.eta[g] = e;
-                        true
-                    }
-                    Err(_) => false,
-                }
-            } else {
-                nonneg_scaling(sg, zg, w, lambda).is_ok()
-            };
-            if !ok {
+        let (m_eq, ng) = (self.m_eq, self.groups.len());
+        let rows = m_eq..m_eq + ng * D;
+        let (s, z) = (&s[rows.clone()], &z[rows.clone()]);
+        let (w, lambda) = (&mut self.w[rows.clone()], &mut self.lambda[rows]);
+        if !SOC {
+            return nonneg_scaling(s, z, w, lambda).is_ok();
+        }
+        let eta = &mut self.eta[..ng];
+        let pairs = s
+            .chunks_exact(2 * D)
+            .zip(z.chunks_exact(2 * D))
+            .zip(
+                w.chunks_exact_mut(2 * D)
+                    .zip(lambda.chunks_exact_mut(2 * D)),
+            )
+            .zip(eta.chunks_exact_mut(2));
+        for (((s, z), (w, l)), eta) in pairs {
+            if !scaling_groups::<F2, D>((s, z), (w, l), eta) {
                 return false;
             }
+        }
+        if ng % 2 == 1 {
+            let (g, r) = (ng - 1, (ng - 1) * D..ng * D);
+            let (sz, wl) = (
+                (&s[r.clone()], &z[r.clone()]),
+                (&mut w[r.clone()], &mut lambda[r]),
+            );
+            return scaling_groups::<f64, D>(sz, wl, &mut eta[g..]);
         }
         true
     }
@@ -795,6 +803,25 @@ fn at_groups<L: Lane, const D: usize, const K: usize>(a: &[f64], z: &[f64], out:
         false,
     );
     L::store(&x, out, 0, K);
+}
+
+/// The NT scaling of one SOC group's or two groups' chunks (`L`): `w̄`, `λ` and `η`; false
+/// unless every block is interior.
+#[inline(always)]
+fn scaling_groups<L: Lane, const D: usize>(
+    (s, z): (&[f64], &[f64]),
+    (w_out, l_out): (&mut [f64], &mut [f64]),
+    eta_out: &mut [f64],
+) -> bool {
+    let (s, z): ([L; D], [L; D]) = (L::load(s, 0, D), L::load(z, 0, D));
+    let (mut w, mut l) = ([L::splat(0.0); D], [L::splat(0.0); D]);
+    let Some(eta) = soc_scaling_lanes(&s, &z, &mut w, &mut l) else {
+        return false;
+    };
+    L::store(&w, w_out, 0, D);
+    L::store(&l, l_out, 0, D);
+    L::store(&[eta], eta_out, 0, 1);
+    true
 }
 
 /// The step to the boundary of one SOC block of order `D` along the scaled directions

@@ -26,6 +26,14 @@ pub(crate) trait Lane:
     /// `new` in the lanes where `f ≠ 0` (NaN included), `old` elsewhere: the lane-by-lane
     /// `if f != 0.0 { new } else { old }`.
     fn where_nonzero(f: Self, new: Self, old: Self) -> Self;
+    /// `√p` in the lanes where `p > 0`, 0 elsewhere (NaN included).
+    fn sqrt_positive(p: Self) -> Self;
+    /// `√x` lane by lane.
+    fn sqrt(x: Self) -> Self;
+    /// Whether every lane is `> 0` (false for NaN).
+    fn all_positive(x: Self) -> bool;
+    /// Whether every lane is finite.
+    fn all_finite(x: Self) -> bool;
 }
 
 impl Lane for f64 {
@@ -52,6 +60,22 @@ impl Lane for f64 {
     #[inline(always)]
     fn where_nonzero(f: f64, new: f64, old: f64) -> f64 {
         if f != 0.0 { new } else { old }
+    }
+    #[inline(always)]
+    fn sqrt_positive(p: f64) -> f64 {
+        if p > 0.0 { p.sqrt() } else { 0.0 }
+    }
+    #[inline(always)]
+    fn sqrt(x: f64) -> f64 {
+        x.sqrt()
+    }
+    #[inline(always)]
+    fn all_positive(x: f64) -> bool {
+        x > 0.0
+    }
+    #[inline(always)]
+    fn all_finite(x: f64) -> bool {
+        x.is_finite()
     }
 }
 
@@ -94,6 +118,24 @@ mod sse2 {
             // f ≠ 0 is true for NaN, as in the scalar test
             let nz = unsafe { _mm_cmpneq_pd(f.0, _mm_setzero_pd()) };
             F2::blend(nz, new, old)
+        }
+        #[inline(always)]
+        pub(crate) fn sqrt_positive(p: F2) -> F2 {
+            let pos = unsafe { _mm_cmpgt_pd(p.0, _mm_setzero_pd()) };
+            // √ of the positive lanes only: the others are 0 whatever √ gives
+            F2(unsafe { _mm_and_pd(pos, _mm_sqrt_pd(p.0)) })
+        }
+        #[inline(always)]
+        pub(crate) fn sqrt(x: F2) -> F2 {
+            F2(unsafe { _mm_sqrt_pd(x.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn all_positive(x: F2) -> bool {
+            unsafe { _mm_movemask_pd(_mm_cmpgt_pd(x.0, _mm_setzero_pd())) == 0b11 }
+        }
+        #[inline(always)]
+        pub(crate) fn all_finite(x: F2) -> bool {
+            x.lanes().iter().all(|v| v.is_finite())
         }
     }
 
@@ -148,6 +190,22 @@ mod pair {
                 f64::where_nonzero(f.0[1], new.0[1], old.0[1]),
             ])
         }
+        #[inline(always)]
+        pub(crate) fn sqrt_positive(p: F2) -> F2 {
+            F2(p.0.map(f64::sqrt_positive))
+        }
+        #[inline(always)]
+        pub(crate) fn sqrt(x: F2) -> F2 {
+            F2(x.0.map(f64::sqrt))
+        }
+        #[inline(always)]
+        pub(crate) fn all_positive(x: F2) -> bool {
+            x.0.iter().all(|&v| f64::all_positive(v))
+        }
+        #[inline(always)]
+        pub(crate) fn all_finite(x: F2) -> bool {
+            x.0.iter().all(|v| v.is_finite())
+        }
     }
 
     impl F2 {
@@ -195,6 +253,22 @@ impl Lane for F2 {
     #[inline(always)]
     fn where_nonzero(f: F2, new: F2, old: F2) -> F2 {
         F2::where_nonzero(f, new, old)
+    }
+    #[inline(always)]
+    fn sqrt_positive(p: F2) -> F2 {
+        F2::sqrt_positive(p)
+    }
+    #[inline(always)]
+    fn sqrt(x: F2) -> F2 {
+        F2::sqrt(x)
+    }
+    #[inline(always)]
+    fn all_positive(x: F2) -> bool {
+        F2::all_positive(x)
+    }
+    #[inline(always)]
+    fn all_finite(x: F2) -> bool {
+        F2::all_finite(x)
     }
     #[inline(always)]
     fn store<const N: usize>(x: &[F2; N], v: &mut [f64], at: usize, stride: usize) {
