@@ -755,9 +755,89 @@ pub(crate) fn soc_max_step(x: &[f64], y: &[f64]) -> f64 {
     quad.min(lin)
 }
 
+/// [`soc_max_step`] of order `D` in [`Lane`]s, without branches: every case's value is
+/// computed in every lane and the case of each lane selected, in the priority of
+/// `soc_max_step`'s `if` chain, so that each lane gets the scalar function's bits (compared
+/// by the uniform-path unit test of `grouped.rs`).
+#[inline(always)]
+pub(crate) fn soc_max_step_lanes<L: Lane, const D: usize>(x: &[L; D], y: &[L; D]) -> L {
+    let (zero, two, inf) = (L::splat(0.0), L::splat(2.0), L::splat(f64::INFINITY));
+    // the sums from their first terms: `.sum()`'s −0 + t is t
+    let a = y[0] * y[0] - (2..D).fold(y[1] * y[1], |s, i| s + y[i] * y[i]);
+    let b = two * (x[0] * y[0] - (2..D).fold(x[1] * y[1], |s, i| s + x[i] * y[i]));
+    let n1 = L::sqrt((2..D).fold(x[1] * x[1], |s, i| s + x[i] * x[i]));
+    let jn = L::sqrt_positive((x[0] - n1) * (x[0] + n1));
+    let c = jn * jn;
+    let lin = L::sel_lt(y[0], zero, L::neg(x[0]) / y[0], inf);
+    let disc = b * b - L::splat(4.0) * a * c;
+    // the last case: the positive roots of a α² + b α + c
+    let t = L::neg(b + L::signum(b) * L::sqrt(disc)) / two;
+    let (r1, r2) = (t / a, L::where_nonzero(t, c / t, inf));
+    let roots = L::min(L::sel_gt(r1, zero, r1, inf), L::sel_gt(r2, zero, r2, inf));
+    let quad = L::sel_lt(disc, zero, inf, roots);
+    let flat = L::sel_lt(b, zero, L::neg(c) / b, inf);
+    let quad = L::sel_le(L::abs(a), L::splat(1e-300), flat, quad);
+    let quad = L::sel_le(c, zero, zero, quad);
+    L::min(quad, lin)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The branch-free lanes of `soc_max_step_lanes` give `soc_max_step`'s bits in every case
+    /// of its `if` chain: `x` on the boundary (`c = 0`), a direction along the boundary
+    /// (`a = 0` or `0 < a ≤ 1e-300`, with `b` of either sign), no crossing (`disc < 0`), two roots of either
+    /// sign, `y₀` of either sign, zeros of either sign and NaN; two cases side by side in
+    /// each `F2`, every pair in both orders.
+    #[test]
+    fn lane_soc_step_is_the_scalar_step() {
+        use crate::lanes::F2;
+        let mut seed = 5u64;
+        let mut r = move || crate::data::test_random(&mut seed);
+        let mut cases: Vec<([f64; 3], [f64; 3])> = vec![
+            ([1.0, 0.6, 0.8], [-1.0, 0.3, 0.1]),  // x on the boundary: c = 0
+            ([2.0, 0.5, 0.1], [1.0, 1.0, 0.0]),   // a = 0, b > 0
+            ([2.0, 0.5, 0.1], [-1.0, 1.0, 0.0]),  // a = 0, b < 0
+            ([2.0, 0.5, 0.1], [0.0, 0.0, 0.0]),   // y = 0
+            ([2.0, 0.5, 0.1], [-0.0, 0.0, -0.0]), // signed zeros
+            ([2.0, 0.1, 0.1], [1.0, 0.1, -0.2]),  // into the cone: no positive root
+            ([2.0, 0.1, 0.1], [0.1, 3.0, 0.0]),   // out through the side
+            ([1.0, 0.0, 0.0], [-3.0, 0.0, 0.0]),  // through the apex
+            ([2.0, 0.5, 0.1], [-1.0000001e-155, 1e-155, 0.0]), // 0 < a ≤ 1e-300, b < 0
+            ([2.0, -0.5, 0.1], [1.0000001e-155, 1e-155, 0.0]), // 0 < a ≤ 1e-300, b > 0
+            ([2.0, 0.5, 0.1], [f64::NAN, 1.0, 0.0]),
+            ([2.0, 0.5, 0.1], [1.0, f64::NAN, 0.0]),
+        ];
+        for k in 0..60 {
+            let x1 = [r(), r()];
+            let x0 = (x1[0] * x1[0] + x1[1] * x1[1]).sqrt() + 0.01 + r().abs();
+            let scale = 10f64.powi(k % 9 - 4);
+            let mut y = [r() * scale, r() * scale, r() * scale];
+            if k % 7 == 3 {
+                y[0] = y[1].hypot(y[2]); // along the boundary's direction: a = 0
+            }
+            if k % 11 == 5 {
+                y[0] = -y[1].hypot(y[2]);
+            }
+            cases.push(([x0, x1[0], x1[1]], y));
+        }
+        for (xa, ya) in &cases {
+            for (xb, yb) in &cases {
+                let x: [F2; 3] = std::array::from_fn(|i| F2::new(xa[i], xb[i]));
+                let y: [F2; 3] = std::array::from_fn(|i| F2::new(ya[i], yb[i]));
+                let got = soc_max_step_lanes(&x, &y).lanes();
+                let want = [soc_max_step(xa, ya), soc_max_step(xb, yb)];
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    want.map(f64::to_bits),
+                    "{xa:?} {ya:?} / {xb:?} {yb:?}"
+                );
+                let one = soc_max_step_lanes::<f64, 3>(xa, ya);
+                assert_eq!(one.to_bits(), want[0].to_bits(), "{xa:?} {ya:?}");
+            }
+        }
+    }
 
     #[test]
     fn soc_scaling_identities() {

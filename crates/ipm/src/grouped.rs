@@ -22,8 +22,8 @@
 //! (unit tests below).
 
 use crate::cones::{
-    nonneg_scaling, nonneg_step, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_min, soc_scaling,
-    soc_scaling_lanes, soc_w, soc_w_lanes, soc_w2, soc_w2_lanes,
+    nonneg_scaling, nonneg_step, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_max_step_lanes,
+    soc_min, soc_scaling, soc_scaling_lanes, soc_w, soc_w_lanes, soc_w2, soc_w2_lanes,
 };
 use crate::data::{add_rows_t, rows_dot};
 use crate::dense;
@@ -629,8 +629,8 @@ impl Grouped {
             let (s_r, z_r) = (&mut s_t[r.clone()], &mut z_t[r.clone()]);
             return nonneg_step(scaling, (&ds[r.clone()], &dz[r]), s_r, z_r);
         }
-        // the scaled directions two groups at a time in `F2` lanes, then each group's step
-        // in turn (soc_step's operations, in its order)
+        // two groups at a time in `F2` lanes: the scaled directions and each group's step;
+        // the minimum then group after group (soc_step's operations, in its order)
         let ng = self.groups.len();
         let rows = m_eq..m_eq + ng * D;
         let (w, eta, l) = (
@@ -642,11 +642,13 @@ impl Grouped {
         let (s_t, z_t) = (&mut s_t[rows.clone()], &mut z_t[rows]);
         let pairs = w
             .chunks_exact(2 * D)
-            .zip(eta.chunks_exact(2))
+            .zip(eta.chunks_exact(2).zip(l.chunks_exact(2 * D)))
             .zip(ds.chunks_exact(2 * D).zip(dz.chunks_exact(2 * D)))
             .zip(s_t.chunks_exact_mut(2 * D).zip(z_t.chunks_exact_mut(2 * D)));
-        for (((w, eta), (ds, dz)), (s_t, z_t)) in pairs {
-            scaled_groups::<F2, D>(w, eta, (ds, dz), (s_t, z_t));
+        let mut a = f64::INFINITY;
+        for (((w, (eta, l)), d), t) in pairs {
+            let step = step_groups::<F2, D>((w, eta, l), d, t);
+            F2::each(step, |v| a = a.min(v));
         }
         if ng % 2 == 1 {
             let (g, r) = (ng - 1, (ng - 1) * D..ng * D);
@@ -654,14 +656,11 @@ impl Grouped {
                 (&ds[r.clone()], &dz[r.clone()]),
                 (&mut s_t[r.clone()], &mut z_t[r.clone()]),
             );
-            scaled_groups::<f64, D>(&w[r], &eta[g..], d, t);
-        }
-        let steps = l
-            .chunks_exact(D)
-            .zip(s_t.chunks_exact(D).zip(z_t.chunks_exact(D)));
-        let mut a = f64::INFINITY;
-        for (l, (s, z)) in steps {
-            a = a.min(soc_step_fixed::<D>(l, s, z));
+            a = a.min(step_groups::<f64, D>(
+                (&w[r.clone()], &eta[g..], &l[r]),
+                d,
+                t,
+            ));
         }
         a
     }
@@ -824,26 +823,21 @@ fn scaling_groups<L: Lane, const D: usize>(
     true
 }
 
-/// The step to the boundary of one SOC block of order `D` along the scaled directions
-/// `s`, `z` from `λ` (`l`): the order a constant, so that the compiler inlines and unrolls.
+/// The scaled directions `W^{-T}Δs`, `WΔz` of one SOC group's or two groups' chunks (`L`),
+/// and each group's step to the boundary `min(step(λ, W^{-T}Δs), step(λ, WΔz))`.
 #[inline(always)]
-fn soc_step_fixed<const D: usize>(l: &[f64], s: &[f64], z: &[f64]) -> f64 {
-    let (l, s, z) = (&l[..D], &s[..D], &z[..D]);
-    soc_max_step(l, s).min(soc_max_step(l, z))
-}
-
-/// The scaled directions `W^{-T}Δs`, `WΔz` of one group's or two groups' chunks (`L`).
-#[inline(always)]
-fn scaled_groups<L: Lane, const D: usize>(
-    w: &[f64],
-    eta: &[f64],
+fn step_groups<L: Lane, const D: usize>(
+    (w, eta, l): (&[f64], &[f64], &[f64]),
     (ds, dz): (&[f64], &[f64]),
     (s_t, z_t): (&mut [f64], &mut [f64]),
-) {
-    let w: [L; D] = L::load(w, 0, D);
+) -> L {
+    let (w, l): ([L; D], [L; D]) = (L::load(w, 0, D), L::load(l, 0, D));
     let [eta] = L::load::<1>(eta, 0, 1);
-    L::store(&soc_w_lanes(&w, eta, &L::load(ds, 0, D), true), s_t, 0, D);
-    L::store(&soc_w_lanes(&w, eta, &L::load(dz, 0, D), false), z_t, 0, D);
+    let s = soc_w_lanes(&w, eta, &L::load(ds, 0, D), true);
+    let z = soc_w_lanes(&w, eta, &L::load(dz, 0, D), false);
+    L::store(&s, s_t, 0, D);
+    L::store(&z, z_t, 0, D);
+    L::min(soc_max_step_lanes(&l, &s), soc_max_step_lanes(&l, &z))
 }
 
 /// `H u` on one group's or two groups' chunks (`L`).

@@ -34,6 +34,22 @@ pub(crate) trait Lane:
     fn all_positive(x: Self) -> bool;
     /// Whether every lane is finite.
     fn all_finite(x: Self) -> bool;
+    /// `a < b ? yes : no` lane by lane (false for NaN, as the scalar comparison).
+    fn sel_lt(a: Self, b: Self, yes: Self, no: Self) -> Self;
+    /// `a ≤ b ? yes : no` lane by lane.
+    fn sel_le(a: Self, b: Self, yes: Self, no: Self) -> Self;
+    /// `a > b ? yes : no` lane by lane.
+    fn sel_gt(a: Self, b: Self, yes: Self, no: Self) -> Self;
+    /// `−x` (the sign flipped, as unary minus: not `0 − x`).
+    fn neg(x: Self) -> Self;
+    /// `|x|`.
+    fn abs(x: Self) -> Self;
+    /// `f64::signum` lane by lane (±1 by the sign bit, NaN for NaN).
+    fn signum(x: Self) -> Self;
+    /// `f64::min` lane by lane.
+    fn min(a: Self, b: Self) -> Self;
+    /// The lanes in order (one contact, then the next).
+    fn each(x: Self, f: impl FnMut(f64));
 }
 
 impl Lane for f64 {
@@ -76,6 +92,38 @@ impl Lane for f64 {
     #[inline(always)]
     fn all_finite(x: f64) -> bool {
         x.is_finite()
+    }
+    #[inline(always)]
+    fn sel_lt(a: f64, b: f64, yes: f64, no: f64) -> f64 {
+        if a < b { yes } else { no }
+    }
+    #[inline(always)]
+    fn sel_le(a: f64, b: f64, yes: f64, no: f64) -> f64 {
+        if a <= b { yes } else { no }
+    }
+    #[inline(always)]
+    fn sel_gt(a: f64, b: f64, yes: f64, no: f64) -> f64 {
+        if a > b { yes } else { no }
+    }
+    #[inline(always)]
+    fn neg(x: f64) -> f64 {
+        -x
+    }
+    #[inline(always)]
+    fn abs(x: f64) -> f64 {
+        x.abs()
+    }
+    #[inline(always)]
+    fn signum(x: f64) -> f64 {
+        x.signum()
+    }
+    #[inline(always)]
+    fn min(a: f64, b: f64) -> f64 {
+        a.min(b)
+    }
+    #[inline(always)]
+    fn each(x: f64, mut f: impl FnMut(f64)) {
+        f(x)
     }
 }
 
@@ -136,6 +184,32 @@ mod sse2 {
         #[inline(always)]
         pub(crate) fn all_finite(x: F2) -> bool {
             x.lanes().iter().all(|v| v.is_finite())
+        }
+        #[inline(always)]
+        pub(crate) fn sel_lt(a: F2, b: F2, yes: F2, no: F2) -> F2 {
+            F2::blend(unsafe { _mm_cmplt_pd(a.0, b.0) }, yes, no)
+        }
+        #[inline(always)]
+        pub(crate) fn sel_le(a: F2, b: F2, yes: F2, no: F2) -> F2 {
+            F2::blend(unsafe { _mm_cmple_pd(a.0, b.0) }, yes, no)
+        }
+        #[inline(always)]
+        pub(crate) fn sel_gt(a: F2, b: F2, yes: F2, no: F2) -> F2 {
+            F2::blend(unsafe { _mm_cmpgt_pd(a.0, b.0) }, yes, no)
+        }
+        #[inline(always)]
+        pub(crate) fn neg(x: F2) -> F2 {
+            F2(unsafe { _mm_xor_pd(x.0, _mm_set1_pd(-0.0)) })
+        }
+        #[inline(always)]
+        pub(crate) fn abs(x: F2) -> F2 {
+            F2(unsafe { _mm_andnot_pd(_mm_set1_pd(-0.0), x.0) })
+        }
+        #[inline(always)]
+        pub(crate) fn signum(x: F2) -> F2 {
+            // ±1 with x's sign bit; x itself where it is NaN
+            let one = unsafe { _mm_or_pd(_mm_and_pd(x.0, _mm_set1_pd(-0.0)), _mm_set1_pd(1.0)) };
+            F2::blend(unsafe { _mm_cmpunord_pd(x.0, x.0) }, x, F2(one))
         }
     }
 
@@ -206,6 +280,36 @@ mod pair {
         pub(crate) fn all_finite(x: F2) -> bool {
             x.0.iter().all(|v| v.is_finite())
         }
+        #[inline(always)]
+        pub(crate) fn sel_lt(a: F2, b: F2, yes: F2, no: F2) -> F2 {
+            F2(std::array::from_fn(|i| {
+                f64::sel_lt(a.0[i], b.0[i], yes.0[i], no.0[i])
+            }))
+        }
+        #[inline(always)]
+        pub(crate) fn sel_le(a: F2, b: F2, yes: F2, no: F2) -> F2 {
+            F2(std::array::from_fn(|i| {
+                f64::sel_le(a.0[i], b.0[i], yes.0[i], no.0[i])
+            }))
+        }
+        #[inline(always)]
+        pub(crate) fn sel_gt(a: F2, b: F2, yes: F2, no: F2) -> F2 {
+            F2(std::array::from_fn(|i| {
+                f64::sel_gt(a.0[i], b.0[i], yes.0[i], no.0[i])
+            }))
+        }
+        #[inline(always)]
+        pub(crate) fn neg(x: F2) -> F2 {
+            F2(x.0.map(|v| -v))
+        }
+        #[inline(always)]
+        pub(crate) fn abs(x: F2) -> F2 {
+            F2(x.0.map(f64::abs))
+        }
+        #[inline(always)]
+        pub(crate) fn signum(x: F2) -> F2 {
+            F2(x.0.map(f64::signum))
+        }
     }
 
     impl F2 {
@@ -269,6 +373,42 @@ impl Lane for F2 {
     #[inline(always)]
     fn all_finite(x: F2) -> bool {
         F2::all_finite(x)
+    }
+    #[inline(always)]
+    fn sel_lt(a: F2, b: F2, yes: F2, no: F2) -> F2 {
+        F2::sel_lt(a, b, yes, no)
+    }
+    #[inline(always)]
+    fn sel_le(a: F2, b: F2, yes: F2, no: F2) -> F2 {
+        F2::sel_le(a, b, yes, no)
+    }
+    #[inline(always)]
+    fn sel_gt(a: F2, b: F2, yes: F2, no: F2) -> F2 {
+        F2::sel_gt(a, b, yes, no)
+    }
+    #[inline(always)]
+    fn neg(x: F2) -> F2 {
+        F2::neg(x)
+    }
+    #[inline(always)]
+    fn abs(x: F2) -> F2 {
+        F2::abs(x)
+    }
+    #[inline(always)]
+    fn signum(x: F2) -> F2 {
+        F2::signum(x)
+    }
+    #[inline(always)]
+    fn min(a: F2, b: F2) -> F2 {
+        // f64::min per lane: its NaN and signed-zero rules exactly
+        let (a, b) = (a.lanes(), b.lanes());
+        F2::new(a[0].min(b[0]), a[1].min(b[1]))
+    }
+    #[inline(always)]
+    fn each(x: F2, mut f: impl FnMut(f64)) {
+        let [a, b] = x.lanes();
+        f(a);
+        f(b);
     }
     #[inline(always)]
     fn store<const N: usize>(x: &[F2; N], v: &mut [f64], at: usize, stride: usize) {
