@@ -546,12 +546,7 @@ pub(crate) fn soc_scaling_lanes<L: Lane, const D: usize>(
     w: &mut [L; D],
     lambda: &mut [L; D],
 ) -> Option<L> {
-    let jnorm = |u: &[L; D]| {
-        // soc_jnorm: the sum from its first term (`.sum()`'s −0 + t is t)
-        let n1 = L::sqrt((2..D).fold(u[1] * u[1], |a, i| a + u[i] * u[i]));
-        L::sqrt_positive((u[0] - n1) * (u[0] + n1))
-    };
-    let (ns, nz) = (jnorm(s), jnorm(z));
+    let (ns, nz) = (soc_jnorm_lanes(s), soc_jnorm_lanes(z));
     if !(L::all_positive(ns)
         && L::all_positive(nz)
         && L::all_positive(s[0])
@@ -698,6 +693,27 @@ pub(crate) fn soc_lambda_div(lambda: &[f64], u: &[f64], out: &mut [f64]) {
     }
 }
 
+/// [`soc_jnorm`] of order `D` in [`Lane`]s (the sum from its first term: `.sum()`'s
+/// `−0 + t` is `t`).
+#[inline(always)]
+pub(crate) fn soc_jnorm_lanes<L: Lane, const D: usize>(u: &[L; D]) -> L {
+    let n1 = L::sqrt((2..D).fold(u[1] * u[1], |a, i| a + u[i] * u[i]));
+    L::sqrt_positive((u[0] - n1) * (u[0] + n1))
+}
+
+/// [`soc_lambda_div`] of order `D` in [`Lane`]s.
+#[inline(always)]
+pub(crate) fn soc_lambda_div_lanes<L: Lane, const D: usize>(lambda: &[L; D], u: &[L; D]) -> [L; D] {
+    let l1u1 = (2..D).fold(lambda[1] * u[1], |a, i| a + lambda[i] * u[i]);
+    let jn = soc_jnorm_lanes(lambda);
+    let x0 = (lambda[0] * u[0] - l1u1) / (jn * jn);
+    let mut out = [x0; D];
+    for i in 1..D {
+        out[i] = (u[i] - x0 * lambda[i]) / lambda[0];
+    }
+    out
+}
+
 /// SOC: `out = λ ∘ λ`.
 #[inline]
 pub(crate) fn soc_lambda_sq(lambda: &[f64], out: &mut [f64]) {
@@ -765,8 +781,7 @@ pub(crate) fn soc_max_step_lanes<L: Lane, const D: usize>(x: &[L; D], y: &[L; D]
     // the sums from their first terms: `.sum()`'s −0 + t is t
     let a = y[0] * y[0] - (2..D).fold(y[1] * y[1], |s, i| s + y[i] * y[i]);
     let b = two * (x[0] * y[0] - (2..D).fold(x[1] * y[1], |s, i| s + x[i] * y[i]));
-    let n1 = L::sqrt((2..D).fold(x[1] * x[1], |s, i| s + x[i] * x[i]));
-    let jn = L::sqrt_positive((x[0] - n1) * (x[0] + n1));
+    let jn = soc_jnorm_lanes(x);
     let c = jn * jn;
     let lin = L::sel_lt(y[0], zero, L::neg(x[0]) / y[0], inf);
     let disc = b * b - L::splat(4.0) * a * c;

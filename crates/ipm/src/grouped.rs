@@ -22,8 +22,9 @@
 //! (unit tests below).
 
 use crate::cones::{
-    nonneg_scaling, nonneg_step, soc_lambda_div, soc_lambda_sq, soc_max_step, soc_max_step_lanes,
-    soc_min, soc_scaling, soc_scaling_lanes, soc_w, soc_w_lanes, soc_w2, soc_w2_lanes,
+    nonneg_scaling, nonneg_step, soc_lambda_div, soc_lambda_div_lanes, soc_lambda_sq, soc_max_step,
+    soc_max_step_lanes, soc_min, soc_scaling, soc_scaling_lanes, soc_w, soc_w_lanes, soc_w2,
+    soc_w2_lanes,
 };
 use crate::data::{add_rows_t, rows_dot};
 use crate::dense;
@@ -840,6 +841,24 @@ fn step_groups<L: Lane, const D: usize>(
     L::min(soc_max_step_lanes(&l, &s), soc_max_step_lanes(&l, &z))
 }
 
+/// `Wᵀ(λ \ d)` on one group's or two groups' chunks (`L`).
+#[inline(always)]
+fn lambda_div_groups<L: Lane, const D: usize, const SOC: bool>(
+    (l, w, eta): (&[f64], &[f64], &[f64]),
+    ds: &[f64],
+    out: &mut [f64],
+) {
+    let (l, w, d): ([L; D], [L; D], [L; D]) =
+        (L::load(l, 0, D), L::load(w, 0, D), L::load(ds, 0, D));
+    let o = if SOC {
+        let [eta] = L::load::<1>(eta, 0, 1);
+        soc_w_lanes(&w, eta, &soc_lambda_div_lanes(&l, &d), false)
+    } else {
+        std::array::from_fn(|r| d[r] / l[r] * w[r])
+    };
+    L::store(&o, out, 0, D);
+}
+
 /// `H u` on one group's or two groups' chunks (`L`).
 #[inline(always)]
 fn h_groups<L: Lane, const D: usize, const SOC: bool>(
@@ -1334,20 +1353,26 @@ impl Kernel for Grouped {
         out[..self.m_eq].fill(0.0);
         let m_eq = self.m_eq;
         let uniform = with_uniform!(self.uniform, |D, K, SOC| {
-            for g in 0..self.groups.len() {
-                let row = m_eq + g * D;
-                let (l, w): (&[f64; D], &[f64; D]) =
-                    (fixed(&self.lambda, row), fixed(&self.w, row));
-                let (d, o): (&[f64; D], &mut [f64; D]) = (fixed(ds, row), fixed_mut(out, row));
-                if SOC {
-                    let mut t = [0.0; D];
-                    soc_lambda_div(l, d, &mut t);
-                    soc_w(w, self.eta[g], &t, o, false);
-                } else {
-                    for r in 0..D {
-                        o[r] = d[r] / l[r] * w[r];
-                    }
-                }
+            // two groups at a time in `F2` lanes
+            let ng = self.groups.len();
+            let rows = m_eq..m_eq + ng * D;
+            let (l, w, eta) = (
+                &self.lambda[rows.clone()],
+                &self.w[rows.clone()],
+                &self.eta[..ng],
+            );
+            let (ds, o) = (&ds[rows.clone()], &mut out[rows]);
+            let pairs = l
+                .chunks_exact(2 * D)
+                .zip(w.chunks_exact(2 * D).zip(eta.chunks_exact(2)))
+                .zip(ds.chunks_exact(2 * D).zip(o.chunks_exact_mut(2 * D)));
+            for ((l, (w, eta)), (ds, o)) in pairs {
+                lambda_div_groups::<F2, D, SOC>((l, w, eta), ds, o);
+            }
+            if ng % 2 == 1 {
+                let (g, r) = (ng - 1, (ng - 1) * D..ng * D);
+                let lwe = (&l[r.clone()], &w[r.clone()], &eta[g..]);
+                lambda_div_groups::<f64, D, SOC>(lwe, &ds[r.clone()], &mut o[r]);
             }
         });
         for (gi, g) in self.groups.iter().enumerate().filter(|_| uniform.is_none()) {
