@@ -239,8 +239,8 @@ pub(crate) struct Grouped {
     sch: Vec<f64>,
     ss: Vec<f64>,
     static_reg: f64,
-    /// Whether `es` holds `E` unscaled (the last factorisation ran no Ruiz pass since
-    /// the data were loaded): the lean pass then copies it once.
+    /// Whether `Ẽ = E` (the last factorisation ran no Ruiz pass): `Ẽ` is then read from
+    /// `e`, and `es` is not kept up to date.
     es_is_e: bool,
     /// Whether `factor` runs the Ruiz passes (off for the lean first pass,
     /// `Settings::lean_pass`).
@@ -460,7 +460,8 @@ impl Grouped {
         let (n, m_eq) = (self.n, self.m_eq);
         let x = &mut dx[..n];
         let veq = &mut self.veq[..m_eq];
-        rows_dot(&self.es, n, x, veq);
+        let es = if self.es_is_e { &self.e } else { &self.es };
+        rows_dot(es, n, x, veq);
         for ((v, r), s) in veq.iter_mut().zip(rz).zip(&self.ss) {
             *v -= r * s;
         }
@@ -695,7 +696,7 @@ impl Grouped {
             n: self.n,
             m_eq: self.m_eq,
             reg: self.static_reg,
-            es: &self.es,
+            es: if self.es_is_e { &self.e } else { &self.es },
         };
         let (mg, y) = (&mut self.mg[..ng * K * K], &mut self.y);
         let mut count = 0;
@@ -1225,7 +1226,8 @@ impl Kernel for Grouped {
         // passes over `Ẽ` run along its rows).
         self.js.fill(1.0);
         self.ss.fill(1.0);
-        if self.equilibrate || !self.es_is_e {
+        // Without the Ruiz passes `Ẽ = E`: read from `e` (`es_is_e`), not copied.
+        if self.equilibrate {
             self.es.copy_from_slice(&self.e);
         }
         self.es_is_e = !self.equilibrate;
@@ -1283,7 +1285,8 @@ impl Kernel for Grouped {
         if let Some(c) = uniform {
             count = c;
         } else {
-            self.y.copy_from_slice(&self.es);
+            let es = if self.es_is_e { &self.e } else { &self.es };
+            self.y.copy_from_slice(es);
         }
         for g in self.groups.iter().filter(|g| g.first && uniform.is_none()) {
             let k = g.k;
@@ -1300,7 +1303,8 @@ impl Kernel for Grouped {
         for j in 0..m_eq {
             // column j from row j down: Ẽᵢ · Ỹⱼ for i ≥ j
             let col = &mut self.sch[j + j * m_eq..(j + 1) * m_eq];
-            rows_dot(&self.es[j * n..], n, &self.y[j * n..(j + 1) * n], col);
+            let es = if self.es_is_e { &self.e } else { &self.es };
+            rows_dot(&es[j * n..], n, &self.y[j * n..(j + 1) * n], col);
             for i in j + 1..m_eq {
                 self.sch[j + i * m_eq] = self.sch[i + j * m_eq];
             }
