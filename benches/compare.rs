@@ -8,20 +8,45 @@ mod common;
 
 use std::time::Instant;
 
-fn median_us(mut f: impl FnMut() -> f64, budget_s: f64) -> (f64, f64) {
-    // warm up and size the batch
-    let t = Instant::now();
-    let mut p = f();
-    let once = t.elapsed().as_secs_f64().max(1e-7);
-    let reps = ((budget_s / once) as usize).clamp(5, 20_000);
-    let mut times = Vec::with_capacity(reps);
-    for _ in 0..reps {
+/// The medians of `a`'s and `b`'s times per call (us) and their last values, measured in
+/// alternating rounds of about 10 ms each until `budget_s` is spent: the host's speed drifts
+/// over seconds (a shared virtual machine), and rounds this short let both sides see the
+/// same drift instead of one side a fast second and the other a slow one.
+fn paired_medians(
+    mut a: impl FnMut() -> f64,
+    mut b: impl FnMut() -> f64,
+    budget_s: f64,
+) -> ((f64, f64), (f64, f64)) {
+    // warm up and size the rounds
+    let per_call = |f: &mut dyn FnMut() -> f64| {
         let t = Instant::now();
-        p = std::hint::black_box(f());
-        times.push(t.elapsed().as_secs_f64() * 1e6);
+        let p = f();
+        (t.elapsed().as_secs_f64().max(1e-7), p)
+    };
+    let (once_a, mut pa) = per_call(&mut a);
+    let (once_b, mut pb) = per_call(&mut b);
+    let round_s = 0.01;
+    let reps = |once: f64| ((round_s / once) as usize).clamp(1, 2_000);
+    let (ra, rb) = (reps(once_a), reps(once_b));
+    let (mut ta, mut tb) = (Vec::new(), Vec::new());
+    let start = Instant::now();
+    while start.elapsed().as_secs_f64() < budget_s || ta.len() < 5 || tb.len() < 5 {
+        for _ in 0..ra {
+            let t = Instant::now();
+            pa = std::hint::black_box(a());
+            ta.push(t.elapsed().as_secs_f64() * 1e6);
+        }
+        for _ in 0..rb {
+            let t = Instant::now();
+            pb = std::hint::black_box(b());
+            tb.push(t.elapsed().as_secs_f64() * 1e6);
+        }
     }
-    times.sort_by(f64::total_cmp);
-    (times[times.len() / 2], p)
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    ((median(ta), pa), (median(tb), pb))
 }
 
 fn main() {
@@ -50,11 +75,12 @@ fn main() {
             println!("{name}: p* {a:.9} (Clarabel {b:.9}) ok");
             continue;
         }
-        // interleave: ours, Clarabel, ours again; keep the better of our two medians' mean
-        let (o1, pa) = median_us(|| common::ours(&grasp, &st), 0.4);
-        let (c, pb) = median_us(|| common::clarabel(&grasp, tol), 0.4);
-        let (o2, _) = median_us(|| common::ours(&grasp, &st), 0.4);
-        let o = 0.5 * (o1 + o2);
+        // ours and Clarabel in alternating rounds of about 10 ms, 1.2 s in all
+        let ((o, pa), (c, pb)) = paired_medians(
+            || common::ours(&grasp, &st),
+            || common::clarabel(&grasp, tol),
+            1.2,
+        );
         println!(
             "| {name} | {o:.1} | {c:.1} | {:.2} | {pa:.9} | {pb:.9} |",
             c / o
