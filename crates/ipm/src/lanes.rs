@@ -128,18 +128,19 @@ impl Lane for f64 {
 }
 
 /// Two lanes of `f64`: an SSE2 register on x86-64 (every x86-64 processor has SSE2), a pair
-/// elsewhere. The register keeps the compiler from regrouping the lanes: given a pair of
+/// elsewhere (and on x86-64 with the feature `portable-lanes`, with which `.ci/run` tests
+/// the portable code). The register keeps the compiler from regrouping the lanes: given a pair of
 /// plain `f64`s it paired one contact's neighbouring entries instead, and shuffled between
 /// the two groupings (more instructions than one contact at a time, measured).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct F2(Pair);
 
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(feature = "portable-lanes")))]
 type Pair = std::arch::x86_64::__m128d;
-#[cfg(not(target_arch = "x86_64"))]
+#[cfg(any(not(target_arch = "x86_64"), feature = "portable-lanes"))]
 type Pair = [f64; 2];
 
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(feature = "portable-lanes")))]
 mod sse2 {
     //! `F2` on SSE2. SAFETY (every `unsafe` block): SSE2 is part of the x86-64 target's
     //! baseline, so these instructions exist on every processor the binary runs on; none
@@ -246,7 +247,7 @@ mod sse2 {
     lanewise!(Div, div, _mm_div_pd);
 }
 
-#[cfg(not(target_arch = "x86_64"))]
+#[cfg(any(not(target_arch = "x86_64"), feature = "portable-lanes"))]
 mod pair {
     use super::{F2, Lane};
 
