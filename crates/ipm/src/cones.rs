@@ -614,13 +614,8 @@ pub(crate) fn soc_w2(
 
 #[inline]
 fn soc_w_fixed<const D: usize>(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {
-    let (w, u) = (fixed::<D>(w), fixed::<D>(u));
-    let o: &mut [f64; D] = (&mut out[..D]).try_into().expect("chunk of D");
-    *o = soc_w_lanes(w, eta, u, inverse);
-}
-
-fn fixed<const D: usize>(v: &[f64]) -> &[f64; D] {
-    v[..D].try_into().expect("chunk of D")
+    let (w, u): ([f64; D], [f64; D]) = (Lane::load(w, 0, D), Lane::load(u, 0, D));
+    Lane::store(&soc_w_lanes(&w, eta, &u, inverse), out, 0, D);
 }
 
 /// `W u` (`inverse`: `W^{-1} u`) on an SOC block of order `D` with scaling point `w̄` and
