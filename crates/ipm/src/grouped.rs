@@ -492,7 +492,7 @@ impl Grouped {
         dz: &mut [f64],
     ) {
         let (m_eq, n, ng) = (self.m_eq, self.n, self.groups.len());
-        let (rows, even) = (m_eq..m_eq + ng * D, ng - ng % 2);
+        let rows = m_eq..m_eq + ng * D;
         let equilibrate = self.equilibrate;
         // taken out for the loops, which read the other buffers (moved, not copied)
         let (mut t_buf, mut adx_buf) = (std::mem::take(&mut self.t), std::mem::take(&mut self.adx));
@@ -508,7 +508,7 @@ impl Grouped {
             for (((g, t), (rz, rx)), dx) in pairs {
                 solve_groups::<F2, D, K, SOC>(&g, rz, rx, t, dx, equilibrate);
             }
-            if even < ng {
+            if ng % 2 == 1 {
                 let (r, v) = ((ng - 1) * D..ng * D, (ng - 1) * K..ng * K);
                 let g = data.group(ng - 1);
                 solve_groups::<f64, D, K, SOC>(
@@ -534,7 +534,7 @@ impl Grouped {
         for ((g, (t, dx)), (adx, dz)) in pairs {
             finish_groups::<F2, D, K, SOC>(&g, t, dx, adx, dz);
         }
-        if even < ng {
+        if ng % 2 == 1 {
             let (r, v) = ((ng - 1) * D..ng * D, (ng - 1) * K..ng * K);
             let g = data.group(ng - 1);
             finish_groups::<f64, D, K, SOC>(
