@@ -433,6 +433,92 @@ pub(crate) fn min_eig_jacobi(a: &mut [f64], n: usize) -> f64 {
 mod tests {
     use super::*;
 
+    /// The `LDLᵀ` of orders 3 and 4 (`ldlt_lanes`, which `ldlt` uses there) gives
+    /// `ldlt_body`'s bits: positive definite and indefinite matrices, exact zero multipliers
+    /// (the skipped updates, which a signed zero tells apart), pivots replaced (tiny, negative, NaN), both signs of `sign`;
+    /// and in `F2` lanes each matrix its bits alone.
+    #[test]
+    fn lane_ldlt_is_the_general_ldlt() {
+        use crate::lanes::F2;
+        fn check<const N: usize>(mats: &[Vec<f64>]) {
+            let signs: [fn(usize) -> f64; 2] = [|_| 1.0, |j| if j % 2 == 0 { 1.0 } else { -1.0 }];
+            for sign in signs {
+                for a in mats {
+                    let (mut body, mut lanes) = (a.clone(), a.clone());
+                    let cb = ldlt_body(&mut body, N, sign, EPS_T, DELTA_T);
+                    let cl = ldlt_lanes::<f64, N>(&mut lanes, sign, EPS_T, DELTA_T);
+                    assert_eq!(cb, cl, "{a:?}");
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&body), bits(&lanes), "{a:?}");
+                    for b in mats {
+                        let mut pair: Vec<F2> =
+                            a.iter().zip(b).map(|(x, y)| F2::new(*x, *y)).collect();
+                        let cp = ldlt_lanes::<F2, N>(&mut pair, sign, EPS_T, DELTA_T);
+                        let (mut one, mut two) = (a.clone(), b.clone());
+                        let c1 = ldlt_body(&mut one, N, sign, EPS_T, DELTA_T);
+                        let c2 = ldlt_body(&mut two, N, sign, EPS_T, DELTA_T);
+                        assert_eq!(cp, c1 + c2);
+                        let first: Vec<f64> = pair.iter().map(|p| p.lanes()[0]).collect();
+                        let second: Vec<f64> = pair.iter().map(|p| p.lanes()[1]).collect();
+                        assert_eq!(bits(&first), bits(&one), "{a:?}");
+                        assert_eq!(bits(&second), bits(&two), "{b:?}");
+                    }
+                }
+            }
+        }
+        const EPS_T: f64 = 1e-12;
+        const DELTA_T: f64 = 1e-7;
+        let mut seed = 3u64;
+        let mut r = move || crate::data::test_random(&mut seed);
+        fn sym(n: usize, f: &mut impl FnMut() -> f64) -> Vec<f64> {
+            let mut a = vec![0.0; n * n];
+            for j in 0..n {
+                for i in j..n {
+                    let v = f();
+                    a[i + j * n] = v;
+                    a[j + i * n] = v;
+                }
+                a[j + j * n] += n as f64;
+            }
+            a
+        }
+        for n in [3usize, 4] {
+            let mut mats = vec![
+                sym(n, &mut r),
+                (0..n * n)
+                    .map(|k| if k % (n + 1) == 0 { 2.0 } else { 0.0 })
+                    .collect(), // diagonal
+                (0..n * n).map(|_| r()).collect::<Vec<_>>(), // indefinite
+                vec![0.0; n * n],                            // every pivot replaced
+            ];
+            let mut nan = sym(n, &mut r);
+            nan[0] = f64::NAN;
+            mats.push(nan);
+            let mut tiny = sym(n, &mut r);
+            tiny[n + 1] = 1e-300;
+            mats.push(tiny);
+            // a zero multiplier L₁₀ = 0 beside L₂₀ < 0 and a −0 entry below: the skipped
+            // update keeps −0, an update by 0 · L₂₀ = −0 would make it +0
+            let mut skip = sym(n, &mut r);
+            (skip[1], skip[n]) = (0.0, 0.0);
+            (skip[2], skip[2 * n]) = (-0.5, -0.5);
+            (skip[2 + n], skip[1 + 2 * n]) = (-0.0, -0.0);
+            mats.push(skip);
+            // symmetric copies for the indefinite one
+            let m = mats[2].clone();
+            for j in 0..n {
+                for i in 0..j {
+                    mats[2][i + j * n] = m[j + i * n];
+                }
+            }
+            if n == 3 {
+                check::<3>(&mats);
+            } else {
+                check::<4>(&mats);
+            }
+        }
+    }
+
     fn a_faer_min(a: &[f64], n: usize) -> f64 {
         faer::MatRef::from_column_major_slice(a, n, n)
             .self_adjoint_eigenvalues(faer::Side::Lower)
