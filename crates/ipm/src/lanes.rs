@@ -341,7 +341,35 @@ mod pair {
     lanewise!(Div, div, /);
 }
 
+/// `fn f(args) -> R { F2::f(args) }` for the `Lane` operations that each processor's `F2`
+/// implements itself (`sse2`, `pair`).
+macro_rules! delegate {
+    ($($f:ident($($a:ident: $t:ty),*) -> $r:ty;)*) => {
+        $(
+            #[inline(always)]
+            fn $f($($a: $t),*) -> $r {
+                F2::$f($($a),*)
+            }
+        )*
+    };
+}
+
 impl Lane for F2 {
+    // the operations with an instruction of their own: the processor's `F2` above
+    delegate! {
+        pivot(d: F2, sg: f64, eps: f64, delta: f64) -> (F2, usize);
+        where_nonzero(f: F2, new: F2, old: F2) -> F2;
+        sqrt_positive(p: F2) -> F2;
+        sqrt(x: F2) -> F2;
+        all_positive(x: F2) -> bool;
+        all_finite(x: F2) -> bool;
+        sel_lt(a: F2, b: F2, yes: F2, no: F2) -> F2;
+        sel_le(a: F2, b: F2, yes: F2, no: F2) -> F2;
+        sel_gt(a: F2, b: F2, yes: F2, no: F2) -> F2;
+        neg(x: F2) -> F2;
+        abs(x: F2) -> F2;
+        signum(x: F2) -> F2;
+    }
     #[inline(always)]
     fn splat(v: f64) -> F2 {
         F2::new(v, v)
@@ -350,54 +378,6 @@ impl Lane for F2 {
     fn load<const N: usize>(v: &[f64], at: usize, stride: usize) -> [F2; N] {
         let (a, b) = (&v[at..at + N], &v[at + stride..at + stride + N]);
         std::array::from_fn(|i| F2::new(a[i], b[i]))
-    }
-    #[inline(always)]
-    fn pivot(d: F2, sg: f64, eps: f64, delta: f64) -> (F2, usize) {
-        F2::pivot(d, sg, eps, delta)
-    }
-    #[inline(always)]
-    fn where_nonzero(f: F2, new: F2, old: F2) -> F2 {
-        F2::where_nonzero(f, new, old)
-    }
-    #[inline(always)]
-    fn sqrt_positive(p: F2) -> F2 {
-        F2::sqrt_positive(p)
-    }
-    #[inline(always)]
-    fn sqrt(x: F2) -> F2 {
-        F2::sqrt(x)
-    }
-    #[inline(always)]
-    fn all_positive(x: F2) -> bool {
-        F2::all_positive(x)
-    }
-    #[inline(always)]
-    fn all_finite(x: F2) -> bool {
-        F2::all_finite(x)
-    }
-    #[inline(always)]
-    fn sel_lt(a: F2, b: F2, yes: F2, no: F2) -> F2 {
-        F2::sel_lt(a, b, yes, no)
-    }
-    #[inline(always)]
-    fn sel_le(a: F2, b: F2, yes: F2, no: F2) -> F2 {
-        F2::sel_le(a, b, yes, no)
-    }
-    #[inline(always)]
-    fn sel_gt(a: F2, b: F2, yes: F2, no: F2) -> F2 {
-        F2::sel_gt(a, b, yes, no)
-    }
-    #[inline(always)]
-    fn neg(x: F2) -> F2 {
-        F2::neg(x)
-    }
-    #[inline(always)]
-    fn abs(x: F2) -> F2 {
-        F2::abs(x)
-    }
-    #[inline(always)]
-    fn signum(x: F2) -> F2 {
-        F2::signum(x)
     }
     #[inline(always)]
     fn min(a: F2, b: F2) -> F2 {
