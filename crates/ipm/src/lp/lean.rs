@@ -23,6 +23,7 @@
 use crate::data::{dot, norm_inf};
 use crate::kernel::{into_cone_shift, warm_shift};
 use crate::kkt::{DELTA, EPS};
+use crate::lanes::{F2, Lane};
 use crate::solver::{Measures, Parts, Point, certificate};
 use crate::{Info, NewtonSystem, Settings, Status};
 
@@ -64,6 +65,12 @@ struct Lean<const N: usize> {
     len: usize,
     /// The rows of `A`.
     rows: Vec<[f64; N]>,
+    /// The same rows two at a time, side by side: `pairs[j][p]` holds `A[2j][p]` and
+    /// `A[2j + 1][p]` (an odd last row only in `rows`), for the products `A x`.
+    pairs: Vec<[F2; N]>,
+    /// Each row's columns in pairs (`A[i][2k]`, `A[i][2k + 1]`; an odd last beside a 0), for
+    /// the products `Aᵀ y` and `M`.
+    cols2: Vec<[F2; N]>,
     q: [f64; N],
     b: Vec<f64>,
     n_b: f64,
@@ -118,6 +125,8 @@ impl<const N: usize> Lean<N> {
         Lean {
             len,
             rows: vec![[0.0; N]; len],
+            pairs: vec![[F2::splat(0.0); N]; len / 2],
+            cols2: vec![[F2::splat(0.0); N]; len],
             q: [0.0; N],
             b: v(),
             n_b: 0.0,
@@ -154,18 +163,11 @@ impl<const N: usize> Lean<N> {
 
     /// `M = Aᵀ D A` scaled by its diagonal, `+ δI`, factored; the number of replaced pivots.
     fn factor(&mut self, static_reg: f64) -> usize {
-        let mut m = [[0.0; N]; N];
-        for (r, &d) in self.rows.iter().zip(&self.d) {
-            for p in 0..N {
-                let t = d * r[p];
-                for q in p..N {
-                    m[p][q] += t * r[q];
-                }
-            }
-        }
+        let m = gram_upper(&self.rows, &self.cols2, &self.d);
         for p in 0..N {
             let d = m[p][p];
-            self.sc[p] = if d > 0.0 && d.is_finite() {
+            // 0 < d < ∞: positive and finite (false for NaN), in two comparisons
+            self.sc[p] = if d > 0.0 && d < f64::INFINITY {
                 1.0 / d.sqrt()
             } else {
                 1.0
@@ -211,30 +213,20 @@ impl<const N: usize> Lean<N> {
     /// `Aᵀ D A` in product form when `self.refine`.
     fn solve(&mut self, r1: [f64; N], out: Out) {
         let mut rhs = r1;
-        for ((r, &d), &r2) in self.rows.iter().zip(&self.d).zip(&self.r2) {
-            let t = d * r2;
-            for p in 0..N {
-                rhs[p] += t * r[p];
-            }
-        }
+        let t = self.d.iter().zip(&self.r2).map(|(d, r2)| d * r2);
+        rows_t_acc::<N, false>(&self.cols2, t, &mut rhs);
         let mut x = rhs;
         self.fac().solve(&mut x);
         let (xo, z, ax) = match out {
             Out::Constant => (&mut self.x1, &mut self.z1, &mut self.ax1),
             Out::Newton => (&mut self.x2, &mut self.z2, &mut self.ax2),
         };
-        for (a, r) in ax.iter_mut().zip(&self.rows) {
-            *a = row_dot(r, &x);
-        }
+        rows_dot_pairs(&self.pairs, &self.rows, &x, ax, |a, v| *a = v);
         if self.refine {
             // e = rhs − Aᵀ D (A x); x += M⁻¹ e and A x += A (M⁻¹ e).
             let mut e = rhs;
-            for ((r, &d), &a) in self.rows.iter().zip(&self.d).zip(ax.iter()) {
-                let t = d * a;
-                for p in 0..N {
-                    e[p] -= t * r[p];
-                }
-            }
+            let t = self.d.iter().zip(ax.iter()).map(|(d, a)| d * a);
+            rows_t_acc::<N, true>(&self.cols2, t, &mut e);
             Factor {
                 l: &self.l,
                 dd: &self.dd,
@@ -244,9 +236,7 @@ impl<const N: usize> Lean<N> {
             for p in 0..N {
                 x[p] += e[p];
             }
-            for (a, r) in ax.iter_mut().zip(&self.rows) {
-                *a += row_dot(r, &e);
-            }
+            rows_dot_pairs(&self.pairs, &self.rows, &e, ax, |a, v| *a += v);
         }
         *xo = x;
         for ((z, &a), (&d, &r2)) in z.iter_mut().zip(ax.iter()).zip(self.d.iter().zip(&self.r2)) {
@@ -301,28 +291,12 @@ impl<const N: usize> Lean<N> {
     /// The largest step along the direction keeping `s, z, τ, κ` positive.
     fn max_step(&self) -> f64 {
         let len = self.len;
-        let (s, z, ds, dz) = (
+        let mut a = orthant_step(
             &self.s[..len],
             &self.z[..len],
             &self.ds[..len],
             &self.dz[..len],
         );
-        let mut a = f64::INFINITY;
-        for i in 0..len {
-            // plain comparisons: the ratios are never NaN (s, z > 0 and the step negative)
-            if ds[i] < 0.0 {
-                let r = -s[i] / ds[i];
-                if r < a {
-                    a = r;
-                }
-            }
-            if dz[i] < 0.0 {
-                let r = -z[i] / dz[i];
-                if r < a {
-                    a = r;
-                }
-            }
-        }
         if self.dtau < 0.0 {
             a = a.min(-self.tau / self.dtau);
         }
@@ -338,19 +312,12 @@ impl<const N: usize> Lean<N> {
         let mut atz = [0.0; N];
         let mut n_ax: f64 = 0.0;
         let mut n_rz: f64 = 0.0;
-        let (rows, z, s, b) = (
-            &self.rows[..len],
-            &self.z[..len],
-            &self.s[..len],
-            &self.b[..len],
-        );
+        rows_t_acc::<N, false>(&self.cols2, self.z.iter().copied(), &mut atz);
+        let (s, b) = (&self.s[..len], &self.b[..len]);
         let (ax_s, rz) = (&mut self.ax_s[..len], &mut self.rz[..len]);
+        rows_dot_pairs(&self.pairs, &self.rows, &self.x, ax_s, |a, v| *a = v);
         for i in 0..len {
-            let r = &rows[i];
-            for p in 0..N {
-                atz[p] += z[i] * r[p];
-            }
-            let ax = row_dot(r, &self.x);
+            let ax = ax_s[i];
             n_ax = n_ax.max(ax.abs());
             ax_s[i] = ax + s[i];
             rz[i] = ax_s[i] - b[i] * self.tau;
@@ -438,6 +405,129 @@ impl<const N: usize> Factor<'_, N> {
     }
 }
 
+/// The largest `α` with `s + α Δs ≥ 0` and `z + α Δz ≥ 0` (∞ if no entry decreases).
+#[inline(always)]
+fn orthant_step(s: &[f64], z: &[f64], ds: &[f64], dz: &[f64]) -> f64 {
+    let len = s.len();
+    // The ratios `−s_i / Δs_i` of the entries with `Δs_i < 0` (and of `z`) are never NaN
+    // and never −0 (`s, z > 0`), so their least is one value whatever the order: two
+    // entries at a time in the lanes of an `F2`, without branches.
+    let (inf, zero) = (F2::splat(f64::INFINITY), F2::splat(0.0));
+    let mut a2 = inf;
+    let pair = |v: &[f64]| F2::new(v[0], v[1]);
+    for ((s2, z2), (ds2, dz2)) in s
+        .chunks_exact(2)
+        .zip(z.chunks_exact(2))
+        .zip(ds.chunks_exact(2).zip(dz.chunks_exact(2)))
+    {
+        let (s2, z2, ds2, dz2) = (pair(s2), pair(z2), pair(ds2), pair(dz2));
+        let rs = F2::sel_lt(ds2, zero, F2::neg(s2) / ds2, inf);
+        a2 = F2::sel_lt(rs, a2, rs, a2);
+        let rz = F2::sel_lt(dz2, zero, F2::neg(z2) / dz2, inf);
+        a2 = F2::sel_lt(rz, a2, rz, a2);
+    }
+    let [a0, a1] = a2.lanes();
+    let mut a = if a1 < a0 { a1 } else { a0 };
+    if len % 2 == 1 {
+        let i = len - 1;
+        for r in [(ds[i], s[i]), (dz[i], z[i])]
+            .into_iter()
+            .filter(|&(d, _)| d < 0.0)
+            .map(|(d, v)| -v / d)
+        {
+            if r < a {
+                a = r;
+            }
+        }
+    }
+    a
+}
+
+/// `out[i] ← op(out[i], A[i] · x)` for each row `i`, each sum [`row_dot`]'s: the rows of a
+/// pair in the two lanes of an `F2` (`pairs`), an odd last row (`rows`' last) alone.
+#[inline(always)]
+fn rows_dot_pairs<const N: usize>(
+    pairs: &[[F2; N]],
+    rows: &[[f64; N]],
+    x: &[f64; N],
+    out: &mut [f64],
+    op: impl Fn(&mut f64, f64),
+) {
+    let xs = x.map(F2::splat);
+    let mut chunks = out.chunks_exact_mut(2);
+    for (pr, o) in pairs.iter().zip(&mut chunks) {
+        let mut s = F2::splat(0.0);
+        for p in 0..N {
+            s = s + pr[p] * xs[p];
+        }
+        let [u, v] = s.lanes();
+        op(&mut o[0], u);
+        op(&mut o[1], v);
+    }
+    if let ([o], Some(r)) = (chunks.into_remainder(), rows.last()) {
+        op(o, row_dot(r, x));
+    }
+}
+
+/// `acc ← acc ± Σ_i t_i A[i]` in row order (`SUB` subtracts), each entry's sum its own: the
+/// entries two at a time in the lanes of an `F2` (`cols2`: each row's columns in pairs,
+/// an odd last one beside a 0).
+#[inline(always)]
+fn rows_t_acc<const N: usize, const SUB: bool>(
+    cols2: &[[F2; N]],
+    t: impl Iterator<Item = f64>,
+    acc: &mut [f64; N],
+) {
+    let h = N.div_ceil(2);
+    let mut a2 = [F2::splat(0.0); N];
+    for k in 0..h {
+        a2[k] = F2::new(acc[2 * k], if 2 * k + 1 < N { acc[2 * k + 1] } else { 0.0 });
+    }
+    for (r, ti) in cols2.iter().zip(t) {
+        let tt = F2::splat(ti);
+        for k in 0..h {
+            let y = tt * r[k];
+            a2[k] = if SUB { a2[k] - y } else { a2[k] + y };
+        }
+    }
+    for k in 0..h {
+        let [u, v] = a2[k].lanes();
+        acc[2 * k] = u;
+        if 2 * k + 1 < N {
+            acc[2 * k + 1] = v;
+        }
+    }
+}
+
+/// The upper triangle (`q ≥ p`) of `M = Aᵀ D A`, each entry summed in row order
+/// (`m[p][q] += (d_i A[i][p]) A[i][q]`); two entries of a row of `M` at a time in the lanes of
+/// an `F2` (from the even column at or left of `p`; `cols2` as in [`rows_t_acc`]). Below the
+/// diagonal: partial, not read.
+#[inline(always)]
+fn gram_upper<const N: usize>(rows: &[[f64; N]], cols2: &[[F2; N]], d: &[f64]) -> [[f64; N]; N] {
+    let h = N.div_ceil(2);
+    let mut m2 = [[F2::splat(0.0); N]; N];
+    for ((r, r2), &d) in rows.iter().zip(cols2).zip(d) {
+        for p in 0..N {
+            let tt = F2::splat(d * r[p]);
+            for k in p / 2..h {
+                m2[p][k] = m2[p][k] + tt * r2[k];
+            }
+        }
+    }
+    let mut m = [[0.0; N]; N];
+    for p in 0..N {
+        for k in p / 2..h {
+            let [u, v] = m2[p][k].lanes();
+            m[p][2 * k] = u;
+            if 2 * k + 1 < N {
+                m[p][2 * k + 1] = v;
+            }
+        }
+    }
+    m
+}
+
 #[inline(always)]
 fn row_dot<const N: usize>(r: &[f64; N], x: &[f64; N]) -> f64 {
     let mut s = 0.0;
@@ -453,6 +543,21 @@ impl<const N: usize> LeanPass for Lean<N> {
         for (i, r) in self.rows.iter_mut().enumerate() {
             for p in 0..N {
                 r[p] = a[i + p * len];
+            }
+        }
+        for (i, r2) in self.cols2.iter_mut().enumerate() {
+            for k in 0..N.div_ceil(2) {
+                let hi = if 2 * k + 1 < N {
+                    a[i + (2 * k + 1) * len]
+                } else {
+                    0.0
+                };
+                r2[k] = F2::new(a[i + 2 * k * len], hi);
+            }
+        }
+        for (j, pr) in self.pairs.iter_mut().enumerate() {
+            for p in 0..N {
+                pr[p] = F2::new(a[2 * j + p * len], a[2 * j + 1 + p * len]);
             }
         }
         self.q.copy_from_slice(q);
@@ -588,5 +693,144 @@ fn recentre_warm(v: &mut [f64]) {
     let min = v.iter().fold(f64::INFINITY, |a, &x| a.min(x));
     if let Some(t) = warm_shift(min, norm_inf(v)) {
         v.iter_mut().for_each(|x| *x += t);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic values in (−1, 1), with exact zeros and a few large and tiny ones.
+    fn values(seed: u64, len: usize) -> Vec<f64> {
+        let mut x = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (0..len)
+            .map(|i| {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let u = (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+                match i % 7 {
+                    3 => 0.0,
+                    5 => u * 1e12,
+                    6 => u * 1e-12,
+                    _ => u,
+                }
+            })
+            .collect()
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// The lane loops against the per-row loops they replaced (session 8's lean pass), to
+    /// the bit: `A x` by row pairs, `Aᵀ(t ∘ ·)` and `M = AᵀDA` by column pairs, for odd and
+    /// even orders and row counts.
+    fn lanes_match<const N: usize>(len: usize, seed: u64) {
+        let a = values(seed, len * N);
+        let rows: Vec<[f64; N]> = (0..len)
+            .map(|i| std::array::from_fn(|p| a[i * N + p]))
+            .collect();
+        let mut lean = Lean::<N>::new(len);
+        // `load` takes A column-major
+        let col_major: Vec<f64> = (0..N * len).map(|k| rows[k % len][k / len]).collect();
+        lean.load(&col_major, &[0.0; N], &vec![0.0; len]);
+        let x: [f64; N] = std::array::from_fn(|p| values(seed + 1, N)[p]);
+        let t: Vec<f64> = values(seed + 2, len).iter().map(|v| v.abs()).collect();
+
+        let mut ax = vec![0.0; len];
+        rows_dot_pairs(&lean.pairs, &lean.rows, &x, &mut ax, |o, v| *o = v);
+        let want: Vec<f64> = rows.iter().map(|r| row_dot(r, &x)).collect();
+        assert_eq!(bits(&ax), bits(&want), "A x, N = {N}, {len} rows");
+
+        for sub in [false, true] {
+            let mut acc = x;
+            if sub {
+                rows_t_acc::<N, true>(&lean.cols2, t.iter().copied(), &mut acc);
+            } else {
+                rows_t_acc::<N, false>(&lean.cols2, t.iter().copied(), &mut acc);
+            }
+            let mut want = x;
+            for (r, &ti) in rows.iter().zip(&t) {
+                for p in 0..N {
+                    if sub {
+                        want[p] -= ti * r[p];
+                    } else {
+                        want[p] += ti * r[p];
+                    }
+                }
+            }
+            assert_eq!(
+                bits(&acc),
+                bits(&want),
+                "Aᵀ t, N = {N}, {len} rows, sub {sub}"
+            );
+        }
+
+        let m = gram_upper(&lean.rows, &lean.cols2, &t);
+        let mut want = [[0.0; N]; N];
+        for (r, &d) in rows.iter().zip(&t) {
+            for p in 0..N {
+                let tp = d * r[p];
+                for q in p..N {
+                    want[p][q] += tp * r[q];
+                }
+            }
+        }
+        for p in 0..N {
+            assert_eq!(
+                bits(&m[p][p..]),
+                bits(&want[p][p..]),
+                "M row {p}, N = {N}, {len} rows"
+            );
+        }
+    }
+
+    #[test]
+    fn lane_row_loops_give_the_per_row_bits() {
+        for len in [1, 2, 7, 20] {
+            lanes_match::<1>(len, 1);
+            lanes_match::<5>(len, 2);
+            lanes_match::<6>(len, 3);
+            lanes_match::<18>(len, 4);
+        }
+    }
+
+    #[test]
+    fn lane_step_is_the_first_blocking_ratio() {
+        // against the branchy loop it replaced, to the bit; rows where neither direction
+        // decreases give ∞; the blocking entry placed at every row in turn (either lane of
+        // a pair, or the odd last row), in `s` and in `z`
+        let reference = |s: &[f64], z: &[f64], ds: &[f64], dz: &[f64]| {
+            let mut want = f64::INFINITY;
+            for i in 0..s.len() {
+                for (d, v) in [(ds[i], s[i]), (dz[i], z[i])] {
+                    if d < 0.0 && -v / d < want {
+                        want = -v / d;
+                    }
+                }
+            }
+            want
+        };
+        for len in [1, 2, 5, 20] {
+            let s: Vec<f64> = values(7, len).iter().map(|v| v.abs() + 1e-3).collect();
+            let z: Vec<f64> = values(8, len).iter().map(|v| v.abs() + 1e-3).collect();
+            let (ds, dz) = (values(9, len), values(10, len));
+            for k in 0..=2 * len {
+                let (mut ds, mut dz) = (ds.clone(), dz.clone());
+                match k {
+                    k if k < len => ds[k] = -1e9,
+                    k if k < 2 * len => dz[k - len] = -1e9,
+                    _ => {}
+                }
+                let want = reference(&s, &z, &ds, &dz);
+                let got = orthant_step(&s, &z, &ds, &dz);
+                assert_eq!(got.to_bits(), want.to_bits(), "{len} rows, case {k}");
+            }
+            let none = vec![1.0; len];
+            assert_eq!(orthant_step(&s, &z, &none, &none), f64::INFINITY);
+        }
     }
 }
