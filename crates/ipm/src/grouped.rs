@@ -28,7 +28,7 @@ use crate::cones::{
 };
 use crate::data::{add_rows_t, rows_dot};
 use crate::dense;
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, split_into};
 use crate::kkt::{DELTA, EPS, RUIZ_TOL, Reduced, Refined, Refinement, SEPARABLE_RUIZ_PASSES};
 use crate::lanes::{F2, Lane, load_cols};
 use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings};
@@ -1459,13 +1459,17 @@ impl Kernel for Grouped {
             }
         }
     }
-    fn split(&self, v: &[f64]) -> Vec<Vec<f64>> {
-        let mut out = Vec::with_capacity(self.groups.len() + 1);
-        if self.has_eq {
-            out.push(v[..self.m_eq].to_vec());
+    fn split(&self, v: Vec<f64>) -> Vec<Vec<f64>> {
+        let eq = self.has_eq.then_some(0..self.m_eq);
+        let groups = self.groups.iter().map(|g| g.row..g.row + g.d);
+        if let Some(eq) = eq {
+            // the equality block first, then one per group
+            let mut out = Vec::with_capacity(self.groups.len() + 1);
+            out.push(v[eq].to_vec());
+            out.extend(groups.map(|r| v[r].to_vec()));
+            return out;
         }
-        out.extend(self.groups.iter().map(|g| v[g.row..g.row + g.d].to_vec()));
-        out
+        split_into(v, groups)
     }
 }
 

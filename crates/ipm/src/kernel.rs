@@ -66,8 +66,8 @@ pub(crate) trait Kernel {
     fn scaled_max_step(&mut self, ds: &[f64], dz: &[f64], s_t: &mut [f64], z_t: &mut [f64]) -> f64;
     /// `acc += u ∘ v` (Jordan product per block).
     fn jordan_add(&mut self, u: &[f64], v: &[f64], acc: &mut [f64]);
-    /// `v` cut into its blocks.
-    fn split(&self, v: &[f64]) -> Vec<Vec<f64>>;
+    /// `v` cut into its blocks ([`split_into`]).
+    fn split(&self, v: Vec<f64>) -> Vec<Vec<f64>>;
 
     /// Pushes `v` into the interior of `K` the way CVXOPT does: if it is not clearly inside,
     /// add `(1 + t) e` with `t = −λ_min`.
@@ -272,7 +272,24 @@ impl Kernel for General<'_> {
             }
         }
     }
-    fn split(&self, v: &[f64]) -> Vec<Vec<f64>> {
-        self.kinds().map(|(_, _, r)| v[r].to_vec()).collect()
+    fn split(&self, v: Vec<f64>) -> Vec<Vec<f64>> {
+        split_into(v, self.kinds().map(|(_, _, r)| r))
+    }
+}
+
+/// `v` cut into `ranges`: `v` itself when the one range is all of it.
+pub(crate) fn split_into(
+    v: Vec<f64>,
+    ranges: impl Iterator<Item = std::ops::Range<usize>>,
+) -> Vec<Vec<f64>> {
+    let mut ranges = ranges.peekable();
+    let first = ranges.next();
+    match first {
+        Some(r) if ranges.peek().is_none() && r == (0..v.len()) => vec![v],
+        _ => first
+            .into_iter()
+            .chain(ranges)
+            .map(|r| v[r].to_vec())
+            .collect(),
     }
 }

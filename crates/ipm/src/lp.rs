@@ -16,7 +16,7 @@ mod lean;
 use crate::cones::{nonneg_scaling, nonneg_step};
 use crate::data::{DENSE_A_MAX, dense_mul, dense_mul_t};
 use crate::dense;
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, split_into};
 use crate::kkt::{AUTO_SEPARABLE, DELTA, EPS, RUIZ_PASSES, RUIZ_TOL, Reduced, Refined, Refinement};
 use crate::solver::{Point, answer};
 use crate::{ConeKind, ConicProblem, KktMethod, NewtonSystem, Settings, Solution};
@@ -158,7 +158,7 @@ impl DenseLp {
         }
         let (status, info) = result?;
         let p = lean.point();
-        Some(answer(Some(&p), status, info, (&self.b, &self.q), |v| {
+        Some(answer(Some(p), status, info, (&self.b, &self.q), |v| {
             self.split(v)
         }))
     }
@@ -301,10 +301,7 @@ impl Kernel for DenseLp {
             acc[i] += u[i] * v[i];
         }
     }
-    fn split(&self, v: &[f64]) -> Vec<Vec<f64>> {
-        self.blocks
-            .iter()
-            .map(|&(r0, r1)| v[r0..r1].to_vec())
-            .collect()
+    fn split(&self, v: Vec<f64>) -> Vec<Vec<f64>> {
+        split_into(v, self.blocks.iter().map(|&(r0, r1)| r0..r1))
     }
 }

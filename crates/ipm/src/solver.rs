@@ -365,17 +365,17 @@ pub(crate) fn certificate(bz: f64, n_atz: f64, qx: f64, n_ax_s: f64, tol: f64) -
 }
 
 /// The answer at `p` for `status`: `(x, s, z)/τ`, or the normalised certificate
-/// (`z/(−b'z)`, `(x, s)/(−q'x)`) with the other part NaN; `split` cuts a flat cone vector
-/// into its blocks.
+/// (`z/(−b'z)`, `(x, s)/(−q'x)`) with the other part NaN, in `p`'s vectors; `split` cuts a
+/// flat cone vector into its blocks.
 pub(crate) fn answer(
-    p: Option<&Point>,
+    p: Option<Point>,
     status: Status,
     info: Info,
     (b, q): (&[f64], &[f64]),
-    split: impl Fn(&[f64]) -> Vec<Vec<f64>>,
+    split: impl Fn(Vec<f64>) -> Vec<Vec<f64>>,
 ) -> Solution {
     let (n, len) = (q.len(), b.len());
-    let Some(p) = p else {
+    let Some(mut p) = p else {
         return Solution {
             status,
             x: vec![f64::NAN; n],
@@ -384,29 +384,33 @@ pub(crate) fn answer(
             info,
         };
     };
-    let (x, s, z) = match status {
+    let scale = |v: &mut Vec<f64>, f: f64| v.iter_mut().for_each(|a| *a *= f);
+    match status {
         Status::PrimalInfeasible => {
             let f = -1.0 / dot(b, &p.z);
-            let z: Vec<f64> = p.z.iter().map(|v| v * f).collect();
-            (vec![f64::NAN; n], vec![f64::NAN; len], z)
+            scale(&mut p.z, f);
+            p.x.fill(f64::NAN);
+            p.s.fill(f64::NAN);
         }
         Status::DualInfeasible => {
             let f = -1.0 / dot(q, &p.x);
-            let x: Vec<f64> = p.x.iter().map(|v| v * f).collect();
-            let s: Vec<f64> = p.s.iter().map(|v| v * f).collect();
-            (x, s, vec![f64::NAN; len])
+            scale(&mut p.x, f);
+            scale(&mut p.s, f);
+            p.z.fill(f64::NAN);
         }
         _ => {
             let f = 1.0 / p.tau;
-            let sc = |v: &[f64]| v.iter().map(|a| a * f).collect::<Vec<f64>>();
-            (sc(&p.x), sc(&p.s), sc(&p.z))
+            scale(&mut p.x, f);
+            scale(&mut p.s, f);
+            scale(&mut p.z, f);
         }
-    };
+    }
+    debug_assert_eq!((p.x.len(), p.s.len(), p.z.len()), (n, len, len));
     Solution {
         status,
-        x,
-        s: split(&s),
-        z: split(&z),
+        x: p.x,
+        s: split(p.s),
+        z: split(p.z),
         info,
     }
 }
@@ -820,7 +824,7 @@ impl<'s, K: Kernel> Ipm<'s, K> {
 
     fn finish(&self, p: Option<Point>, status: Status, info: Info) -> Solution {
         let k = &*self.k;
-        answer(p.as_ref(), status, info, (k.b(), k.q()), |v| k.split(v))
+        answer(p, status, info, (k.b(), k.q()), |v| k.split(v))
     }
 }
 
