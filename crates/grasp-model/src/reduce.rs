@@ -369,9 +369,6 @@ pub struct Reduction {
     pub svd: GraspSvd,
     /// `c0 = −W⁺ f_ext`, the least-norm solution of (2.1).
     pub c0: Vec<f64>,
-    /// `V_η = V[:, 6..n]`, an orthonormal basis of the null space of `W` (`n × 0` in a
-    /// [`Reduction::thin`]).
-    pub V_eta: Mat<f64>,
 }
 
 impl Reduction {
@@ -409,14 +406,25 @@ impl Reduction {
         let n = svd.W.ncols();
         let f = &grasp.wrench;
         // c0 = −V_6 S⁻¹ Uᵀ f_ext
-        let y: Vec<f64> = (0..6)
-            .map(|k| -(0..6).map(|r| svd.U[(r, k)] * f[r]).sum::<f64>() / svd.sigma[k])
-            .collect();
+        let y: [f64; 6] = std::array::from_fn(|k| {
+            -(0..6).map(|r| svd.U[(r, k)] * f[r]).sum::<f64>() / svd.sigma[k]
+        });
         let c0: Vec<f64> = (0..n)
             .map(|i| (0..6).map(|k| svd.V[(i, k)] * y[k]).sum())
             .collect();
-        let V_eta = svd.V.as_ref().subcols(6, svd.V.ncols() - 6).to_owned();
-        Ok(Reduction { svd, c0, V_eta })
+        Ok(Reduction { svd, c0 })
+    }
+
+    /// `V_η = V[:, 6..n]`, an orthonormal basis of the null space of `W` (`n × 0` in a
+    /// [`Reduction::thin`]).
+    pub fn V_eta(&self) -> MatRef<'_, f64> {
+        let V = self.svd.V.as_ref();
+        V.subcols(6, V.ncols() - 6)
+    }
+
+    /// Column `j` of `V_η`.
+    fn V_eta_col(&self, j: usize) -> &[f64] {
+        self.svd.V.col_as_slice(6 + j)
     }
 
     /// `W`.
@@ -431,27 +439,32 @@ impl Reduction {
 
     /// Number of free parameters `n − 6`.
     pub fn free_parameters(&self) -> usize {
-        self.V_eta.ncols()
+        self.svd.V.ncols() - 6
     }
 
     /// `c = c0 + V_η φ` (3.11).
     pub fn back_map(&self, phi: &[f64]) -> Vec<f64> {
-        (0..self.c0.len())
-            .map(|i| {
-                self.c0[i]
-                    + (0..self.V_eta.ncols())
-                        .map(|j| self.V_eta[(i, j)] * phi[j])
-                        .sum::<f64>()
-            })
-            .collect()
+        // Σ_j V_η[i, j] φ_j column by column, from −0 as `Iterator::sum` (so each sum has the
+        // bits of `sum`), then c0 added (`+` commutes exactly).
+        let mut c = vec![-0.0; self.c0.len()];
+        for (j, &p) in phi.iter().enumerate().take(self.free_parameters()) {
+            for (ci, v) in c.iter_mut().zip(self.V_eta_col(j)) {
+                *ci += v * p;
+            }
+        }
+        for (ci, c0) in c.iter_mut().zip(&self.c0) {
+            *ci += c0;
+        }
+        c
     }
 
     /// `φ = V_ηᵀ (c − c0)`: the parameters of the point of the equilibrium set nearest `c`.
     pub fn phi_of(&self, c: &[f64]) -> Vec<f64> {
-        (0..self.V_eta.ncols())
+        let V_eta = self.V_eta();
+        (0..V_eta.ncols())
             .map(|j| {
                 (0..c.len())
-                    .map(|i| self.V_eta[(i, j)] * (c[i] - self.c0[i]))
+                    .map(|i| V_eta[(i, j)] * (c[i] - self.c0[i]))
                     .sum()
             })
             .collect()
@@ -475,10 +488,9 @@ impl Reduction {
             "the reduced problem needs V_η (Reduction::new)"
         );
         let k = self.free_parameters();
-        let n = self.c0.len();
         let w = grasp.objective_vector();
         let q: Vec<f64> = (0..k)
-            .map(|j| (0..n).map(|i| self.V_eta[(i, j)] * w[i]).sum())
+            .map(|j| self.V_eta_col(j).iter().zip(&w).map(|(v, w)| v * w).sum())
             .collect();
         let mut problem = ConicProblem::new(q);
         if grasp.model.is_lp() {
@@ -495,7 +507,8 @@ impl Reduction {
                     let rr = 5 * i + r;
                     b.push((0..3).map(|t| row[t] * self.c0[off + t]).sum());
                     for j in 0..k {
-                        G[rr + j * rows] = (0..3).map(|t| row[t] * self.V_eta[(off + t, j)]).sum();
+                        let v = &self.V_eta_col(j)[off..off + 3];
+                        G[rr + j * rows] = (0..3).map(|t| row[t] * v[t]).sum();
                     }
                 }
             }
@@ -531,8 +544,8 @@ impl Reduction {
             }
             let mut a = Vec::new();
             for j in 0..k {
-                let col: Vec<f64> = (0..kk).map(|t| self.V_eta[(off + t, j)]).collect();
-                let m = lmi.matrix(&col);
+                let col = &self.V_eta_col(j)[off..off + kk];
+                let m = lmi.matrix(col);
                 for c in 0..d {
                     for r in 0..=c {
                         let v = m[r + c * d];

@@ -22,6 +22,7 @@ use ipm::{ConeKind, ConicProblem, Settings, Solution, Status};
 
 use crate::certificate::{InfeasibleGrasp, interpret_certificate};
 use crate::error::GraspError;
+use crate::friction::contact_margin;
 use crate::model::{FrictionModel, Grasp};
 use crate::reduce::{GraspSvd, Reduction, full_space_problem};
 use crate::vec3::norm_inf;
@@ -241,26 +242,28 @@ pub(crate) fn scale_back(
     }
     let scaled_by = || format!(" (solved with the wrench and margin divided by {sigma:e})");
     match outcome {
-        Ok(GraspOutcome::Optimal(sol)) => {
-            let info = scale_info(&sol.info, sigma);
-            let c: Vec<f64> = sol.c.iter().map(|x| x * sigma).collect();
-            let res = residuals(grasp, W, &c, info.gap_abs);
-            if let Err(reason) = check_feasible(grasp, &c, &res, verify_tolerance(settings)) {
+        Ok(GraspOutcome::Optimal(mut sol)) => {
+            // The answer's vectors reused: `c` and the forces times σ in place (the same
+            // products as from a fresh `c`), the margins computed again for `grasp`.
+            sol.info = scale_info(&sol.info, sigma);
+            sol.c.iter_mut().for_each(|x| *x *= sigma);
+            let c = &sol.c;
+            let res = residuals(grasp, W, c, sol.info.gap_abs);
+            if let Err(reason) = check_feasible(grasp, c, &res, verify_tolerance(settings)) {
                 return Err(GraspError::Unverified {
                     status: sol.status,
                     reason: reason + &scaled_by(),
-                    info: Box::new(info),
+                    info: Box::new(sol.info),
                 });
             }
-            Ok(GraspOutcome::Optimal(GraspSolution {
-                forces: grasp.split_forces(&c),
-                objective: grasp.objective(&c),
-                contact_margins: contact_margins(grasp, &c),
-                c,
-                residuals: res,
-                info,
-                ..sol
-            }))
+            sol.forces.iter_mut().flatten().for_each(|x| *x *= sigma);
+            let k = grasp.components_per_contact();
+            for (i, m) in sol.contact_margins.iter_mut().enumerate() {
+                *m = contact_margin(grasp, i, &c[i * k..(i + 1) * k]);
+            }
+            sol.objective = grasp.objective(c);
+            sol.residuals = res;
+            Ok(GraspOutcome::Optimal(sol))
         }
         Ok(GraspOutcome::Infeasible(cert)) => {
             let mut cert = cert.scaled_back(grasp, sigma);

@@ -325,7 +325,7 @@ pub fn optimal_face(
         iterations: 0,
     };
     for j in 0..n {
-        let row: Vec<f64> = (0..kf).map(|t| red.V_eta[(j, t)]).collect();
+        let row: Vec<f64> = (0..kf).map(|t| red.V_eta()[(j, t)]).collect();
         for sign in [1.0, -1.0] {
             let mut p = faced.clone();
             p.q = row.iter().map(|v| sign * v).collect();

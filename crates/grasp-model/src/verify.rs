@@ -42,8 +42,9 @@ pub fn contact_margins(grasp: &Grasp, c: &[f64]) -> Vec<f64> {
 
 /// `max(0, −min_i m_i)`.
 pub fn friction_violation(grasp: &Grasp, c: &[f64]) -> f64 {
-    contact_margins(grasp, c)
-        .into_iter()
+    let k = grasp.components_per_contact();
+    (0..grasp.contacts.len())
+        .map(|i| contact_margin(grasp, i, &c[i * k..(i + 1) * k]))
         .fold(0.0, |m: f64, x| m.max(-x))
 }
 

@@ -58,13 +58,13 @@ fn reduction_identities_hold() {
             let red = Reduction::new(&grasp).unwrap();
             let n = grasp.components();
             assert_eq!(red.free_parameters(), n - 6);
-            let WV = red.W() * &red.V_eta;
+            let WV = red.W() * red.V_eta();
             assert!(
                 WV.norm_max() < 1e-14,
                 "{model}: ‖W V_η‖ = {:e}",
                 WV.norm_max()
             );
-            let VtV = red.V_eta.transpose() * &red.V_eta;
+            let VtV = red.V_eta().transpose() * red.V_eta();
             let I = faer::Mat::<f64>::identity(n - 6, n - 6);
             assert!((&VtV - &I).norm_max() < 1e-14);
             assert!(equilibrium_residual(&grasp, red.W(), &red.c0) < 1e-14);
