@@ -52,106 +52,32 @@ pub struct GraspSvd {
     pub tolerance: f64,
 }
 
-/// The SVD of a wide `6 × n` matrix (`n ≥ 6`) through its QR factorisation: Householder
-/// `Wᵀ = Q R` (`Q` is `n × n`, `R` is `6 × 6` upper triangular), the one-sided Jacobi SVD of
-/// the small `Rᵀ = U_R Σ V_Rᵀ`, and then `W = Rᵀ Q₁ᵀ = U_R Σ (Q₁ V_R)ᵀ`: `U = U_R` and
-/// `V = Q [V_R 0; 0 I]` (its last `n − 6` columns, the null space of `W`, are those of `Q`).
-/// About 5 k flops for the thesis' 6 × 12 `W` where faer's general SVD (bidiagonalisation,
-/// implicit QR) costs ten times as many instructions (callgrind, docs/performance.md).
-/// `full = false` forms only `V`'s first 6 columns. `None` when `n < 6`, when `R` is
-/// singular or the sweeps do not converge; singular values sorted nonincreasing.
+/// The SVD of the wide `6 × n` `W` (`n ≥ 6`) by [`ipm::wide_svd`] (its QR, then the Jacobi
+/// SVD of the `6 × 6` `R`): `U`, the singular values (nonincreasing) and `V` (`full`: all
+/// `n` columns; else the first 6). `None` when `n < 6`, when `R` is singular or the sweeps
+/// do not converge.
 fn wide_svd(W: &Mat<f64>, full: bool) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> {
-    // Four point or soft-finger contacts (the thesis' grasps, every sweep vertex): the order
-    // as a constant lets the compiler unroll; the same operations, so the same bits.
-    match W.ncols() {
-        12 => wide_svd_body(W, full, 12),
-        16 => wide_svd_body(W, full, 16),
-        n => wide_svd_body(W, full, n),
-    }
-}
-
-#[inline(always)]
-fn wide_svd_body(W: &Mat<f64>, full: bool, n: usize) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> {
     const K: usize = 6;
+    let n = W.ncols();
     if W.nrows() != K || n < K {
         return None;
     }
-    // a = Wᵀ, column-major n × 6; reflector k (I − β v vᵀ) kept in a's column k below the
-    // diagonal with v_k = 1 implied, R on and above it.
-    let mut a = vec![0.0; n * K];
+    // Wᵀ column-major: row i of W is column i of Wᵀ
+    let mut wt = vec![0.0; n * K];
     for i in 0..n {
-        for k in 0..K {
-            a[i + k * n] = W[(k, i)];
+        for (k, &x) in W.col_as_slice(i).iter().enumerate() {
+            wt[i + k * n] = x;
         }
     }
-    let mut beta = [0.0; K];
-    for k in 0..K {
-        let col = &a[k * n + k..(k + 1) * n];
-        let norm = col.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if norm == 0.0 {
-            return None;
-        }
-        let x0 = col[0];
-        let alpha = if x0 > 0.0 { -norm } else { norm };
-        let v0 = x0 - alpha;
-        // v = (x − α e₁) / v0, so that v₀ = 1; β = 2 / vᵀv = −v0 / α.
-        for x in &mut a[k * n + k + 1..(k + 1) * n] {
-            *x /= v0;
-        }
-        a[k * n + k] = alpha;
-        beta[k] = -v0 / alpha;
-        for j in k + 1..K {
-            let (vk, aj) = {
-                let (left, right) = a.split_at_mut(j * n);
-                (&left[k * n + k + 1..(k + 1) * n], &mut right[k..n])
-            };
-            let t = beta[k] * (aj[0] + vk.iter().zip(&aj[1..]).map(|(v, x)| v * x).sum::<f64>());
-            aj[0] -= t;
-            for (x, v) in aj[1..].iter_mut().zip(vk) {
-                *x -= t * v;
-            }
-        }
-    }
-    // B = Rᵀ (lower triangular), its SVD B = U_R Σ V_Rᵀ.
-    let mut b = [0.0; K * K];
-    for j in 0..K {
-        for i in j..K {
-            b[i + j * K] = a[j + i * n];
-        }
-    }
-    let (mut vr, mut sig) = ([0.0; K * K], [0.0; K]);
-    if !ipm::svd_jacobi(&mut b, &mut vr, &mut sig, K) {
-        return None;
-    }
-    let mut order: [usize; K] = std::array::from_fn(|i| i);
-    order.sort_by(|&x, &y| sig[y].total_cmp(&sig[x]));
-    let U = Mat::from_fn(K, K, |r, c| b[r + order[c] * K]);
-    let sigma: Vec<f64> = order.iter().map(|&c| sig[c]).collect();
-    // V = H₀ H₁ … H₅ [V_R 0; 0 I], column-major in a plain vector (n × cols).
     let cols = if full { n } else { K };
     let mut v = vec![0.0; n * cols];
-    for c in 0..cols {
-        if c < K {
-            for r in 0..K {
-                v[r + c * n] = vr[r + order[c] * K];
-            }
-        } else {
-            v[c + c * n] = 1.0;
-        }
+    let (mut u, mut sigma) = ([0.0; K * K], [0.0; K]);
+    if !ipm::wide_svd(&mut wt, n, &mut u, &mut sigma, &mut v) {
+        return None;
     }
-    for k in (0..K).rev() {
-        let vk = &a[k * n + k + 1..(k + 1) * n];
-        for col in v.chunks_exact_mut(n) {
-            let x = &mut col[k..];
-            let t = beta[k] * (x[0] + vk.iter().zip(&x[1..]).map(|(v, y)| v * y).sum::<f64>());
-            x[0] -= t;
-            for (y, v) in x[1..].iter_mut().zip(vk) {
-                *y -= t * v;
-            }
-        }
-    }
+    let U = MatRef::from_column_major_slice(&u, K, K).to_owned();
     let V = MatRef::from_column_major_slice(&v, n, cols).to_owned();
-    Some((U, sigma, V))
+    Some((U, sigma.to_vec(), V))
 }
 
 impl GraspSvd {

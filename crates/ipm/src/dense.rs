@@ -3,7 +3,7 @@
 //! (about a microsecond, `notes/faer-small-matrix-costs.md`) exceeds the arithmetic. All
 //! matrices are column-major slices; nothing here allocates. Larger matrices go to faer.
 
-use crate::lanes::Lane;
+use crate::lanes::{F2, Lane};
 
 /// Order up to which the hand-written kernels are used instead of faer.
 pub(crate) const SMALL: usize = 12;
@@ -382,6 +382,160 @@ fn svd_jacobi_body(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) ->
     converged
 }
 
+/// The SVD `W = U diag(σ) Vᵀ` of a wide `6 × n` matrix (`n ≥ 6`) through its QR
+/// factorisation: Householder `Wᵀ = Q R` (`Q` is `n × n`, `R` is `6 × 6` upper triangular),
+/// the one-sided Jacobi SVD ([`svd_jacobi`]) of the small `Rᵀ = U_R Σ V_Rᵀ`, and then
+/// `W = Rᵀ Q₁ᵀ = U_R Σ (Q₁ V_R)ᵀ`: `U = U_R` and `V = Q [V_R 0; 0 I]` (its last `n − 6`
+/// columns, the null space of `W`, are those of `Q`). About 5 k flops for the thesis' 6 × 12
+/// `W`, where a general SVD (bidiagonalisation, implicit QR) costs ten times as many
+/// instructions.
+///
+/// `wt` is `Wᵀ`, column-major `n × 6`, and is overwritten (the reflectors and `R`); `u`
+/// receives `U` (column-major), `sigma` the singular values, nonincreasing, and `v` (column-
+/// major, `n` rows) `V`'s first `v.len() / n` columns: 6 for the thin SVD, `n` for the full
+/// one. False when `R` is singular or the sweeps do not converge. Public for `grasp-model`'s
+/// grasp matrix, as [`svd_jacobi`].
+pub fn wide_svd(
+    wt: &mut [f64],
+    n: usize,
+    u: &mut [f64; 36],
+    sigma: &mut [f64; 6],
+    v: &mut [f64],
+) -> bool {
+    // Four point or soft-finger contacts (the thesis' grasps, every sweep vertex): the order
+    // as a constant lets the compiler unroll; the same operations, so the same bits.
+    match n {
+        12 => wide_svd_body(wt, 12, u, sigma, v, true),
+        16 => wide_svd_body(wt, 16, u, sigma, v, true),
+        n => wide_svd_body(wt, n, u, sigma, v, n <= 16),
+    }
+}
+
+/// [`wide_svd`]; `lanes`: `V`'s columns two at a time (`n ≤ 16`).
+#[inline(always)]
+fn wide_svd_body(
+    a: &mut [f64],
+    n: usize,
+    u: &mut [f64; 36],
+    sigma: &mut [f64; 6],
+    v: &mut [f64],
+    lanes: bool,
+) -> bool {
+    const K: usize = 6;
+    let cols = v.len() / n.max(1);
+    if n < K || a.len() != n * K || v.len() != n * cols || cols < K {
+        return false;
+    }
+    // Reflector k (I − β v vᵀ) kept in a's column k below the diagonal with v_k = 1
+    // implied, R on and above it.
+    let mut beta = [0.0; K];
+    for k in 0..K {
+        let col = &a[k * n + k..(k + 1) * n];
+        let norm = col.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            return false;
+        }
+        let x0 = col[0];
+        let alpha = if x0 > 0.0 { -norm } else { norm };
+        let v0 = x0 - alpha;
+        // v = (x − α e₁) / v0, so that v₀ = 1; β = 2 / vᵀv = −v0 / α.
+        for x in &mut a[k * n + k + 1..(k + 1) * n] {
+            *x /= v0;
+        }
+        a[k * n + k] = alpha;
+        beta[k] = -v0 / alpha;
+        for j in k + 1..K {
+            let (vk, aj) = {
+                let (left, right) = a.split_at_mut(j * n);
+                (&left[k * n + k + 1..(k + 1) * n], &mut right[k..n])
+            };
+            let t = beta[k] * (aj[0] + vk.iter().zip(&aj[1..]).map(|(v, x)| v * x).sum::<f64>());
+            aj[0] -= t;
+            for (x, v) in aj[1..].iter_mut().zip(vk) {
+                *x -= t * v;
+            }
+        }
+    }
+    // B = Rᵀ (lower triangular), its SVD B = U_R Σ V_Rᵀ.
+    let mut b = [0.0; K * K];
+    for j in 0..K {
+        for i in j..K {
+            b[i + j * K] = a[j + i * n];
+        }
+    }
+    let (mut vr, mut sig) = ([0.0; K * K], [0.0; K]);
+    if !svd_jacobi(&mut b, &mut vr, &mut sig, K) {
+        return false;
+    }
+    let mut order: [usize; K] = std::array::from_fn(|i| i);
+    order.sort_by(|&x, &y| sig[y].total_cmp(&sig[x]));
+    for c in 0..K {
+        u[c * K..(c + 1) * K].copy_from_slice(&b[order[c] * K..(order[c] + 1) * K]);
+        sigma[c] = sig[order[c]];
+    }
+    // V = H₀ H₁ … H₅ [V_R 0; 0 I] column by column ([`apply_reflectors`]). Short columns
+    // (n ≤ 16: four point or soft-finger contacts) two at a time in the lanes of an F2, an
+    // odd last one beside itself; the compiler's own vector code does better on long ones
+    // (along the column), measured. The same operations per column either way.
+    let initial = |c: usize, r: usize| match c {
+        c if c < K => {
+            if r < K {
+                vr[r + order[c] * K]
+            } else {
+                0.0
+            }
+        }
+        c => f64::from(u8::from(r == c)),
+    };
+    if lanes && n <= 16 {
+        let mut x = [F2::splat(0.0); 16];
+        let x = &mut x[..n];
+        for c in (0..cols).step_by(2) {
+            let d = (c + 1).min(cols - 1);
+            for (r, xr) in x.iter_mut().enumerate() {
+                *xr = F2::new(initial(c, r), initial(d, r));
+            }
+            apply_reflectors(x, a, &beta, n);
+            for (r, xr) in x.iter().enumerate() {
+                let [p, q] = xr.lanes();
+                v[r + c * n] = p;
+                if d > c {
+                    v[r + d * n] = q;
+                }
+            }
+        }
+    } else {
+        for (c, col) in v.chunks_exact_mut(n).enumerate() {
+            for (r, y) in col.iter_mut().enumerate() {
+                *y = initial(c, r);
+            }
+            apply_reflectors(col, a, &beta, n);
+        }
+    }
+    true
+}
+
+/// `x ← H₀ H₁ … H₅ x` for the reflectors of [`wide_svd`] (`a`'s columns below the
+/// diagonal, `v_k = 1` implied; `H_k = I − β_k v vᵀ`), `H₅` first: one column (`f64`) or
+/// two side by side (`F2`), with the same operations.
+#[inline(always)]
+fn apply_reflectors<L: Lane>(x: &mut [L], a: &[f64], beta: &[f64; 6], n: usize) {
+    for k in (0..6).rev() {
+        let vk = &a[k * n + k + 1..(k + 1) * n];
+        let (head, tail) = x[k..].split_first_mut().expect("k < n");
+        // vᵀx from −0, as `Iterator::sum`
+        let mut s = L::splat(-0.0);
+        for (&v, y) in vk.iter().zip(tail.iter()) {
+            s = s + L::splat(v) * *y;
+        }
+        let t = L::splat(beta[k]) * (*head + s);
+        *head = *head - t;
+        for (y, &v) in tail.iter_mut().zip(vk) {
+            *y = *y - t * L::splat(v);
+        }
+    }
+}
+
 /// Smallest eigenvalue of a symmetric `n × n` matrix by cyclic Jacobi rotations; `a` is
 /// destroyed.
 pub(crate) fn min_eig_jacobi(a: &mut [f64], n: usize) -> f64 {
@@ -432,6 +586,71 @@ pub(crate) fn min_eig_jacobi(a: &mut [f64], n: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The wide SVD is an SVD (`W = U Σ Vᵀ`, `U` and `V` orthogonal, `σ` nonincreasing, `W`'s
+    /// null space in `V`'s last columns), and `V`'s columns two at a time in lanes have the
+    /// bits of one column at a time; a zero column of `Wᵀ` is refused.
+    #[test]
+    fn wide_svd_is_an_svd_and_its_lanes_are_single_columns() {
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for n in [6, 7, 12, 13, 16, 17, 30] {
+            let wt: Vec<f64> = (0..6 * n).map(|_| next()).collect();
+            for cols in [6, n] {
+                let run = |lanes: bool| {
+                    let (mut a, mut u, mut sg) = (wt.clone(), [0.0; 36], [0.0; 6]);
+                    let mut v = vec![0.0; n * cols];
+                    assert!(wide_svd_body(&mut a, n, &mut u, &mut sg, &mut v, lanes));
+                    (u, sg, v)
+                };
+                let (u, sg, v) = run(true);
+                let (u1, sg1, v1) = run(false);
+                let bits = |x: &[f64]| x.iter().map(|y| y.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    (bits(&u), bits(&sg), bits(&v)),
+                    (bits(&u1), bits(&sg1), bits(&v1))
+                );
+                assert!(
+                    sg.windows(2).all(|w| w[0] >= w[1]) && sg[5] > 0.0,
+                    "n = {n}"
+                );
+                // W[k][i] = wt[i + k n] = Σ_c U[k][c] σ_c V[i][c]
+                for k in 0..6 {
+                    for i in 0..n {
+                        let usv: f64 = (0..6).map(|c| u[k + 6 * c] * sg[c] * v[i + n * c]).sum();
+                        assert!((usv - wt[i + k * n]).abs() < 1e-13, "n = {n}: W = U Σ Vᵀ");
+                    }
+                }
+                for c in 0..cols {
+                    for d in 0..cols {
+                        let vv: f64 = (0..n).map(|r| v[r + c * n] * v[r + d * n]).sum();
+                        let want = if c == d { 1.0 } else { 0.0 };
+                        assert!((vv - want).abs() < 1e-13, "n = {n}: VᵀV = I");
+                        if c >= 6 && d < 6 {
+                            // a null vector: W v = 0
+                            let wv: f64 = (0..n).map(|r| wt[r + d * n] * v[r + c * n]).sum();
+                            assert!(wv.abs() < 1e-13, "n = {n}: W V_η = 0");
+                        }
+                    }
+                }
+            }
+        }
+        let mut zero = vec![1.0; 6 * 8];
+        zero[8..16].fill(0.0);
+        let mut v = vec![0.0; 48];
+        assert!(!wide_svd(
+            &mut zero,
+            8,
+            &mut [0.0; 36],
+            &mut [0.0; 6],
+            &mut v[..48]
+        ));
+    }
 
     /// The `LDLᵀ` of orders 3 and 4 (`ldlt_lanes`, which `ldlt` uses there) gives
     /// `ldlt_body`'s bits: positive definite and indefinite matrices, exact zero multipliers

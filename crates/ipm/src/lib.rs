@@ -27,7 +27,7 @@ pub mod settings;
 pub mod solution;
 mod solver;
 
-pub use dense::svd_jacobi;
+pub use dense::{svd_jacobi, wide_svd};
 pub use kkt::KktMethod;
 pub use problem::{Block, ConeKind, ConicProblem, Entry, ProblemError};
 pub use settings::{Settings, SettingsError, Variant};
