@@ -62,21 +62,29 @@ fn wide_svd(W: &Mat<f64>, full: bool) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> 
     if W.nrows() != K || n < K {
         return None;
     }
-    // Wᵀ column-major: row i of W is column i of Wᵀ
-    let mut wt = vec![0.0; n * K];
+    let cols = if full { n } else { K };
+    // Wᵀ (column-major: row i of W is column i of Wᵀ) and V's columns: on the stack for up
+    // to 16 components (four point or soft-finger contacts), else on the heap.
+    let (mut wt_stack, mut v_stack) = ([0.0; 16 * K], [0.0; 16 * 16]);
+    let (mut wt_heap, mut v_heap);
+    let (wt, v) = if n <= 16 {
+        (&mut wt_stack[..n * K], &mut v_stack[..n * cols])
+    } else {
+        wt_heap = vec![0.0; n * K];
+        v_heap = vec![0.0; n * cols];
+        (&mut wt_heap[..], &mut v_heap[..])
+    };
     for i in 0..n {
         for (k, &x) in W.col_as_slice(i).iter().enumerate() {
             wt[i + k * n] = x;
         }
     }
-    let cols = if full { n } else { K };
-    let mut v = vec![0.0; n * cols];
     let (mut u, mut sigma) = ([0.0; K * K], [0.0; K]);
-    if !ipm::wide_svd(&mut wt, n, &mut u, &mut sigma, &mut v) {
+    if !ipm::wide_svd(wt, n, &mut u, &mut sigma, v) {
         return None;
     }
     let U = MatRef::from_column_major_slice(&u, K, K).to_owned();
-    let V = MatRef::from_column_major_slice(&v, n, cols).to_owned();
+    let V = MatRef::from_column_major_slice(v, n, cols).to_owned();
     Some((U, sigma.to_vec(), V))
 }
 
@@ -425,30 +433,31 @@ impl Reduction {
             // components, so each entry is a sum of 3 products, not of n.
             let kk = grasp.components_per_contact();
             let rows = 5 * grasp.contacts.len();
-            let mut G = vec![0.0; rows * k];
-            let mut b = Vec::with_capacity(rows);
-            for (i, c) in grasp.contacts.iter().enumerate() {
-                let off = kk * i;
-                for (r, row) in pyramid_rows(c.mu).iter().enumerate() {
-                    let rr = 5 * i + r;
-                    b.push((0..3).map(|t| row[t] * self.c0[off + t]).sum());
-                    for j in 0..k {
-                        let v = &self.V_eta_col(j)[off..off + 3];
-                        G[rr + j * rows] = (0..3).map(|t| row[t] * v[t]).sum();
-                    }
-                }
-            }
+            let b: Vec<f64> = grasp
+                .contacts
+                .iter()
+                .enumerate()
+                .flat_map(|(i, c)| {
+                    let c0 = &self.c0[kk * i..kk * i + 3];
+                    pyramid_rows(c.mu).map(|row| (0..3).map(|t| row[t] * c0[t]).sum())
+                })
+                .collect();
+            // A's nonzeros column by column (variable j), rows in order
             let mut a = Vec::with_capacity(rows * k);
             for j in 0..k {
-                for r in 0..rows {
-                    let v = G[r + j * rows];
-                    if v != 0.0 {
-                        a.push(Entry {
-                            row: r,
-                            col: 0,
-                            var: j,
-                            val: -v,
-                        });
+                let col = self.V_eta_col(j);
+                for (i, c) in grasp.contacts.iter().enumerate() {
+                    let v = &col[kk * i..kk * i + 3];
+                    for (r, row) in pyramid_rows(c.mu).iter().enumerate() {
+                        let g: f64 = (0..3).map(|t| row[t] * v[t]).sum();
+                        if g != 0.0 {
+                            a.push(Entry {
+                                row: 5 * i + r,
+                                col: 0,
+                                var: j,
+                                val: -g,
+                            });
+                        }
                     }
                 }
             }
