@@ -96,6 +96,9 @@ struct Lean<const N: usize> {
     x1: [f64; N],
     z1: Vec<f64>,
     ax1: Vec<f64>,
+    /// `qᵀx1 + bᵀz1 − κ/τ`, the denominator of both Newton directions' `Δτ` (set after
+    /// the constant solve).
+    den: f64,
     /// A Newton solve's `(x2, z2)` and `A x2`.
     x2: [f64; N],
     z2: Vec<f64>,
@@ -147,6 +150,7 @@ impl<const N: usize> Lean<N> {
             x1: [0.0; N],
             z1: v(),
             ax1: v(),
+            den: 0.0,
             x2: [0.0; N],
             z2: v(),
             ax2: v(),
@@ -266,8 +270,7 @@ impl<const N: usize> Lean<N> {
         }
         self.solve(r1, Out::Newton);
         let num = -dtau + dkappa / self.tau - row_dot(&self.q, &self.x2) - dot(&self.b, &self.z2);
-        let den = row_dot(&self.q, &self.x1) + dot(&self.b, &self.z1) - self.kappa / self.tau;
-        let t = num / den;
+        let t = num / self.den;
         self.dtau = t;
         for p in 0..N {
             self.dx[p] = self.x2[p] + t * self.x1[p];
@@ -630,6 +633,7 @@ impl<const N: usize> LeanPass for Lean<N> {
             // Constant system K [x1; z1] = [−q; b].
             self.r2.copy_from_slice(&self.b);
             self.solve(self.q.map(|v| -v), Out::Constant);
+            self.den = row_dot(&self.q, &self.x1) + dot(&self.b, &self.z1) - self.kappa / self.tau;
             // Predictor: d_s = s∘z, d_κ = τκ.
             for ((o, &s), &z) in self.d_s.iter_mut().zip(&self.s).zip(&self.z) {
                 *o = s * z;
