@@ -548,19 +548,16 @@ impl<const N: usize> LeanPass for Lean<N> {
                 r[p] = a[i + p * len];
             }
         }
-        for (i, r2) in self.cols2.iter_mut().enumerate() {
+        // the other two layouts from the rows
+        for (r2, r) in self.cols2.iter_mut().zip(&self.rows) {
             for k in 0..N.div_ceil(2) {
-                let hi = if 2 * k + 1 < N {
-                    a[i + (2 * k + 1) * len]
-                } else {
-                    0.0
-                };
-                r2[k] = F2::new(a[i + 2 * k * len], hi);
+                let hi = if 2 * k + 1 < N { r[2 * k + 1] } else { 0.0 };
+                r2[k] = F2::new(r[2 * k], hi);
             }
         }
-        for (j, pr) in self.pairs.iter_mut().enumerate() {
+        for (pr, r) in self.pairs.iter_mut().zip(self.rows.chunks_exact(2)) {
             for p in 0..N {
-                pr[p] = F2::new(a[2 * j + p * len], a[2 * j + 1 + p * len]);
+                pr[p] = F2::new(r[0][p], r[1][p]);
             }
         }
         self.q.copy_from_slice(q);
