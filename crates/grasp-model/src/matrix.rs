@@ -11,8 +11,19 @@ use crate::vec3::cross;
 
 /// The `6 × n` grasp matrix `W` of `grasp`.
 pub fn grasp_matrix(grasp: &Grasp) -> Mat<f64> {
+    let mut W = Mat::new();
+    fill_grasp_matrix(grasp, &mut W);
+    W
+}
+
+/// [`grasp_matrix`] into `W` (resized to `6 × n` if it is not).
+pub fn fill_grasp_matrix(grasp: &Grasp, W: &mut Mat<f64>) {
     let k = grasp.components_per_contact();
-    let mut W = Mat::<f64>::zeros(6, grasp.components());
+    if (W.nrows(), W.ncols()) == (6, grasp.components()) {
+        W.fill(0.0);
+    } else {
+        *W = Mat::<f64>::zeros(6, grasp.components());
+    }
     let s = grasp.torsion_axis.sign();
     for (i, c) in grasp.contacts.iter().enumerate() {
         for (j, d) in [c.normal, c.t1, c.t2].into_iter().enumerate() {
@@ -28,7 +39,6 @@ pub fn grasp_matrix(grasp: &Grasp) -> Mat<f64> {
             }
         }
     }
-    W
 }
 
 /// `W c` for a stacked force vector `c` (the contacts' total wrench).

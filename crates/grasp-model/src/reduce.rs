@@ -53,14 +53,20 @@ pub struct GraspSvd {
 }
 
 /// The SVD of the wide `6 × n` `W` (`n ≥ 6`) by [`ipm::wide_svd`] (its QR, then the Jacobi
-/// SVD of the `6 × 6` `R`): `U`, the singular values (nonincreasing) and `V` (`full`: all
-/// `n` columns; else the first 6). `None` when `n < 6`, when `R` is singular or the sweeps
-/// do not converge.
-fn wide_svd(W: &Mat<f64>, full: bool) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> {
+/// SVD of the `6 × 6` `R`) into `U`, `sigma` (nonincreasing) and `V` (`full`: all `n`
+/// columns; else the first 6), each resized. False when `n < 6`, when `R` is singular or the
+/// sweeps do not converge.
+fn wide_svd(
+    W: &Mat<f64>,
+    full: bool,
+    U: &mut Mat<f64>,
+    sigma: &mut Vec<f64>,
+    V: &mut Mat<f64>,
+) -> bool {
     const K: usize = 6;
     let n = W.ncols();
     if W.nrows() != K || n < K {
-        return None;
+        return false;
     }
     let cols = if full { n } else { K };
     // Wᵀ (column-major: row i of W is column i of Wᵀ) and V's columns: on the stack for up
@@ -79,13 +85,32 @@ fn wide_svd(W: &Mat<f64>, full: bool) -> Option<(Mat<f64>, Vec<f64>, Mat<f64>)> 
             wt[i + k * n] = x;
         }
     }
-    let (mut u, mut sigma) = ([0.0; K * K], [0.0; K]);
-    if !ipm::wide_svd(wt, n, &mut u, &mut sigma, v) {
-        return None;
+    let (mut u, mut sg) = ([0.0; K * K], [0.0; K]);
+    if !ipm::wide_svd(wt, n, &mut u, &mut sg, v) {
+        return false;
     }
-    let U = MatRef::from_column_major_slice(&u, K, K).to_owned();
-    let V = MatRef::from_column_major_slice(v, n, cols).to_owned();
-    Some((U, sigma.to_vec(), V))
+    fill(U, MatRef::from_column_major_slice(&u, K, K));
+    sigma.clear();
+    sigma.extend_from_slice(&sg);
+    fill(V, MatRef::from_column_major_slice(v, n, cols));
+    true
+}
+
+/// `M ← A`, reusing `M`'s storage when it has `A`'s shape.
+fn fill(M: &mut Mat<f64>, A: MatRef<'_, f64>) {
+    if (M.nrows(), M.ncols()) == (A.nrows(), A.ncols()) {
+        M.copy_from(A);
+    } else {
+        *M = A.to_owned();
+    }
+}
+
+thread_local! {
+    /// The matrices of this thread's last [`Reduction`] handed back by
+    /// [`Reduction::recycle`], for the next one of the same size to fill instead of
+    /// allocating (`grasp_model::solve` in a control loop, `--repeat`). Storage only: every
+    /// value is computed again.
+    static SPARE: std::cell::Cell<Option<Reduction>> = const { std::cell::Cell::new(None) };
 }
 
 impl GraspSvd {
@@ -103,12 +128,25 @@ impl GraspSvd {
     }
 
     fn compute(grasp: &Grasp, full: bool) -> Result<GraspSvd, GraspError> {
-        let W = crate::matrix::grasp_matrix(grasp);
+        Self::compute_in(grasp, full, None)
+    }
+
+    /// [`GraspSvd::compute`] in the storage of `spare` (an earlier `GraspSvd`) where it fits.
+    fn compute_in(
+        grasp: &Grasp,
+        full: bool,
+        spare: Option<GraspSvd>,
+    ) -> Result<GraspSvd, GraspError> {
+        let (mut W, mut U, mut sigma, mut V) = match spare {
+            Some(s) => (s.W, s.U, s.sigma, s.V),
+            None => (Mat::new(), Mat::new(), Vec::new(), Mat::new()),
+        };
+        crate::matrix::fill_grasp_matrix(grasp, &mut W);
         // With fewer than 6 force components the thin `U` has only `n` columns and the left
         // null space that [`GraspSvd::deficiency`] names would be missing.
         let full = full || W.ncols() < 6;
         let err = |e| GraspError::LinearAlgebra(format!("SVD of W: {e:?}"));
-        if let Some((U, sigma, V)) = wide_svd(&W, full) {
+        if wide_svd(&W, full, &mut U, &mut sigma, &mut V) {
             let tolerance = rank_tolerance(sigma[0], W.ncols());
             if sigma[5] > tolerance {
                 return Ok(GraspSvd {
@@ -319,17 +357,33 @@ impl Reduction {
     }
 
     /// [`Reduction::new`] for the reduced formulation, [`Reduction::thin`] otherwise.
+    /// Computed in the storage of the last [`Reduction::recycle`]d one of this thread.
     pub fn for_formulation(
         grasp: &Grasp,
         formulation: crate::solve::Formulation,
     ) -> Result<Reduction, GraspError> {
-        match formulation {
-            crate::solve::Formulation::Reduced => Self::new(grasp),
-            _ => Self::thin(grasp),
-        }
+        let full = formulation == crate::solve::Formulation::Reduced;
+        let (svd, c0) = SPARE.take().map(|r| (r.svd, r.c0)).unzip();
+        let svd = GraspSvd::compute_in(grasp, full, svd)?;
+        Self::with_svd_in(grasp, svd, c0.unwrap_or_default())
+    }
+
+    /// Hands this reduction's storage to the next [`Reduction::for_formulation`] of this
+    /// thread.
+    pub fn recycle(self) {
+        SPARE.set(Some(self));
     }
 
     fn with_svd(grasp: &Grasp, svd: GraspSvd) -> Result<Reduction, GraspError> {
+        Self::with_svd_in(grasp, svd, Vec::new())
+    }
+
+    /// [`Reduction::with_svd`] with `c0` in the storage of `c0`.
+    fn with_svd_in(
+        grasp: &Grasp,
+        svd: GraspSvd,
+        mut c0: Vec<f64>,
+    ) -> Result<Reduction, GraspError> {
         if let Some((directions, description)) = svd.deficiency(grasp) {
             return Err(GraspError::RankDeficient {
                 rank: svd.rank,
@@ -343,9 +397,8 @@ impl Reduction {
         let y: [f64; 6] = std::array::from_fn(|k| {
             -(0..6).map(|r| svd.U[(r, k)] * f[r]).sum::<f64>() / svd.sigma[k]
         });
-        let c0: Vec<f64> = (0..n)
-            .map(|i| (0..6).map(|k| svd.V[(i, k)] * y[k]).sum())
-            .collect();
+        c0.clear();
+        c0.extend((0..n).map(|i| (0..6).map(|k| svd.V[(i, k)] * y[k]).sum::<f64>()));
         Ok(Reduction { svd, c0 })
     }
 
@@ -620,7 +673,11 @@ mod tests {
         for (n, row_scale) in [(12, 1.0), (16, 1.0), (7, 1.0), (48, 1.0), (12, 1e-3)] {
             let W = Mat::from_fn(6, n, |r, _| rnd() * if r >= 3 { row_scale } else { 1.0 });
             for full in [true, false] {
-                let (U, sigma, V) = wide_svd(&W, full).expect("full-rank W");
+                let (mut U, mut sigma, mut V) = (Mat::new(), Vec::new(), Mat::new());
+                assert!(
+                    wide_svd(&W, full, &mut U, &mut sigma, &mut V),
+                    "full-rank W"
+                );
                 assert_eq!(V.ncols(), if full { n } else { 6 });
                 let reference = W.svd().unwrap();
                 for (k, s) in sigma.iter().enumerate() {
@@ -649,7 +706,20 @@ mod tests {
         for c in 0..12 {
             W[(5, c)] = 0.0;
         }
-        assert!(wide_svd(&W, true).is_none());
-        assert!(wide_svd(&Mat::from_fn(6, 5, |r, c| (r + c) as f64), true).is_none());
+        assert!(!wide_svd(
+            &W,
+            true,
+            &mut Mat::new(),
+            &mut Vec::new(),
+            &mut Mat::new()
+        ));
+        let narrow = Mat::from_fn(6, 5, |r, c| (r + c) as f64);
+        assert!(!wide_svd(
+            &narrow,
+            true,
+            &mut Mat::new(),
+            &mut Vec::new(),
+            &mut Mat::new()
+        ));
     }
 }

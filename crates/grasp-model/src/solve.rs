@@ -177,7 +177,9 @@ pub fn solve_with(
         return solve_with(grasp, settings, Formulation::FullSpace);
     }
     let outcome = interpret(&unit, &red, formulation, &solution, settings);
-    scale_back(grasp, red.W(), sigma, outcome, settings)
+    let outcome = scale_back(grasp, red.W(), sigma, outcome, settings);
+    red.recycle();
+    outcome
 }
 
 /// The factor `σ` the load (wrench and margin) is divided by before solving: the power of two

@@ -165,12 +165,26 @@ pub fn solve_chained(
         Ok(r) => r,
         Err(e) => return failed(e),
     };
+    let chained = solve_reduced_chained(grasp, settings, formulation, previous, &mut red);
+    red.recycle();
+    chained
+}
+
+/// [`solve_chained`] once `W` is reduced.
+fn solve_reduced_chained(
+    grasp: &Grasp,
+    settings: &Settings,
+    formulation: Formulation,
+    previous: Option<&ChainState>,
+    red: &mut Reduction,
+) -> ChainedSolve {
     // As in `crate::solve_with`: the solver sees the load scaled to unit size.
-    let sigma = load_scale(grasp, &red);
-    let unit = divide_load(grasp, &mut red, sigma);
-    let problem = build_problem(&unit, &red, formulation);
+    let sigma = load_scale(grasp, red);
+    let unit = divide_load(grasp, red, sigma);
+    let red = &*red;
+    let problem = build_problem(&unit, red, formulation);
     let finish = |sol: &Solution| {
-        let outcome = interpret(&unit, &red, formulation, sol, settings);
+        let outcome = interpret(&unit, red, formulation, sol, settings);
         scale_back(grasp, red.W(), sigma, outcome, settings)
     };
     let next_state = |opt: &crate::solve::GraspSolution, sol: Solution| ChainState {

@@ -212,3 +212,61 @@ fn a_grasp_the_lean_pass_cannot_answer_gets_the_answer_it_would_get_without_it()
     assert_eq!(bits(&lean.c), bits(&without.c));
     assert_eq!(lean.info, without.info);
 }
+
+#[test]
+fn a_solve_in_recycled_storage_gives_a_fresh_solves_bits() {
+    // `solve` recycles its reduction's matrices for the next grasp of this thread
+    // (reduce.rs, `Reduction::recycle`): a run of grasps of different sizes and models, each
+    // answer (forces, objective, residuals, solver summary: `Debug` prints every bit) against
+    // the same grasp solved in a fresh thread, whose storage is new. Infeasible and
+    // rank-deficient grasps in the run: their reductions are not handed back.
+    // three contacts under the object, which the load pulls up: no forces balance it
+    // (tests/rank_and_infeasible.rs, `floor`)
+    let up = [0.0, 0.0, 1.0];
+    let infeasible = Grasp::builder(grasp_model::FrictionModel::PointPyramid)
+        .wrench([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+        .contacts([
+            grasp_model::Contact::new([0.1, 0.0, -0.05], up, 0.5),
+            grasp_model::Contact::new([-0.05, 0.08, -0.05], up, 0.5),
+            grasp_model::Contact::new([-0.05, -0.08, -0.05], up, 0.5),
+        ])
+        .build()
+        .expect("valid floor grasp");
+    let mut deficient = reference::example1();
+    deficient.contacts.truncate(1);
+    let grasps = [
+        reference::example1(),
+        reference::example2(),
+        reference::box_grasp(grasp_model::FrictionModel::PointCone, EXAMPLE1_WRENCH, 0.0),
+        infeasible,
+        reference::example1(),
+        deficient,
+        reference::box_grasp(
+            grasp_model::FrictionModel::SoftElliptic,
+            EXAMPLE2_WRENCH,
+            REFERENCE_MARGIN,
+        ),
+        reference::example2(),
+        reference::example1(),
+    ];
+    let st = ipm::Settings::default();
+    let mut kinds = Vec::new();
+    for (k, g) in grasps.iter().enumerate() {
+        let here = format!("{:?}", solve(g, &st));
+        let fresh = {
+            let (g, st) = (g.clone(), st.clone());
+            std::thread::spawn(move || format!("{:?}", solve(&g, &st)))
+                .join()
+                .expect("fresh thread")
+        };
+        assert_eq!(here, fresh, "grasp {k} ({})", g.name);
+        kinds.push(here.split('(').take(2).collect::<Vec<_>>().join("("));
+    }
+    // the run holds what it claims to
+    for kind in ["Ok(Optimal", "Ok(Infeasible", "Err(RankDeficient {"] {
+        assert!(
+            kinds.iter().any(|k| k.starts_with(kind)),
+            "{kind}: {kinds:?}"
+        );
+    }
+}
