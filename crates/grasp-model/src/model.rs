@@ -127,7 +127,7 @@ impl TorsionAxis {
 }
 
 /// One contact (PROBLEM.md §1).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Contact {
     /// Display name (`"contact N"` by default, 1-based).
     pub name: String,
@@ -213,7 +213,7 @@ impl Contact {
 }
 
 /// A complete grasp: what the solver needs (PROBLEM.md §1).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Grasp {
     /// Display name.
     pub name: String,
@@ -227,6 +227,87 @@ pub struct Grasp {
     pub wrench: [f64; 6],
     /// Margin `ε ≥ 0`: `P(c) − ε I ⪰ 0` (SDP models; 0 for the LP).
     pub margin: f64,
+}
+
+// `Clone` by hand for `clone_from`, which keeps the names' and the contacts' storage (the
+// derived one allocates anew): `grasp_model::solve` copies a grasp whose load it scales into
+// the last copy's storage. The patterns name every field, so a new one cannot be missed.
+impl Clone for Contact {
+    fn clone(&self) -> Self {
+        let Contact {
+            name,
+            position,
+            normal,
+            t1,
+            t2,
+            mu,
+            mu_t,
+            weight,
+        } = self;
+        Contact {
+            name: name.clone(),
+            position: *position,
+            normal: *normal,
+            t1: *t1,
+            t2: *t2,
+            mu: *mu,
+            mu_t: *mu_t,
+            weight: *weight,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        let Contact {
+            name,
+            position,
+            normal,
+            t1,
+            t2,
+            mu,
+            mu_t,
+            weight,
+        } = source;
+        self.name.clone_from(name);
+        (self.position, self.normal, self.t1, self.t2) = (*position, *normal, *t1, *t2);
+        (self.mu, self.mu_t, self.weight) = (*mu, *mu_t, *weight);
+    }
+}
+
+impl Clone for Grasp {
+    fn clone(&self) -> Self {
+        let Grasp {
+            name,
+            model,
+            torsion_axis,
+            contacts,
+            wrench,
+            margin,
+        } = self;
+        Grasp {
+            name: name.clone(),
+            model: *model,
+            torsion_axis: *torsion_axis,
+            contacts: contacts.clone(),
+            wrench: *wrench,
+            margin: *margin,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        let Grasp {
+            name,
+            model,
+            torsion_axis,
+            contacts,
+            wrench,
+            margin,
+        } = source;
+        self.name.clone_from(name);
+        (self.model, self.torsion_axis) = (*model, *torsion_axis);
+        // Vec::clone_from: `Contact::clone_from` on the contacts both have
+        self.contacts.clone_from(contacts);
+        (self.wrench, self.margin) = (*wrench, *margin);
+    }
 }
 
 /// The label used in messages for contact `i` (0-based): `contact 2`, or `contact 2 ("thumb")`
@@ -532,6 +613,22 @@ impl GraspBuilder {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn clone_from_copies_every_field() {
+        // into a grasp with fewer, then more contacts than the source, of another model
+        let a = crate::reference::example2();
+        let mut b = crate::reference::example1();
+        b.contacts.truncate(2);
+        b.contacts[0].name = "a long name that is not the source's".into();
+        b.clone_from(&a);
+        assert_eq!(b, a);
+        let mut c = crate::reference::example2();
+        c.contacts.extend(a.contacts.clone());
+        c.clone_from(&crate::reference::example1());
+        assert_eq!(c, crate::reference::example1());
+        assert_eq!(a.clone(), a);
+    }
 
     #[test]
     fn default_tangents_are_orthonormal_and_match_example_1() {

@@ -111,6 +111,14 @@ thread_local! {
     /// allocating (`grasp_model::solve` in a control loop, `--repeat`). Storage only: every
     /// value is computed again.
     static SPARE: std::cell::Cell<Option<Reduction>> = const { std::cell::Cell::new(None) };
+    /// The same for the reduced LP of [`Reduction::conic_problem`] ([`recycle_problem`]).
+    static SPARE_PROBLEM: std::cell::Cell<Option<ConicProblem>> =
+        const { std::cell::Cell::new(None) };
+}
+
+/// Hands `problem`'s storage to this thread's next reduced LP ([`Reduction::conic_problem`]).
+pub fn recycle_problem(problem: ConicProblem) {
+    SPARE_PROBLEM.set(Some(problem));
 }
 
 impl GraspSvd {
@@ -476,27 +484,35 @@ impl Reduction {
         );
         let k = self.free_parameters();
         let w = grasp.objective_vector();
-        let q: Vec<f64> = (0..k)
-            .map(|j| self.V_eta_col(j).iter().zip(&w).map(|(v, w)| v * w).sum())
-            .collect();
-        let mut problem = ConicProblem::new(q);
+        let q = (0..k).map(|j| self.V_eta_col(j).iter().zip(&w).map(|(v, w)| v * w).sum());
         if grasp.model.is_lp() {
+            // The LP in the storage of the last recycled one (`recycle_problem`).
+            let mut problem = SPARE_PROBLEM
+                .take()
+                .unwrap_or_else(|| ConicProblem::new(Vec::new()));
+            problem.q.clear();
+            problem.q.extend(q);
+            problem.n = k;
+            problem.blocks.truncate(1);
+            let (mut b, mut a) = match problem.blocks.pop() {
+                Some(Block { mut b, mut a, .. }) => {
+                    b.clear();
+                    a.clear();
+                    (b, a)
+                }
+                None => (Vec::new(), Vec::new()),
+            };
             // G = A V_η and b = A c0 contact by contact: each row of the block-diagonal
             // pyramid matrix A (friction::pyramid_matrix) reads only its contact's
             // components, so each entry is a sum of 3 products, not of n.
             let kk = grasp.components_per_contact();
             let rows = 5 * grasp.contacts.len();
-            let b: Vec<f64> = grasp
-                .contacts
-                .iter()
-                .enumerate()
-                .flat_map(|(i, c)| {
-                    let c0 = &self.c0[kk * i..kk * i + 3];
-                    pyramid_rows(c.mu).map(|row| (0..3).map(|t| row[t] * c0[t]).sum())
-                })
-                .collect();
+            b.extend(grasp.contacts.iter().enumerate().flat_map(|(i, c)| {
+                let c0 = &self.c0[kk * i..kk * i + 3];
+                pyramid_rows(c.mu).map(|row| (0..3).map(|t| row[t] * c0[t]).sum::<f64>())
+            }));
             // A's nonzeros column by column (variable j), rows in order
-            let mut a = Vec::with_capacity(rows * k);
+            a.reserve(rows * k);
             for j in 0..k {
                 let col = self.V_eta_col(j);
                 for (i, c) in grasp.contacts.iter().enumerate() {
@@ -522,6 +538,7 @@ impl Reduction {
             });
             return problem;
         }
+        let mut problem = ConicProblem::new(q.collect());
         let kk = grasp.components_per_contact();
         for (i, lmi) in lmi_blocks(grasp) {
             let off = grasp.offset(i);

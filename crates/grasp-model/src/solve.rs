@@ -179,6 +179,8 @@ pub fn solve_with(
     let outcome = interpret(&unit, &red, formulation, &solution, settings);
     let outcome = scale_back(grasp, red.W(), sigma, outcome, settings);
     red.recycle();
+    crate::reduce::recycle_problem(problem);
+    recycle_unit(unit);
     outcome
 }
 
@@ -205,15 +207,34 @@ pub fn load_scale(grasp: &Grasp, red: &Reduction) -> f64 {
 
 /// The grasp with its load divided by `sigma` ([`load_scale`]), and `red` changed to match
 /// (`c0 / σ`; `W`, its SVD and `V_η` do not depend on the load). Borrowed when `sigma = 1`.
+/// The copy is made in the storage of the last one [`recycle_unit`] handed back.
 pub(crate) fn divide_load<'g>(grasp: &'g Grasp, red: &mut Reduction, sigma: f64) -> Cow<'g, Grasp> {
     if sigma == 1.0 {
         return Cow::Borrowed(grasp);
     }
     red.c0.iter_mut().for_each(|x| *x /= sigma);
-    let mut unit = grasp.clone();
+    let mut unit = match SPARE_UNIT.take() {
+        Some(mut u) => {
+            u.clone_from(grasp);
+            u
+        }
+        None => grasp.clone(),
+    };
     unit.wrench = grasp.wrench.map(|f| f / sigma);
     unit.margin = grasp.margin / sigma;
     Cow::Owned(unit)
+}
+
+thread_local! {
+    /// This thread's last scaled copy of a grasp ([`divide_load`], [`recycle_unit`]).
+    static SPARE_UNIT: std::cell::Cell<Option<Grasp>> = const { std::cell::Cell::new(None) };
+}
+
+/// Hands the storage of a scaled copy ([`divide_load`]) to the next one of this thread.
+pub(crate) fn recycle_unit(unit: Cow<'_, Grasp>) {
+    if let Cow::Owned(u) = unit {
+        SPARE_UNIT.set(Some(u));
+    }
 }
 
 /// The solver's summary with the numbers that carry the load's unit (objectives, gap, `μ`)
