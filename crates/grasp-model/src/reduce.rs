@@ -89,19 +89,22 @@ fn wide_svd(
     if !ipm::wide_svd(wt, n, &mut u, &mut sg, v) {
         return false;
     }
-    fill(U, MatRef::from_column_major_slice(&u, K, K));
+    fill(U, &u, K);
     sigma.clear();
     sigma.extend_from_slice(&sg);
-    fill(V, MatRef::from_column_major_slice(v, n, cols));
+    fill(V, v, n);
     true
 }
 
-/// `M ← A`, reusing `M`'s storage when it has `A`'s shape.
-fn fill(M: &mut Mat<f64>, A: MatRef<'_, f64>) {
-    if (M.nrows(), M.ncols()) == (A.nrows(), A.ncols()) {
-        M.copy_from(A);
+/// `M ←` the column-major `rows`-row `a`, in `M`'s storage when it has that shape.
+fn fill(M: &mut Mat<f64>, a: &[f64], rows: usize) {
+    let cols = a.len() / rows;
+    if (M.nrows(), M.ncols()) == (rows, cols) {
+        for (c, col) in a.chunks_exact(rows).enumerate() {
+            M.col_as_slice_mut(c).copy_from_slice(col);
+        }
     } else {
-        *M = A.to_owned();
+        *M = MatRef::from_column_major_slice(a, rows, cols).to_owned();
     }
 }
 
