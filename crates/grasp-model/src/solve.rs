@@ -26,7 +26,7 @@ use crate::friction::contact_margin;
 use crate::model::{FrictionModel, Grasp};
 use crate::reduce::{GraspSvd, Reduction, full_space_problem};
 use crate::vec3::norm_inf;
-use crate::verify::{Residuals, check_feasible, contact_margins, residuals};
+use crate::verify::{Residuals, check_feasible, contact_margins, residuals_with};
 
 /// Which conic problem is handed to the solver.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -271,7 +271,11 @@ pub(crate) fn scale_back(
             sol.info = scale_info(&sol.info, sigma);
             sol.c.iter_mut().for_each(|x| *x *= sigma);
             let c = &sol.c;
-            let res = residuals(grasp, W, c, sol.info.gap_abs);
+            let k = grasp.components_per_contact();
+            for (i, m) in sol.contact_margins.iter_mut().enumerate() {
+                *m = contact_margin(grasp, i, &c[i * k..(i + 1) * k]);
+            }
+            let res = residuals_with(grasp, W, c, &sol.contact_margins, sol.info.gap_abs);
             if let Err(reason) = check_feasible(grasp, c, &res, verify_tolerance(settings)) {
                 return Err(GraspError::Unverified {
                     status: sol.status,
@@ -280,10 +284,6 @@ pub(crate) fn scale_back(
                 });
             }
             sol.forces.iter_mut().flatten().for_each(|x| *x *= sigma);
-            let k = grasp.components_per_contact();
-            for (i, m) in sol.contact_margins.iter_mut().enumerate() {
-                *m = contact_margin(grasp, i, &c[i * k..(i + 1) * k]);
-            }
             sol.objective = grasp.objective(c);
             sol.residuals = res;
             Ok(GraspOutcome::Optimal(sol))
@@ -417,7 +417,8 @@ fn optimal(
         Formulation::FullSpace | Formulation::Structured => solution.x.clone(),
     };
     let objective = grasp.objective(&c);
-    let res = residuals(grasp, red.W(), &c, info.gap_abs);
+    let margins = contact_margins(grasp, &c);
+    let res = residuals_with(grasp, red.W(), &c, &margins, info.gap_abs);
     check_feasible(grasp, &c, &res, verify_tolerance(settings))?;
     let scale = 1f64
         .max(info.primal_objective.abs())
@@ -432,7 +433,7 @@ fn optimal(
     }
     Ok(GraspSolution {
         forces: grasp.split_forces(&c),
-        contact_margins: contact_margins(grasp, &c),
+        contact_margins: margins,
         c,
         objective,
         iterations: info.iterations,

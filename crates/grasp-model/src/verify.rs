@@ -51,8 +51,22 @@ pub fn friction_violation(grasp: &Grasp, c: &[f64]) -> f64 {
 /// All residuals of `c`, with the solver's absolute gap `gap_abs`.
 pub fn residuals(grasp: &Grasp, W: MatRef<'_, f64>, c: &[f64], gap_abs: f64) -> Residuals {
     Residuals {
-        equilibrium: equilibrium_residual(grasp, W, c),
         friction: friction_violation(grasp, c),
+        ..residuals_with(grasp, W, c, &[], gap_abs)
+    }
+}
+
+/// [`residuals`] with `c`'s [`contact_margins`] given (the friction violation from them).
+pub fn residuals_with(
+    grasp: &Grasp,
+    W: MatRef<'_, f64>,
+    c: &[f64],
+    margins: &[f64],
+    gap_abs: f64,
+) -> Residuals {
+    Residuals {
+        equilibrium: equilibrium_residual(grasp, W, c),
+        friction: margins.iter().fold(0.0, |m: f64, x| m.max(-x)),
         gap: gap_abs / grasp.objective(c).abs().max(1.0),
     }
 }
