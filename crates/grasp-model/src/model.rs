@@ -231,82 +231,45 @@ pub struct Grasp {
 
 // `Clone` by hand for `clone_from`, which keeps the names' and the contacts' storage (the
 // derived one allocates anew): `grasp_model::solve` copies a grasp whose load it scales into
-// the last copy's storage. The patterns name every field, so a new one cannot be missed.
+// the last copy's storage. `..*source` copies the other fields, which must be `Copy`: a new
+// field that is not fails to compile here rather than being missed.
 impl Clone for Contact {
     fn clone(&self) -> Self {
-        let Contact {
-            name,
-            position,
-            normal,
-            t1,
-            t2,
-            mu,
-            mu_t,
-            weight,
-        } = self;
         Contact {
-            name: name.clone(),
-            position: *position,
-            normal: *normal,
-            t1: *t1,
-            t2: *t2,
-            mu: *mu,
-            mu_t: *mu_t,
-            weight: *weight,
+            name: self.name.clone(),
+            ..*self
         }
     }
 
     fn clone_from(&mut self, source: &Self) {
-        let Contact {
-            name,
-            position,
-            normal,
-            t1,
-            t2,
-            mu,
-            mu_t,
-            weight,
-        } = source;
-        self.name.clone_from(name);
-        (self.position, self.normal, self.t1, self.t2) = (*position, *normal, *t1, *t2);
-        (self.mu, self.mu_t, self.weight) = (*mu, *mu_t, *weight);
+        let name = std::mem::take(&mut self.name);
+        *self = Contact { name, ..*source };
+        self.name.clone_from(&source.name);
     }
 }
 
 impl Clone for Grasp {
     fn clone(&self) -> Self {
-        let Grasp {
-            name,
-            model,
-            torsion_axis,
-            contacts,
-            wrench,
-            margin,
-        } = self;
         Grasp {
-            name: name.clone(),
-            model: *model,
-            torsion_axis: *torsion_axis,
-            contacts: contacts.clone(),
-            wrench: *wrench,
-            margin: *margin,
+            name: self.name.clone(),
+            contacts: self.contacts.clone(),
+            ..*self
         }
     }
 
     fn clone_from(&mut self, source: &Self) {
-        let Grasp {
+        let (name, contacts) = (
+            std::mem::take(&mut self.name),
+            std::mem::take(&mut self.contacts),
+        );
+        *self = Grasp {
             name,
-            model,
-            torsion_axis,
             contacts,
-            wrench,
-            margin,
-        } = source;
-        self.name.clone_from(name);
-        (self.model, self.torsion_axis) = (*model, *torsion_axis);
+            ..*source
+        };
+        self.name.clone_from(&source.name);
         // Vec::clone_from: `Contact::clone_from` on the contacts both have
-        self.contacts.clone_from(contacts);
-        (self.wrench, self.margin) = (*wrench, *margin);
+        self.contacts.clone_from(&source.contacts);
     }
 }
 

@@ -726,20 +726,11 @@ mod tests {
         for c in 0..12 {
             W[(5, c)] = 0.0;
         }
-        assert!(!wide_svd(
-            &W,
-            true,
-            &mut Mat::new(),
-            &mut Vec::new(),
-            &mut Mat::new()
-        ));
-        let narrow = Mat::from_fn(6, 5, |r, c| (r + c) as f64);
-        assert!(!wide_svd(
-            &narrow,
-            true,
-            &mut Mat::new(),
-            &mut Vec::new(),
-            &mut Mat::new()
-        ));
+        let refused = |W: &Mat<f64>| {
+            let (mut U, mut sigma, mut V) = (Mat::new(), Vec::new(), Mat::new());
+            !wide_svd(W, true, &mut U, &mut sigma, &mut V)
+        };
+        assert!(refused(&W));
+        assert!(refused(&Mat::from_fn(6, 5, |r, c| (r + c) as f64)));
     }
 }
