@@ -22,11 +22,10 @@ use ipm::{ConeKind, ConicProblem, Settings, Solution, Status};
 
 use crate::certificate::{InfeasibleGrasp, interpret_certificate};
 use crate::error::GraspError;
-use crate::friction::contact_margin;
 use crate::model::{FrictionModel, Grasp};
 use crate::reduce::{GraspSvd, Reduction, full_space_problem};
 use crate::vec3::norm_inf;
-use crate::verify::{Residuals, check_feasible, contact_margins, residuals_with};
+use crate::verify::{Residuals, check_feasible, contact_margins, margins, residuals_with};
 
 /// Which conic problem is handed to the solver.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -271,9 +270,8 @@ pub(crate) fn scale_back(
             sol.info = scale_info(&sol.info, sigma);
             sol.c.iter_mut().for_each(|x| *x *= sigma);
             let c = &sol.c;
-            let k = grasp.components_per_contact();
-            for (i, m) in sol.contact_margins.iter_mut().enumerate() {
-                *m = contact_margin(grasp, i, &c[i * k..(i + 1) * k]);
+            for (m, v) in sol.contact_margins.iter_mut().zip(margins(grasp, c)) {
+                *m = v;
             }
             let res = residuals_with(grasp, W, c, &sol.contact_margins, sol.info.gap_abs);
             if let Err(reason) = check_feasible(grasp, c, &res, verify_tolerance(settings)) {

@@ -34,18 +34,18 @@ pub fn equilibrium_residual(grasp: &Grasp, W: MatRef<'_, f64>, c: &[f64]) -> f64
 
 /// The per-contact margins `m_i` (negative = outside the friction constraint).
 pub fn contact_margins(grasp: &Grasp, c: &[f64]) -> Vec<f64> {
+    margins(grasp, c).collect()
+}
+
+/// [`contact_margins`] one by one.
+pub(crate) fn margins<'a>(grasp: &'a Grasp, c: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
     let k = grasp.components_per_contact();
-    (0..grasp.contacts.len())
-        .map(|i| contact_margin(grasp, i, &c[i * k..(i + 1) * k]))
-        .collect()
+    (0..grasp.contacts.len()).map(move |i| contact_margin(grasp, i, &c[i * k..(i + 1) * k]))
 }
 
 /// `max(0, −min_i m_i)`.
 pub fn friction_violation(grasp: &Grasp, c: &[f64]) -> f64 {
-    let k = grasp.components_per_contact();
-    (0..grasp.contacts.len())
-        .map(|i| contact_margin(grasp, i, &c[i * k..(i + 1) * k]))
-        .fold(0.0, |m: f64, x| m.max(-x))
+    margins(grasp, c).fold(0.0, |m: f64, x| m.max(-x))
 }
 
 /// All residuals of `c`, with the solver's absolute gap `gap_abs`.
