@@ -1460,16 +1460,13 @@ impl Kernel for Grouped {
         }
     }
     fn split(&self, v: Vec<f64>) -> Vec<Vec<f64>> {
+        // the equality block first, then one per group
         let eq = self.has_eq.then_some(0..self.m_eq);
-        let groups = self.groups.iter().map(|g| g.row..g.row + g.d);
-        if let Some(eq) = eq {
-            // the equality block first, then one per group
-            let mut out = Vec::with_capacity(self.groups.len() + 1);
-            out.push(v[eq].to_vec());
-            out.extend(groups.map(|r| v[r].to_vec()));
-            return out;
-        }
-        split_into(v, groups)
+        split_into(
+            v,
+            eq.into_iter()
+                .chain(self.groups.iter().map(|g| g.row..g.row + g.d)),
+        )
     }
 }
 
