@@ -211,7 +211,8 @@ struct SolverArgs {
     /// Fixed centring parameter of the basic variant (0 <= sigma < 1).
     #[arg(long, default_value_t = 0.3)]
     sigma: f64,
-    /// Fraction of the largest feasible step (0 < gamma < 1).
+    /// Fraction of the largest feasible step (0 < gamma < 1; default 0.99; on an LP Mehrotra's
+    /// method takes at least 1 - sigma of the iteration, docs/ipm.md §5).
     #[arg(long)]
     gamma: Option<f64>,
     /// Relative gap and residual tolerance (default 1e-11 for `solve`, 1e-9 for `lp`/`sdp`).

@@ -30,7 +30,9 @@ pub struct Settings {
     pub max_iter: usize,
     /// Predictor-corrector or the thesis' basic method (default Mehrotra).
     pub variant: Variant,
-    /// Fraction `γ` of the largest feasible step taken, `0 < γ < 1` (default 0.99).
+    /// Fraction `γ` of the largest feasible step taken, `0 < γ < 1` (default 0.99). On an
+    /// LP (every cone block an orthant) Mehrotra's method takes at least `1 − σ`, at most
+    /// `1 − 10⁻⁵` (docs/ipm.md §5).
     pub gamma: f64,
     /// Static regularisation `δ` added to the equilibrated reduced KKT system (`+δ` on the
     /// Schur complement, `−δ` on equality rows; default 1e-13). The Schur complement is a

@@ -265,6 +265,23 @@ impl Direction {
 /// regularisation).
 const REFINE_BELOW: f64 = 1e-5;
 
+/// The largest step fraction [`step_fraction`] takes on an LP: `1 − 10⁻⁵`.
+const LP_STEP_MAX: f64 = 1.0 - 1e-5;
+
+/// The fraction of the largest feasible step an iteration takes (docs/ipm.md §3): `γ`, and
+/// on an LP — every cone block an orthant (`orthant`), Mehrotra's method — at least `1 − σ`
+/// (at most [`LP_STEP_MAX`]). Near the optimum the predictor reaches the boundary in a
+/// nearly full step, `σ = (1 − α_aff)³` is tiny, and the corrector aims at `σμ`: a step to
+/// `1 − σ` of the boundary leaves the blocking products near that target, where `γ = 0.99`
+/// would leave them at 1 % of `μ` and cut the residuals by only 100 per iteration.
+pub(crate) fn step_fraction(gamma: f64, sigma: f64, orthant: bool) -> f64 {
+    if orthant {
+        gamma.max((1.0 - sigma).min(LP_STEP_MAX))
+    } else {
+        gamma
+    }
+}
+
 /// Residuals and objectives at the current point, normalised by τ.
 #[derive(Default)]
 pub(crate) struct Measures {
@@ -670,6 +687,9 @@ impl<'s, K: Kernel> Ipm<'s, K> {
         let mut have_best = false;
         let (mut last_step, mut last_sigma) = (f64::NAN, f64::NAN);
         let mut mu0 = f64::INFINITY;
+        // an LP: the cone blocks are orthants (each of degree its dimension)
+        let orthant = self.k.degree() + self.k.m_eq() == len;
+        let mehrotra = st.variant == Variant::Mehrotra;
         for iter in 0..=st.max_iter {
             let m = self.measures(&p, w);
             m.record(iter, &mut info);
@@ -754,7 +774,8 @@ impl<'s, K: Kernel> Ipm<'s, K> {
                 }
             };
             let a_max = self.max_step(&p, w, false);
-            let alpha = (st.gamma * a_max).min(1.0);
+            let fraction = step_fraction(st.gamma, sigma, mehrotra && orthant);
+            let alpha = (fraction * a_max).min(1.0);
             if !alpha.is_finite() || !w.dir.tau.is_finite() {
                 return self.give_up(w, have_best, Status::NumericalError, info);
             }

@@ -1,6 +1,6 @@
 //! The interior-point loop allocates nothing: every buffer is allocated once before the first
 //! iteration (issue 5). A counting global allocator compares two solves of the same problem
-//! stopped by the iteration limit after 3 and after 8 iterations: both take the same path in
+//! stopped by the iteration limit after 3 and after 6 iterations: both take the same path in
 //! and out of the loop, so any allocation inside the loop would make the counts differ.
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -145,7 +145,10 @@ fn no_allocation_inside_the_iterations() {
         }
         let (first, _) = allocations_for(&p, 3, kkt);
         let (a3, s3) = allocations_for(&p, 3, kkt);
-        let (a8, s8) = allocations_for(&p, 8, kkt);
+        // 6, not more: the LP's iterates reach its optimum to the last bit (a gap and residuals
+        // of exactly 0, below any tolerance) at 8, its steps being nearly full at the end
+        // (solver.rs, `step_fraction`)
+        let (a6, s6) = allocations_for(&p, 6, kkt);
         if name == "dense lp" {
             // With the cached kernel and buffers a solve allocates only the iterate (x, s, z),
             // the copy of the best point that an unconverged run returns (3) and the
@@ -155,10 +158,10 @@ fn no_allocation_inside_the_iterations() {
         }
         // both runs end by the iteration limit (tolerances unreachable), through the same exit
         assert_eq!(s3, Status::MaxIterations, "{name}");
-        assert_eq!(s3, s8, "{name}: same exit path");
+        assert_eq!(s3, s6, "{name}: same exit path");
         assert_eq!(
-            a3, a8,
-            "{name}: {a3} allocations after 3 iterations, {a8} after 8"
+            a3, a6,
+            "{name}: {a3} allocations after 3 iterations, {a6} after 6"
         );
         assert!(a3 > 0, "{name}: the counter counts (setup allocates)");
     }

@@ -24,7 +24,7 @@ use crate::data::{dot, norm_inf};
 use crate::kernel::{into_cone_shift, warm_shift};
 use crate::kkt::{DELTA, EPS};
 use crate::lanes::{F2, Lane};
-use crate::solver::{Measures, Parts, Point, certificate};
+use crate::solver::{Measures, Parts, Point, certificate, step_fraction};
 use crate::{Info, NewtonSystem, Settings, Status};
 
 /// Iterations after which the lean pass hands the problem to the dense LP kernel.
@@ -646,7 +646,7 @@ impl<const N: usize> LeanPass for Lean<N> {
             }
             let dk = tk + self.dtau * self.dkappa - smu;
             self.newton(1.0 - sigma, (1.0 - sigma) * m.rtau, dk);
-            let alpha = (st.gamma * self.max_step()).min(1.0);
+            let alpha = (step_fraction(st.gamma, sigma, true) * self.max_step()).min(1.0);
             if !alpha.is_finite() || !self.dtau.is_finite() {
                 return None;
             }
