@@ -140,6 +140,39 @@ fn sdp_max_eigenvalue() {
     assert!(rel(s.info.primal_objective, 3.0) < 1e-9);
 }
 
+/// Mehrotra's step fraction on an LP (docs/ipm.md §5): the last steps go to `1 − σ` of the
+/// boundary, past `γ = 0.99`, in the lean pass and in the general kernel; an SDP keeps `γ`
+/// (Example 2, below).
+#[test]
+fn lp_end_game_steps_past_gamma() {
+    let mut p = ConicProblem::new(vec![-1.0, -1.0]);
+    p.push_inequalities(
+        &[
+            vec![1.0, 2.0],
+            vec![3.0, 1.0],
+            vec![-1.0, 0.0],
+            vec![0.0, -1.0],
+        ],
+        &[4.0, 6.0, 0.0, 0.0],
+    );
+    for kkt in [ipm::KktMethod::Auto, ipm::KktMethod::Dense] {
+        let st = Settings {
+            kkt,
+            ..Settings::default()
+        };
+        let s = ipm::solve(&p, &st).unwrap();
+        assert_eq!(s.status, Status::Optimal, "{kkt:?}");
+        assert!(
+            s.info.step.0 > 0.999,
+            "{kkt:?}: last step {:?}",
+            s.info.step
+        );
+    }
+    let s = solve(&example2());
+    assert_eq!(s.status, Status::Optimal);
+    assert!(s.info.step.0 <= 0.99, "SDP: last step {:?}", s.info.step);
+}
+
 /// On 1×1 PSD blocks the SDP is an LP: the same LP as `lp_unique_vertex` with every row as a
 /// 1×1 LMI must give the same answer.
 #[test]
