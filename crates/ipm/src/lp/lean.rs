@@ -87,10 +87,9 @@ struct Lean<const N: usize> {
     l: [[f64; N]; N],
     dd: [f64; N],
     sc: [f64; N],
-    /// Residuals `r_x = Aᵀz + qτ`, `r_z = A x + s − bτ`; `Aᵀz`; `A x + s`.
+    /// Residuals `r_x = Aᵀz + qτ`, `r_z = A x + s − bτ`; `A x + s`.
     rx: [f64; N],
     rz: Vec<f64>,
-    atz: [f64; N],
     ax_s: Vec<f64>,
     /// The constant system's solution `K [x1; z1] = [−q; b]` and `A x1`.
     x1: [f64; N],
@@ -145,7 +144,6 @@ impl<const N: usize> Lean<N> {
             sc: [0.0; N],
             rx: [0.0; N],
             rz: v(),
-            atz: [0.0; N],
             ax_s: v(),
             x1: [0.0; N],
             z1: v(),
@@ -309,12 +307,15 @@ impl<const N: usize> Lean<N> {
         a
     }
 
-    /// The measures at the current point (and `r_x`, `r_z`, `Aᵀz`, `A x + s`).
-    fn measures(&mut self) -> Measures {
+    /// The measures at the current point (and `r_x`, `r_z`, `A x + s`), and the
+    /// certificate's inputs `(b'z, ‖Aᵀz‖∞, q'x, ‖A x + s‖∞)`.
+    fn measures(&mut self) -> (Measures, [f64; 4]) {
         let len = self.len;
         let mut atz = [0.0; N];
         let mut n_ax: f64 = 0.0;
         let mut n_rz: f64 = 0.0;
+        // ‖A x + s‖∞ as `norm_inf` takes it (NaN ignored; the maximum of any order)
+        let mut n_ax_s: f64 = 0.0;
         rows_t_acc::<N, false>(&self.cols2, self.z.iter().copied(), &mut atz);
         let (s, b) = (&self.s[..len], &self.b[..len]);
         let (ax_s, rz) = (&mut self.ax_s[..len], &mut self.rz[..len]);
@@ -323,14 +324,15 @@ impl<const N: usize> Lean<N> {
             let ax = ax_s[i];
             n_ax = n_ax.max(ax.abs());
             ax_s[i] = ax + s[i];
+            let v = ax_s[i].abs();
+            n_ax_s = if v > n_ax_s { v } else { n_ax_s };
             rz[i] = ax_s[i] - b[i] * self.tau;
             n_rz = n_rz.max(rz[i].abs());
         }
         for p in 0..N {
             self.rx[p] = atz[p] + self.q[p] * self.tau;
         }
-        self.atz = atz;
-        Measures::new(&Parts {
+        let parts = Parts {
             tau: self.tau,
             kappa: self.kappa,
             qx: row_dot(&self.q, &self.x),
@@ -344,7 +346,9 @@ impl<const N: usize> Lean<N> {
             n_b: self.n_b,
             n_q: self.n_q,
             degree: self.len,
-        })
+        };
+        let cert = [parts.bz, parts.n_atz, parts.qx, n_ax_s];
+        (Measures::new(&parts), cert)
     }
 
     /// The starting point of the reference loop: the least-squares `s` of `A x + s = b` and
@@ -590,7 +594,7 @@ impl<const N: usize> LeanPass for Lean<N> {
         let mut small_steps = 0;
         let mut mu0 = f64::INFINITY;
         for iter in 0..=st.max_iter.min(LEAN_MAX_ITER) {
-            let m = self.measures();
+            let (m, [bz, n_atz, qx, n_ax_s]) = self.measures();
             m.record(iter, &mut info);
             if !m.finite() {
                 return None;
@@ -598,15 +602,7 @@ impl<const N: usize> LeanPass for Lean<N> {
             if m.converged(st) {
                 return Some((Status::Optimal, info));
             }
-            let (bz, qx) = (dot(&self.b, &self.z), row_dot(&self.q, &self.x));
-            let cert = certificate(
-                bz,
-                norm_inf(&self.atz),
-                qx,
-                norm_inf(&self.ax_s),
-                st.tol_infeas,
-            );
-            if let Some(status) = cert {
+            if let Some(status) = certificate(bz, n_atz, qx, n_ax_s, st.tol_infeas) {
                 return Some((status, info));
             }
             if iter == st.max_iter.min(LEAN_MAX_ITER) {
