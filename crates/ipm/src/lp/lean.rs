@@ -5,6 +5,8 @@
 //!
 //! * the normal equations `M = Aᵀ D A`, `D = diag(z ./ s)`, formed from `s` and `z` directly
 //!   (on the orthant `W⁻² = D`, `λ∘λ = s∘z`, `W⁻ᵀΔs ∘ WΔz = Δs∘Δz`: no scaling vectors);
+//! * for `n ≤ 6`, `M = Σ_i d_i (a_i a_iᵀ)` from each row's products, formed at the load
+//!   ([`gram_terms`]: its sums fit in the registers);
 //! * `M` scaled symmetrically by its diagonal (one pass, not Ruiz' three) and factored
 //!   `LDLᵀ` with the kernel's static regularisation (a pivot its dynamic regularisation
 //!   would replace hands the problem over);
@@ -71,6 +73,9 @@ struct Lean<const N: usize> {
     /// Each row's columns in pairs (`A[i][2k]`, `A[i][2k + 1]`; an odd last beside a 0), for
     /// the products `Aᵀ y` and `M`.
     cols2: Vec<[F2; N]>,
+    /// For `N ≤ TERMS_MAX_N`: each row's products `A[i][p] A[i][q]`, `q ≥ p`, two at a time
+    /// ([`row_terms`]; `terms_len::<N>()` per row), from which [`gram_terms`] forms `M`.
+    terms: Vec<F2>,
     q: [f64; N],
     b: Vec<f64>,
     n_b: f64,
@@ -129,6 +134,14 @@ impl<const N: usize> Lean<N> {
             rows: vec![[0.0; N]; len],
             pairs: vec![[F2::splat(0.0); N]; len / 2],
             cols2: vec![[F2::splat(0.0); N]; len],
+            terms: vec![
+                F2::splat(0.0);
+                if N <= TERMS_MAX_N {
+                    len * terms_len::<N>()
+                } else {
+                    0
+                }
+            ],
             q: [0.0; N],
             b: v(),
             n_b: 0.0,
@@ -165,7 +178,11 @@ impl<const N: usize> Lean<N> {
 
     /// `M = Aᵀ D A` scaled by its diagonal, `+ δI`, factored; the number of replaced pivots.
     fn factor(&mut self, static_reg: f64) -> usize {
-        let m = gram_upper(&self.rows, &self.cols2, &self.d);
+        let m = if N <= TERMS_MAX_N {
+            gram_terms::<N>(&self.terms, &self.d)
+        } else {
+            gram_upper(&self.rows, &self.cols2, &self.d)
+        };
         for p in 0..N {
             let d = m[p][p];
             // 0 < d < ∞: positive and finite (false for NaN), in two comparisons
@@ -535,6 +552,61 @@ fn gram_upper<const N: usize>(rows: &[[f64; N]], cols2: &[[F2; N]], d: &[f64]) -
     m
 }
 
+/// The orders up to which `M` is formed from each row's products ([`gram_terms`]): their
+/// `N(N+1)/2 ≤ 21` sums fit in the registers, where [`gram_upper`] spills (6: the thesis LP).
+const TERMS_MAX_N: usize = 6;
+
+/// The number of `F2`s holding one row's `N(N+1)/2` products.
+const fn terms_len<const N: usize>() -> usize {
+    (N * (N + 1) / 2).div_ceil(2)
+}
+
+/// Row `r`'s products `r[p] r[q]`, `q ≥ p`, in the order of `M`'s upper triangle by rows,
+/// two to an `F2` (an odd last beside a 0).
+fn row_terms<const N: usize>(r: &[f64; N], out: &mut [F2]) {
+    let mut flat = [0.0; 22];
+    let mut k = 0;
+    for p in 0..N {
+        for q in p..N {
+            flat[k] = r[p] * r[q];
+            k += 1;
+        }
+    }
+    for (o, pair) in out.iter_mut().zip(flat.chunks_exact(2)) {
+        *o = F2::new(pair[0], pair[1]);
+    }
+}
+
+/// The upper triangle of `M = Aᵀ D A` from the rows' products ([`row_terms`]):
+/// `m[p][q] = Σ_i d_i (A[i][p] A[i][q])`, each sum in row order, all of them at once in the
+/// lanes of `terms_len::<N>()` `F2`s (`N ≤ TERMS_MAX_N`). Below the diagonal: 0, not read.
+#[inline(always)]
+fn gram_terms<const N: usize>(terms: &[F2], d: &[f64]) -> [[f64; N]; N] {
+    let t = terms_len::<N>();
+    let mut acc = [F2::splat(0.0); 11];
+    for (row, &di) in terms.chunks_exact(t).zip(d) {
+        let dd = F2::splat(di);
+        for k in 0..t {
+            acc[k] = acc[k] + dd * row[k];
+        }
+    }
+    let mut flat = [0.0; 22];
+    for k in 0..t {
+        let [u, v] = acc[k].lanes();
+        flat[2 * k] = u;
+        flat[2 * k + 1] = v;
+    }
+    let mut m = [[0.0; N]; N];
+    let mut k = 0;
+    for p in 0..N {
+        for q in p..N {
+            m[p][q] = flat[k];
+            k += 1;
+        }
+    }
+    m
+}
+
 #[inline(always)]
 fn row_dot<const N: usize>(r: &[f64; N], x: &[f64; N]) -> f64 {
     let mut s = 0.0;
@@ -562,6 +634,12 @@ impl<const N: usize> LeanPass for Lean<N> {
         for (pr, r) in self.pairs.iter_mut().zip(self.rows.chunks_exact(2)) {
             for p in 0..N {
                 pr[p] = F2::new(r[0][p], r[1][p]);
+            }
+        }
+        if N <= TERMS_MAX_N {
+            let t = terms_len::<N>();
+            for (out, r) in self.terms.chunks_exact_mut(t).zip(&self.rows) {
+                row_terms(r, out);
             }
         }
         self.q.copy_from_slice(q);
@@ -783,12 +861,33 @@ mod tests {
                 "M row {p}, N = {N}, {len} rows"
             );
         }
+
+        // the small orders' M from the rows' products, against Σ_i d_i (A[i][p] A[i][q])
+        if N <= TERMS_MAX_N {
+            let m = gram_terms::<N>(&lean.terms, &t);
+            let mut want = [[0.0; N]; N];
+            for (r, &d) in rows.iter().zip(&t) {
+                for p in 0..N {
+                    for q in p..N {
+                        want[p][q] += d * (r[p] * r[q]);
+                    }
+                }
+            }
+            for p in 0..N {
+                assert_eq!(
+                    bits(&m[p][p..]),
+                    bits(&want[p][p..]),
+                    "M by products, row {p}, N = {N}, {len} rows"
+                );
+            }
+        }
     }
 
     #[test]
     fn lane_row_loops_give_the_per_row_bits() {
         for len in [1, 2, 7, 20] {
             lanes_match::<1>(len, 1);
+            lanes_match::<2>(len, 5);
             lanes_match::<5>(len, 2);
             lanes_match::<6>(len, 3);
             lanes_match::<18>(len, 4);
