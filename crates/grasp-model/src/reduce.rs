@@ -514,14 +514,19 @@ impl Reduction {
                 let c0 = &self.c0[kk * i..kk * i + 3];
                 pyramid_rows(c.mu).map(|row| (0..3).map(|t| row[t] * c0[t]).sum::<f64>())
             }));
-            // A's nonzeros column by column (variable j), rows in order
+            // A's nonzeros column by column (variable j), rows in order. With the pyramid
+            // rows' zeros and ones (`[1, 0, 0]`, `[m, ±1, 0]`, `[m, 0, ±1]`) written out, each
+            // nonzero has the bits of the 3-term sum `Σ_t row[t] v[t]`: adding `0 · v_t`
+            // (finite `v`) or starting from −0 changes only the sign of a zero, and zeros
+            // are left out.
             a.reserve(rows * k);
             for j in 0..k {
                 let col = self.V_eta_col(j);
                 for (i, c) in grasp.contacts.iter().enumerate() {
                     let v = &col[kk * i..kk * i + 3];
-                    for (r, row) in pyramid_rows(c.mu).iter().enumerate() {
-                        let g: f64 = (0..3).map(|t| row[t] * v[t]).sum();
+                    let t = pyramid_rows(c.mu)[1][0] * v[0];
+                    let g = [v[0], t + v[1], t - v[1], t + v[2], t - v[2]];
+                    for (r, &g) in g.iter().enumerate() {
                         if g != 0.0 {
                             a.push(Entry {
                                 row: 5 * i + r,
