@@ -117,6 +117,8 @@ struct Lean<const N: usize> {
     /// A solve's row-space right-hand side.
     r2: Vec<f64>,
     refine: bool,
+    /// Whether every `s_i` and `z_i` is positive ([`Lean::advance`], [`Lean::rescale`]).
+    inside: bool,
 }
 
 /// Where a solve writes.
@@ -173,6 +175,7 @@ impl<const N: usize> Lean<N> {
             d_s: v(),
             r2: v(),
             refine: false,
+            inside: false,
         }
     }
 
@@ -366,6 +369,42 @@ impl<const N: usize> Lean<N> {
         };
         let cert = [parts.bz, parts.n_atz, parts.qx, n_ax_s];
         (Measures::new(&parts), cert)
+    }
+
+    /// `D = z ./ s` and the predictor's `d_s = s ∘ z` at the current point, and whether it
+    /// is inside the orthant.
+    fn rescale(&mut self) {
+        let mut inside = true;
+        for i in 0..self.len {
+            let (s, z) = (self.s[i], self.z[i]);
+            inside &= s > 0.0 && z > 0.0;
+            self.d[i] = z / s;
+            self.d_s[i] = s * z;
+        }
+        self.inside = inside;
+    }
+
+    /// The step `s += α Δs`, `z += α Δz`, and [`Lean::rescale`] at the new point, in one
+    /// pass.
+    fn advance(&mut self, alpha: f64) {
+        let len = self.len;
+        let (sv, zv, d, d_s) = (
+            &mut self.s[..len],
+            &mut self.z[..len],
+            &mut self.d[..len],
+            &mut self.d_s[..len],
+        );
+        let (ds, dz) = (&self.ds[..len], &self.dz[..len]);
+        let mut inside = true;
+        for i in 0..len {
+            let s = sv[i] + alpha * ds[i];
+            let z = zv[i] + alpha * dz[i];
+            (sv[i], zv[i]) = (s, z);
+            inside &= s > 0.0 && z > 0.0;
+            d[i] = z / s;
+            d_s[i] = s * z;
+        }
+        self.inside = inside;
     }
 
     /// The starting point of the reference loop: the least-squares `s` of `A x + s = b` and
@@ -665,6 +704,7 @@ impl<const N: usize> LeanPass for Lean<N> {
                 }
             }
         }
+        self.rescale();
         let mut info = Info {
             kkt: Some(NewtonSystem::LeanLp),
             ..Info::default()
@@ -686,11 +726,9 @@ impl<const N: usize> LeanPass for Lean<N> {
             if iter == st.max_iter.min(LEAN_MAX_ITER) {
                 return None;
             }
-            for ((d, &s), &z) in self.d.iter_mut().zip(&self.s).zip(&self.z) {
-                if !(s > 0.0 && z > 0.0) {
-                    return None;
-                }
-                *d = z / s;
+            // (`D` and `d_s` at this point: the last `advance` or the start's `rescale`)
+            if !self.inside {
+                return None;
             }
             // A pivot replaced: `M` singular to working precision (`A` without full column
             // rank, an iterate at the edge): the kernel's regularised and refined solves.
@@ -705,10 +743,7 @@ impl<const N: usize> LeanPass for Lean<N> {
             self.r2.copy_from_slice(&self.b);
             self.solve(self.q.map(|v| -v), Out::Constant);
             self.den = row_dot(&self.q, &self.x1) + dot(&self.b, &self.z1) - self.kappa / self.tau;
-            // Predictor: d_s = s∘z, d_κ = τκ.
-            for ((o, &s), &z) in self.d_s.iter_mut().zip(&self.s).zip(&self.z) {
-                *o = s * z;
-            }
+            // Predictor: d_s = s∘z (set with `D`), d_κ = τκ.
             let tk = self.tau * self.kappa;
             self.newton(1.0, m.rtau, tk);
             let a_aff = self.max_step().min(1.0);
@@ -727,12 +762,7 @@ impl<const N: usize> LeanPass for Lean<N> {
             for p in 0..N {
                 self.x[p] += alpha * self.dx[p];
             }
-            for (s, ds) in self.s.iter_mut().zip(&self.ds) {
-                *s += alpha * ds;
-            }
-            for (z, dz) in self.z.iter_mut().zip(&self.dz) {
-                *z += alpha * dz;
-            }
+            self.advance(alpha);
             self.tau += alpha * self.dtau;
             self.kappa += alpha * self.dkappa;
             info.step = (alpha, alpha);
