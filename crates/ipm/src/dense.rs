@@ -327,16 +327,34 @@ fn svd_jacobi_body(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) ->
         v[i + i * n] = 1.0;
     }
     let mut converged = false;
+    // Each column's `Σ_i b_ip²` (from 0, in row order), kept while the column is not rotated:
+    // the same sum computed again would have the same bits (orders up to 32).
+    const CACHED: usize = 32;
+    let mut norm2 = [0.0f64; CACHED];
+    let mut fresh = [false; CACHED];
+    let cache = n <= CACHED;
+    let col_norm2 = |b: &[f64], j: usize, norm2: &mut [f64; CACHED], fresh: &mut [bool; CACHED]| {
+        if cache && fresh[j] {
+            return norm2[j];
+        }
+        let mut a = 0.0;
+        for i in 0..n {
+            a += b[i + j * n] * b[i + j * n];
+        }
+        if cache {
+            (norm2[j], fresh[j]) = (a, true);
+        }
+        a
+    };
     for _sweep in 0..60 {
         let mut off = 0.0f64;
         for p in 0..n {
             for q in p + 1..n {
-                let (mut alpha, mut beta, mut gamma) = (0.0, 0.0, 0.0);
+                let alpha = col_norm2(b, p, &mut norm2, &mut fresh);
+                let beta = col_norm2(b, q, &mut norm2, &mut fresh);
+                let mut gamma = 0.0;
                 for i in 0..n {
-                    let (x, y) = (b[i + p * n], b[i + q * n]);
-                    alpha += x * x;
-                    beta += y * y;
-                    gamma += x * y;
+                    gamma += b[i + p * n] * b[i + q * n];
                 }
                 if gamma == 0.0 {
                     continue;
@@ -351,6 +369,9 @@ fn svd_jacobi_body(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) ->
                 let t = if zeta == 0.0 { 1.0 } else { t };
                 let c = 1.0 / (1.0 + t * t).sqrt();
                 let s = c * t;
+                if cache {
+                    (fresh[p], fresh[q]) = (false, false);
+                }
                 for i in 0..n {
                     let (x, y) = (b[i + p * n], b[i + q * n]);
                     b[i + p * n] = c * x - s * y;
