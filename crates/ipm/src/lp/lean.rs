@@ -186,15 +186,7 @@ impl<const N: usize> Lean<N> {
         } else {
             gram_upper(&self.rows, &self.cols2, &self.d)
         };
-        for p in 0..N {
-            let d = m[p][p];
-            // 0 < d < ∞: positive and finite (false for NaN), in two comparisons
-            self.sc[p] = if d > 0.0 && d < f64::INFINITY {
-                1.0 / d.sqrt()
-            } else {
-                1.0
-            };
-        }
+        self.sc = diag_scaling(&m);
         // L D Lᵀ of the scaled matrix (left-looking, the lower triangle from m's upper one);
         // a pivot at or below EPS becomes DELTA, as `dense::ldlt` does. Its own loops on the
         // fixed-size array, not `dense::ldlt` and `ldlt_solve` on a flat copy: 13 k fewer
@@ -591,6 +583,21 @@ fn gram_upper<const N: usize>(rows: &[[f64; N]], cols2: &[[F2; N]], d: &[f64]) -
     m
 }
 
+/// `S = diag(M)^{-1/2}`: `1/√M_pp` where `0 < M_pp < ∞` (false for NaN), 1 elsewhere; two
+/// entries at a time in the lanes of an `F2` (√ and ÷ correctly rounded, as in `f64`).
+#[inline(always)]
+fn diag_scaling<const N: usize>(m: &[[f64; N]; N]) -> [f64; N] {
+    let (one, zero, inf) = (F2::splat(1.0), F2::splat(0.0), F2::splat(f64::INFINITY));
+    let mut sc = [1.0; N];
+    for k in 0..N.div_ceil(2) {
+        let (p, q) = (2 * k, (2 * k + 1).min(N - 1));
+        let d = F2::new(m[p][p], m[q][q]);
+        let r = F2::sel_gt(d, zero, F2::sel_lt(d, inf, one / F2::sqrt(d), one), one);
+        [sc[p], sc[q]] = r.lanes();
+    }
+    sc
+}
+
 /// The orders up to which `M` is formed from each row's products ([`gram_terms`]): their
 /// `N(N+1)/2 ≤ 21` sums fit in the registers, where [`gram_upper`] spills (6: the thesis LP).
 const TERMS_MAX_N: usize = 6;
@@ -921,6 +928,48 @@ mod tests {
             lanes_match::<5>(len, 2);
             lanes_match::<6>(len, 3);
             lanes_match::<18>(len, 4);
+        }
+    }
+
+    #[test]
+    fn diagonal_scaling_is_the_scalar_ones() {
+        // against `if 0 < d < ∞ { 1/√d } else { 1 }`, to the bit, at the edges (0, −0, a
+        // negative, ∞, NaN, the smallest subnormal, the largest finite) and odd and even N
+        let special = [
+            0.0,
+            -0.0,
+            -2.5,
+            f64::INFINITY,
+            f64::NAN,
+            f64::from_bits(1),
+            f64::MAX,
+            2.0,
+            1e-300,
+        ];
+        fn check<const N: usize>(diag: &[f64]) {
+            let mut m = [[0.0; N]; N];
+            for p in 0..N {
+                m[p][p] = diag[p % diag.len()];
+            }
+            let sc = diag_scaling(&m);
+            for p in 0..N {
+                let d = m[p][p];
+                let want = if d > 0.0 && d < f64::INFINITY {
+                    1.0 / d.sqrt()
+                } else {
+                    1.0
+                };
+                assert_eq!(sc[p].to_bits(), want.to_bits(), "N = {N}, d = {d:e}");
+            }
+        }
+        for shift in 0..special.len() {
+            let d: Vec<f64> = (0..special.len())
+                .map(|i| special[(i + shift) % special.len()])
+                .collect();
+            check::<1>(&d);
+            check::<5>(&d);
+            check::<6>(&d);
+            check::<9>(&d);
         }
     }
 
