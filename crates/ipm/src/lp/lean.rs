@@ -202,7 +202,20 @@ impl<const N: usize> Lean<N> {
                 count += 1;
             }
             self.dd[j] = d;
-            for i in j + 1..N {
+            // column j of L below the diagonal, rows i and i + 1 in the two lanes of an `F2`
+            // (each entry the scalar loop's operations in its order)
+            let mut i = j + 1;
+            while i + 1 < N {
+                let sc = F2::new(self.sc[i], self.sc[i + 1]);
+                let mut v = F2::new(m[j][i], m[j][i + 1]) * sc * F2::splat(self.sc[j]);
+                for k in 0..j {
+                    let lik = F2::new(self.l[i][k], self.l[i + 1][k]);
+                    v = v - lik * F2::splat(self.l[j][k]) * F2::splat(self.dd[k]);
+                }
+                [self.l[i][j], self.l[i + 1][j]] = (v / F2::splat(d)).lanes();
+                i += 2;
+            }
+            if i < N {
                 let mut v = m[j][i] * self.sc[i] * self.sc[j];
                 for k in 0..j {
                     v -= self.l[i][k] * self.l[j][k] * self.dd[k];
@@ -928,6 +941,70 @@ mod tests {
             lanes_match::<5>(len, 2);
             lanes_match::<6>(len, 3);
             lanes_match::<18>(len, 4);
+        }
+    }
+
+    /// `factor` against the scalar left-looking `LDLᵀ` of session 9 on the same `M`, to the
+    /// bit: `L`, `D`, `S` and the count of replaced pivots (a zero column makes one).
+    fn factor_matches<const N: usize>(len: usize, seed: u64, zero_col: bool) {
+        let mut a = values(seed, len * N);
+        if zero_col {
+            (0..len).for_each(|i| a[i * N + N / 2] = 0.0);
+        }
+        let col_major: Vec<f64> = (0..N * len).map(|k| a[(k % len) * N + k / len]).collect();
+        let mut lean = Lean::<N>::new(len);
+        lean.load(&col_major, &[0.0; N], &vec![0.0; len]);
+        lean.d = values(seed + 1, len)
+            .iter()
+            .map(|v| v.abs() + 0.1)
+            .collect();
+        let count = lean.factor(1e-13);
+        let m = if N <= TERMS_MAX_N {
+            gram_terms::<N>(&lean.terms, &lean.d)
+        } else {
+            gram_upper(&lean.rows, &lean.cols2, &lean.d)
+        };
+        let sc = diag_scaling(&m);
+        let (mut l, mut dd, mut want_count) = ([[0.0; N]; N], [0.0; N], 0);
+        for j in 0..N {
+            let mut d = m[j][j] * sc[j] * sc[j] + 1e-13;
+            for k in 0..j {
+                d -= l[j][k] * l[j][k] * dd[k];
+            }
+            if d.is_nan() || d <= EPS {
+                d = DELTA;
+                want_count += 1;
+            }
+            dd[j] = d;
+            for i in j + 1..N {
+                let mut v = m[j][i] * sc[i] * sc[j];
+                for k in 0..j {
+                    v -= l[i][k] * l[j][k] * dd[k];
+                }
+                l[i][j] = v / d;
+            }
+        }
+        assert_eq!(count, want_count, "N = {N}");
+        assert_eq!(bits(&lean.sc), bits(&sc), "S, N = {N}");
+        assert_eq!(bits(&lean.dd), bits(&dd), "D, N = {N}");
+        for i in 0..N {
+            assert_eq!(
+                bits(&lean.l[i][..i]),
+                bits(&l[i][..i]),
+                "L row {i}, N = {N}"
+            );
+        }
+    }
+
+    #[test]
+    fn factor_is_the_scalar_ldlt() {
+        for (len, zero_col) in [(9, false), (20, false), (20, true)] {
+            factor_matches::<1>(len, 11, zero_col);
+            factor_matches::<2>(len, 12, zero_col);
+            factor_matches::<5>(len, 13, zero_col);
+            factor_matches::<6>(len, 14, zero_col);
+            factor_matches::<7>(len, 15, zero_col);
+            factor_matches::<12>(len, 16, zero_col);
         }
     }
 
