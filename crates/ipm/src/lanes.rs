@@ -191,6 +191,11 @@ mod sse2 {
             F2::blend(unsafe { _mm_cmplt_pd(a.0, b.0) }, yes, no)
         }
         #[inline(always)]
+        pub(crate) fn lt_min(a: F2, b: F2) -> F2 {
+            // MINPD is `a < b ? a : b` lane by lane: `sel_lt(a, b, a, b)` in one instruction
+            F2(unsafe { _mm_min_pd(a.0, b.0) })
+        }
+        #[inline(always)]
         pub(crate) fn sel_le(a: F2, b: F2, yes: F2, no: F2) -> F2 {
             F2::blend(unsafe { _mm_cmple_pd(a.0, b.0) }, yes, no)
         }
@@ -286,6 +291,10 @@ mod pair {
             F2(std::array::from_fn(|i| {
                 f64::sel_lt(a.0[i], b.0[i], yes.0[i], no.0[i])
             }))
+        }
+        #[inline(always)]
+        pub(crate) fn lt_min(a: F2, b: F2) -> F2 {
+            F2::sel_lt(a, b, a, b)
         }
         #[inline(always)]
         pub(crate) fn sel_le(a: F2, b: F2, yes: F2, no: F2) -> F2 {
@@ -435,6 +444,30 @@ mod tests {
             ((a / b).lanes(), [0.1 / 0.7, -3.0 / 1e-300]),
         ] {
             assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits));
+        }
+    }
+
+    /// `lt_min(a, b)` is `sel_lt(a, b, a, b)` for every pair of special values, NaN and
+    /// signed zeros included.
+    #[test]
+    fn lt_min_is_the_selection() {
+        let v = [
+            0.0,
+            -0.0,
+            1.5,
+            -2.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::from_bits(1),
+        ];
+        for &x in &v {
+            for &y in &v {
+                let (a, b) = (F2::new(x, y), F2::new(y, x));
+                let got = F2::lt_min(a, b).lanes();
+                let want = F2::sel_lt(a, b, a, b).lanes();
+                assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{x} {y}");
+            }
         }
     }
 }

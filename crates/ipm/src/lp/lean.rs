@@ -490,9 +490,9 @@ fn orthant_step(s: &[f64], z: &[f64], ds: &[f64], dz: &[f64]) -> f64 {
     {
         let (s2, z2, ds2, dz2) = (pair(s2), pair(z2), pair(ds2), pair(dz2));
         let rs = F2::sel_lt(ds2, zero, F2::neg(s2) / ds2, inf);
-        a2 = F2::sel_lt(rs, a2, rs, a2);
+        a2 = F2::lt_min(rs, a2);
         let rz = F2::sel_lt(dz2, zero, F2::neg(z2) / dz2, inf);
-        a2 = F2::sel_lt(rz, a2, rz, a2);
+        a2 = F2::lt_min(rz, a2);
     }
     let [a0, a1] = a2.lanes();
     let mut a = if a1 < a0 { a1 } else { a0 };
