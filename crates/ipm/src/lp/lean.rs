@@ -337,22 +337,24 @@ impl<const N: usize> Lean<N> {
     fn measures(&mut self) -> (Measures, [f64; 4]) {
         let len = self.len;
         let mut atz = [0.0; N];
-        let mut n_ax: f64 = 0.0;
-        let mut n_rz: f64 = 0.0;
-        // ‖A x + s‖∞ as `norm_inf` takes it (NaN ignored; the maximum of any order)
-        let mut n_ax_s: f64 = 0.0;
+        // ‖A x‖∞, ‖r_z‖∞ and ‖A x + s‖∞: each a running `|v| > m ? |v| : m`, which is
+        // `f64::max(m, |v|)` (NaN ignored, and no −0 after `abs`) and compiles to MAXSD
+        let bigger = |m: f64, v: f64| {
+            let v = v.abs();
+            if v > m { v } else { m }
+        };
+        let (mut n_ax, mut n_rz, mut n_ax_s) = (0.0, 0.0, 0.0);
         rows_t_acc::<N, false>(&self.cols2, self.z.iter().copied(), &mut atz);
         let (s, b) = (&self.s[..len], &self.b[..len]);
         let (ax_s, rz) = (&mut self.ax_s[..len], &mut self.rz[..len]);
         rows_dot_pairs(&self.pairs, &self.rows, &self.x, ax_s, |a, v| *a = v);
         for i in 0..len {
             let ax = ax_s[i];
-            n_ax = n_ax.max(ax.abs());
+            n_ax = bigger(n_ax, ax);
             ax_s[i] = ax + s[i];
-            let v = ax_s[i].abs();
-            n_ax_s = if v > n_ax_s { v } else { n_ax_s };
+            n_ax_s = bigger(n_ax_s, ax_s[i]);
             rz[i] = ax_s[i] - b[i] * self.tau;
-            n_rz = n_rz.max(rz[i].abs());
+            n_rz = bigger(n_rz, rz[i]);
         }
         for p in 0..N {
             self.rx[p] = atz[p] + self.q[p] * self.tau;
