@@ -196,6 +196,11 @@ mod sse2 {
             F2(unsafe { _mm_min_pd(a.0, b.0) })
         }
         #[inline(always)]
+        pub(crate) fn gt_max(a: F2, b: F2) -> F2 {
+            // MAXPD is `a > b ? a : b` lane by lane: `sel_gt(a, b, a, b)`
+            F2(unsafe { _mm_max_pd(a.0, b.0) })
+        }
+        #[inline(always)]
         pub(crate) fn sel_le(a: F2, b: F2, yes: F2, no: F2) -> F2 {
             F2::blend(unsafe { _mm_cmple_pd(a.0, b.0) }, yes, no)
         }
@@ -295,6 +300,10 @@ mod pair {
         #[inline(always)]
         pub(crate) fn lt_min(a: F2, b: F2) -> F2 {
             F2::sel_lt(a, b, a, b)
+        }
+        #[inline(always)]
+        pub(crate) fn gt_max(a: F2, b: F2) -> F2 {
+            F2::sel_gt(a, b, a, b)
         }
         #[inline(always)]
         pub(crate) fn sel_le(a: F2, b: F2, yes: F2, no: F2) -> F2 {
@@ -447,10 +456,10 @@ mod tests {
         }
     }
 
-    /// `lt_min(a, b)` is `sel_lt(a, b, a, b)` for every pair of special values, NaN and
-    /// signed zeros included.
+    /// `lt_min(a, b)` is `sel_lt(a, b, a, b)` and `gt_max(a, b)` is `sel_gt(a, b, a, b)` for
+    /// every pair of special values, NaN and signed zeros included.
     #[test]
-    fn lt_min_is_the_selection() {
+    fn lt_min_and_gt_max_are_the_selections() {
         let v = [
             0.0,
             -0.0,
@@ -467,6 +476,9 @@ mod tests {
                 let got = F2::lt_min(a, b).lanes();
                 let want = F2::sel_lt(a, b, a, b).lanes();
                 assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{x} {y}");
+                let got = F2::gt_max(a, b).lanes();
+                let want = F2::sel_gt(a, b, a, b).lanes();
+                assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "max {x} {y}");
             }
         }
     }

@@ -337,8 +337,10 @@ impl<const N: usize> Lean<N> {
     fn measures(&mut self) -> (Measures, [f64; 4]) {
         let len = self.len;
         let mut atz = [0.0; N];
-        // ‖A x‖∞, ‖r_z‖∞ and ‖A x + s‖∞: each a running `|v| > m ? |v| : m`, which is
-        // `f64::max(m, |v|)` (NaN ignored, and no −0 after `abs`) and compiles to MAXSD
+        // ‖A x‖∞, ‖r_z‖∞ and ‖A x + s‖∞: running maxima `|v| > m ? |v| : m`, which is
+        // `f64::max(m, |v|)` (NaN ignored, and no −0 after `abs`) and MAXPD / MAXSD; two
+        // rows at a time in the lanes of an `F2`, the lanes' maxima joined at the end (a
+        // maximum does not depend on the order)
         let bigger = |m: f64, v: f64| {
             let v = v.abs();
             if v > m { v } else { m }
@@ -348,7 +350,25 @@ impl<const N: usize> Lean<N> {
         let (s, b) = (&self.s[..len], &self.b[..len]);
         let (ax_s, rz) = (&mut self.ax_s[..len], &mut self.rz[..len]);
         rows_dot_pairs(&self.pairs, &self.rows, &self.x, ax_s, |a, v| *a = v);
-        for i in 0..len {
+        let (zero, tau) = (F2::splat(0.0), F2::splat(self.tau));
+        let (mut m_ax, mut m_ax_s, mut m_rz) = (zero, zero, zero);
+        let pair = |v: &[f64], i: usize| F2::new(v[i], v[i + 1]);
+        for i in (0..len - len % 2).step_by(2) {
+            let ax = pair(ax_s, i);
+            m_ax = F2::gt_max(F2::abs(ax), m_ax);
+            let axs = ax + pair(s, i);
+            m_ax_s = F2::gt_max(F2::abs(axs), m_ax_s);
+            let r = axs - pair(b, i) * tau;
+            m_rz = F2::gt_max(F2::abs(r), m_rz);
+            [ax_s[i], ax_s[i + 1]] = axs.lanes();
+            [rz[i], rz[i + 1]] = r.lanes();
+        }
+        for (m, lanes) in [(&mut n_ax, m_ax), (&mut n_ax_s, m_ax_s), (&mut n_rz, m_rz)] {
+            let [u, v] = lanes.lanes();
+            *m = bigger(bigger(*m, u), v);
+        }
+        if len % 2 == 1 {
+            let i = len - 1;
             let ax = ax_s[i];
             n_ax = bigger(n_ax, ax);
             ax_s[i] = ax + s[i];
@@ -995,6 +1015,52 @@ mod tests {
                 bits(&l[i][..i]),
                 "L row {i}, N = {N}"
             );
+        }
+    }
+
+    /// The measures' residual pass (rows two at a time, running maxima in lanes) against
+    /// the per-row loop: `r_z`, `A x + s`, the primal residual and `‖A x + s‖∞` to the bit,
+    /// odd and even row counts, a NaN row among them.
+    fn measures_match<const N: usize>(len: usize, seed: u64, nan_row: Option<usize>) {
+        let a = values(seed, len * N);
+        let col_major: Vec<f64> = (0..N * len).map(|k| a[(k % len) * N + k / len]).collect();
+        let mut lean = Lean::<N>::new(len);
+        let b = values(seed + 1, len);
+        lean.load(&col_major, &values(seed + 2, N), &b);
+        lean.x = std::array::from_fn(|p| values(seed + 3, N)[p]);
+        lean.s = values(seed + 4, len).iter().map(|v| v.abs()).collect();
+        lean.z = values(seed + 5, len).iter().map(|v| v.abs()).collect();
+        if let Some(i) = nan_row {
+            lean.s[i] = f64::NAN;
+        }
+        lean.tau = 0.75;
+        let (m, cert) = lean.measures();
+        let (mut n_ax, mut n_ax_s, mut n_rz) = (0.0f64, 0.0f64, 0.0f64);
+        let mut rz = vec![0.0; len];
+        let mut ax_s = vec![0.0; len];
+        for i in 0..len {
+            let ax = row_dot(&lean.rows[i], &lean.x);
+            n_ax = n_ax.max(ax.abs());
+            ax_s[i] = ax + lean.s[i];
+            n_ax_s = n_ax_s.max(ax_s[i].abs());
+            rz[i] = ax_s[i] - b[i] * 0.75;
+            n_rz = n_rz.max(rz[i].abs());
+        }
+        let n_s = norm_inf(&lean.s);
+        let pres = n_rz / (0.75 * (1.0 + norm_inf(&b)) + n_ax + n_s);
+        let what = format!("N = {N}, {len} rows, NaN at {nan_row:?}");
+        assert_eq!(bits(&lean.rz), bits(&rz), "r_z, {what}");
+        assert_eq!(bits(&lean.ax_s), bits(&ax_s), "A x + s, {what}");
+        assert_eq!(m.pres.to_bits(), pres.to_bits(), "primal residual, {what}");
+        assert_eq!(cert[3].to_bits(), n_ax_s.to_bits(), "‖A x + s‖, {what}");
+    }
+
+    #[test]
+    fn measures_are_the_per_row_ones() {
+        for len in [1, 2, 7, 20] {
+            measures_match::<3>(len, 21, None);
+            measures_match::<6>(len, 22, None);
+            measures_match::<6>(len, 23, Some(len / 2));
         }
     }
 
