@@ -13,8 +13,7 @@ fn rel(a: f64, b: f64) -> f64 {
 
 /// min -x0 - x1 s.t. x0 + 2x1 <= 4, 3x0 + x1 <= 6, x >= 0. Vertex (8/5, 6/5), value -14/5
 /// (by hand: the two constraints are tight).
-#[test]
-fn lp_unique_vertex() {
+fn unique_vertex_lp() -> ConicProblem {
     let mut p = ConicProblem::new(vec![-1.0, -1.0]);
     p.push_inequalities(
         &[
@@ -25,6 +24,12 @@ fn lp_unique_vertex() {
         ],
         &[4.0, 6.0, 0.0, 0.0],
     );
+    p
+}
+
+#[test]
+fn lp_unique_vertex() {
+    let p = unique_vertex_lp();
     let s = solve(&p);
     assert_eq!(s.status, Status::Optimal);
     assert!(rel(s.info.primal_objective, -2.8) < 1e-9);
@@ -145,16 +150,7 @@ fn sdp_max_eigenvalue() {
 /// (Example 2, below).
 #[test]
 fn lp_end_game_steps_past_gamma() {
-    let mut p = ConicProblem::new(vec![-1.0, -1.0]);
-    p.push_inequalities(
-        &[
-            vec![1.0, 2.0],
-            vec![3.0, 1.0],
-            vec![-1.0, 0.0],
-            vec![0.0, -1.0],
-        ],
-        &[4.0, 6.0, 0.0, 0.0],
-    );
+    let p = unique_vertex_lp();
     for kkt in [ipm::KktMethod::Auto, ipm::KktMethod::Dense] {
         let st = Settings {
             kkt,
