@@ -268,7 +268,7 @@ const REFINE_BELOW: f64 = 1e-5;
 /// The largest step fraction [`step_fraction`] takes on an LP: `1 − 10⁻⁵`.
 const LP_STEP_MAX: f64 = 1.0 - 1e-5;
 
-/// The fraction of the largest feasible step an iteration takes (docs/ipm.md §3): `γ`, and
+/// The fraction of the largest feasible step an iteration takes (docs/ipm.md §5): `γ`, and
 /// on an LP — every cone block an orthant (`orthant`), Mehrotra's method — at least `1 − σ`
 /// (at most [`LP_STEP_MAX`]). Near the optimum the predictor reaches the boundary in a
 /// nearly full step, `σ = (1 − α_aff)³` is tiny, and the corrector aims at `σμ`: a step to
