@@ -33,7 +33,7 @@ fn main() {
     };
     let mut st = ipm::Settings::default();
     match std::env::var("KKT").as_deref() {
-        Ok("sep") => st.kkt = ipm::KktMethod::Separable,
+        Ok("sep") => st.kkt = ipm::KktMethod::Structured,
         Ok("dense") => st.kkt = ipm::KktMethod::Dense,
         _ => {}
     }

@@ -185,7 +185,7 @@ weight = 1.7459372854200046
 "#;
 
 #[test]
-fn a_grasp_the_lean_pass_cannot_answer_gets_the_answer_it_would_get_without_it() {
+fn a_badly_scaled_grasp_is_answered_as_the_dense_system_answers_it() {
     let spec = grasp_model::parse_spec(BADLY_SCALED).unwrap();
     let grasp = Grasp::from_spec(&spec).unwrap();
     // `grasp solve`'s default tolerance (src/main.rs)
@@ -199,18 +199,17 @@ fn a_grasp_the_lean_pass_cannot_answer_gets_the_answer_it_would_get_without_it()
         Ok(GraspOutcome::Optimal(sol)) => sol,
         other => panic!("{other:?}"),
     };
-    let lean = optimal(&cli);
-    let without = optimal(&ipm::Settings {
-        lean_pass: false,
+    let auto = optimal(&cli);
+    let dense = optimal(&ipm::Settings {
+        kkt: ipm::KktMethod::Dense,
         ..cli.clone()
     });
-    // answered by the general kernel after both grouped runs, from the same start: the same
-    // answer to the bit
-    assert_eq!(lean.info.kkt, Some(ipm::NewtonSystem::Dense));
-    assert_eq!(without.info.kkt, Some(ipm::NewtonSystem::Dense));
-    let bits = |c: &[f64]| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-    assert_eq!(bits(&lean.c), bits(&without.c));
-    assert_eq!(lean.info, without.info);
+    // every attempt is listed, the last one the answer's
+    let last = auto.info.attempts.last().expect("an attempt");
+    assert_eq!(Some(last.newton), auto.info.kkt);
+    assert_eq!(last.status, ipm::Status::Optimal);
+    let (a, d) = (auto.info.primal_objective, dense.info.primal_objective);
+    assert!((a - d).abs() <= 1e-9 * d.abs().max(1.0), "{a} vs {d}");
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! (vector blocks in place, PSD blocks as full column-major `d × d` matrices), `A` as flat
 //! entries for products, and per-block views for the Schur complement.
 
+use crate::linalg::dot;
 use crate::problem::{ConeKind, ConicProblem};
 
 /// One nonzero of `A` in the flat layout. A PSD off-diagonal coefficient sits at two flat
@@ -234,6 +235,46 @@ impl Data {
         }
     }
 
+    /// Takes over `p`, a problem of this one's shape (the same variables and blocks);
+    /// returns whether the sparsity pattern of `A` is the same too.
+    pub fn reload(&mut self, p: &ConicProblem) -> Result<bool, String> {
+        let new = Data::new(p);
+        let shape = |d: &Data| {
+            (
+                d.n,
+                d.blocks.iter().map(|b| (b.kind, b.dim)).collect::<Vec<_>>(),
+            )
+        };
+        if shape(&new) != shape(self) {
+            return Err("the number of variables or the blocks differ".into());
+        }
+        let pattern = |d: &Data| {
+            (
+                d.blocks
+                    .iter()
+                    .map(|b| {
+                        let rows: Vec<Vec<usize>> = b
+                            .rows
+                            .iter()
+                            .map(|r| r.iter().map(|e| e.0).collect())
+                            .collect();
+                        let cols: Vec<(usize, Vec<(usize, usize)>)> = b
+                            .cols
+                            .iter()
+                            .map(|c| (c.var, c.entries.iter().map(|e| (e.0, e.1)).collect()))
+                            .collect();
+                        (b.kind, b.dim, rows, cols)
+                    })
+                    .collect::<Vec<_>>(),
+                d.dense.is_some(),
+                d.eq_dense.as_ref().map(|e| e.0.clone()),
+            )
+        };
+        let same = pattern(&new) == pattern(self);
+        *self = new;
+        Ok(same)
+    }
+
     /// `out = A x` (flat).
     pub fn a_mul(&self, x: &[f64], out: &mut [f64]) {
         if let Some(a) = &self.dense {
@@ -302,204 +343,5 @@ pub(crate) fn dense_mul_t(a: &[f64], len: usize, z: &[f64], out: &mut [f64]) {
     let z = &z[..len];
     for (o, col) in out.iter_mut().zip(a.chunks_exact(len)) {
         *o = dot(col, z);
-    }
-}
-
-/// `aᵀb` over the shorter of the two, in four interleaved partial sums: the compiler can then
-/// vectorise the loop (one running sum is a chain it must keep in order).
-#[inline]
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
-}
-
-/// `out[i] = rowsᵢ · x` for the rows of a dense row-major `out.len() × n` matrix, each the
-/// value of [`dot`] to the bit (its four partial sums, its remainder, its final sum), three
-/// rows per pass over `x`: a pass loads `x` once for three rows, and three rows' partial
-/// sums still fit the registers (six rows in one pass spilled them, docs/performance.md).
-pub(crate) fn rows_dot(rows: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
-    let x = &x[..n];
-    let tail_from = n - n % 4;
-    let mut start = 0;
-    while start < out.len() {
-        let k = (out.len() - start).min(3);
-        let row = |i: usize| &rows[(start + i) * n..(start + i + 1) * n];
-        let r: [&[f64]; 3] = std::array::from_fn(|i| row(i.min(k - 1)));
-        // named partial sums: in an array the compiler rotated them through registers
-        let (mut a0, mut a1, mut a2, mut a3) = (0.0, 0.0, 0.0, 0.0);
-        let (mut b0, mut b1, mut b2, mut b3) = (0.0, 0.0, 0.0, 0.0);
-        let (mut c0, mut c1, mut c2, mut c3) = (0.0, 0.0, 0.0, 0.0);
-        let chunks = x[..tail_from]
-            .chunks_exact(4)
-            .zip(r[0].chunks_exact(4))
-            .zip(r[1].chunks_exact(4).zip(r[2].chunks_exact(4)));
-        for ((xc, p), (q, t)) in chunks {
-            a0 += p[0] * xc[0];
-            a1 += p[1] * xc[1];
-            a2 += p[2] * xc[2];
-            a3 += p[3] * xc[3];
-            b0 += q[0] * xc[0];
-            b1 += q[1] * xc[1];
-            b2 += q[2] * xc[2];
-            b3 += q[3] * xc[3];
-            c0 += t[0] * xc[0];
-            c1 += t[1] * xc[1];
-            c2 += t[2] * xc[2];
-            c3 += t[3] * xc[3];
-        }
-        let acc = [[a0, a1, a2, a3], [b0, b1, b2, b3], [c0, c1, c2, c3]];
-        for i in 0..k {
-            let tail: f64 = r[i][tail_from..]
-                .iter()
-                .zip(&x[tail_from..])
-                .map(|(a, b)| a * b)
-                .sum();
-            let a = &acc[i];
-            out[start + i] = (a[0] + a[2]) + (a[1] + a[3]) + tail;
-        }
-        start += k;
-    }
-}
-
-/// `x += rowsᵀ v` for a dense row-major `v.len() × n` matrix: `x_j ← x_j + rows_ij v_i` for
-/// `i = 0, 1, …` in turn (the bits of one axpy per row, row after row), three rows per pass
-/// over `x`.
-pub(crate) fn add_rows_t(rows: &[f64], n: usize, v: &[f64], x: &mut [f64]) {
-    let x = &mut x[..n];
-    let mut start = 0;
-    while start < v.len() {
-        let row = |i: usize| &rows[(start + i) * n..(start + i + 1) * n];
-        match v.len() - start {
-            1 => {
-                for (xj, r0) in x.iter_mut().zip(row(0)) {
-                    *xj += r0 * v[start];
-                }
-            }
-            2 => {
-                let (v0, v1) = (v[start], v[start + 1]);
-                for ((xj, r0), r1) in x.iter_mut().zip(row(0)).zip(row(1)) {
-                    *xj = (*xj + r0 * v0) + r1 * v1;
-                }
-            }
-            _ => {
-                let (v0, v1, v2) = (v[start], v[start + 1], v[start + 2]);
-                for (((xj, r0), r1), r2) in x.iter_mut().zip(row(0)).zip(row(1)).zip(row(2)) {
-                    *xj = ((*xj + r0 * v0) + r1 * v1) + r2 * v2;
-                }
-            }
-        }
-        start += 3;
-    }
-}
-
-/// `max |a_i|` (0 for an empty slice; NaN entries ignored, as `f64::max` does). In four
-/// interleaved running maxima, each a comparison: the maximum does not depend on the order,
-/// so the value is that of one sequential fold, and the compiler can vectorise it.
-#[inline]
-pub(crate) fn norm_inf(a: &[f64]) -> f64 {
-    let bigger = |m: f64, v: f64| {
-        let v = v.abs();
-        if v > m { v } else { m }
-    };
-    let chunks = a.chunks_exact(4);
-    let tail = chunks.remainder().iter().fold(0.0, |m, &v| bigger(m, v));
-    let mut acc = [0.0f64; 4];
-    for c in chunks {
-        for k in 0..4 {
-            acc[k] = bigger(acc[k], c[k]);
-        }
-    }
-    acc.iter().fold(tail, |m, &v| bigger(m, v))
-}
-
-/// The unit tests' pseudo-random numbers in [−1, 1): a 64-bit LCG stepped in `seed`.
-#[cfg(test)]
-pub(crate) fn test_random(seed: &mut u64) -> f64 {
-    *seed = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    (*seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{add_rows_t, dot, norm_inf, rows_dot, test_random};
-
-    /// The fused row loops give the bits of the loops they replaced: `rows_dot` one [`dot`]
-    /// per row, `add_rows_t` one axpy per row, row after row — for every row count (full and
-    /// partial passes of three) and every length (the four-wide chunks and the remainder).
-    #[test]
-    fn fused_row_loops_give_the_per_row_bits() {
-        let mut seed = 11u64;
-        let mut next = move || test_random(&mut seed);
-        for rows_n in 0..8usize {
-            for n in 0..23usize {
-                let rows: Vec<f64> = (0..rows_n * n).map(|_| next() * 1e3).collect();
-                let x: Vec<f64> = (0..n).map(|_| next()).collect();
-                let v: Vec<f64> = (0..rows_n).map(|_| next() * 1e-2).collect();
-                let mut out = vec![f64::NAN; rows_n];
-                rows_dot(&rows, n, &x, &mut out);
-                for (i, o) in out.iter().enumerate() {
-                    let want = dot(&rows[i * n..(i + 1) * n], &x);
-                    assert_eq!(o.to_bits(), want.to_bits(), "rows {rows_n}, n {n}, row {i}");
-                }
-                let mut fused = x.clone();
-                add_rows_t(&rows, n, &v, &mut fused);
-                let mut want = x.clone();
-                for (i, vi) in v.iter().enumerate() {
-                    for (w, r) in want.iter_mut().zip(&rows[i * n..(i + 1) * n]) {
-                        *w += r * vi;
-                    }
-                }
-                let bits = |a: &[f64]| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&fused), bits(&want), "rows {rows_n}, n {n}");
-            }
-        }
-    }
-
-    /// `norm_inf` is the sequential `f64::max` fold it replaced, to the bit, at every length
-    /// (the four running maxima and the remainder), with NaN entries ignored as that fold
-    /// ignores them, infinities kept, and signed zeros.
-    #[test]
-    fn norm_inf_is_the_sequential_max_fold() {
-        let fold = |a: &[f64]| a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let mut seed = 7u64;
-        let mut next = move || test_random(&mut seed);
-        let specials = [
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            -0.0,
-            0.0,
-            1e-300,
-        ];
-        for len in 0..40usize {
-            for trial in 0..20usize {
-                let scale = 10f64.powi(trial as i32 % 7 - 3);
-                let mut a: Vec<f64> = (0..len).map(|_| next() * scale).collect();
-                if trial % 3 == 1 && len > 0 {
-                    let at = (trial * 7 + len) % len;
-                    a[at] = specials[trial % specials.len()];
-                }
-                if trial % 5 == 4 {
-                    a.iter_mut().for_each(|v| *v = f64::NAN);
-                }
-                assert_eq!(norm_inf(&a).to_bits(), fold(&a).to_bits(), "{a:?}");
-            }
-        }
     }
 }

@@ -15,21 +15,17 @@
 
 mod cones;
 mod data;
-mod dense;
-mod grouped;
 pub mod io;
-mod kernel;
 mod kkt;
-mod lanes;
-mod lp;
+mod linalg;
 pub mod problem;
 pub mod settings;
 pub mod solution;
 mod solver;
 
-pub use dense::{svd_jacobi, wide_svd};
 pub use kkt::KktMethod;
+pub use linalg::{svd_jacobi, wide_svd};
 pub use problem::{Block, ConeKind, ConicProblem, Entry, ProblemError};
 pub use settings::{Settings, SettingsError, Variant};
-pub use solution::{Info, NewtonSystem, Solution, Status};
-pub use solver::{SolveError, solve, solve_warm};
+pub use solution::{Attempt, Info, NewtonSystem, Solution, Status};
+pub use solver::{SolveError, Solver, solve, solve_warm};

@@ -39,22 +39,16 @@ pub struct Settings {
     /// normal-equations matrix, so its small eigenvalues are small indeed: a larger `δ` costs
     /// accuracy that refinement has to win back.
     pub static_reg: f64,
-    /// Iterative-refinement steps against the full KKT system on each solve (default 3; stops
-    /// early when the residual stops shrinking).
+    /// Iterative-refinement steps against the full KKT system on each solve near the end
+    /// (default 3; stops early when the residual stops shrinking).
     pub refine_steps: usize,
     /// Reduced tolerance: a run that stalls or hits the iteration limit at a point whose
     /// residuals and relative gap are all below this is reported `AlmostOptimal` (default 1e-6).
     pub tol_reduced: f64,
-    /// How the reduced KKT system is solved (default: separable when the cone blocks split
-    /// the variables into groups, as in the full-space grasp problem; dense otherwise).
+    /// How the Newton system's saddle matrix is factored (default: structured when the cones
+    /// split the variables into groups, as in the full-space grasp problem, and the system is
+    /// not tiny; dense otherwise; docs/ipm.md §4).
     pub kkt: crate::KktMethod,
-    /// Solve first by the flat kernels' lean variants, the plain forms of their Newton
-    /// systems: the dense LP kernel's lean pass (the normal equations scaled by their
-    /// diagonal, one refinement step near the end) for small dense LPs, and the grouped
-    /// kernel without its Ruiz equilibration for the full-space grasp problems. The answer is
-    /// kept when it is an optimum or a certificate by the loop's tests; otherwise the full
-    /// method solves the problem again (docs/ipm.md §4; default true).
-    pub lean_pass: bool,
     /// Print a per-iteration table to stderr (default false).
     pub verbose: bool,
 }
@@ -73,7 +67,6 @@ impl Default for Settings {
             refine_steps: 3,
             tol_reduced: 1e-6,
             kkt: crate::KktMethod::Auto,
-            lean_pass: true,
             verbose: false,
         }
     }

@@ -68,40 +68,44 @@ pub struct Info {
     pub step: (f64, f64),
     /// KKT factorisations that needed extra regularisation.
     pub regularised_factorisations: usize,
-    /// How the Newton systems were solved (docs/ipm.md §4); `None` before a solve.
+    /// The Newton system of the run whose answer this is; `None` before a solve.
     pub kkt: Option<NewtonSystem>,
+    /// Every run of the loop this solve made, in order: the structured Newton system's
+    /// first and, without an answer, the dense one's from the same start.
+    pub attempts: Vec<Attempt>,
 }
 
-/// The kernel and reduced KKT system a solve used.
+/// One run of the path-following loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Attempt {
+    /// The Newton system it factored.
+    pub newton: NewtonSystem,
+    /// How it ended.
+    pub status: Status,
+    /// Its iterations.
+    pub iterations: usize,
+    /// Its returned point's relative residuals and gap (as in [`Info`]).
+    pub primal_residual: f64,
+    pub dual_residual: f64,
+    pub gap_rel: f64,
+}
+
+/// How the saddle matrix of the Newton system was factored (docs/ipm.md §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NewtonSystem {
-    /// The flat kernel of small dense pure-inequality LPs (normal equations).
-    DenseLp,
-    /// That kernel's lean pass (`Settings::lean_pass`): the normal equations scaled by their
-    /// diagonal, refined once per solve near the end.
-    LeanLp,
-    /// The general kernel, dense saddle system.
+    /// The whole saddle matrix, equilibrated and factored `LDLᵀ`.
     Dense,
-    /// The general kernel, block-diagonal Schur complement.
-    Separable,
-    /// The flat kernel of equality rows and per-group cones (the full-space grasp problem
-    /// of many contacts): the separable method's Schur complement.
-    Grouped,
-    /// That kernel without its Ruiz equilibration (`Settings::lean_pass`).
-    GroupedLean,
+    /// Per group of variables, with the equality rows' Schur complement (the full-space
+    /// grasp problem).
+    Structured,
 }
 
 impl NewtonSystem {
-    /// `"dense LP"`, `"lean LP"`, `"dense"`, `"separable"`, `"grouped separable"` or
-    /// `"grouped separable, not equilibrated"`.
+    /// `"dense"` or `"structured"`.
     pub fn as_str(self) -> &'static str {
         match self {
-            NewtonSystem::DenseLp => "dense LP",
-            NewtonSystem::LeanLp => "lean LP",
             NewtonSystem::Dense => "dense",
-            NewtonSystem::Separable => "separable",
-            NewtonSystem::Grouped => "grouped separable",
-            NewtonSystem::GroupedLean => "grouped separable, not equilibrated",
+            NewtonSystem::Structured => "structured",
         }
     }
 }

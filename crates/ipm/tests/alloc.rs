@@ -1,7 +1,8 @@
-//! The interior-point loop allocates nothing: every buffer is allocated once before the first
-//! iteration (issue 5). A counting global allocator compares two solves of the same problem
-//! stopped by the iteration limit after 3 and after 6 iterations: both take the same path in
-//! and out of the loop, so any allocation inside the loop would make the counts differ.
+//! The interior-point loop allocates nothing: every buffer is allocated when the `Solver` is
+//! set up. A counting global allocator compares two solves of the same problem by one
+//! solver, stopped by the iteration limit after 3 and after 6 iterations: both take the same
+//! path in and out of the loop, so any allocation inside the loop would make the counts
+//! differ; and a solve of a set-up solver allocates only its answer.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -29,6 +30,7 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// Allocations of a second `solver.solve()` and its status.
 fn allocations_for(p: &ConicProblem, max_iter: usize, kkt: ipm::KktMethod) -> (usize, Status) {
     let tiny = 1e-300; // unreachable: every run ends by the iteration limit
     let st = Settings {
@@ -40,8 +42,12 @@ fn allocations_for(p: &ConicProblem, max_iter: usize, kkt: ipm::KktMethod) -> (u
         kkt,
         ..Settings::default()
     };
+    let mut solver = ipm::Solver::new(p, &st).unwrap();
+    // a first solve sets up what a second attempt needs (the dense Newton system after the
+    // structured one)
+    solver.solve();
     let before = ALLOCATIONS.load(Ordering::Relaxed);
-    let s = ipm::solve(p, &st).unwrap();
+    let s = solver.solve();
     (ALLOCATIONS.load(Ordering::Relaxed) - before, s.status)
 }
 
@@ -126,36 +132,14 @@ fn problems() -> Vec<(&'static str, ConicProblem)> {
 fn no_allocation_inside_the_iterations() {
     for (name, p) in problems() {
         let kkt = if name == "separable" {
-            ipm::KktMethod::Separable
+            ipm::KktMethod::Structured
         } else {
             ipm::KktMethod::Auto
         };
-        // A first solve fills this thread's cache of dense LP buffers (solver.rs); the two
-        // measured solves then both reuse it.
-        if name == "grouped" {
-            let sol = ipm::solve(&p, &ipm::Settings::default()).unwrap();
-            assert!(
-                matches!(
-                    sol.info.kkt,
-                    Some(ipm::NewtonSystem::Grouped | ipm::NewtonSystem::GroupedLean)
-                ),
-                "{name}"
-            );
-            assert_eq!(sol.status, Status::Optimal, "{name}");
-        }
-        let (first, _) = allocations_for(&p, 3, kkt);
         let (a3, s3) = allocations_for(&p, 3, kkt);
-        // 6, not more: the LP's iterates reach its optimum to the last bit (a gap and residuals
-        // of exactly 0, below any tolerance) at 8, its steps being nearly full at the end
-        // (solver.rs, `step_fraction`)
+        // 6, not more: the LP's iterates reach its optimum exactly at 8, its steps being
+        // nearly full at the end (solver.rs, `step_fraction`)
         let (a6, s6) = allocations_for(&p, 6, kkt);
-        if name == "dense lp" {
-            // With the cached kernel and buffers a solve allocates only the iterate (x, s, z),
-            // the copy of the best point that an unconverged run returns (3) and the
-            // `Solution` (x, s, z scaled, then s and z split into one block each: 7).
-            assert!(first > a3, "{name}: {first} allocations cold, {a3} cached");
-            assert!(a3 <= 13, "{name}: {a3} allocations with the cache");
-        }
         // both runs end by the iteration limit (tolerances unreachable), through the same exit
         assert_eq!(s3, Status::MaxIterations, "{name}");
         assert_eq!(s3, s6, "{name}: same exit path");
@@ -163,6 +147,8 @@ fn no_allocation_inside_the_iterations() {
             a3, a6,
             "{name}: {a3} allocations after 3 iterations, {a6} after 6"
         );
-        assert!(a3 > 0, "{name}: the counter counts (setup allocates)");
+        // per run of the loop the starting point, the best point's copy and the `Solution`
+        // (two runs when the structured system gives no answer): a few dozen at most
+        assert!(a3 > 0 && a3 <= 100, "{name}: {a3} allocations");
     }
 }

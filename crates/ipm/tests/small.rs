@@ -146,7 +146,7 @@ fn sdp_max_eigenvalue() {
 }
 
 /// Mehrotra's step fraction on an LP (docs/ipm.md §5): the last steps go to `1 − σ` of the
-/// boundary, past `γ = 0.99`, in the lean pass and in the general kernel; an SDP keeps `γ`
+/// boundary, past `γ = 0.99`, with either Newton system; an SDP keeps `γ`
 /// (Example 2, below).
 #[test]
 fn lp_end_game_steps_past_gamma() {
@@ -320,33 +320,6 @@ fn settings_are_validated() {
     assert!(ipm::solve(&p, &bad).is_err());
 }
 
-#[test]
-#[ignore]
-fn example2_verbose() {
-    let st = Settings {
-        verbose: true,
-        ..Settings::default()
-    };
-    let s = ipm::solve(&example2(), &st).unwrap();
-    eprintln!("{:?} {:?}", s.status, s.info);
-}
-
-#[test]
-#[ignore]
-fn lp_nonunique_verbose() {
-    let mut p = ConicProblem::new(vec![1.0, 1.0]);
-    p.push_inequalities(
-        &[vec![-1.0, -1.0], vec![-1.0, 0.0], vec![0.0, -1.0]],
-        &[-1.0, 0.0, 0.0],
-    );
-    let st = Settings {
-        verbose: true,
-        ..Settings::default()
-    };
-    let s = ipm::solve(&p, &st).unwrap();
-    eprintln!("{:?} {:?} {:?}", s.status, s.info, s.x);
-}
-
 /// SOC: min t s.t. ‖(3, 4)‖ ≤ t (t − ‖u‖ ≥ 0 with u fixed): optimum 5 (by hand).
 #[test]
 fn soc_norm_minimisation() {
@@ -393,26 +366,4 @@ fn example2_as_socp_matches_the_sdp() {
         "{}",
         s.info.primal_objective
     );
-}
-
-#[test]
-#[ignore]
-fn soc_verbose() {
-    let mut p = ConicProblem::new(vec![1.0, 0.0, 0.0]);
-    p.push_equalities(&[vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0]], &[3.0, 4.0]);
-    p.push_soc(
-        &[
-            vec![-1.0, 0.0, 0.0],
-            vec![0.0, -1.0, 0.0],
-            vec![0.0, 0.0, -1.0],
-        ],
-        &[0.0; 3],
-    );
-    let st = Settings {
-        verbose: true,
-        variant: Variant::Basic { sigma: 0.5 },
-        ..Settings::default()
-    };
-    let s = ipm::solve(&p, &st).unwrap();
-    eprintln!("{:?} {:?}", s.status, s.x);
 }

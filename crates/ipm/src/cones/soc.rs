@@ -1,0 +1,209 @@
+//! The second-order cone `{(t, u) : ‖u‖₂ ≤ t}` (Vandenberghe, "The CVXOPT linear and
+//! quadratic cone program solvers", §4; docs/ipm.md §3).
+//!
+//! With `J = diag(1, −I)` and `‖u‖_J = sqrt(u₀² − ‖u₁‖²)`: `s̄ = s/‖s‖_J`, `z̄ = z/‖z‖_J`,
+//! `γ = sqrt((1 + s̄ᵀz̄)/2)`, the scaling point `w̄ = (s̄ + J z̄)/(2γ)` and
+//! `η = sqrt(‖s‖_J/‖z‖_J)`; `W = η [[w̄₀, w̄₁ᵀ], [w̄₁, I + w̄₁w̄₁ᵀ/(1 + w̄₀)]]` (symmetric),
+//! `W^{-1} = J W J / η²`, `H = W²`, `λ = W z`. `H` and `H^{-1}` are applied as two products
+//! with the factored `W`: an explicit `H` loses the small eigenvalue's direction near the
+//! boundary. The Jordan product is `u ∘ v = (uᵀv, u₀v₁ + v₀u₁)`.
+
+use super::{BlockA, Cone};
+
+pub(crate) struct SocCone {
+    /// The scaling point `w̄`, `η`, `λ`.
+    w: Vec<f64>,
+    eta: f64,
+    lambda: Vec<f64>,
+    /// Scratch of the block's order; the columns `W^{-1} a_j` for the Schur complement.
+    tmp: Vec<f64>,
+    cols: Vec<f64>,
+}
+
+impl SocCone {
+    pub fn new(dim: usize) -> Self {
+        let mut c = SocCone {
+            w: vec![0.0; dim],
+            eta: 1.0,
+            lambda: vec![0.0; dim],
+            tmp: vec![0.0; dim],
+            cols: Vec::new(),
+        };
+        c.set_identity();
+        c
+    }
+
+    /// `out = W u` (`inverse`: `W^{-1} u`), with `W` written out:
+    /// `(W u)₀ = η (w̄₀ u₀ ± w̄₁ᵀu₁)`, `(W u)₁ = η (u₁ + (±u₀ + w̄₁ᵀu₁ / (1 + w̄₀)) w̄₁)`.
+    fn apply(&self, u: &[f64], out: &mut [f64], inverse: bool) {
+        apply_w(&self.w, self.eta, u, out, inverse);
+    }
+}
+
+fn apply_w(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {
+    let d = w.len();
+    let w1u1: f64 = (1..d).map(|i| w[i] * u[i]).sum();
+    let (sign, f) = if inverse {
+        (-1.0, 1.0 / eta)
+    } else {
+        (1.0, eta)
+    };
+    out[0] = f * (w[0] * u[0] + sign * w1u1);
+    let c = sign * u[0] + w1u1 / (1.0 + w[0]);
+    for i in 1..d {
+        out[i] = f * (u[i] + c * w[i]);
+    }
+}
+
+/// `‖u‖_J` (0 when `u` is outside the cone), as `sqrt((u₀ − ‖u₁‖)(u₀ + ‖u₁‖))` for accuracy
+/// near the boundary.
+pub(crate) fn jnorm(u: &[f64]) -> f64 {
+    let n1 = u[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+    let p = (u[0] - n1) * (u[0] + n1);
+    if p > 0.0 { p.sqrt() } else { 0.0 }
+}
+
+/// The largest `α` with `x + α y` in the cone for `x` in its interior: the smallest positive
+/// root of `‖x + αy‖_J² = a α² + b α + c` (`a = ‖y‖_J²`, `b = 2 xᵀJy`, `c = ‖x‖_J²`), if the
+/// first component stays positive.
+pub(crate) fn max_step(x: &[f64], y: &[f64]) -> f64 {
+    let d = x.len();
+    if y.iter().any(|v| v.is_nan()) {
+        return 0.0;
+    }
+    let a = y[0] * y[0] - (1..d).map(|i| y[i] * y[i]).sum::<f64>();
+    let b = 2.0 * (x[0] * y[0] - (1..d).map(|i| x[i] * y[i]).sum::<f64>());
+    let c = jnorm(x).powi(2);
+    let lin = if y[0] < 0.0 {
+        -x[0] / y[0]
+    } else {
+        f64::INFINITY
+    };
+    let disc = b * b - 4.0 * a * c;
+    let quad = if c <= 0.0 {
+        0.0
+    } else if a.abs() <= 1e-300 {
+        if b < 0.0 { -c / b } else { f64::INFINITY }
+    } else if disc < 0.0 {
+        f64::INFINITY
+    } else {
+        let t = -(b + b.signum() * disc.sqrt()) / 2.0;
+        let (r1, r2) = (t / a, if t != 0.0 { c / t } else { f64::INFINITY });
+        [r1, r2]
+            .into_iter()
+            .filter(|r| *r > 0.0)
+            .fold(f64::INFINITY, f64::min)
+    };
+    quad.min(lin)
+}
+
+impl Cone for SocCone {
+    fn set_identity(&mut self) {
+        self.w.fill(0.0);
+        self.lambda.fill(0.0);
+        self.eta = 1.0;
+        if let (Some(w), Some(l)) = (self.w.first_mut(), self.lambda.first_mut()) {
+            *w = 1.0;
+            *l = 1.0;
+        }
+    }
+    fn update(&mut self, s: &[f64], z: &[f64]) -> bool {
+        let d = self.w.len();
+        let (ns, nz) = (jnorm(s), jnorm(z));
+        if !(ns > 0.0 && nz > 0.0 && s[0] > 0.0 && z[0] > 0.0) {
+            return false;
+        }
+        let dot_sz: f64 = (0..d).map(|i| s[i] * z[i]).sum::<f64>() / (ns * nz);
+        let gamma = ((1.0 + dot_sz) / 2.0).sqrt();
+        self.w[0] = (s[0] / ns + z[0] / nz) / (2.0 * gamma);
+        for i in 1..d {
+            self.w[i] = (s[i] / ns - z[i] / nz) / (2.0 * gamma);
+        }
+        self.eta = (ns / nz).sqrt();
+        if !(self.eta.is_finite() && self.w.iter().all(|v| v.is_finite())) {
+            return false;
+        }
+        let mut l = std::mem::take(&mut self.lambda);
+        self.apply(z, &mut l, false);
+        self.lambda = l;
+        true
+    }
+    fn add_e(&self, v: &mut [f64], t: f64) {
+        v[0] += t;
+    }
+    fn min_eig(&mut self, v: &[f64]) -> f64 {
+        v[0] - v[1..].iter().map(|x| x * x).sum::<f64>().sqrt()
+    }
+    fn lambda_sq(&self, out: &mut [f64]) {
+        let l = &self.lambda;
+        out[0] = l.iter().map(|x| x * x).sum();
+        for i in 1..l.len() {
+            out[i] = 2.0 * l[0] * l[i];
+        }
+    }
+    fn lambda_div(&self, u: &[f64], out: &mut [f64]) {
+        let (l, d) = (&self.lambda, self.lambda.len());
+        let l1u1: f64 = (1..d).map(|i| l[i] * u[i]).sum();
+        let det = jnorm(l).powi(2);
+        let x0 = (l[0] * u[0] - l1u1) / det;
+        out[0] = x0;
+        for i in 1..d {
+            out[i] = (u[i] - x0 * l[i]) / l[0];
+        }
+    }
+    fn w(&mut self, u: &[f64], out: &mut [f64]) {
+        self.apply(u, out, false);
+    }
+    fn w_t(&mut self, u: &[f64], out: &mut [f64]) {
+        self.apply(u, out, false);
+    }
+    fn w_inv_t(&mut self, u: &[f64], out: &mut [f64]) {
+        self.apply(u, out, true);
+    }
+    fn h(&mut self, u: &[f64], out: &mut [f64]) {
+        let mut t = std::mem::take(&mut self.tmp);
+        self.apply(u, &mut t, false);
+        self.apply(&t, out, false);
+        self.tmp = t;
+    }
+    fn h_inv(&mut self, u: &[f64], out: &mut [f64]) {
+        let mut t = std::mem::take(&mut self.tmp);
+        self.apply(u, &mut t, true);
+        self.apply(&t, out, true);
+        self.tmp = t;
+    }
+    fn max_step(&mut self, delta: &[f64]) -> f64 {
+        max_step(&self.lambda, delta)
+    }
+    fn jordan(&mut self, u: &[f64], v: &[f64], out: &mut [f64]) {
+        let d = u.len();
+        out[0] = (0..d).map(|i| u[i] * v[i]).sum();
+        for i in 1..d {
+            out[i] = u[0] * v[i] + v[0] * u[i];
+        }
+    }
+    /// `(W^{-1} A_k)ᵀ (W^{-1} A_k)`, column by column (`W^{-1} = W^{-T}`: `W` is symmetric).
+    fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64)) {
+        let d = self.w.len();
+        let cols = &a.info.cols;
+        let nc = cols.len();
+        let mut b = std::mem::take(&mut self.cols);
+        b.resize(nc * d, 0.0);
+        let mut t = std::mem::take(&mut self.tmp);
+        for (c, col) in cols.iter().enumerate() {
+            t.fill(0.0);
+            for &(row, _, v) in &col.entries {
+                t[row] += v;
+            }
+            apply_w(&self.w, self.eta, &t, &mut b[c * d..(c + 1) * d], true);
+        }
+        for (ci, coli) in cols.iter().enumerate() {
+            for (cj, colj) in cols.iter().enumerate() {
+                let m: f64 = (0..d).map(|k| b[ci * d + k] * b[cj * d + k]).sum();
+                put(coli.var, colj.var, m);
+            }
+        }
+        self.tmp = t;
+        self.cols = b;
+    }
+}
