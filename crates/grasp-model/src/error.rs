@@ -9,7 +9,7 @@ pub enum GraspError {
     /// The grasp data are invalid.
     #[error(transparent)]
     Spec(#[from] SpecError),
-    /// `rank W < 6` (PROBLEM.md §2): some wrench directions cannot be resisted at all.
+    /// `rank W < 6` (docs/theory.md §6): some wrench directions cannot be resisted at all.
     #[error("the grasp matrix W has rank {rank} < 6: the contacts cannot resist {description}")]
     RankDeficient {
         /// Numerical rank of `W`.

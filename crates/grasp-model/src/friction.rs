@@ -1,4 +1,4 @@
-//! Friction constraints on the contact forces `c`, per model (PROBLEM.md §1's table).
+//! Friction constraints on the contact forces `c`, per model (docs/theory.md §3).
 //!
 //! * point-pyramid (2.3), as LP rows (3.3): `A_i c_i ≥ 0` with the five rows
 //!   `c1 ≥ 0`, `μ/√2 c1 ± c2 ≥ 0`, `μ/√2 c1 ± c3 ≥ 0`; `A = diag(A_1, …, A_m)`.
@@ -19,7 +19,7 @@
 //!     `μ`, `μ_t` unsquared).
 //!
 //! Because `P` is linear, `P(c0 + V_η φ) = P(c0) + Σ_j φ_j P(V_η[:, j])`: the reduction of
-//! PROBLEM.md §2 applies [`ArrowLmi::matrix`] to `c0` and to the columns of `V_η`.
+//! docs/theory.md §5 applies [`ArrowLmi::matrix`] to `c0` and to the columns of `V_η`.
 
 use faer::Mat;
 
@@ -321,7 +321,7 @@ mod tests {
 
     #[test]
     fn lmis_are_the_cones_of_the_table() {
-        // PROBLEM.md §1: the elliptic LMI (4.4) holds iff (c2² + c3²)/μ + c4²/μ_t ≤ c1².
+        // docs/theory.md §3: the elliptic LMI (4.4) holds iff (c2² + c3²)/μ + c4²/μ_t ≤ c1².
         let (mu, mu_t) = (0.4, 0.2f64.sqrt());
         let contact = Contact::new([0.0; 3], [0.0, 0.0, 1.0], mu).with_torsion(mu_t);
         let c = [1.0, 0.5, 0.2, 0.3];

@@ -1,8 +1,8 @@
-//! `grasp-model`: the grasp of PROBLEM.md §1–2 as data and as a conic problem for `ipm`.
+//! `grasp-model`: the grasp of docs/theory.md §2–§5 as data and as a conic problem for `ipm`.
 //!
 //! The modules follow the data flow of the project:
 //!
-//! * [`spec`]: the TOML spec of INTERFACE.md, parsing and validation;
+//! * [`spec`]: the TOML spec of docs/interface.md §1, parsing and validation;
 //! * [`model`]: contacts, friction models, the [`Grasp`];
 //! * [`matrix`]: the grasp matrix `W` (2.1);
 //! * [`friction`]: the friction constraints, LP rows `A c ≥ 0` (3.3) and LMI blocks `P_i(c)`;
@@ -13,7 +13,7 @@
 //! * [`solve`](mod@solve): the facade the CLI calls;
 //! * [`sweep`]: what an uncertainty sweep needs: specs with many `[[uncertain]]` entries,
 //!   warm-started chained solves, the optimal face of an LP;
-//! * [`reference`](mod@reference): the thesis' box grasps of PROBLEM.md §3–4.
+//! * [`reference`](mod@reference): the thesis' box grasps of docs/theory.md §9–§11.
 //!
 //! The crate knows nothing about how the solver iterates; it builds `ipm::ConicProblem`s and
 //! reads `ipm::Solution`s.

@@ -1,8 +1,8 @@
-//! The grasp matrix `W` of PROBLEM.md §1, equation (2.1): `W c = −f_ext`.
+//! The grasp matrix `W` of docs/theory.md §2, equation (2.1): `W c = −f_ext`.
 //!
 //! `W` is `6 × n` (`n = 3m` point contacts, `4m` soft fingers). Contact `i` contributes, in model
 //! order, the columns `[d; p_i × d]` for `d = n_i, t_i1, t_i2`, and for soft fingers the torsion
-//! column `[0; s n_i]` with `s = +1` (inward) or `−1` (outward, the book's `W`, PROBLEM.md §4).
+//! column `[0; s n_i]` with `s = +1` (inward) or `−1` (outward, the book's `W`, docs/theory.md §2).
 
 use faer::Mat;
 
@@ -59,7 +59,7 @@ mod tests {
 
     #[test]
     fn example_2_torsion_columns_follow_the_thesis() {
-        // PROBLEM.md §4: with s = −1 the thesis' W^T has [0 0 0 0 −1 0] for contacts 1, 2 and
+        // docs/theory.md §10: with s = −1 the thesis' W^T has [0 0 0 0 −1 0] for contacts 1, 2 and
         // [0 0 0 0 1 0] for contacts 3, 4.
         let W = grasp_matrix(&reference::example2());
         for (i, expect) in [(0, -1.0), (1, -1.0), (2, 1.0), (3, 1.0)] {

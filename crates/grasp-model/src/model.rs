@@ -1,4 +1,4 @@
-//! The grasp model of PROBLEM.md §1: contacts, friction models, the external wrench.
+//! The grasp model of docs/theory.md §2–§3: contacts, friction models, the external wrench.
 //!
 //! Contact `i` has a position `p_i` (object frame, origin at the centre of mass), an inward unit
 //! normal `n_i` and unit tangents `t_i1`, `t_i2` orthonormal with it. Its force `c_i` has the
@@ -22,8 +22,8 @@ pub const UNIT_TOLERANCE: f64 = 1e-9;
 
 /// Largest magnitude accepted for any number of a grasp (positions, wrench, `μ`, `μ_t`,
 /// weights, margin). Far beyond any sensible choice of units, and far enough below `f64`'s
-/// range that `W`, its SVD and the solver's products cannot overflow: `1e300` made the SVD of
-/// `W` fail and `1e20` the solver, with messages that did not point at the input.
+/// range that `W`, its SVD and the solver's products cannot overflow: at `1e300` the SVD of
+/// `W` fails and at `1e20` the solver, with messages that do not point at the input.
 pub const MAX_MAGNITUDE: f64 = 1e12;
 
 /// `Err` when `v` exceeds [`MAX_MAGNITUDE`] in magnitude (NaN and infinities are left to the
@@ -33,7 +33,7 @@ pub(crate) fn check_magnitude(key: &str, v: f64) -> Result<(), SpecError> {
 }
 
 /// [`check_magnitude`] with the key built only for the error (validation runs on every
-/// solve; formatting the keys of a valid grasp cost as much as a small solve).
+/// solve; formatting the keys of a valid grasp costs as much as a small solve).
 fn check_magnitude_at(key: impl FnOnce() -> String, v: f64) -> Result<(), SpecError> {
     if v.abs() > MAX_MAGNITUDE {
         Err(SpecError::invalid(
@@ -46,7 +46,7 @@ fn check_magnitude_at(key: impl FnOnce() -> String, v: f64) -> Result<(), SpecEr
     }
 }
 
-/// The friction model, PROBLEM.md §1's table.
+/// The friction model, docs/theory.md §3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FrictionModel {
@@ -62,7 +62,7 @@ pub enum FrictionModel {
 }
 
 impl FrictionModel {
-    /// All four models, in the order of PROBLEM.md §1.
+    /// All four models, in the order of docs/theory.md §3.
     pub const ALL: [FrictionModel; 4] = [
         FrictionModel::PointPyramid,
         FrictionModel::PointCone,
@@ -105,7 +105,7 @@ impl std::fmt::Display for FrictionModel {
     }
 }
 
-/// Which way the soft-finger torsion column `[0; s n_i]` points (PROBLEM.md §4).
+/// Which way the soft-finger torsion column `[0; s n_i]` points (docs/theory.md §2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TorsionAxis {
@@ -126,7 +126,7 @@ impl TorsionAxis {
     }
 }
 
-/// One contact (PROBLEM.md §1).
+/// One contact (docs/theory.md §2).
 #[derive(Debug, PartialEq)]
 pub struct Contact {
     /// Display name (`"contact N"` by default, 1-based).
@@ -212,7 +212,7 @@ impl Contact {
     }
 }
 
-/// A complete grasp: what the solver needs (PROBLEM.md §1).
+/// A complete grasp: what the solver needs (docs/theory.md §2).
 #[derive(Debug, PartialEq)]
 pub struct Grasp {
     /// Display name.
@@ -373,7 +373,7 @@ impl Grasp {
             .collect()
     }
 
-    /// Checks every number against PROBLEM.md §1 and INTERFACE.md: at least one contact,
+    /// Checks every number against docs/theory.md §2–§3 and docs/interface.md §1: at least one contact,
     /// finite positions, unit normals, tangents orthonormal with the normal (tolerance
     /// [`UNIT_TOLERANCE`]), `μ > 0`, `μ_t > 0` present for soft models, `w ≥ 0`, a finite
     /// wrench, `ε ≥ 0` and `ε = 0` for the LP model; no number above [`MAX_MAGNITUDE`] in
@@ -595,7 +595,7 @@ mod tests {
 
     #[test]
     fn default_tangents_are_orthonormal_and_match_example_1() {
-        // PROBLEM.md §3: n = (0, 1, 0) has t1 = (1, 0, 0), t2 = (0, 0, 1).
+        // docs/theory.md §2, §9: n = (0, 1, 0) has t1 = (1, 0, 0), t2 = (0, 0, 1).
         assert_eq!(
             default_tangents([0.0, 1.0, 0.0]),
             ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0])

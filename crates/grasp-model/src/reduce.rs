@@ -1,4 +1,4 @@
-//! The reduction to the free parameter `φ` (PROBLEM.md §2) and the conic problems for `ipm`.
+//! The reduction to the free parameter `φ` (docs/theory.md §5) and the conic problems for `ipm`.
 //!
 //! With the SVD `W = U S Vᵀ` and `rank W = 6`, every solution of `W c = −f_ext` (2.1) is
 //!
@@ -345,7 +345,7 @@ fn describe_rotations(grasp: &Grasp, rotations: &[[f64; 6]]) -> Vec<String> {
         .collect()
 }
 
-/// The reduction of PROBLEM.md §2 for a grasp with `rank W = 6`.
+/// The reduction of docs/theory.md §5 for a grasp with `rank W = 6`.
 #[derive(Clone, Debug)]
 pub struct Reduction {
     /// `W` and its SVD.

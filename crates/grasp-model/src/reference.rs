@@ -1,4 +1,5 @@
-//! The thesis' four-finger box grasp (PROBLEM.md §3–4) and its reference optima.
+//! The thesis' four-finger box grasp (docs/theory.md §9–§10) and its reference optima
+//! (docs/theory.md §11).
 //!
 //! Contacts (position; inward normal; t1; t2), `a = (0.1, 0.15, 0.05, 0.065)`, `b = 0.02`:
 //! `(−a1, −b, 0)`, `(a2, −b, 0)` with `n = (0, 1, 0)` and `(a3, b, 0)`, `(−a4, b, 0)` with
@@ -7,15 +8,15 @@
 
 use crate::model::{Contact, FrictionModel, Grasp, TorsionAxis};
 
-/// The offsets `a_1..a_4` of PROBLEM.md §3.
+/// The offsets `a_1..a_4` of docs/theory.md §9.
 pub const OFFSETS: [f64; 4] = [0.1, 0.15, 0.05, 0.065];
-/// The half-width `b` of PROBLEM.md §3.
+/// The half-width `b` of docs/theory.md §9.
 pub const HALF_WIDTH: f64 = 0.02;
 /// `μ_i` of both examples.
 pub const MU: f64 = 0.4;
-/// Example 1's wrench `[0, 0, −1, 0, 0, 0]` (PROBLEM.md §3).
+/// Example 1's wrench `[0, 0, −1, 0, 0, 0]` (docs/theory.md §9).
 pub const EXAMPLE1_WRENCH: [f64; 6] = [0.0, 0.0, -1.0, 0.0, 0.0, 0.0];
-/// Example 2's corrected wrench `[1, 1, −1, 0, 0.5, 0.5]` (PROBLEM.md §4, erratum).
+/// Example 2's corrected wrench `[1, 1, −1, 0, 0.5, 0.5]` (docs/theory.md §10, docs/errata.md §1).
 pub const EXAMPLE2_WRENCH: [f64; 6] = [1.0, 1.0, -1.0, 0.0, 0.5, 0.5];
 
 /// `μ_ti = √0.2` of Example 2.
@@ -70,7 +71,7 @@ pub fn example2() -> Grasp {
     box_grasp(FrictionModel::SoftElliptic, EXAMPLE2_WRENCH, 0.0)
 }
 
-/// PROBLEM.md §4's table of reference optima (Clarabel at 1e-11, cross-checked): per model,
+/// The table of reference optima of docs/theory.md §11 (Clarabel at 1e-11, cross-checked): per model,
 /// `p*` for Example 1's wrench, for Example 2's wrench, and for Example 2's wrench with
 /// `ε = 0.05` (`None` for the LP, which has no margin).
 pub const REFERENCE_OPTIMA: [(FrictionModel, f64, f64, Option<f64>); 4] = [

@@ -1,6 +1,6 @@
 //! The facade the CLI calls: grasp → conic problem → `ipm::solve` → verified answer.
 //!
-//! 1. [`Reduction::new`] forms `W`, checks `rank W = 6` (PROBLEM.md §2) and computes `c0`, `V_η`.
+//! 1. [`Reduction::new`] forms `W`, checks `rank W = 6` (docs/theory.md §6) and computes `c0`, `V_η`.
 //! 2. A load below unit size is scaled up to it ([`load_scale`]): the friction constraints are
 //!    cones, so `c*(f_ext / σ, ε / σ) = c*(f_ext, ε) / σ`, and the solver's stopping rules and
 //!    the checks below, absolute below unit size, become relative.
@@ -30,7 +30,7 @@ use crate::verify::{Residuals, check_feasible, contact_margins, margins, residua
 /// Which conic problem is handed to the solver.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Formulation {
-    /// The thesis' reduced problem in `φ` (PROBLEM.md §2), the reference method.
+    /// The thesis' reduced problem in `φ` (docs/theory.md §5), the reference method.
     #[default]
     Reduced,
     /// The full-space problem in `c` with the equality block `W c = −f_ext`.
@@ -121,7 +121,7 @@ impl Formulation {
 /// third formulation, and the first error is returned if all fail. The answer names the
 /// formulation it came from.
 ///
-/// The grasps where this matters are extreme ones (the issue 6 fuzz finds in
+/// The grasps where this matters are extreme ones (the fuzz finds in
 /// `tests/stress.rs`: μ = 0.001 next to contacts 1e-3 apart, forces 1e6 times the load): the
 /// reduced LP's dual residual stalls there while the full-space LP converges; on 5 of the
 /// 13 fuzz-corpus grasps that neither the structured nor the reduced soft-linear problem

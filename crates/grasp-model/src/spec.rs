@@ -1,9 +1,9 @@
-//! The TOML grasp spec of INTERFACE.md: serde types, parsing and validation.
+//! The TOML grasp spec of docs/interface.md §1: serde types, parsing and validation.
 //!
-//! The spec describes the data of PROBLEM.md §1 (contacts `p_i, n_i, t_i1, t_i2, μ_i, μ_ti, w_i`,
-//! the wrench `f_ext`, the margin `ε`) and the uncertain parameters of §5 (intervals
+//! The spec describes the data of docs/theory.md §2–§3 (contacts `p_i, n_i, t_i1, t_i2, μ_i, μ_ti, w_i`,
+//! the wrench `f_ext`, the margin `ε`) and the uncertain parameters of §8 (intervals
 //! `[lo, hi]`). Unknown keys and wrong types are rejected by the TOML parser, whose message keeps
-//! the line and column; every other rule of INTERFACE.md's bad-input list is checked by
+//! the line and column; every other rule of docs/interface.md's bad-input list is checked by
 //! [`Spec::validate`], whose messages name the key path, the value and what is allowed, e.g.
 //! `contact 2: friction = -0.4: must be > 0`.
 
@@ -52,7 +52,7 @@ pub enum SpecError {
     /// The spec has no `[[contact]]`.
     #[error("no contacts: give at least one [[contact]] table")]
     NoContacts,
-    /// A parameter name that does not follow INTERFACE.md's grammar or names nothing.
+    /// A parameter name that does not follow docs/interface.md's grammar or names nothing.
     #[error("unknown parameter \"{name}\": {reason}")]
     UnknownParameter {
         /// The name given.
@@ -87,7 +87,7 @@ impl SpecError {
     }
 }
 
-/// A grasp spec as written in TOML (INTERFACE.md). Serialises back to the same TOML.
+/// A grasp spec as written in TOML (docs/interface.md §1). Serialises back to the same TOML.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Spec {
@@ -195,7 +195,7 @@ pub struct UncertainSpec {
 }
 
 /// Arrays of an exact length. serde reads `[f64; 3]` as "the first three entries" and the TOML
-/// deserializer does not object to more, so `position = [1, 2, 3, 4]` used to be cut to three
+/// deserializer does not object to more, so `position = [1, 2, 3, 4]` would be cut to three
 /// without a word; these read the whole list and insist on its length (the error carries the
 /// value's line and column like any other TOML error).
 mod exact {
@@ -229,7 +229,7 @@ mod exact {
     }
 }
 
-/// One scalar of the spec that `[[uncertain]]` can vary (INTERFACE.md's grammar). Contact
+/// One scalar of the spec that `[[uncertain]]` can vary (docs/interface.md §1's grammar). Contact
 /// indices here are 0-based; names are 1-based.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Parameter {
@@ -455,7 +455,7 @@ impl Spec {
         toml::to_string(self)
     }
 
-    /// Checks every rule of INTERFACE.md's bad-input list that the TOML schema does not
+    /// Checks every rule of docs/interface.md's bad-input list that the TOML schema does not
     /// already enforce (see [`Grasp::validate`] for the numeric rules, plus `[defaults]`
     /// values, the `[[uncertain]]` entries, the vertex limit and [`MAX_CONTACTS`]).
     pub fn validate(&self) -> Result<(), SpecError> {
@@ -585,7 +585,7 @@ impl Spec {
         Ok(())
     }
 
-    /// The value of the parameter named `name` (INTERFACE.md's grammar).
+    /// The value of the parameter named `name` (docs/interface.md §1's grammar).
     pub fn get_parameter(&self, name: &str) -> Result<f64, SpecError> {
         self.get(Parameter::parse(name, self.contacts.len())?)
     }

@@ -1,8 +1,8 @@
-//! The structured full-space problem (docs/theory.md, "structured method"; issue 5): the
+//! The structured full-space problem (docs/theory.md §4, "structured"): the
 //! unknowns are the contact forces `c` themselves, equilibrium `W c = −f_ext` is an equality
 //! block, and each friction constraint is a second-order cone on its own contact's forces.
 //!
-//! Every LMI of PROBLEM.md §1 is an arrow matrix `P(c) = [[a(c) I, v(c)], [v(c)ᵀ, a(c)]]`,
+//! Every LMI of docs/theory.md §3 is an arrow matrix `P(c) = [[a(c) I, v(c)], [v(c)ᵀ, a(c)]]`,
 //! whose eigenvalues are `a` (repeated) and `a ± ‖v‖`; hence
 //!
 //! ```text

@@ -1,4 +1,4 @@
-//! What an uncertainty sweep (many solves of one grasp at nearby parameter values, PROBLEM.md §5)
+//! What an uncertainty sweep (many solves of one grasp at nearby parameter values, docs/theory.md §8)
 //! needs from this crate beyond [`crate::solve`]:
 //!
 //! * [`parse_sweep_spec`]: a spec with any number of `[[uncertain]]` entries (the sweep decides
@@ -13,7 +13,7 @@
 //!   again from the solver's own starting point; only that cold answer counts (an infeasible
 //!   vertex is always decided by a cold solve).
 //! * [`optimal_face`]: for the LP model, the range of every force component over the whole
-//!   optimal face `{c : W c = −f_ext, A c ≥ 0, w'c ≤ p* + δ}` (2n extra LPs, PROBLEM.md §3: the
+//!   optimal face `{c : W c = −f_ext, A c ≥ 0, w'c ≤ p* + δ}` (2n extra LPs, docs/theory.md §9: the
 //!   minimiser is not unique, so the one point a solver returns says little about the others).
 
 use ipm::{ConicProblem, Settings, Solution, Status};

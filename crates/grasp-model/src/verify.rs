@@ -1,4 +1,4 @@
-//! Residuals of an answer `c` in the original variables (PROBLEM.md §1–2), whichever
+//! Residuals of an answer `c` in the original variables (docs/theory.md §2–§5), whichever
 //! formulation produced it:
 //!
 //! * equilibrium: `‖W c + f_ext‖∞` (2.1);
