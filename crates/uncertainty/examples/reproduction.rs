@@ -2,7 +2,7 @@
 //! docs/reproduction.md: `cargo run --release -p uncertainty --example reproduction`.
 //!
 //! Per table and finger: the published normal-force bounds (thesis Tables 3.1-3.4, 4.1-4.4),
-//! the reference (Clarabel, PROBLEM.md §6), ours (`grasp bounds examples/thesis-table-X-Y.toml`)
+//! the reference (Clarabel, docs/theory.md §12), ours (`grasp bounds examples/thesis-table-X-Y.toml`)
 //! and, for the LP, ours over each vertex's whole optimal face (`--face`).
 
 #[path = "../tests/common/tables.rs"]

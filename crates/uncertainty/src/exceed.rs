@@ -1,6 +1,6 @@
 //! Where interior samples leave the vertex bounds.
 //!
-//! The vertex bounds of PROBLEM.md §5 are the extremes over the `2^k` corners of the box. The
+//! The vertex bounds of docs/theory.md §8 are the extremes over the `2^k` corners of the box. The
 //! optimum of an LP or SDP is not monotone in the parameters (contact positions enter `W`
 //! nonlinearly), so a force at an interior point can lie outside them: the vertex bounds are an
 //! inner approximation of the true range over the box. A sample whose force is below the

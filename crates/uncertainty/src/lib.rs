@@ -1,4 +1,4 @@
-//! `uncertainty`: interval uncertainty on grasp parameters (PROBLEM.md §5, the thesis' §3.3 and
+//! `uncertainty`: interval uncertainty on grasp parameters (docs/theory.md §8, the thesis' §3.3 and
 //! §4.3): the box of `k` intervals, a solve at each of its `2^k` vertices, and per contact and
 //! force component the lower and upper bound over the vertices with the vertex attaining each.
 //!

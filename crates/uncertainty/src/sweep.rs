@@ -1,4 +1,4 @@
-//! The vertex sweep (PROBLEM.md §5): a solve at every vertex of the box, in Gray-code order,
+//! The vertex sweep (docs/theory.md §8): a solve at every vertex of the box, in Gray-code order,
 //! in fixed chunks, and the bounds over the results.
 //!
 //! The `2^k` vertices are cut into chunks of [`SweepOptions::chunk`] consecutive vertex numbers.
@@ -34,7 +34,7 @@ pub const DEFAULT_CHUNK: u64 = 64;
 #[serde(rename_all = "snake_case")]
 pub enum WarmStart {
     /// For the SDP models, not for the LP (the default). An LP's minimiser is not unique
-    /// (PROBLEM.md §3): a cold path-following solve ends near the analytic centre of the
+    /// (docs/theory.md §9): a cold path-following solve ends near the analytic centre of the
     /// optimal face, a warm one near wherever the previous vertex's answer pointed, so warm
     /// starts would make the LP's per-force bounds depend on the chunking. An SDP grasp's
     /// optimum is unique, and a warm start only saves iterations.

@@ -1,6 +1,6 @@
 //! The box of uncertain parameters and its `2^k` vertices in Gray-code order.
 //!
-//! Parameter `j` lies in `[lo_j, hi_j]` (PROBLEM.md §5). Vertex number `v` (`0 ≤ v < 2^k`, the
+//! Parameter `j` lies in `[lo_j, hi_j]` (docs/theory.md §8). Vertex number `v` (`0 ≤ v < 2^k`, the
 //! position in the sweep) has the mask `g(v) = v XOR (v >> 1)` (the reflected binary Gray code):
 //! bit `j` of `g(v)` set means parameter `j` at `hi_j`, clear means `lo_j`. Consecutive vertices
 //! differ in exactly one parameter (`g(v) XOR g(v+1)` has one bit: the lowest set bit of

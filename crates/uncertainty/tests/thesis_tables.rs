@@ -1,6 +1,6 @@
-//! The thesis' eight uncertainty tables (examples/thesis-table-*.toml) against PROBLEM.md §6:
+//! The thesis' eight uncertainty tables (examples/thesis-table-*.toml) against docs/theory.md §12:
 //! the published bounds (thesis Tables 3.1-3.4, 4.1-4.4) and the reference bounds (Clarabel,
-//! same method, corrected wrench), as transcribed in PROBLEM.md §6 and the example files.
+//! same method, corrected wrench), as transcribed in docs/theory.md §12 and the example files.
 
 mod common;
 
@@ -36,7 +36,7 @@ fn sdp_tables_4_1_to_4_4() {
             }
         }
         // Fingers 2 and 4 carry nothing at the true optimum; the published 0.001-0.1 are
-        // early-stop residue (PROBLEM.md §6).
+        // early-stop residue (docs/theory.md §12, docs/errata.md §2).
         for f in [1, 3] {
             assert!(
                 ours[f][0].abs() < 1e-6 && ours[f][1].abs() < 1e-6,
@@ -58,7 +58,7 @@ fn sdp_tables_4_1_to_4_4() {
 
 #[test]
 fn lp_tables_3_1_to_3_4() {
-    let exact = 2.5 * 2f64.sqrt(); // PROBLEM.md §3: p* = 2.5 sqrt(2), whatever the a_j
+    let exact = 2.5 * 2f64.sqrt(); // docs/theory.md §9, §11: p* = 2.5 sqrt(2), whatever the a_j
     for (table, published, _) in LP_TABLES {
         let b = example_box(&format!("thesis-table-{table}.toml"));
         let r = sweep(&b, &SweepOptions::default(), true);
@@ -66,7 +66,7 @@ fn lp_tables_3_1_to_3_4() {
         let ours = normal_bounds(&r, 3);
         for f in 0..4 {
             for e in 0..2 {
-                // Within 0.03: the LP minimiser is not unique (PROBLEM.md §3, §6).
+                // Within 0.03: the LP minimiser is not unique (docs/theory.md §9, §12).
                 assert!(
                     (ours[f][e] - published[f][e]).abs() < 0.03,
                     "Table {table} finger {}: ours {:?}, published {:?}",

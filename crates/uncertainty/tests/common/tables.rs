@@ -1,9 +1,9 @@
-//! The thesis' uncertainty tables as PROBLEM.md §6 transcribes them: per table the published
+//! The thesis' uncertainty tables as docs/theory.md §12 transcribes them: per table the published
 //! normal-force bounds (thesis Tables 3.1-3.4, 4.1-4.4) and the reference bounds (Clarabel,
 //! same method, corrected wrench), `[lower, upper]` per finger. Shared by the tests and by
 //! `examples/reproduction.rs` (docs/reproduction.md).
 
-/// (table, published [lower, upper] per finger, reference [lower, upper] per finger), PROBLEM.md §6.
+/// (table, published [lower, upper] per finger, reference [lower, upper] per finger), docs/theory.md §12.
 pub type Table = (&'static str, [[f64; 2]; 4], [[f64; 2]; 4]);
 
 #[rustfmt::skip]
@@ -54,7 +54,7 @@ pub const SDP_TABLES: [Table; 4] = [
     ),
 ];
 
-/// Optimal objective ranges over the vertices of Tables 4.1-4.4 (reference, PROBLEM.md §6).
+/// Optimal objective ranges over the vertices of Tables 4.1-4.4 (reference, docs/theory.md §12).
 pub const SDP_OBJECTIVE: [[f64; 2]; 4] = [
     [5.9217, 6.9602],
     [5.2164, 8.2758],
