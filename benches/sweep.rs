@@ -1,6 +1,6 @@
 //! Uncertainty sweeps over the 2^k vertices of a parameter box, ours next to Clarabel 0.11 in
-//! one run, with the ratios printed (issue 5: "2^16-vertex LP sweep in under 1 s wall,
-//! 2^12-vertex Example 2 SDP sweep in under 1 s").
+//! one run, with the ratios printed. The targets: a 2^16-vertex LP sweep in under 1 s wall,
+//! a 2^12-vertex Example 2 SDP sweep in under 1 s.
 //!
 //! The boxes: examples/thesis-lp.toml (Example 1, point-pyramid LP) and
 //! examples/thesis-sdp.toml (Example 2, soft-finger elliptic model) with k `[[uncertain]]`
@@ -176,7 +176,7 @@ fn check(name: &str, b: &UncertainBox, st: &ipm::Settings) {
             );
             assert_eq!(bounds.components.len(), c.len());
             // The SDP's optimum is unique: Clarabel's forces are the same point and lie in
-            // the bounds as well; the LP's optimal set is a face (PROBLEM.md §3): ours only.
+            // the bounds as well; the LP's optimal set is a face (docs/theory.md §9): ours only.
             let clarabel_c: &[f64] = if sdp { &a.c } else { &[] };
             for (j, iv) in bounds.components.iter().enumerate() {
                 let (lo, hi) = (iv.lower.value, iv.upper.value);

@@ -1,5 +1,5 @@
 //! What `grasp bounds` and `grasp merge` print: the thesis-style table (Tables 3.x/4.x), JSON
-//! (INTERFACE.md), CSV (one row per contact and component) and an SVG chart like the thesis'
+//! (docs/interface.md §3), CSV (one row per contact and component) and an SVG chart like the thesis'
 //! Figures 3.3-3.6 (per finger the nominal normal force and the lower-upper bar), written by
 //! hand. Nothing here computes a bound: every number comes from the `uncertainty` crate.
 
@@ -624,7 +624,7 @@ fn exceed_json(v: &View, found: &[Exceedance]) -> Value {
     )
 }
 
-/// The JSON report (INTERFACE.md's fields and more).
+/// The JSON report (docs/interface.md §3's fields and more).
 pub fn json(v: &View) -> String {
     let r = v.result;
     let t = &r.vertex;

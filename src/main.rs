@@ -1,7 +1,7 @@
 //! `grasp`: the command line over the grasp model and the interior-point solver.
 //!
 //! The binary holds no math: it reads files, calls `grasp-model` / `ipm`, prints through
-//! [`report`] and maps outcomes to the exit statuses of INTERFACE.md:
+//! [`report`] and maps outcomes to the exit statuses of docs/interface.md §2:
 //! 0 success, 1 no solution (infeasible grasp or problem), 2 bad input or usage,
 //! 3 the solver failed to converge.
 
@@ -30,7 +30,7 @@ struct Cli {
 enum Command {
     /// Solve a grasp spec: the optimal force distribution.
     Solve {
-        /// The grasp spec (TOML, see INTERFACE.md).
+        /// The grasp spec (TOML, see docs/interface.md §1).
         spec: PathBuf,
         #[command(flatten)]
         out: OutputArgs,
@@ -96,7 +96,7 @@ enum Format {
 enum BoundsFormat {
     /// The thesis' table (finger, nominal c*, sigma, lower, upper) and every component.
     Table,
-    /// One JSON object (INTERFACE.md).
+    /// One JSON object (docs/interface.md §3).
     Json,
     /// One row per contact and component.
     Csv,
@@ -237,7 +237,7 @@ impl SolverArgs {
         }
         if let Some(t) = self.tol {
             // A looser tolerance lets the starting point pass as an optimum (negative normal
-            // forces, p* below the optimum: issue 6's finding), so it is refused as bad usage.
+            // forces, p* below the optimum), so it is refused as bad usage.
             if !(t > 0.0 && t <= MAX_TOL) {
                 return Err(Failure::usage(format!(
                     "invalid --tol {t}: must be > 0 and <= {MAX_TOL:e} (a looser tolerance would \

@@ -1,4 +1,4 @@
-//! What the commands print: tables for people, JSON for programs (INTERFACE.md).
+//! What the commands print: tables for people, JSON for programs (docs/interface.md §3).
 //! Numbers are printed only for answers that converged and verified.
 
 use std::fmt::Write as _;

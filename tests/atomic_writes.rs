@@ -1,9 +1,9 @@
-//! Files written by `grasp bounds --output/--plot` are never half written (issue 6): a run that
+//! Files written by `grasp bounds --output/--plot` are never half written: a run that
 //! fails leaves an existing file as it was or replaces it whole, and a run interrupted by
 //! Ctrl-C (SIGINT) or SIGKILL at any moment leaves either the old file or the complete new
 //! one, byte for byte the file an uninterrupted run writes, and no temporary file.
 //!
-//! The sweep is examples/thesis-table-4-1.toml (PROBLEM.md §6, 4 uncertain offsets) with six
+//! The sweep is examples/thesis-table-4-1.toml (docs/theory.md §12, 4 uncertain offsets) with six
 //! more uncertain parameters, 1024 vertices: long enough (a few tenths of a second) to be
 //! interrupted part-way.
 

@@ -1,4 +1,4 @@
-//! The bad-input catalogue (issue 6): every rule of INTERFACE.md's bad-input list, and the
+//! The bad-input catalogue: every rule of docs/interface.md §1's bad-input list, and the
 //! hostile files found besides, as one file per case under `tests/bad_specs/`. Each must make
 //! `grasp solve`, `grasp check` and `grasp bounds` exit with status 2, print one message on stderr that names
 //! the file and contains the expected fragment, print nothing on stdout and never panic.
@@ -454,7 +454,7 @@ fn unreadable_paths_exit_2() {
 
 /// `grasp sdp` and `grasp lp` on malformed files: exit 2, the file and the line in the
 /// message. The huge block is the fuzzer's first find (fuzz/README.md): a few header bytes
-/// used to make the SDPA conversion ask for 320 GB and abort.
+/// that declare a block large enough to make the SDPA conversion ask for 320 GB.
 #[test]
 fn malformed_sdpa_and_mps_files_exit_2() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("bad-readers");
@@ -516,14 +516,13 @@ fn malformed_sdpa_and_mps_files_exit_2() {
     }
 }
 
-/// Issue 6 finding, fixed: `--tol` accepted any finite positive number, and the answer is verified against `10 tol`,
-/// so a loose tolerance turns the starting point into an "optimum". Measured:
-/// `grasp solve examples/thesis-lp.toml --tol 0.5` exits 0 with "optimal after 0 iterations",
-/// p* = -1.1e-17 (the optimum is 2.5 sqrt 2 = 3.5355, PROBLEM.md §3) and a friction residual
-/// of 0.28; `examples/thesis-sdp.toml --tol 0.5` gives p* = -0.807 with a normal force of
-/// -2.004 and friction residual 2.7; `--tol 0.1` still gives a normal force of -0.134.
-/// Expected: such a tolerance refused as bad usage (exit 2), or at least no negative normal
-/// force and no p* below the optimum reported as optimal. Now `--tol` above 1e-5 exits 2.
+/// An answer is verified against `10 tol`, so a loose `--tol` would turn the starting point
+/// into an "optimum": with `--tol 0.5`, `examples/thesis-lp.toml` would be "optimal after 0
+/// iterations" with p* = -1.1e-17 (the optimum is 2.5 sqrt 2 = 3.5355, docs/theory.md §9) and
+/// a friction residual of 0.28, `examples/thesis-sdp.toml` would get p* = -0.807 with a normal
+/// force of -2.004, and `--tol 0.1` still a normal force of -0.134. So `--tol` above 1e-5 is
+/// refused as bad usage (exit 2), and no negative normal force and no p* below the optimum is
+/// ever reported as optimal.
 #[test]
 fn a_loose_tolerance_does_not_make_the_start_an_optimum() {
     for (file, reference) in [

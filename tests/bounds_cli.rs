@@ -1,5 +1,5 @@
 //! `grasp bounds` and `grasp merge` as a user runs them: formats, files, exit statuses.
-//! Reference bounds: PROBLEM.md §6 (Table 4.1, Clarabel reference, 4 decimals).
+//! Reference bounds: docs/theory.md §12 (Table 4.1, Clarabel reference, 4 decimals).
 
 use std::path::{Path, PathBuf};
 
@@ -55,7 +55,7 @@ fn table_4_1_json_has_the_reference_bounds() {
     assert_eq!(p0["parameter"], "contact.1.position.x");
     assert!((p0["lower"].as_f64().unwrap() + 0.11).abs() < 1e-12);
     assert!((p0["upper"].as_f64().unwrap() + 0.09).abs() < 1e-12);
-    // PROBLEM.md §6, Table 4.1 reference.
+    // docs/theory.md §12, Table 4.1 reference (Clarabel).
     let want = [[2.4609, 2.9801], [0.0, 0.0], [3.4609, 3.9801], [0.0, 0.0]];
     let contacts = v["contacts"].as_array().unwrap();
     assert_eq!(contacts.len(), 4);
@@ -110,7 +110,7 @@ fn table_and_csv_formats() {
     let f1: Vec<&str> = lines[1].split(',').collect();
     assert_eq!(&f1[..2], ["finger 1", "normal"]);
     let lo: f64 = f1[3].parse().unwrap();
-    // Within 0.03 of the published 0.9741 (PROBLEM.md §6: non-unique LP minimiser).
+    // Within 0.03 of the published 0.9741 (docs/theory.md §9, §12: non-unique LP minimiser).
     assert!((lo - 0.9741).abs() < 0.03, "{lo}");
 }
 

@@ -1,6 +1,7 @@
-//! The `grasp` command line: exit statuses and JSON fields as INTERFACE.md says, on the
-//! examples and on bad input. Reference optima: PROBLEM.md §3 (Example 1, 2.5·sqrt(2)) and §4
-//! (Example 2, 6.3964687; the box table), SDPLIB/Netlib optima.tsv for `sdp`/`lp`.
+//! The `grasp` command line: exit statuses and JSON fields as docs/interface.md says, on the
+//! examples and on bad input. Reference optima: docs/theory.md §9 (Example 1, 2.5·sqrt(2)), §10
+//! and §11 (Example 2, 6.3964687; the box table), the published SDPLIB/Netlib optima in
+//! crates/ipm/tests/data/{sdplib,netlib}/optima.tsv for `sdp`/`lp`.
 
 use std::path::PathBuf;
 
@@ -45,7 +46,7 @@ fn solve_thesis_sdp_json_reaches_the_true_optimum() {
     assert_eq!(v["status"], "optimal");
     assert_eq!(v["model"], "soft-elliptic");
     let p = v["objective"].as_f64().unwrap();
-    assert!(rel(p, 6.3964687356) < 1e-7, "p* = {p} (PROBLEM.md §4)");
+    assert!(rel(p, 6.3964687356) < 1e-7, "p* = {p} (docs/theory.md §10)");
     let forces: Vec<Vec<f64>> = v["contacts"]
         .as_array()
         .unwrap()
@@ -60,7 +61,7 @@ fn solve_thesis_sdp_json_reaches_the_true_optimum() {
         })
         .collect();
     assert_eq!(forces[0].len(), 4);
-    // PROBLEM.md §4: C1* = (2.698234, -1.631621, 0.5, 0), C2* = C4* = 0.
+    // docs/theory.md §10 (Clarabel, SCS, CVXOPT): C1* = (2.698234, -1.631621, 0.5, 0), C2* = C4* = 0.
     assert!((forces[0][0] - 2.698234).abs() < 1e-5 && (forces[0][1] + 1.631621).abs() < 1e-5);
     assert!(forces[1].iter().chain(&forces[3]).all(|x| x.abs() < 1e-6));
 }
@@ -79,7 +80,7 @@ fn solve_table_lists_contacts_and_p_star() {
 
 #[test]
 fn box_examples_match_the_reference_table() {
-    // PROBLEM.md §4, column f_ext = [1,1,-1,0,0.5,0.5] (Clarabel at 1e-11).
+    // docs/theory.md §11, column f_ext = [1,1,-1,0,0.5,0.5] (Clarabel at 1e-11).
     for (file, reference) in [
         ("examples/box-point-pyramid.toml", 29.840144117),
         ("examples/box-point-cone.toml", 23.128749745),
@@ -139,7 +140,7 @@ fn check_reports_rank_and_sizes() {
     assert_eq!(out.status.code(), Some(0));
     let v = json_of(&out);
     assert_eq!(v["rank"], 6);
-    assert_eq!(v["reduced_problem"]["variables"], 10); // n - 6 = 16 - 6 (PROBLEM.md §2)
+    assert_eq!(v["reduced_problem"]["variables"], 10); // n - 6 = 16 - 6 (docs/theory.md §5)
     let out = grasp(&["check", "examples/thesis-lp.toml", "--format", "json"]);
     assert_eq!(json_of(&out)["reduced_problem"]["variables"], 6);
 }
@@ -191,7 +192,8 @@ fn bad_input_exits_2_with_a_clear_message() {
 
 #[test]
 fn sdp_and_lp_commands_on_public_instances() {
-    // SDPLIB truss1: -8.999996 (optima.tsv); Netlib afiro: -464.75314286 (optima.tsv)
+    // SDPLIB truss1: -8.999996; Netlib afiro: -464.75314286 (published optima,
+    // crates/ipm/tests/data/{sdplib,netlib}/optima.tsv)
     let out = grasp(&[
         "sdp",
         "crates/ipm/tests/data/sdplib/truss1.dat-s",
