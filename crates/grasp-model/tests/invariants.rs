@@ -1,11 +1,11 @@
-//! Invariants (issue 6), as property tests with a fixed seed and modest case counts:
+//! Invariants, as property tests with a fixed seed and modest case counts:
 //!
 //! * spec → TOML → spec is the identity (for valid specs through `parse_spec`, and
 //!   structurally for any numbers and strings);
 //! * at an optimum the primal and dual objectives agree, with the dual point checked here from
 //!   the problem data (`Aᵀz + q = 0`, `z` in the cone), not taken from the solver's summary;
 //! * every infeasibility certificate verifies against closed-form dual cones written here from
-//!   PROBLEM.md §1 (not the crate's `friction::dual_margin`);
+//!   docs/theory.md §3 (not the crate's `friction::dual_margin`);
 //! * permuting the contacts permutes the answer (status, `p*`, the forces).
 
 #![allow(non_snake_case)]
@@ -391,7 +391,7 @@ fn primal_and_dual_objectives_agree_at_an_optimum() {
 // ---------------------------------------------------------------------------------------
 
 /// How far `h` (contact `i`'s row of `Wᵀw`) is outside the dual cone `K_i*`: `max(0, ‖h‖_* −
-/// h1)`, with the dual norms of PROBLEM.md §1's cones: pyramid `μ/√2 (|h2| + |h3|)`, cone
+/// h1)`, with the dual norms of docs/theory.md §3's cones: pyramid `μ/√2 (|h2| + |h3|)`, cone
 /// `μ ‖(h2, h3)‖`, soft-linear `max(μ ‖(h2, h3)‖, μ_t |h4|)` (the cone's base is the hull of
 /// the disc `‖t‖ ≤ μ` and the points `c4 = ±μ_t`), elliptic `√(μ (h2² + h3²) + μ_t h4²)`.
 fn outside_dual_cone(model: FrictionModel, c: &Contact, h: &[f64]) -> f64 {

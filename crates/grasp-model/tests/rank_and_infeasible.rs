@@ -1,4 +1,4 @@
-//! Grasps that cannot work: `rank W < 6` (PROBLEM.md §2) and infeasible wrenches, with the
+//! Grasps that cannot work: `rank W < 6` (docs/theory.md §6) and infeasible wrenches, with the
 //! directions reported and verified.
 
 #![allow(non_snake_case)]
@@ -142,7 +142,7 @@ fn rank_deficiency_is_reported_by_solve_and_check() {
         "torque about the axis through contact 1 and contact 2"
     );
 
-    // Example 2 (PROBLEM.md §2): n = 16, 10 free parameters, four 4×4 blocks.
+    // Example 2 (docs/theory.md §5, §10): n = 16, 10 free parameters, four 4×4 blocks.
     let report = check(&grasp_model::reference::example2()).unwrap();
     assert_eq!((report.rank, report.components), (6, 16));
     let reduced = report.reduced.unwrap();

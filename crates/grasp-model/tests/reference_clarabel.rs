@@ -1,7 +1,7 @@
-//! The model checked against PROBLEM.md §3–4 with Clarabel as the solver (no `ipm` needed).
+//! The model checked against docs/theory.md §9–§11 with Clarabel as the solver (no `ipm` needed).
 //!
-//! Reference values: PROBLEM.md §4's table of optima (Clarabel at 1e-11, cross-checked with
-//! SCS and CVXOPT), Example 2's published point and true optimum (PROBLEM.md §4).
+//! Reference values: docs/theory.md §11's table of optima (Clarabel at 1e-11, cross-checked with
+//! SCS and CVXOPT), Example 2's published point and true optimum (docs/theory.md §10).
 #![allow(non_snake_case)]
 
 mod common;
@@ -15,7 +15,7 @@ use grasp_model::solve::{Formulation, GraspOutcome};
 use grasp_model::verify::{contact_margins, equilibrium_residual};
 use grasp_model::{FrictionModel, Grasp, Reduction};
 
-/// Every case of PROBLEM.md §4's table: (grasp, reference p*).
+/// Every case of docs/theory.md §11's table: (grasp, reference p*).
 fn table_cases() -> Vec<(Grasp, f64)> {
     let mut cases = Vec::new();
     for (model, p1, p2, p_eps) in REFERENCE_OPTIMA {
@@ -33,7 +33,7 @@ fn table_cases() -> Vec<(Grasp, f64)> {
 
 #[test]
 fn clarabel_on_our_grasps_reproduces_the_reference_table() {
-    // PROBLEM.md §4 table; Example 1's exact value 2.5·√2 (PROBLEM.md §3).
+    // docs/theory.md §11's table; Example 1's exact value 2.5·√2 (docs/theory.md §9).
     assert!((REFERENCE_OPTIMA[0].1 - 2.5 * 2f64.sqrt()).abs() < 1e-9);
     for (grasp, p_ref) in table_cases() {
         let ans = clarabel_ref::solve(&grasp, 1e-10);
@@ -51,7 +51,7 @@ fn clarabel_on_our_grasps_reproduces_the_reference_table() {
 
 #[test]
 fn reduction_identities_hold() {
-    // PROBLEM.md §2: W V_η = 0, V_ηᵀ V_η = I, W c0 = −f_ext, c0 ⟂ null(W) (least norm).
+    // docs/theory.md §5: W V_η = 0, V_ηᵀ V_η = I, W c0 = −f_ext, c0 ⟂ null(W) (least norm).
     for model in FrictionModel::ALL {
         for wrench in [EXAMPLE1_WRENCH, EXAMPLE2_WRENCH] {
             let grasp = reference::box_grasp(model, wrench, 0.0);
@@ -145,7 +145,7 @@ fn interpret_turns_clarabel_answers_into_verified_optima() {
 
 #[test]
 fn example_2_published_point_is_feasible_but_not_optimal() {
-    // PROBLEM.md §4: the thesis' c* balances the corrected wrench and satisfies the elliptic
+    // docs/theory.md §10, docs/errata.md §1: the thesis' c* balances the corrected wrench and satisfies the elliptic
     // LMI (to its 6 printed digits), with p = 6.418873 > p* = 6.3964687.
     let grasp = reference::example2();
     let c = [
@@ -166,7 +166,7 @@ fn example_2_published_point_is_feasible_but_not_optimal() {
 
 #[test]
 fn example_2_optimum_matches_problem_md() {
-    // PROBLEM.md §4 (Clarabel, SCS, CVXOPT agree): C1* = (2.698234, −1.631621, 0.5, 0),
+    // docs/theory.md §10–§11 (Clarabel, SCS, CVXOPT agree): C1* = (2.698234, −1.631621, 0.5, 0),
     // C2* = 0, C3* = (3.698234, 0.631621, 0.5, −0.525) with s = −1, C4* = 0.
     // The objective grows only quadratically when torsion moves between contacts 1 and 3
     // (c14 − c34 is fixed by the y-torque row), so c is known to ~√(gap) ≈ 1e-5 while p* is

@@ -1,6 +1,6 @@
-//! PROBLEM.md §4's table solved with our solver (`ipm`), reduced and full-space formulations.
+//! docs/theory.md §11's table solved with our solver (`ipm`), reduced and full-space formulations.
 //!
-//! Reference values: PROBLEM.md §4 (Clarabel at 1e-11, cross-checked); the Clarabel
+//! Reference values: docs/theory.md §11 (Clarabel at 1e-11, cross-checked); the Clarabel
 //! reference of `common::clarabel_ref` for the forces.
 
 mod common;
@@ -92,7 +92,7 @@ fn reference_table_with_default_settings_verifies() {
 
 #[test]
 fn example_1_exact_optimum() {
-    // PROBLEM.md §3: p* = 2.5 √2, and the (non-unique) minimiser is feasible.
+    // docs/theory.md §9: p* = 2.5 √2, and the (non-unique) minimiser is feasible.
     let sol = match solve(&reference::example1(), &ipm::Settings::default()) {
         Ok(GraspOutcome::Optimal(sol)) => sol,
         other => panic!("{other:?}"),
@@ -104,7 +104,7 @@ fn example_1_exact_optimum() {
 
 #[test]
 fn example_2_forces_match_the_clarabel_reference() {
-    // PROBLEM.md §4: C2* = C4* = 0 (cones at their apex) — the degenerate optimum. The
+    // docs/theory.md §10: C2* = C4* = 0 (cones at their apex) — the degenerate optimum. The
     // forces are known only to ~√gap along the torsion exchange (see reference_clarabel.rs).
     let grasp = reference::example2();
     let reference = clarabel_ref::solve(&grasp, 1e-10);
@@ -126,7 +126,7 @@ fn example_2_forces_match_the_clarabel_reference() {
 
 #[test]
 fn the_thesis_basic_method_also_solves_the_examples() {
-    // Antoniou & Lu Algorithm 14.1 (PROBLEM.md §7) via ipm's basic variant.
+    // Antoniou & Lu Algorithm 14.1 (docs/theory.md §13) via ipm's basic variant.
     let settings = ipm::Settings::basic(0.5, 0.9);
     for (grasp, p_ref) in [
         (reference::example1(), REFERENCE_OPTIMA[0].1),

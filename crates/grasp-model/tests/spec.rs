@@ -1,10 +1,10 @@
-//! The TOML spec of INTERFACE.md: parsing, round trips, every bad-input rule, parameters.
+//! The TOML spec of docs/interface.md §1: parsing, round trips, every bad-input rule, parameters.
 
 use grasp_model::reference;
 use grasp_model::spec::{MAX_UNCERTAIN_PARAMETERS, Parameter};
 use grasp_model::{FrictionModel, Grasp, Spec, SpecError, TorsionAxis, parse_spec};
 
-/// Example 2 (PROBLEM.md §4) as a spec, with the corrected wrench and the thesis' outward
+/// Example 2 (docs/theory.md §10) as a spec, with the corrected wrench and the thesis' outward
 /// torsion axis.
 const EXAMPLE2: &str = r#"
 name   = "Four-finger box grasp (Antoniou & Lu, Example 16.7)"
@@ -169,7 +169,7 @@ fn every_bad_value_is_named_with_its_key() {
         e.starts_with("margin = 0.05: the point-pyramid model (an LP) has no margin"),
         "{e}"
     );
-    // margin = 0 with the LP, as in INTERFACE.md's own example, is accepted.
+    // margin = 0 with the LP, as in docs/interface.md's own example, is accepted.
     parse_spec(&one_contact("point-pyramid", "margin = 0.0", "")).unwrap();
     // non-finite position (TOML has inf)
     let e = err(&one_contact("point-cone", "", "").replace("[0.0, 0.0, -0.1]", "[inf, 0.0, -0.1]"));
@@ -185,7 +185,7 @@ fn every_bad_value_is_named_with_its_key() {
 
 #[test]
 fn friction_message_matches_the_brief() {
-    // INTERFACE.md: "contact 2: friction = -0.4: must be > 0".
+    // docs/interface.md §1: "contact 2: friction = -0.4: must be > 0".
     let text = EXAMPLE2.replacen(
         "name     = \"finger 2\"\n",
         "name     = \"finger 2\"\nfriction = -0.4\n",
@@ -330,7 +330,7 @@ fn uncertain_entries_are_validated() {
 
 #[test]
 fn uncertain_intervals_follow_interface_md() {
-    // INTERFACE.md: relative s gives [v − |v| s, v + |v| s]; contact 1 at x = −0.1 with 0.1
+    // docs/interface.md §1: relative s gives [v − |v| s, v + |v| s]; contact 1 at x = −0.1 with 0.1
     // gives [−0.11, −0.09].
     let spec = parse_spec(EXAMPLE2).unwrap();
     let u = spec.uncertain_parameters().unwrap();

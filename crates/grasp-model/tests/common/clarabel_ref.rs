@@ -1,5 +1,5 @@
 //! A dev-only reference: a [`Grasp`] solved in the full space with Clarabel's LP/SOC cones,
-//! written from PROBLEM.md §1's table independently of `grasp_model::friction`:
+//! written from docs/theory.md §3's table independently of `grasp_model::friction`:
 //!
 //! * equilibrium `W c = −f_ext`: `ZeroConeT(6)`;
 //! * point-pyramid: `NonnegativeConeT(5)` per contact on `c1, μ/√2 c1 ± c2, μ/√2 c1 ± c3` (3.3);
