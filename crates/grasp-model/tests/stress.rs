@@ -1,4 +1,4 @@
-//! Numerical stress (issue 6): wrenches from 1e-6 to 1e6, millimetres against metres, friction
+//! Numerical stress: wrenches from 1e-6 to 1e6, millimetres against metres, friction
 //! coefficients from 1e-3 to 10, nearly collinear contacts (W almost rank-deficient), and grasps
 //! just inside and just outside their friction threshold.
 //!
@@ -31,9 +31,9 @@ fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
 }
 
-/// `(‖W c + f_ext‖∞, max friction violation)` from the contact data (PROBLEM.md §1): the
+/// `(‖W c + f_ext‖∞, max friction violation)` from the contact data (docs/theory.md §2–§3): the
 /// wrench of contact `i` is `[f; p × f + s c4 n]` with `f = c1 n + c2 t1 + c3 t2`, and the
-/// friction margins are the closed forms of §1's table (each equals `λ_min` of its LMI block).
+/// friction margins are the closed forms of §3's table (each equals `λ_min` of its LMI block).
 fn independent_residuals(grasp: &Grasp, c: &[f64]) -> (f64, f64) {
     let k = grasp.components_per_contact();
     let s = grasp.torsion_axis.sign();
@@ -143,8 +143,8 @@ fn expect_optimal(label: &str, class: &Class, reference: f64, tol: f64) {
     }
 }
 
-/// The box grasp of PROBLEM.md §3–4 with its wrench scaled by `s`: the constraints are cones,
-/// so `c*(s f) = s c*(f)` and `p*` scales by `s` (reference: PROBLEM.md §4's table).
+/// The box grasp of docs/theory.md §9–§10 with its wrench scaled by `s`: the constraints are cones,
+/// so `c*(s f) = s c*(f)` and `p*` scales by `s` (reference: docs/theory.md §11's table).
 ///
 /// The solver's gap tolerance (1e-9) and the verification tolerance `1e-8 (1 + ‖f‖ + ‖c‖)` are
 /// absolute below unit scale; `grasp_model::solve` therefore solves a load below unit size
@@ -168,15 +168,13 @@ fn wrench_scaled_from_1e_minus_6_to_1e6() {
     }
 }
 
-/// Issue 6 finding, fixed by `solve::load_scale`: scaled-down wrenches used to keep only
-/// absolute accuracy. Measured before the fix with default settings and `grasp_model::solve`
-/// (the reduced LP for the pyramid, the structured SOC problem for the others), relative error
-/// of p* at `s = 1e-6`: point-pyramid, Example 1 wrench 9.0e-4 (3.5323465e-6 for
-/// 3.5355339e-6); soft-linear 1.4e-3; soft-elliptic 4.7e-4; point-cone 2.0e-5; at `s = 1e-3`
-/// still up to 1.0e-6, about 1e-9 / s. Now the load is solved at unit size and scaled back:
-/// `p*(s) / s` must match PROBLEM.md §4's table (given to 10 digits) to 1e-7 relative and our
-/// own `p*(1)` to 1e-8, for `s` from 1e-6 to 1e-1 and from 1e-12 (far below any sensible
-/// unit) at once.
+/// Scaled-down wrenches keep their relative accuracy (`solve::load_scale`, docs/theory.md §5).
+/// Solved unscaled with default settings, the solver's absolute tolerances would leave p* at
+/// `s = 1e-6` off by up to about 1e-3 relative (point-pyramid, Example 1 wrench: 3.5323465e-6
+/// for 3.5355339e-6), and at `s = 1e-3` by about 1e-9 / s. With the load solved at unit size
+/// and scaled back, `p*(s) / s` must match docs/theory.md §11's table (given to 10 digits) to
+/// 1e-7 relative and our own `p*(1)` to 1e-8, for `s` from 1e-6 to 1e-1 and at 1e-12 (far
+/// below any sensible unit).
 #[test]
 fn wrench_scaled_down_keeps_relative_accuracy() {
     let mut wrong = Vec::new();
@@ -212,7 +210,7 @@ fn wrench_scaled_down_keeps_relative_accuracy() {
         }
     }
     println!(
-        "largest relative error of p*(s): {worst_ref:e} to PROBLEM.md's table, {worst_self:e} to \
+        "largest relative error of p*(s): {worst_ref:e} to the table of docs/theory.md §11, {worst_self:e} to \
          p*(1) s"
     );
     assert!(wrong.is_empty(), "{wrong:#?}");
@@ -238,9 +236,9 @@ fn wrench_beyond_1e6_fails_only_clearly() {
 
 /// The same grasp in millimetres: positions x 1000, torques in N mm (x 1000), and for soft
 /// fingers `μ_t` in its unit: a length in the linear model (`c4/μ_t` is a force), x 1000, but an
-/// area in the elliptic one (`c4²/μ_t` with `μ_t` unsquared, PROBLEM.md §1), x 1e6. The same
+/// area in the elliptic one (`c4²/μ_t` with `μ_t` unsquared, docs/theory.md §1, §3), x 1e6. The same
 /// normal and tangential forces balance it, the torsional moments c4 come out x 1000, `p*` and
-/// the status do not change (PROBLEM.md §4's table for the metre values).
+/// the status do not change (docs/theory.md §11's table for the metre values).
 /// The grasp with lengths in millimetres: positions and torques x 1000, the soft fingers' `μ_t`
 /// x 1000 (linear model, a length) or x 1e6 (elliptic, an area).
 fn to_millimetres(g: &mut Grasp) {
@@ -268,7 +266,7 @@ fn millimetres_and_metres_give_the_same_forces() {
         let b = run(&format!("{model}, millimetres"), &mm);
         expect_optimal(&format!("{model} m"), &a, p2, 1e-7);
         expect_optimal(&format!("{model} mm"), &b, p2, 1e-7);
-        // The LP's minimiser is not unique (PROBLEM.md §3): compare forces only for the SDPs.
+        // The LP's minimiser is not unique (docs/theory.md §9): compare forces only for the SDPs.
         if let (false, Class::Optimal(_, ca), Class::Optimal(_, cb)) = (model.is_lp(), &a, &b) {
             let k = model.components();
             // A torsional moment is pinned down only to about the square root of the
@@ -294,7 +292,7 @@ fn millimetres_and_metres_give_the_same_forces() {
 /// (cone, soft-linear), `√μ` (elliptic, `μ` unsquared), so `p* ≥ 1/k(μ)`, and the bound is
 /// attained with no x-tangential force (normal forces 0.6/0.4 and 0.065/0.115, 0.05/0.115 of
 /// each side's half balance every torque). So `p* = 1/k(μ)`: at `μ = 0.4` these are
-/// PROBLEM.md §4's 3.535533906, 2.5, 2.5 and 1.581138830.
+/// the 3.535533906, 2.5, 2.5 and 1.581138830 of docs/theory.md §11.
 #[test]
 fn friction_from_1e_minus_3_to_10() {
     for model in FrictionModel::ALL {
@@ -430,7 +428,7 @@ fn just_feasible_and_just_infeasible() {
 /// `−w`: `Σ_i max(0, −d_i)` with `d_i` the least of `h_i'c_i / c_i1` over contact `i`'s friction
 /// cone, `h_i = W_iᵀ w` from the contact data (`h_it = d_t · (w_f + w_τ × p_i)` for the force
 /// directions `d = n, t1, t2`, `s n · w_τ` for the torsion). The minima are the dual cones of
-/// PROBLEM.md §1's constraints, worked out here: pyramid `h1 − μ/√2 (|h2| + |h3|)`, cone
+/// docs/theory.md §3's constraints, worked out here: pyramid `h1 − μ/√2 (|h2| + |h3|)`, cone
 /// `h1 − μ ‖(h2, h3)‖`, soft-linear `h1 − max(μ ‖(h2, h3)‖, μ_t |h4|)` (the cone is
 /// `‖(c2, c3)‖ ≤ μ (c1 − |c4| / μ_t)`, linear in `|c4|` between its ends), elliptic
 /// `h1 − ‖(√μ h2, √μ h3, √μ_t h4)‖`.
@@ -472,7 +470,7 @@ fn independent_dual_violation(grasp: &Grasp, w: &[f64; 6]) -> f64 {
 ///   load to matter (the direction itself is not unique and may differ between scales);
 /// * with no load and only the margin `ε`, the margin alone makes it infeasible (the forces
 ///   must be 0 but `λ_min(P_i) ≥ ε > 0`), at every scale of `ε`;
-/// * the box grasp with PROBLEM.md §4's margin 0.05 (last column of its table), wrench and
+/// * the box grasp with docs/theory.md §11's margin 0.05 (last column of its table), wrench and
 ///   margin both scaled by `s`, has `p* = s p*(1)` (the constraints `P(c) ⪰ ε I` are a cone
 ///   shifted by `ε`);
 /// * the same in millimetres at `s = 1e-6` (lengths do not enter the load's scale).
@@ -649,32 +647,35 @@ fn clarabel_confirms(g: &Grasp, tol: f64, p: f64) {
 }
 
 /// Clarabel at 1e-10 (tests/common/clarabel_ref.rs): p* = 1172.926932733, equilibrium
-/// residual 1.9e-11. The full-space and structured formulations agree with it.
+/// residual 1.9e-11.
 const FUZZ_35EF2E3C_P: f64 = 1172.926932733265;
 
+/// Clarabel solves this grasp, so at least one of the two full-space formulations must answer
+/// it, with Clarabel's p*; the other may fail, but only clearly (`right_or_failure`).
 #[test]
 fn fuzz_grasp_full_space_and_structured_match_clarabel() {
     let g = fuzz_grasp_35ef2e3c();
     clarabel_confirms(&g, 1e-10, FUZZ_35EF2E3C_P);
+    let mut answered = 0;
     for f in [Formulation::FullSpace, Formulation::Structured] {
         let label = format!("{f:?}");
-        right_or_failure(
-            &label,
-            solve_with(&g, &ipm::Settings::default(), f),
-            FUZZ_35EF2E3C_P,
-        );
+        let outcome = solve_with(&g, &ipm::Settings::default(), f);
+        answered += usize::from(matches!(outcome, Ok(GraspOutcome::Optimal(_))));
+        right_or_failure(&label, outcome, FUZZ_35EF2E3C_P);
     }
+    assert!(
+        answered >= 1,
+        "Clarabel solves the grasp, but neither full-space formulation does"
+    );
 }
 
-/// Issue 6 finding, fixed: with default settings (tolerances 1e-9) the reduced formulation
-/// reported p* = 1173.2034596 for the grasp above, 2.4e-4 above the optimum 1172.9269327, at
-/// a feasible point (residuals 5e-13 and 8e-14) with status AlmostOptimal, and grasp-model
-/// accepted it. ipm measured its dual residual relative to `1 + ‖q‖ + ‖x‖ + ‖z‖`, and `z` had
-/// eigenvalues up to 1.4e8, so an `‖A'z + q‖∞` of 3.4 passed as 2.5e-8; the dual objective
-/// was no bound (`(A'z + q)'x* = −0.55` at Clarabel's optimum). ipm now measures the dual
-/// residual relative to `‖q‖ + ‖A'z‖` (solver.rs `measures`), and the reduced formulation
-/// ends in a numerical error here instead: optimal only with the right p*, else a failure —
-/// never a wrong optimum.
+/// The reduced formulation of the grasp above can reach a feasible point (residuals 5e-13
+/// and 8e-14) with p* = 1173.2034596, 2.4e-4 above the optimum 1172.9269327, where the dual
+/// `z` has eigenvalues up to 1.4e8: an `‖A'z + q‖∞` of 3.4 is then 2.5e-8 relative to
+/// `1 + ‖q‖ + ‖x‖ + ‖z‖`, and the dual objective is no bound (`(A'z + q)'x* = −0.55` at
+/// Clarabel's optimum). ipm measures the dual residual relative to `‖q‖ + ‖A'z‖` instead, so
+/// the reduced formulation must be optimal with the right p* or fail clearly — never a wrong
+/// optimum.
 #[test]
 fn fuzz_grasp_reduced_is_optimal_or_fails() {
     let g = fuzz_grasp_35ef2e3c();
@@ -683,9 +684,8 @@ fn fuzz_grasp_reduced_is_optimal_or_fails() {
         solve_with(&g, &ipm::Settings::default(), Formulation::Reduced),
         FUZZ_35EF2E3C_P,
     );
-    // `solve` (structured, then reduced): at the default tolerance every formulation stalls
-    // at a relative gap near 1e-7 on this grasp (forces 2e5 times the load), above the 10x
-    // tolerance an answer must meet, and says so; an answer, when there is one, is right.
+    // `solve` tries all three formulations (structured first), and at least one of them
+    // answers (the test above), so it must answer, with the right p*.
     match grasp_model::solve(&g, &ipm::Settings::default()) {
         Ok(GraspOutcome::Optimal(s)) => assert!(
             rel(s.objective, FUZZ_35EF2E3C_P) <= 1e-7,
@@ -693,7 +693,6 @@ fn fuzz_grasp_reduced_is_optimal_or_fails() {
             s.objective,
             s.formulation
         ),
-        Err(e @ GraspError::NotConverged { .. }) => eprintln!("solve: {e}"),
         other => panic!("solve: {:?}", other.map(|_| ())),
     }
 }
@@ -795,17 +794,15 @@ fn fuzz_lp_full_space_matches_clarabel() {
     }
 }
 
-/// Issue 6 finding, fixed: `grasp solve` on this LP (seven pyramid contacts within 1.7e-3 of
-/// the centre, three of them with μ = 0.001, a load of 9.5: forces up to 8.3e6, p* = 4.3e7)
-/// picks the reduced LP (`Formulation::auto`, at most 8 contacts), and ipm returned status
-/// **Optimal** with p* = 42979603.73, 1.5e-4 above the optimum 42973077.57, at a feasible
-/// point: the returned `z` (entries up to 3.7e6) had `‖A'z + q‖∞ = 2.7e-3`, reported as
-/// 3.5e-10 relative to `1 + ‖q‖ + ‖x‖ + ‖z‖` with `‖x‖ ≈ 8e6`; at Clarabel's optimum
-/// `(A'z + q)'x* = −6526.25`, exactly the excess of the reported p*.
-///
-/// Now the dual residual is relative to `‖q‖ + ‖A'z‖`: the reduced LP stalls at 3.3e-4 and
-/// says so (MaxIterations), and [`grasp_model::solve`] (the CLI's `--formulation auto`) falls
-/// back to the full-space LP, which is optimal with the right p*.
+/// `grasp solve` on this LP (seven pyramid contacts within 1.7e-3 of the centre, three of
+/// them with μ = 0.001, a load of 9.5: forces up to 8.3e6, p* = 4.3e7) picks the reduced LP
+/// (`Formulation::auto`, at most 8 contacts). Its iterates reach a feasible point with
+/// p* = 42979603.73, 1.5e-4 above the optimum 42973077.57, whose `z` (entries up to 3.7e6)
+/// has `‖A'z + q‖∞ = 2.7e-3`: only 3.5e-10 relative to `1 + ‖q‖ + ‖x‖ + ‖z‖` with
+/// `‖x‖ ≈ 8e6`, while at Clarabel's optimum `(A'z + q)'x* = −6526.25`, exactly the excess of
+/// that p*. Measured relative to `‖q‖ + ‖A'z‖`, as ipm does, the dual residual stalls at
+/// 3.3e-4: the reduced LP says so (MaxIterations), and [`grasp_model::solve`] (the CLI's
+/// `--formulation auto`) falls back to the full-space LP, which is optimal with the right p*.
 #[test]
 fn fuzz_lp_reduced_is_optimal_or_fails() {
     let g = fuzz_grasp_5b25e86f();
@@ -837,10 +834,8 @@ fn fuzz_lp_reduced_is_optimal_or_fails() {
 /// and −1 per unit length) and `μ = 0.001` leaves almost no tangential force. Clarabel (tests/common/clarabel_ref.rs, 1e-10) and our full-space
 /// formulation (4 iterations) prove it infeasible. The reduced formulation runs to its
 /// 200-iteration limit, and the structured one, which `solve` picks, detects infeasibility
-/// but had its certificate re-derived through the reduced formulation: `grasp solve` said
-/// "did not converge" (exit 3) after 2 x 200 reduced iterations (its fallback was the reduced
-/// formulation again), 0.2 s in a release build and over 5 s instrumented on a loaded
-/// machine. The structured certificate now goes through the full-space formulation.
+/// and re-derives its certificate through the full-space formulation (through the reduced one
+/// it would run 2 x 200 iterations and end in "did not converge", exit 3).
 const FUZZ_9BDFCD47: &str = r#"
 model = "soft-linear"
 torsion_axis = "inward"
@@ -907,10 +902,10 @@ fn fuzz_degenerate_soft_grasp_is_proved_infeasible() {
     }
 }
 
-/// Found by the `spec` fuzz target on the final code of session 2 (`crash-8aedc439…`, a
-/// one-contact point-cone spec): the full-space and structured formulations use the thin SVD
-/// of `W`, whose `U` has only `n = 3` columns here, and naming the rank deficiency read
-/// columns 3..6 of it (a panic). Every formulation must report the deficiency.
+/// Found by the `spec` fuzz target (`crash-8aedc439…`, a one-contact point-cone spec): the
+/// full-space and structured formulations use the thin SVD of `W`, whose `U` would have only
+/// `n = 3` columns here, too few to name the rank deficiency, so the thin SVD is used only
+/// with at least 6 force components. Every formulation must report the deficiency.
 #[test]
 fn fewer_than_six_components_are_rank_deficient_in_every_formulation() {
     let g = Grasp::builder(FrictionModel::PointCone)
@@ -930,10 +925,11 @@ fn fewer_than_six_components_are_rank_deficient_in_every_formulation() {
     }
 }
 
-/// A soft-linear grasp from the issue 6 fuzz corpus (spec target, file 241cbd6e; torsion
+/// A soft-linear grasp from the fuzz corpus (spec target, file 241cbd6e; torsion
 /// coefficients 1.6e-6 to 2e-5, one μ = 0.0015): at the CLI's tolerance 1e-11 the structured
-/// and the reduced problems end almost-optimal with a duality gap twice what verification
-/// allows, the full-space problem converges. `solve` now tries the third formulation too.
+/// and the reduced problems may end almost-optimal with a duality gap twice what verification
+/// allows, while the full-space problem converges; `solve` therefore tries all three
+/// formulations.
 const FUZZ_241CBD6E: &str = r#"
 model = "soft-linear"
 torsion_axis = "outward"
