@@ -16,7 +16,7 @@ use libfuzzer_sys::fuzz_target;
 /// Largest relative difference of two Optimal p* accepted. The solver stops at a gap of 1e-9
 /// relative and the answers are verified to 1e-8 relative to the data, so two formulations'
 /// p* agree to about 1e-8; 1e-6 leaves room and still catches a suboptimal "optimum" (the two
-/// fixed in b88f3d0 were 2.4e-4 and 1.5e-4 off). Relative to `max(|p1|, |p2|, w_max c_max)`:
+/// in `crates/grasp-model/tests/stress.rs` would be 2.4e-4 and 1.5e-4 off). Relative to `max(|p1|, |p2|, w_max c_max)`:
 /// errors of `c` of 1e-8 `c_max` move `p` by up to `w_max` times that even when `p` itself is
 /// small (weights near 0 on the contacts that carry the load).
 const P_TOL: f64 = 1e-6;
