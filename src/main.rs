@@ -72,7 +72,7 @@ enum Command {
         #[command(flatten)]
         solver: SolverArgs,
     },
-    /// Uncertainty bounds: a solve at each of the 2^k vertices of the spec's [[uncertain]] box;
+    /// Uncertainty bounds: a solve at each of the 2^k vertices of the spec's `[[uncertain]]` box;
     /// per contact and component the lower and upper bound and the vertex attaining each.
     Bounds(Box<BoundsArgs>),
     /// Merge the shard files of `grasp bounds --shard I/N` into the unsharded result.
@@ -128,7 +128,7 @@ enum WarmStartArg {
 
 #[derive(Args, Debug)]
 struct BoundsArgs {
-    /// The grasp spec (TOML) with [[uncertain]] entries.
+    /// The grasp spec (TOML) with `[[uncertain]]` entries.
     spec: PathBuf,
     #[command(flatten)]
     show: BoundsOutput,

@@ -23,7 +23,7 @@
 //! `Σ_{d_i<0} |d_i| (1 + ‖c0‖₂) / D ≤ CERTIFICATE_TOLERANCE`; `w` is first tried with its entries
 //! below `1e-3 ‖w‖∞` set to zero, which usually gives a plainer direction that verifies as well.
 //!
-//! [`crate::solve`] verifies the certificate of the grasp with its load scaled to unit size
+//! [`crate::solve`](mod@crate::solve) verifies the certificate of the grasp with its load scaled to unit size
 //! ([`crate::solve::load_scale`]): `W` and the cones do not change, `D` scales with the load and
 //! `Σ |d_i|` does not, so `w` proves the same for both grasps and the bound `D / Σ |d_i|` scales
 //! with the load. The residual is that of the unit-size grasp: balancing forces would need to
@@ -52,7 +52,7 @@ pub struct InfeasibleGrasp {
     /// The reason in plain words.
     pub description: String,
     /// `Σ_{d_i<0} |d_i| (1 + ‖c0‖₂) / D` (module documentation; for the grasp with its load
-    /// scaled to unit size when it came from [`crate::solve`]); at most
+    /// scaled to unit size when it came from [`crate::solve`](mod@crate::solve)); at most
     /// [`CERTIFICATE_TOLERANCE`], 0 when `Wᵀ w` is exactly in the dual cones.
     pub certificate_residual: f64,
     /// `w'f_ext`: how hard the external wrench pushes along `w`.

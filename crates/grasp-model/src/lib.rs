@@ -18,6 +18,7 @@
 //! The crate knows nothing about how the solver iterates; it builds `ipm::ConicProblem`s and
 //! reads `ipm::Solution`s.
 #![allow(non_snake_case)]
+#![warn(missing_docs)]
 
 pub mod certificate;
 pub mod error;

@@ -1,5 +1,5 @@
 //! What an uncertainty sweep (many solves of one grasp at nearby parameter values, docs/theory.md §8)
-//! needs from this crate beyond [`crate::solve`]:
+//! needs from this crate beyond [`crate::solve`](mod@crate::solve):
 //!
 //! * [`parse_sweep_spec`]: a spec with any number of `[[uncertain]]` entries (the sweep decides
 //!   how many vertices it accepts, [`crate::spec::MAX_UNCERTAIN_PARAMETERS`] does not);
@@ -132,7 +132,7 @@ pub enum StartUsed {
 /// The answer of [`solve_chained`].
 #[derive(Clone, Debug)]
 pub struct ChainedSolve {
-    /// The outcome exactly as [`crate::solve`] would report it (verified).
+    /// The outcome exactly as [`crate::solve()`] would report it (verified).
     pub outcome: Result<GraspOutcome, GraspError>,
     /// The state for the next solve of the chain, when the outcome is optimal.
     pub next: Option<ChainState>,
@@ -306,7 +306,7 @@ pub fn face_slack(objective: f64) -> f64 {
 /// greatest value of every force component `c_j` over `{c : W c = −f_ext, A c ≥ 0, w'c ≤ p* + δ}`
 /// ([`face_slack`]). Each of the `2n` LPs is the reduced LP (3.10) with the objective row added
 /// as one more inequality and the objective `± e_jᵀ (c0 + V_η φ)`. Every answer is checked for
-/// equilibrium and friction like [`crate::solve`]'s; a solve that is not `Optimal` or fails the
+/// equilibrium and friction like [`crate::solve()`]'s; a solve that is not `Optimal` or fails the
 /// check is [`GraspError::NotConverged`] or [`GraspError::Unverified`].
 pub fn optimal_face(
     grasp: &Grasp,

@@ -9,6 +9,7 @@
 //! * [`shard`]: shard files for job arrays and their exact merge.
 //!
 //! The crate computes; it prints nothing (the `grasp bounds` command formats the results).
+#![warn(missing_docs)]
 
 pub mod bounds;
 pub mod exceed;

@@ -84,7 +84,7 @@ impl FormulationChoice {
         }
     }
 
-    /// Solves `grasp` in this formulation; `Auto` is [`grasp_model::solve`] (with its
+    /// Solves `grasp` in this formulation; `Auto` is [`grasp_model::solve()`] (with its
     /// fallback formulation when the first does not converge).
     pub fn solve(
         self,
