@@ -1,4 +1,4 @@
-//! `uncertainty`: interval uncertainty on grasp parameters (PROBLEM.md §5, the thesis' §3.3 and
+//! `uncertainty`: interval uncertainty on grasp parameters (docs/theory.md §8, the thesis' §3.3 and
 //! §4.3): the box of `k` intervals, a solve at each of its `2^k` vertices, and per contact and
 //! force component the lower and upper bound over the vertices with the vertex attaining each.
 //!
@@ -9,6 +9,7 @@
 //! * [`shard`]: shard files for job arrays and their exact merge.
 //!
 //! The crate computes; it prints nothing (the `grasp bounds` command formats the results).
+#![warn(missing_docs)]
 
 pub mod bounds;
 pub mod exceed;
