@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::{cone_margin, slacks};
+use common::{cone_margin, slacks, spec_of};
 use grasp_model::reduce::Reduction;
 use grasp_model::spec::{ContactSpec, DefaultsSpec, UncertainSpec, WrenchSpec};
 use grasp_model::{
@@ -108,35 +108,6 @@ fn random_grasp() -> impl Strategy<Value = Grasp> {
                 .build()
                 .expect("random grasps are valid")
         })
-}
-
-/// The spec of a grasp (contact names, tangents, torsion and weight spelled out).
-fn spec_of(grasp: &Grasp) -> Spec {
-    Spec {
-        name: Some(grasp.name.clone()),
-        model: grasp.model,
-        margin: (grasp.margin != 0.0).then_some(grasp.margin),
-        torsion_axis: Some(grasp.torsion_axis),
-        wrench: WrenchSpec {
-            force: [grasp.wrench[0], grasp.wrench[1], grasp.wrench[2]],
-            torque: [grasp.wrench[3], grasp.wrench[4], grasp.wrench[5]],
-        },
-        defaults: None,
-        contacts: grasp
-            .contacts
-            .iter()
-            .map(|c| ContactSpec {
-                name: Some(c.name.clone()),
-                position: c.position,
-                normal: c.normal,
-                tangents: Some([c.t1, c.t2]),
-                friction: Some(c.mu),
-                torsion: if grasp.model.is_soft() { c.mu_t } else { None },
-                weight: Some(c.weight),
-            })
-            .collect(),
-        uncertain: Vec::new(),
-    }
 }
 
 fn solve(grasp: &Grasp) -> Result<GraspOutcome, GraspError> {

@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{clarabel_outcome, clarabel_ref, rel};
+use common::{box_point, clarabel_outcome, clarabel_ref, rel, sphere_point};
 use grasp_model::friction::min_normal_force;
 use grasp_model::matrix::grasp_matrix;
 use grasp_model::solve::{Formulation, GraspOutcome, solve_with};
@@ -58,22 +58,9 @@ fn build(
 ) -> Grasp {
     let contacts = raw.iter().map(|r| {
         let (p, n) = if on_sphere {
-            let s = (1.0 - r.z * r.z).sqrt();
-            let u = [s * r.theta.cos(), s * r.theta.sin(), r.z];
-            let len = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
-            let u = u.map(|x| x / len);
-            (u.map(|x| x * size[0]), u.map(|x| -x))
+            sphere_point(r.theta, r.z, size[0])
         } else {
-            let axis = r.face / 2;
-            let sign = if r.face % 2 == 0 { 1.0 } else { -1.0 };
-            let mut p = [0.0; 3];
-            let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
-            p[axis] = sign * size[axis];
-            p[a] = r.u * size[a];
-            p[b] = r.v * size[b];
-            let mut n = [0.0; 3];
-            n[axis] = -sign;
-            (p, n)
+            box_point(r.face, r.u, r.v, size)
         };
         Contact::new(p, n, r.mu).with_torsion(r.mu_t)
     });

@@ -1,4 +1,4 @@
-//! Shared test helpers: the Clarabel reference solver and small evaluators.
+//! Shared test helpers: the Clarabel reference solver, small evaluators, contact geometry.
 #![allow(dead_code, non_snake_case)]
 
 pub mod clarabel_ref;
@@ -59,7 +59,64 @@ pub fn rel(a: f64, b: f64) -> f64 {
 }
 
 use grasp_model::solve::{Formulation, GraspOutcome, interpret};
-use grasp_model::{Grasp, GraspError, Reduction};
+use grasp_model::spec::{ContactSpec, WrenchSpec};
+use grasp_model::{Grasp, GraspError, Reduction, Spec};
+
+/// A point on the sphere of radius `radius` about the origin at longitude `theta` and height
+/// `z ∈ [−1, 1]` (in radii), with the inward normal: `(position, normal)`.
+pub fn sphere_point(theta: f64, z: f64, radius: f64) -> ([f64; 3], [f64; 3]) {
+    let s = (1.0 - z * z).sqrt();
+    let u = [s * theta.cos(), s * theta.sin(), z];
+    let len = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+    let u = u.map(|x| x / len);
+    (u.map(|x| x * radius), u.map(|x| -x))
+}
+
+/// A point on face `face` (0..6: +x, −x, +y, −y, +z, −z) of the box with half sizes `half`
+/// about the origin, at face coordinates `u, v ∈ [−1, 1]`, with the inward normal:
+/// `(position, normal)`.
+pub fn box_point(face: usize, u: f64, v: f64, half: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let axis = face / 2;
+    let sign = [1.0, -1.0][face % 2];
+    let mut p = [0.0; 3];
+    let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+    p[axis] = sign * half[axis];
+    p[a] = u * half[a];
+    p[b] = v * half[b];
+    let mut n = [0.0; 3];
+    n[axis] = -sign;
+    (p, n)
+}
+
+/// The spec of a grasp (contact names, tangents, torsion and weight spelled out): parsing its
+/// TOML and building the grasp gives the grasp back.
+pub fn spec_of(grasp: &Grasp) -> Spec {
+    Spec {
+        name: Some(grasp.name.clone()),
+        model: grasp.model,
+        margin: (grasp.margin != 0.0).then_some(grasp.margin),
+        torsion_axis: Some(grasp.torsion_axis),
+        wrench: WrenchSpec {
+            force: [grasp.wrench[0], grasp.wrench[1], grasp.wrench[2]],
+            torque: [grasp.wrench[3], grasp.wrench[4], grasp.wrench[5]],
+        },
+        defaults: None,
+        contacts: grasp
+            .contacts
+            .iter()
+            .map(|c| ContactSpec {
+                name: Some(c.name.clone()),
+                position: c.position,
+                normal: c.normal,
+                tangents: Some([c.t1, c.t2]),
+                friction: Some(c.mu),
+                torsion: if grasp.model.is_soft() { c.mu_t } else { None },
+                weight: Some(c.weight),
+            })
+            .collect(),
+        uncertain: Vec::new(),
+    }
+}
 
 /// Runs Clarabel ([`clarabel_ref::solve`]) in place of `ipm` and passes its answer, translated
 /// into an `ipm::Solution` for `formulation`, through `grasp_model::solve::interpret` — the
