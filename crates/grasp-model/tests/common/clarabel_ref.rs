@@ -8,6 +8,9 @@
 //!   `(μ (c1 − c4/μ_t) − ε, c2, c3)`;
 //! * soft-elliptic: `SecondOrderConeT(4)` on `(c1 − ε, c2/√μ, c3/√μ, c4/√μ_t)`.
 //!
+//! [`max_margin`] solves a companion problem with one more variable `δ`, the largest extra
+//! margin the grasp has (its sign tells feasible from infeasible away from the boundary).
+//!
 //! The margin is exact: an arrow matrix `[[a I, v], [vᵀ, a]] − ε I ⪰ 0` iff `‖v‖ ≤ a − ε`.
 //! The SOC duals map onto LMI duals `Z` of the same pairing ([`lmi_duals`]), so Clarabel's
 //! answers can be fed through `grasp_model::solve::interpret` as if `ipm` had produced them.
@@ -99,23 +102,36 @@ impl Rows {
 
     /// The friction cones of every contact (module documentation), margin included.
     fn friction(&mut self, grasp: &Grasp) {
+        self.friction_with(grasp, None);
+    }
+
+    /// [`Rows::friction`], with the variable `delta` (when given) subtracted from every
+    /// pyramid row and from the scalar part of every second-order cone: the cones with the
+    /// margin `ε + δ`.
+    fn friction_with(&mut self, grasp: &Grasp, delta: Option<usize>) {
         let k = grasp.components_per_contact();
         let eps = grasp.margin;
+        let extra: &[(usize, f64)] = match &delta {
+            Some(j) => &[(*j, -1.0)],
+            None => &[],
+        };
+        // A row's coefficients followed by the `δ` term.
+        let with = |coeffs: &[(usize, f64)]| [coeffs, extra].concat();
         for (i, c) in grasp.contacts.iter().enumerate() {
             let o = i * k;
             let mu = c.mu;
             match grasp.model {
                 FrictionModel::PointPyramid => {
                     let m = mu / 2f64.sqrt();
-                    self.push(&[(o, 1.0)], 0.0);
-                    self.push(&[(o, m), (o + 1, 1.0)], 0.0);
-                    self.push(&[(o, m), (o + 1, -1.0)], 0.0);
-                    self.push(&[(o, m), (o + 2, 1.0)], 0.0);
-                    self.push(&[(o, m), (o + 2, -1.0)], 0.0);
+                    self.push(&with(&[(o, 1.0)]), 0.0);
+                    self.push(&with(&[(o, m), (o + 1, 1.0)]), 0.0);
+                    self.push(&with(&[(o, m), (o + 1, -1.0)]), 0.0);
+                    self.push(&with(&[(o, m), (o + 2, 1.0)]), 0.0);
+                    self.push(&with(&[(o, m), (o + 2, -1.0)]), 0.0);
                     self.cones.push(NonnegativeConeT(5));
                 }
                 FrictionModel::PointCone => {
-                    self.push(&[(o, mu)], -eps);
+                    self.push(&with(&[(o, mu)]), -eps);
                     self.push(&[(o + 1, 1.0)], 0.0);
                     self.push(&[(o + 2, 1.0)], 0.0);
                     self.cones.push(SecondOrderConeT(3));
@@ -123,7 +139,7 @@ impl Rows {
                 FrictionModel::SoftLinear => {
                     let mt = c.mu_t.unwrap();
                     for sign in [1.0, -1.0] {
-                        self.push(&[(o, mu), (o + 3, sign * mu / mt)], -eps);
+                        self.push(&with(&[(o, mu), (o + 3, sign * mu / mt)]), -eps);
                         self.push(&[(o + 1, 1.0)], 0.0);
                         self.push(&[(o + 2, 1.0)], 0.0);
                         self.cones.push(SecondOrderConeT(3));
@@ -131,7 +147,7 @@ impl Rows {
                 }
                 FrictionModel::SoftElliptic => {
                     let mt = c.mu_t.unwrap();
-                    self.push(&[(o, 1.0)], -eps);
+                    self.push(&with(&[(o, 1.0)]), -eps);
                     self.push(&[(o + 1, 1.0 / mu.sqrt())], 0.0);
                     self.push(&[(o + 2, 1.0 / mu.sqrt())], 0.0);
                     self.push(&[(o + 3, 1.0 / mt.sqrt())], 0.0);
@@ -202,6 +218,38 @@ pub fn min_separation(grasp: &Grasp, w: &[f64; 6], bound: f64) -> RefAnswer {
     rows.friction(grasp);
     let mut ans = rows.solve(&q, 1e-10);
     ans.objective += w.iter().zip(&grasp.wrench).map(|(a, b)| a * b).sum::<f64>();
+    ans
+}
+
+/// The largest extra margin `δ ≤ cap` of the grasp: the maximum of `δ` over the forces that
+/// balance the wrench (`W c = −f_ext`) inside the friction cones with the margin `ε + δ` (for
+/// the pyramid: every row of (3.3) `≥ δ`). The grasp is feasible iff `δ ≥ 0`, and `δ` is
+/// `cap` when no margin bounds it (an admissible internal force raises every margin). This
+/// problem is strictly feasible whenever `W c = −f_ext` has a solution (any smaller `δ` will
+/// do), so Clarabel solves it accurately also for a grasp on its friction or margin boundary,
+/// where the grasp problem itself has no interior.
+///
+/// The answer's `objective` is `δ`, its `c` the balancing forces (without `δ`).
+pub fn max_margin(grasp: &Grasp, cap: f64, tol: f64) -> RefAnswer {
+    let W = grasp_matrix(grasp);
+    let n = W.ncols();
+    let mut rows = Rows::default();
+    for r in 0..6 {
+        let coeffs: Vec<(usize, f64)> = (0..n)
+            .filter(|&j| W[(r, j)] != 0.0)
+            .map(|j| (j, -W[(r, j)]))
+            .collect();
+        rows.push(&coeffs, -grasp.wrench[r]);
+    }
+    rows.cones.push(ZeroConeT(6));
+    rows.friction_with(grasp, Some(n));
+    rows.push(&[(n, -1.0)], cap);
+    rows.cones.push(NonnegativeConeT(1));
+    let mut q = vec![0.0; n + 1];
+    q[n] = -1.0;
+    let mut ans = rows.solve(&q, tol);
+    ans.objective = -ans.objective;
+    ans.c.truncate(n);
     ans
 }
 
