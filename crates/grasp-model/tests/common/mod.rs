@@ -1,6 +1,8 @@
-//! Shared test helpers: the Clarabel reference solver, small evaluators, contact geometry.
+//! Shared test helpers: the Clarabel reference solver, small evaluators, contact geometry,
+//! and the generator of barely feasible grasps ([`boundary`]).
 #![allow(dead_code, non_snake_case)]
 
+pub mod boundary;
 pub mod clarabel_ref;
 
 use ipm::{ConeKind, ConicProblem};
