@@ -41,7 +41,7 @@ use crate::problem::ConeKind;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum KktMethod {
     /// Structured when the cones split the variables into groups and the saddle system is
-    /// larger than [`AUTO_STRUCTURED`]; dense otherwise.
+    /// larger than 32 (the box grasps stay dense); dense otherwise.
     #[default]
     Auto,
     /// Always the dense saddle system.
