@@ -389,6 +389,9 @@ def run_ours(grasp, path, args, tmp):
         res["stdout_tail"] = tail(out)
     if err.strip():
         res["stderr_tail"] = tail(err)
+    k = err.find("panicked at")
+    if k >= 0:  # the place and the message, before any backtrace
+        res["panic"] = " ".join(err[k:].split("\n")[:2]).strip()
     return res
 
 
