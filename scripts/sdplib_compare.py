@@ -486,8 +486,9 @@ def write_report(args, insts, results, peers_note, excluded, meta):
     solvers = [s for s in ALL_SOLVERS if s in args.solvers_list]
     L = []
     L.append("# SDPLIB 1.2: grasp sdp vs SDPA vs Clarabel\n")
-    L.append("Generated %s by scripts/sdplib_compare.py; grasp at %s. %s\n"
-             % (meta["date"], meta.get("grasp_commit") or "?", peers_note))
+    L.append("Generated %s by scripts/sdplib_compare.py; grasp binary built %s, its checkout's "
+             "HEAD %s. %s\n" % (meta["date"], meta.get("grasp_built") or "?",
+                                 meta.get("grasp_commit") or "?", peers_note))
     L.append("Rule: **ok** = status optimal and |obj - ref| / max(1, |ref|) <= tol, "
              "tol = max(1e-6, half a unit in the last published digit / max(1, |ref|)); "
              "for infp*/infd*: the expected infeasibility certified. Times in seconds: ours = "
@@ -658,6 +659,8 @@ def main():
         "date": datetime.datetime.now().isoformat(timespec="seconds"),
         "grasp": grasp,
         "grasp_commit": git_commit(grasp) if run_ours_flag else None,
+        "grasp_built": (datetime.datetime.fromtimestamp(os.path.getmtime(grasp)).isoformat(timespec="seconds")
+                        if run_ours_flag else None),
         "timeout": args.timeout,
         "mem_gb": args.mem_gb,
         "tol": args.tol,
