@@ -259,25 +259,65 @@ pub fn status_words(status: ipm::Status) -> &'static str {
     }
 }
 
-/// `grasp lp` / `grasp sdp`: status, objective (only when optimal), iterations, residuals.
+/// `grasp lp` / `grasp sdp`: status, objective (when optimal, or at reduced accuracy when
+/// almost optimal), iterations, residuals (whenever the solver returned a point), and every
+/// attempt of the solve.
 pub fn conic(file: &Path, sol: &ipm::Solution, objective: f64, json: bool) -> String {
     let i = &sol.info;
-    let optimal = sol.status == ipm::Status::Optimal;
+    let answer = matches!(
+        sol.status,
+        ipm::Status::Optimal | ipm::Status::AlmostOptimal
+    );
+    let infeasible = matches!(
+        sol.status,
+        ipm::Status::PrimalInfeasible | ipm::Status::DualInfeasible
+    );
+    let point = answer || (!infeasible && !sol.s.is_empty());
+    let num = |shown: bool, v: f64| {
+        if shown && v.is_finite() {
+            json!(v)
+        } else {
+            Value::Null
+        }
+    };
     if json {
+        let attempts: Vec<Value> = i
+            .attempts
+            .iter()
+            .map(|a| {
+                json!({
+                    "newton": a.newton.as_str(),
+                    "status": a.status.as_str(),
+                    "iterations": a.iterations,
+                    "gap_rel": num(true, a.gap_rel),
+                    "primal_residual": num(true, a.primal_residual),
+                    "dual_residual": num(true, a.dual_residual),
+                })
+            })
+            .collect();
         return to_string(&json!({
             "file": file.display().to_string(),
             "status": sol.status.as_str(),
-            "objective": if optimal { json!(objective) } else { Value::Null },
+            "objective": num(answer, objective),
             "iterations": i.iterations,
-            "gap_rel": if optimal { json!(i.gap_rel) } else { Value::Null },
-            "primal_residual": if optimal { json!(i.primal_residual) } else { Value::Null },
-            "dual_residual": if optimal { json!(i.dual_residual) } else { Value::Null },
+            "gap_rel": num(point, i.gap_rel),
+            "primal_residual": num(point, i.primal_residual),
+            "dual_residual": num(point, i.dual_residual),
+            "attempts": attempts,
         }));
     }
     let mut s = String::new();
     let _ = writeln!(s, "{}: {}", file.display(), status_words(sol.status));
-    if optimal {
-        let _ = writeln!(s, "objective  {objective:.10e}");
+    match sol.status {
+        ipm::Status::Optimal => {
+            let _ = writeln!(s, "objective  {objective:.10e}");
+        }
+        ipm::Status::AlmostOptimal => {
+            let _ = writeln!(s, "objective  {objective:.10e} (reduced accuracy)");
+        }
+        _ => {}
+    }
+    if point {
         let _ = writeln!(
             s,
             "iterations {}, relative gap {:.1e}, primal residual {:.1e}, dual residual {:.1e}",

@@ -230,6 +230,7 @@ fn sdp_and_lp_commands_on_public_instances() {
         json_of(&out)["objective"].is_null(),
         "no number from a run without an optimum"
     );
+    assert_eq!(json_of(&out)["attempts"][0]["status"], "primal_infeasible");
     let out = grasp(&[
         "sdp",
         "crates/ipm/tests/data/sdplib/infd1.dat-s",
