@@ -197,9 +197,9 @@ fn sdp_infeasible() {
     assert_eq!(s.status, Status::PrimalInfeasible);
 }
 
-/// Thesis Example 2 (PROBLEM.md §4) built directly as an SDP: 16 variables c, equality
+/// Thesis Example 2 (docs/theory.md §10) built directly as an SDP: 16 variables c, equality
 /// W c = −f_ext with the corrected wrench, four 4×4 elliptic LMIs (4.4). Two blocks sit at
-/// their apex at the optimum. Reference p* = 6.3964687 (PROBLEM.md §4: Clarabel, SCS, CVXOPT
+/// their apex at the optimum. Reference p* = 6.3964687 (docs/theory.md §11: Clarabel, SCS, CVXOPT
 /// agree; the reference table gives 6.396468736).
 fn example2() -> ConicProblem {
     let (a, b) = ([0.1, 0.15, 0.05, 0.065], 0.02);
@@ -225,7 +225,7 @@ fn example2() -> ConicProblem {
     };
     let mut w = vec![vec![0.0; 16]; 6];
     for i in 0..4 {
-        let s = -1.0; // torsion about the outward normal, the book's W (PROBLEM.md §4)
+        let s = -1.0; // torsion about the outward normal, the book's W (docs/theory.md §2)
         let cols: [[f64; 6]; 4] = [
             {
                 let m = cross(pos[i], nrm[i]);
@@ -281,7 +281,7 @@ fn example2_sdp_reaches_the_true_optimum() {
         "{}",
         s.info.primal_objective
     );
-    // fingers 2 and 4 at the apex (PROBLEM.md §4)
+    // fingers 2 and 4 at the apex (docs/theory.md §10)
     for i in [1, 3] {
         assert!(
             s.x[4 * i].abs() < 1e-6,
@@ -344,7 +344,7 @@ fn soc_norm_minimisation() {
 }
 
 /// Example 2 with each 4×4 elliptic LMI written as the equivalent SOC
-/// (c1, c2/sqrt(mu), c3/sqrt(mu), c4/sqrt(mu_t)) (PROBLEM.md §1): same optimum 6.3964687.
+/// (c1, c2/sqrt(mu), c3/sqrt(mu), c4/sqrt(mu_t)) (docs/theory.md §3, §4): same optimum 6.3964687.
 #[test]
 fn example2_as_socp_matches_the_sdp() {
     let sdp = example2();
