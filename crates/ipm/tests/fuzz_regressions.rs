@@ -1,12 +1,13 @@
-//! Inputs found by the fuzzers of `fuzz/` (see fuzz/README.md), minimised, each with what went
-//! wrong before the fix. The readers must turn every one into a `ReadError` naming the line,
-//! or into a valid `ConicProblem`, without panicking or exhausting memory.
+//! Inputs found by the fuzzers of `fuzz/` (see fuzz/README.md), minimised, each with the
+//! failure it provokes in a reader without the guard it tests. The readers must turn every one
+//! into a `ReadError` naming the line, or into a valid `ConicProblem`, without panicking or
+//! exhausting memory.
 
 use ipm::io::sdpa::{MAX_MATRIX_ENTRIES, parse_sdpa};
 
 /// fuzz target `sdpa`, artifact crash-1943b3f5…: a block of order 200000 in a 400-byte file.
-/// `to_conic` allocated its 4e10-entry right-hand side (320 GB) and aborted out of memory.
-/// Now the header is rejected on the block-size line.
+/// Unguarded, `to_conic` allocates its 4e10-entry right-hand side (320 GB) and aborts out of
+/// memory; the reader rejects the header on the block-size line.
 #[test]
 fn sdpa_huge_block_is_rejected_before_allocation() {
     let e = parse_sdpa("1\n1\n200000\n1.0\n1 1 1 1 1.0\n").unwrap_err();

@@ -297,7 +297,7 @@ fn sdplib_hinf1() {
 
 /// control1 (27-28 iterations) is the instance nearest the edge: its dual residual, relative
 /// to `‖q‖ + ‖A'z‖` (solver.rs `measures`), gets to 2e-10 only because the early iterations
-/// skip refinement; with refinement everywhere it stalled at 1.4e-9 (`AlmostOptimal`).
+/// skip refinement; refined at every iteration it stalls at 1.4e-9 (`AlmostOptimal`).
 #[test]
 fn sdplib_control1() {
     check_optimal("control1");
