@@ -51,8 +51,9 @@ fn allocations_for(p: &ConicProblem, max_iter: usize, kkt: ipm::KktMethod) -> (u
     (ALLOCATIONS.load(Ordering::Relaxed) - before, s.status)
 }
 
-/// Four 2×2 LMIs, a second-order cone problem, an LP with equalities and a block-angular
-/// problem for the separable KKT method: every code path of the loop on small blocks.
+/// Four 2×2 LMIs, a second-order cone problem, an LP with equalities, a block-angular
+/// problem for the structured Newton system (forced), a dense LP and a problem of the
+/// full-space grasp shape: every code path of the loop on small blocks.
 fn problems() -> Vec<(&'static str, ConicProblem)> {
     let mut lmi = ConicProblem::new(vec![1.0, 1.0]);
     for k in 0..4 {
@@ -93,14 +94,15 @@ fn problems() -> Vec<(&'static str, ConicProblem)> {
         rows[1][2 * i + 1] = -1.0;
         sep.push_soc(&rows, &[0.0; 2]);
     }
-    // a dense pure-inequality LP: the dense LP kernel (`lp.rs`)
+    // a dense pure-inequality LP: `A` stored as a dense matrix (`data.rs`), the LP step fraction
     let mut dense = ConicProblem::new(vec![1.0, 1.0]);
     dense.push_inequalities(
         &[vec![-1.0, -0.5], vec![-0.5, -1.0], vec![1.0, 1.0]],
         &[-1.0, -1.0, 10.0],
     );
-    // the full-space grasp problem's shape, large enough for the grouped kernel (`grouped.rs`):
-    // twelve SOCs on three variables each, linked by two dense equality rows
+    // the full-space grasp problem's shape, large enough for `KktMethod::Auto` to take the
+    // structured Newton system (saddle order 38 > 32): twelve SOCs on three variables each,
+    // linked by two dense equality rows
     let n = 36;
     let mut grouped =
         ConicProblem::new((0..n).map(|i| if i % 3 == 0 { 3.0 } else { 1.0 }).collect());
