@@ -71,7 +71,7 @@ pub(crate) struct Data {
     pub len: usize,
     /// Number of equality rows.
     pub m_eq: usize,
-    /// Barrier degree ν = Σ dims of NonNeg and PSD blocks.
+    /// Barrier degree ν: the orders of the NonNeg and PSD blocks and 1 per SOC block.
     pub degree: usize,
 }
 

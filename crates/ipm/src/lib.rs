@@ -6,7 +6,7 @@
 //!     min q'x   s.t.   A x + s = b,   s ∈ K = K_1 × … × K_r
 //! ```
 //!
-//! with zero, nonnegative-orthant and PSD blocks, by a homogeneous self-dual embedding and a
+//! with zero, nonnegative-orthant, second-order and PSD blocks, by a homogeneous self-dual embedding and a
 //! path-following method (Mehrotra predictor-corrector by default, or the thesis' basic
 //! method). See `docs/ipm.md` for the equations the code follows.
 #![allow(non_snake_case)]

@@ -72,10 +72,11 @@ pub fn solve_warm(
 }
 
 /// A solver set up once for a problem and solved again after its data change: the entry
-/// point of a control loop or a sweep. Setting up allocates every buffer; updates of `q`,
-/// `b` and the values of `A` (same sparsity pattern) and the solves that follow do not
-/// allocate (but for the [`Solution`]) on problems whose PSD blocks have order
-/// ≤ 12 (all grasp models).
+/// point of a control loop or a sweep. Setting up allocates every buffer; `update_q` and
+/// `update_b` allocate nothing, `update` rebuilds the problem data (and the Newton system
+/// if the sparsity pattern of `A` changed); the iterations of a solve do not allocate on
+/// problems whose PSD blocks have order ≤ 12 (all grasp models), only its starting point
+/// and its answer do.
 ///
 /// ```
 /// use ipm::{ConicProblem, Settings, Solver, Status};

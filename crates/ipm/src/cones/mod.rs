@@ -9,7 +9,7 @@
 //!
 //! * [`zero::ZeroCone`]: `s = 0` (equality rows); its dual cone is all of `ℝ^d`.
 //! * [`nonneg::NonNegCone`]: the orthant, `W = diag(sqrt(s ./ z))`.
-//! * [`soc::SocCone`]: the second-order cone, `W = η (2 w̄ w̄ᵀ − J)`.
+//! * [`soc::SocCone`]: the second-order cone, `H = W² = η² (2 w̄ w̄ᵀ − J)`.
 //! * [`psd::PsdCone`]: symmetric positive semidefinite matrices, `W(u) = rᵀ u r`.
 
 pub(crate) mod nonneg;

@@ -8,8 +8,8 @@
 //! `Q = G^{-1} = L_z U Λ^{-1} Uᵀ L_zᵀ`. The Jordan product is `(uv + vu)/2`; in the scaled
 //! space `λ` is diagonal, so `λ \ u` is `u_ij · 2/(λ_i + λ_j)`.
 //!
-//! The Schur complement's entries are `M_ij = ⟨A_i, Q A_j Q⟩`: `Q A_j Q` by rank-one updates
-//! when `A_j` has fewer than `d` entries (SDPLIB's sparse constraint matrices), by two dense
+//! The Schur complement's entries are `M_ij = ⟨A_i, Q A_j Q⟩`: `Q A_j Q` by rank-one (diagonal) and rank-two
+//! (off-diagonal) updates when `A_j` has fewer than `d` entries (SDPLIB's sparse constraint matrices), by two dense
 //! products otherwise, then the inner products with the sparse `A_i`.
 //!
 //! Blocks up to order [`SMALL`] use the kernels of `linalg.rs` (one-sided Jacobi SVD, Jacobi
@@ -287,7 +287,7 @@ impl Cone for PsdCone {
         let q = &self.q;
         let (t, aj, qa) = (&mut self.t1, &mut self.t2, &mut self.work[..d * d]);
         for cj in &a.info.cols {
-            // T = Q A_j Q, by rank-one updates when A_j is sparse.
+            // T = Q A_j Q, by rank-one and rank-two updates when A_j is sparse.
             if cj.entries.len() < d {
                 t.fill(0.0);
                 for &(k, l, v) in &cj.entries {
