@@ -19,7 +19,7 @@
 //! Every buffer is allocated when the [`Solver`] is set up; the iterations do not allocate
 //! for problems whose PSD blocks have order ≤ `linalg::SMALL` (all grasp models).
 
-use crate::cones::{AnyCone, Cone};
+use crate::cones::{AnyCone, Cone, blockwise};
 use crate::data::Data;
 use crate::kkt::{KktMethod, Newton};
 use crate::linalg::{dot, norm_inf};
@@ -225,6 +225,12 @@ impl Solver {
     /// with the dense one from the same start (an attempt each, all listed in `Info`).
     fn run(&mut self, warm: Option<Point>) -> Solution {
         let st = &self.settings;
+        let dense = self.newton.method() == crate::NewtonSystem::Dense;
+        let (warm, retry) = if dense {
+            (warm, None)
+        } else {
+            (warm.clone(), warm)
+        };
         let first = {
             let mut ipm = Ipm {
                 data: &self.data,
@@ -233,9 +239,9 @@ impl Solver {
                 st,
                 w: &mut self.w,
             };
-            ipm.run(warm.clone())
+            ipm.run(warm)
         };
-        if answered(first.status) || self.newton.method() == crate::NewtonSystem::Dense {
+        if answered(first.status) || dense {
             return first;
         }
         let data = &self.data;
@@ -249,7 +255,7 @@ impl Solver {
             st,
             w: &mut self.w,
         }
-        .run(warm);
+        .run(retry);
         let mut attempts = first.info.attempts.clone();
         attempts.append(&mut second.info.attempts);
         let keep_first = !answered(second.status)
@@ -268,10 +274,14 @@ fn answered(s: Status) -> bool {
     )
 }
 
+/// The largest of the residuals and the gap (the smaller of absolute and relative).
+fn merit(pres: f64, dres: f64, gap_rel: f64, gap_abs: f64) -> f64 {
+    pres.max(dres).max(gap_rel.min(gap_abs))
+}
+
 fn merit_of(info: &Info) -> f64 {
-    info.primal_residual
-        .max(info.dual_residual)
-        .max(info.gap_rel.min(info.gap_abs))
+    let i = info;
+    merit(i.primal_residual, i.dual_residual, i.gap_rel, i.gap_abs)
 }
 
 /// The iterate of the embedding.
@@ -341,9 +351,8 @@ struct Measures {
 }
 
 impl Measures {
-    /// The largest of the residuals and the gap (the smaller of absolute and relative).
     fn merit(&self) -> f64 {
-        self.pres.max(self.dres).max(self.gap_rel.min(self.gap_abs))
+        merit(self.pres, self.dres, self.gap_rel, self.gap_abs)
     }
 
     fn finite(&self) -> bool {
@@ -442,11 +451,7 @@ struct Ipm<'a> {
 impl Ipm<'_> {
     /// `(range, cone)` per block.
     fn blocks(&mut self) -> impl Iterator<Item = (std::ops::Range<usize>, &mut AnyCone)> {
-        self.data
-            .blocks
-            .iter()
-            .map(|b| b.off..b.off + b.len())
-            .zip(self.cones.iter_mut())
+        blockwise(self.data, self.cones)
     }
 
     /// Sets the entries of zero-cone rows to 0.
@@ -574,8 +579,7 @@ impl Ipm<'_> {
         {
             let w = &mut *self.w;
             let data = self.data;
-            for (b, c) in data.blocks.iter().zip(self.cones.iter_mut()) {
-                let r = b.off..b.off + b.len();
+            for (r, c) in blockwise(data, self.cones) {
                 c.lambda_div(&w.ds[r.clone()], &mut w.tmp[r.clone()]);
                 c.w_t(&w.tmp[r.clone()], &mut w.wl[r]);
             }
@@ -620,11 +624,10 @@ impl Ipm<'_> {
         let w = &mut *self.w;
         let dir = if affine { &w.aff } else { &w.dir };
         let mut a = f64::INFINITY;
-        for (b, c) in self.data.blocks.iter().zip(self.cones.iter_mut()) {
+        for (r, c) in blockwise(self.data, self.cones) {
             if c.is_zero() {
                 continue;
             }
-            let r = b.off..b.off + b.len();
             c.w_inv_t(&dir.s[r.clone()], &mut w.s_t[r.clone()]);
             c.w(&dir.z[r.clone()], &mut w.z_t[r.clone()]);
             a = a
@@ -733,14 +736,8 @@ impl Ipm<'_> {
                 break;
             }
             if !self
-                .data
-                .blocks
-                .iter()
-                .zip(self.cones.iter_mut())
-                .all(|(b, c)| {
-                    let r = b.off..b.off + b.len();
-                    c.update(&p.s[r.clone()], &p.z[r])
-                })
+                .blocks()
+                .all(|(r, c)| c.update(&p.s[r.clone()], &p.z[r]))
             {
                 status = Status::NumericalError;
                 break;
@@ -781,8 +778,7 @@ impl Ipm<'_> {
                     let sigma = (1.0 - a_aff).powi(3);
                     // d_s = λ∘λ + (W^{-T}Δs_a) ∘ (W Δz_a) − σ μ e
                     let w = &mut *self.w;
-                    for (b, c) in self.data.blocks.iter().zip(self.cones.iter_mut()) {
-                        let r = b.off..b.off + b.len();
+                    for (r, c) in blockwise(self.data, self.cones) {
                         c.jordan(&w.s_t[r.clone()], &w.z_t[r.clone()], &mut w.tmp[r.clone()]);
                         for (d, t) in w.ds[r.clone()].iter_mut().zip(&w.tmp[r.clone()]) {
                             *d += t;

@@ -64,6 +64,17 @@ pub(crate) trait Cone {
     fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64));
 }
 
+/// Each block's range in the flat `s`/`z` space with its cone.
+pub(crate) fn blockwise<'a>(
+    data: &'a crate::data::Data,
+    cones: &'a mut [AnyCone],
+) -> impl Iterator<Item = (std::ops::Range<usize>, &'a mut AnyCone)> {
+    data.blocks
+        .iter()
+        .map(|b| b.off..b.off + b.len())
+        .zip(cones.iter_mut())
+}
+
 /// One cone block of any kind: the trait's calls dispatched by a `match`.
 pub(crate) enum AnyCone {
     Zero(zero::ZeroCone),

@@ -32,7 +32,7 @@ pub(crate) mod dense;
 pub(crate) mod structured;
 
 use crate::NewtonSystem;
-use crate::cones::{AnyCone, Cone};
+use crate::cones::{AnyCone, Cone, blockwise};
 use crate::data::Data;
 use crate::linalg::norm_inf;
 use crate::problem::ConeKind;
@@ -184,8 +184,7 @@ impl Newton {
     ) {
         let n = self.n;
         // t = H^{-1} r_z on cone blocks, 0 on zero-cone blocks.
-        for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
-            let r = blk.off..blk.off + blk.len();
+        for (r, c) in blockwise(data, cones) {
             c.h_inv(&rz[r.clone()], &mut self.t[r]);
         }
         data.at_mul(&self.t, &mut self.at);
@@ -238,8 +237,7 @@ impl Newton {
             for (e, r) in self.ex.iter_mut().zip(rx) {
                 *e = r - *e;
             }
-            for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
-                let r = blk.off..blk.off + blk.len();
+            for (r, c) in blockwise(data, cones) {
                 c.h(&dz[r.clone()], &mut self.hz[r]);
             }
             let it = self.ez.iter_mut().zip(rz).zip(&self.adx_sum).zip(&self.hz);
