@@ -97,6 +97,9 @@ pub struct Solver {
     /// The dense system for a second attempt after the structured one, built when needed.
     fallback: Option<Newton>,
     w: Work,
+    /// The storage [`Solver::update`] fills before it takes the new data over (swapped
+    /// with `data`, so that updates of one shape reuse both).
+    spare: Data,
 }
 
 impl Solver {
@@ -124,6 +127,7 @@ impl Solver {
             newton,
             fallback: None,
             w,
+            spare: Data::default(),
         })
     }
 
@@ -180,7 +184,14 @@ impl Solver {
     /// of `A` nothing is allocated; with another the Newton system is set up anew.
     pub fn update(&mut self, problem: &ConicProblem) -> Result<(), SolveError> {
         problem.validate()?;
-        let same = self.data.reload(problem).map_err(SolveError::Update)?;
+        self.spare.fill(problem);
+        if !self.spare.same_shape(&self.data) {
+            return Err(SolveError::Update(
+                "the number of variables or the blocks differ".into(),
+            ));
+        }
+        let same = self.spare.same_pattern(&self.data);
+        std::mem::swap(&mut self.data, &mut self.spare);
         if !same {
             let st = &self.settings;
             self.newton = Newton::new(&self.data, st.kkt, st.static_reg, st.refine_steps);

@@ -17,16 +17,28 @@ pub(crate) mod psd;
 pub(crate) mod soc;
 pub(crate) mod zero;
 
-use crate::data::BlockInfo;
+use crate::data::{BlockInfo, Column, Data};
 use crate::problem::ConeKind;
 
 /// A view of `A` restricted to one block, for [`Cone::add_schur`]: the block's sparse rows
 /// and columns, and `A` as a dense column-major `len × n` matrix with the block's first flat
-/// row when the problem's `A` is dense.
+/// row when the problem's `A` is dense (and dense is asked for).
 pub(crate) struct BlockA<'a> {
+    pub data: &'a Data,
     pub info: &'a BlockInfo,
     pub dense: Option<(&'a [f64], usize)>,
     pub n: usize,
+}
+
+impl<'a> BlockA<'a> {
+    /// The block's rows (vector blocks), each as `(var, value)` entries.
+    pub fn rows(&self) -> impl Iterator<Item = &'a [(usize, f64)]> {
+        self.data.rows(self.info)
+    }
+    /// The block's columns (SOC and PSD blocks).
+    pub fn cols(&self) -> impl ExactSizeIterator<Item = Column<'a>> + Clone {
+        self.data.cols(self.info)
+    }
 }
 
 /// The operations of one cone block at its current NT scaling.

@@ -123,7 +123,7 @@ impl Cone for NonNegCone {
                 }
             }
             None => {
-                for (row, h) in info.rows.iter().zip(&self.hinv) {
+                for (row, h) in a.rows().zip(&self.hinv) {
                     for &(p, ap) in row {
                         let f = h * ap;
                         for &(q, aq) in row {

@@ -286,11 +286,11 @@ impl Cone for PsdCone {
         let d = self.d;
         let q = &self.q;
         let (t, aj, qa) = (&mut self.t1, &mut self.t2, &mut self.work[..d * d]);
-        for cj in &a.info.cols {
+        for cj in a.cols() {
             // T = Q A_j Q, by rank-one and rank-two updates when A_j is sparse.
             if cj.entries.len() < d {
                 t.fill(0.0);
-                for &(k, l, v) in &cj.entries {
+                for &(k, l, v) in cj.entries {
                     for c in 0..d {
                         let (qlc, qkc) = (v * q[l + c * d], v * q[k + c * d]);
                         let (col, qk, ql) = (
@@ -311,7 +311,7 @@ impl Cone for PsdCone {
                 }
             } else {
                 aj.fill(0.0);
-                for &(k, l, v) in &cj.entries {
+                for &(k, l, v) in cj.entries {
                     aj[k + l * d] += v;
                     if k != l {
                         aj[l + k * d] += v;
@@ -320,9 +320,9 @@ impl Cone for PsdCone {
                 mul(q, aj, qa, d, false, false);
                 mul(qa, q, t, d, false, false);
             }
-            for ci in &a.info.cols {
+            for ci in a.cols() {
                 let mut m = 0.0;
-                for &(k, l, v) in &ci.entries {
+                for &(k, l, v) in ci.entries {
                     m += if k == l {
                         v * t[k + l * d]
                     } else {

@@ -185,20 +185,20 @@ impl Cone for SocCone {
     /// `(W^{-1} A_k)ᵀ (W^{-1} A_k)`, column by column (`W^{-1} = W^{-T}`: `W` is symmetric).
     fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64)) {
         let d = self.w.len();
-        let cols = &a.info.cols;
+        let cols = a.cols();
         let nc = cols.len();
         let mut b = std::mem::take(&mut self.cols);
         b.resize(nc * d, 0.0);
         let mut t = std::mem::take(&mut self.tmp);
-        for (c, col) in cols.iter().enumerate() {
+        for (c, col) in cols.clone().enumerate() {
             t.fill(0.0);
-            for &(row, _, v) in &col.entries {
+            for &(row, _, v) in col.entries {
                 t[row] += v;
             }
             apply_w(&self.w, self.eta, &t, &mut b[c * d..(c + 1) * d], true);
         }
-        for (ci, coli) in cols.iter().enumerate() {
-            for (cj, colj) in cols.iter().enumerate() {
+        for (ci, coli) in cols.clone().enumerate() {
+            for (cj, colj) in cols.clone().enumerate() {
                 let m: f64 = (0..d).map(|k| b[ci * d + k] * b[cj * d + k]).sum();
                 put(coli.var, colj.var, m);
             }

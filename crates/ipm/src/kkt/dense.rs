@@ -1,5 +1,6 @@
 //! The saddle system factored whole (docs/ipm.md §4): `K = [M A_eqᵀ; A_eq 0]` is
-//! Ruiz-equilibrated (`S K S`, unit row max-norms), regularised (`+δ` on the variables, `−δ`
+//! equilibrated (`S K S` with unit row max-norms: Ruiz' passes, or in one pass the diagonal
+//! scaling when `K = M` is positive semidefinite), regularised (`+δ` on the variables, `−δ`
 //! on the equality rows: quasi-definite) and factored `LDLᵀ` with dynamic regularisation,
 //! as Clarabel and QDLDL do.
 //!
@@ -64,7 +65,7 @@ impl Saddle for DenseSaddle {
         let k = &mut self.k;
         k.fill(0.0);
         for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
-            for (i, row) in blk.rows.iter().enumerate() {
+            for (i, row) in data.rows(blk).enumerate() {
                 let r = n + blk.eq_off + i;
                 for &(var, val) in row {
                     k[r + var * dim] += val;
@@ -74,11 +75,31 @@ impl Saddle for DenseSaddle {
         }
         let dense = data.dense.as_deref().map(|a| (a, data.len));
         for (info, c) in data.blocks.iter().zip(cones.iter_mut()) {
-            let a = BlockA { info, dense, n };
+            let a = BlockA {
+                data,
+                info,
+                dense,
+                n,
+            };
             c.add_schur(&a, &mut |i, j, v| k[i + j * dim] += v);
         }
         linalg::symmetrise(k, dim);
-        linalg::ruiz(k, dim, &mut self.s, &mut self.f, RUIZ_PASSES, RUIZ_TOL);
+        if n == dim && (0..dim).all(|i| k[i + i * dim] > 0.0) {
+            // No equality rows and a positive diagonal: `M` is positive semidefinite, so
+            // `|M_ij| ≤ sqrt(M_ii M_jj)` and the diagonal scaling `S = diag(M)^{-1/2}` gives
+            // every row max-norm 1: the point Ruiz' passes converge to, in one pass.
+            for (i, s) in self.s.iter_mut().enumerate() {
+                *s = 1.0 / k[i + i * dim].sqrt();
+            }
+            for j in 0..dim {
+                let sj = self.s[j];
+                for (v, si) in k[j * dim..(j + 1) * dim].iter_mut().zip(&self.s) {
+                    *v *= si * sj;
+                }
+            }
+        } else {
+            linalg::ruiz(k, dim, &mut self.s, &mut self.f, RUIZ_PASSES, RUIZ_TOL);
+        }
         for i in 0..dim {
             k[i + i * dim] += if i < n { static_reg } else { -static_reg };
         }

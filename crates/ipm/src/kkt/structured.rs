@@ -155,7 +155,7 @@ impl Saddle for StructuredSaddle {
         // E from the data as they are now (a `Solver` may have been updated)
         self.e.fill(0.0);
         for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
-            for (i, row) in blk.rows.iter().enumerate() {
+            for (i, row) in data.rows(blk).enumerate() {
                 for &(v, val) in row {
                     self.e[(blk.eq_off + i) * n + v] += val;
                 }
@@ -166,6 +166,7 @@ impl Saddle for StructuredSaddle {
             let (groups, local, mg) = (&self.groups, &self.local, &mut self.mg);
             for (info, c) in data.blocks.iter().zip(cones.iter_mut()) {
                 let a = BlockA {
+                    data,
                     info,
                     dense: None,
                     n,
@@ -253,11 +254,8 @@ fn find_groups(data: &Data) -> Option<Grouping> {
     let mut covered = vec![false; n];
     for blk in data.blocks.iter().filter(|b| b.kind != ConeKind::Zero) {
         let mut first: Option<usize> = None;
-        let vars = blk
-            .rows
-            .iter()
-            .flat_map(|r| r.iter().map(|&(v, _)| v))
-            .chain(blk.cols.iter().map(|c| c.var));
+        let vars = (data.rows(blk).flat_map(|r| r.iter().map(|&(v, _)| v)))
+            .chain(data.cols(blk).map(|c| c.var));
         for v in vars {
             covered[v] = true;
             match first {
