@@ -66,8 +66,12 @@ fn main() {
     }
     let mut cone_times = Vec::new();
     for (name, grasp) in common::cases() {
+        let mut solver = grasp_model::GraspSolver::new(&st);
         if !bench {
-            let (a, b) = (common::ours(&grasp, &st), common::clarabel(&grasp, tol));
+            let (a, b) = (
+                common::ours(&mut solver, &grasp),
+                common::clarabel(&grasp, tol),
+            );
             assert!(
                 (a - b).abs() <= 1e-6 * b.abs().max(1.0),
                 "{name}: ours {a} vs Clarabel {b}"
@@ -77,7 +81,7 @@ fn main() {
         }
         // ours and Clarabel in alternating rounds of about 10 ms, 1.2 s in all
         let ((o, pa), (c, pb)) = paired_medians(
-            || common::ours(&grasp, &st),
+            || common::ours(&mut solver, &grasp),
             || common::clarabel(&grasp, tol),
             1.2,
         );

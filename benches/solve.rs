@@ -17,7 +17,8 @@ fn bench(c: &mut Criterion) {
         .filter(|(n, _)| n.starts_with("thesis") || n.ends_with("m=64"))
     {
         let mut g = c.benchmark_group(name);
-        g.bench_function("ours", |b| b.iter(|| common::ours(&grasp, &st)));
+        let mut solver = grasp_model::GraspSolver::new(&st);
+        g.bench_function("ours", |b| b.iter(|| common::ours(&mut solver, &grasp)));
         g.bench_function("clarabel", |b| b.iter(|| common::clarabel(&grasp, tol)));
         g.finish();
     }

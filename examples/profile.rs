@@ -4,7 +4,7 @@
 //! file (`examples/thesis-sdp.toml`); a third
 //! argument `clarabel` repeats Clarabel's solve instead (the reference, a dev-dependency).
 //! Environment: `KKT=sep|dense` forces the Newton system, `FORM=reduced|full|structured` the
-//! formulation (`grasp_model::solve_with`, no fallback).
+//! formulation (`grasp_model::GraspSolver::with_formulation`, no fallback).
 #[path = "../benches/common/mod.rs"]
 mod common;
 
@@ -49,16 +49,15 @@ fn main() {
     };
     let clarabel = args.next().as_deref() == Some("clarabel");
     let mut p = 0.0;
+    let mut solver = match form {
+        Some(f) => grasp_model::GraspSolver::with_formulation(&st, f),
+        None => grasp_model::GraspSolver::new(&st),
+    };
     for _ in 0..n {
         p = if clarabel {
             common::clarabel(std::hint::black_box(&grasp), st.tol_gap_rel)
-        } else if let Some(f) = form {
-            match grasp_model::solve_with(std::hint::black_box(&grasp), &st, f) {
-                Ok(grasp_model::GraspOutcome::Optimal(s)) => s.objective,
-                _ => f64::NAN,
-            }
         } else {
-            common::ours(std::hint::black_box(&grasp), &st)
+            common::ours(&mut solver, std::hint::black_box(&grasp))
         };
     }
     let it = match grasp_model::solve(&grasp, &st) {

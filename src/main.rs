@@ -406,7 +406,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
 }
 
 /// Times `n` whole solves of the spec at `path` (parse excluded: model, reduction, IPM,
-/// back-map and verification included), in microseconds.
+/// back-map and verification included) by one [`grasp_model::GraspSolver`], in
+/// microseconds.
 fn time_solves(
     path: &Path,
     st: &ipm::Settings,
@@ -421,10 +422,14 @@ fn time_solves(
         ..st.clone()
     };
     let mut times = Vec::with_capacity(n as usize);
+    // One solver for all `n`: its storage is reused (as in a control loop), every value is
+    // computed again and every solve starts cold.
+    let first = Grasp::from_spec(&spec).map_err(|e| Failure::usage(e.to_string()))?;
+    let mut solver = formulation.solver(&first, &quiet);
     for _ in 0..n {
         let t = std::time::Instant::now();
         let grasp = Grasp::from_spec(&spec).map_err(|e| Failure::usage(e.to_string()))?;
-        let r = formulation.solve(&grasp, &quiet);
+        let r = solver.solve(&grasp);
         let dt = t.elapsed();
         std::hint::black_box(&r);
         times.push(dt.as_secs_f64() * 1e6);

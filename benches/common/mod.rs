@@ -61,9 +61,11 @@ pub fn cases() -> Vec<(String, Grasp)> {
     v
 }
 
-/// Our whole solve (formulation chosen automatically), returning p*.
-pub fn ours(grasp: &Grasp, st: &ipm::Settings) -> f64 {
-    match grasp_model::solve(grasp, st).expect("our solve") {
+/// Our whole solve (formulation chosen automatically) by `solver`, returning p*. One
+/// [`grasp_model::GraspSolver`] per problem, as a control loop keeps one: its storage is
+/// reused, every value is computed again and every solve starts cold.
+pub fn ours(solver: &mut grasp_model::GraspSolver, grasp: &Grasp) -> f64 {
+    match solver.solve(grasp).expect("our solve") {
         grasp_model::GraspOutcome::Optimal(s) => s.objective,
         grasp_model::GraspOutcome::Infeasible(_) => f64::NAN,
     }

@@ -39,6 +39,8 @@ pub use certificate::InfeasibleGrasp;
 pub use error::GraspError;
 pub use model::{Contact, FrictionModel, Grasp, GraspBuilder, TorsionAxis};
 pub use reduce::{GraspSvd, Reduction};
-pub use solve::{CheckReport, Formulation, GraspOutcome, GraspSolution, check, solve, solve_with};
+pub use solve::{
+    CheckReport, Formulation, GraspOutcome, GraspSolution, GraspSolver, check, solve, solve_with,
+};
 pub use spec::{Parameter, Spec, SpecError, parse_spec};
 pub use verify::Residuals;

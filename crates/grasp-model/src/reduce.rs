@@ -108,22 +108,6 @@ fn fill(M: &mut Mat<f64>, a: &[f64], rows: usize) {
     }
 }
 
-thread_local! {
-    /// The matrices of this thread's last [`Reduction`] handed back by
-    /// [`Reduction::recycle`], for the next one of the same size to fill instead of
-    /// allocating (`grasp_model::solve` in a control loop, `--repeat`). Storage only: every
-    /// value is computed again.
-    static SPARE: std::cell::Cell<Option<Reduction>> = const { std::cell::Cell::new(None) };
-    /// The same for the reduced LP of [`Reduction::conic_problem`] ([`recycle_problem`]).
-    static SPARE_PROBLEM: std::cell::Cell<Option<ConicProblem>> =
-        const { std::cell::Cell::new(None) };
-}
-
-/// Hands `problem`'s storage to this thread's next reduced LP ([`Reduction::conic_problem`]).
-pub fn recycle_problem(problem: ConicProblem) {
-    SPARE_PROBLEM.set(Some(problem));
-}
-
 impl GraspSvd {
     /// Forms `W` ([`crate::matrix::grasp_matrix`]) and its SVD.
     pub fn new(grasp: &Grasp) -> Result<GraspSvd, GraspError> {
@@ -367,22 +351,17 @@ impl Reduction {
         Self::with_svd(grasp, GraspSvd::thin(grasp)?)
     }
 
-    /// [`Reduction::new`] for the reduced formulation, [`Reduction::thin`] otherwise.
-    /// Computed in the storage of the last [`Reduction::recycle`]d one of this thread.
+    /// [`Reduction::new`] for the reduced formulation, [`Reduction::thin`] otherwise,
+    /// computed in the storage of `spare` (an earlier reduction) where it fits.
     pub fn for_formulation(
         grasp: &Grasp,
         formulation: crate::solve::Formulation,
+        spare: Option<Reduction>,
     ) -> Result<Reduction, GraspError> {
         let full = formulation == crate::solve::Formulation::Reduced;
-        let (svd, c0) = SPARE.take().map(|r| (r.svd, r.c0)).unzip();
+        let (svd, c0) = spare.map(|r| (r.svd, r.c0)).unzip();
         let svd = GraspSvd::compute_in(grasp, full, svd)?;
         Self::with_svd_in(grasp, svd, c0.unwrap_or_default())
-    }
-
-    /// Hands this reduction's storage to the next [`Reduction::for_formulation`] of this
-    /// thread.
-    pub fn recycle(self) {
-        SPARE.set(Some(self));
     }
 
     fn with_svd(grasp: &Grasp, svd: GraspSvd) -> Result<Reduction, GraspError> {
@@ -481,6 +460,13 @@ impl Reduction {
     /// blocks are: one NonNeg block of `5m` rows (LP), or one PSD block per LMI block of
     /// [`crate::friction::lmi_blocks`], in that order.
     pub fn conic_problem(&self, grasp: &Grasp) -> ConicProblem {
+        let mut problem = ConicProblem::new(Vec::new());
+        self.conic_problem_in(grasp, &mut problem);
+        problem
+    }
+
+    /// [`Reduction::conic_problem`] into `problem`, in its storage where it fits (the LP).
+    pub fn conic_problem_in(&self, grasp: &Grasp, problem: &mut ConicProblem) {
         debug_assert!(
             !self.is_thin(),
             "the reduced problem needs V_η (Reduction::new)"
@@ -489,10 +475,6 @@ impl Reduction {
         let w = grasp.objective_vector();
         let q = (0..k).map(|j| self.V_eta_col(j).iter().zip(&w).map(|(v, w)| v * w).sum());
         if grasp.model.is_lp() {
-            // The LP in the storage of the last recycled one (`recycle_problem`).
-            let mut problem = SPARE_PROBLEM
-                .take()
-                .unwrap_or_else(|| ConicProblem::new(Vec::new()));
             problem.q.clear();
             problem.q.extend(q);
             problem.n = k;
@@ -544,9 +526,9 @@ impl Reduction {
                 b,
                 a,
             });
-            return problem;
+            return;
         }
-        let mut problem = ConicProblem::new(q.collect());
+        *problem = ConicProblem::new(q.collect());
         let kk = grasp.components_per_contact();
         for (i, lmi) in lmi_blocks(grasp) {
             let off = grasp.offset(i);
@@ -580,7 +562,6 @@ impl Reduction {
                 a,
             });
         }
-        problem
     }
 }
 

@@ -16,8 +16,6 @@
 //! 5. A scaled answer is scaled back (forces, objective, the certificate's bounds) and its
 //!    residuals are computed, and checked once more, for the grasp as given.
 
-use std::borrow::Cow;
-
 use ipm::{ConeKind, ConicProblem, Settings, Solution, Status};
 
 use crate::certificate::{InfeasibleGrasp, interpret_certificate};
@@ -126,31 +124,11 @@ impl Formulation {
 /// reduced LP's dual residual stalls there while the full-space LP converges; on 5 of the
 /// 13 fuzz-corpus grasps that neither the structured nor the reduced soft-linear problem
 /// solves, the full-space one does (fuzz/README.md).
+///
+/// For many solves in a row, [`GraspSolver`] gives the same answers without setting up
+/// its storage each time.
 pub fn solve(grasp: &Grasp, settings: &Settings) -> Result<GraspOutcome, GraspError> {
-    let first = Formulation::auto(grasp);
-    let second = first.fallback(grasp);
-    let third = [
-        Formulation::Reduced,
-        Formulation::FullSpace,
-        Formulation::Structured,
-    ]
-    .into_iter()
-    .find(|f| *f != first && *f != second)
-    .expect("three formulations");
-    let error = match solve_with(grasp, settings, first) {
-        Err(e) if e.is_solver_failure() => e,
-        other => return other,
-    };
-    for f in [second, third] {
-        match solve_with(grasp, settings, f) {
-            Err(e) if e.is_solver_failure() => {}
-            // A rank or input error cannot come from the second attempt after the first got
-            // as far as the solver; report the first failure then.
-            Err(_) => return Err(error),
-            other => return other,
-        }
-    }
-    Err(error)
+    GraspSolver::new(settings).solve(grasp)
 }
 
 /// Solves the grasp with the chosen formulation, its load scaled to unit size first
@@ -160,27 +138,176 @@ pub fn solve_with(
     settings: &Settings,
     formulation: Formulation,
 ) -> Result<GraspOutcome, GraspError> {
-    grasp.validate()?;
-    let mut red = Reduction::for_formulation(grasp, formulation)?;
-    let sigma = load_scale(grasp, &red);
-    let unit = divide_load(grasp, &mut red, sigma);
-    let problem = build_problem(&unit, &red, formulation);
-    let solution = ipm::solve(&problem, settings)?;
-    if formulation == Formulation::Structured && solution.status == Status::PrimalInfeasible {
-        // Rare and not time-critical: an LMI formulation yields the certificate that
-        // `crate::certificate` turns into a wrench direction and verifies. The full-space
-        // one, in the same variables as the SOC problem: on the degenerate grasps of the
-        // fuzzer (several contacts at one point, μ = 0.001) it proves infeasibility in 4-14
-        // iterations where the reduced one runs to its iteration limit (`tests/stress.rs`),
-        // and `solve` would then try the reduced one again as its fallback.
-        return solve_with(grasp, settings, Formulation::FullSpace);
+    GraspSolver::with_formulation(settings, formulation).solve(grasp)
+}
+
+/// The storage one formulation keeps between solves: its conic problem and the
+/// interior-point solver set up for it.
+#[derive(Default)]
+struct Part {
+    problem: Option<ConicProblem>,
+    ipm: Option<ipm::Solver>,
+}
+
+/// A grasp solver for many solves in a row: a control loop, a sweep over uncertain
+/// parameters, `grasp solve --repeat`. It keeps the storage of its last solve — `W` and its
+/// SVD, the scaled grasp and, per formulation, the conic problem and the [`ipm::Solver`] —
+/// and fills it again for the next grasp; grasps of one shape (model and number of
+/// contacts) then allocate little and set up no new Newton system. Only storage is kept:
+/// every value is computed again and every solve starts cold, so each answer is bit for bit
+/// that of [`solve`] (or [`solve_with`]) on the same grasp.
+pub struct GraspSolver {
+    settings: Settings,
+    /// `None`: [`Formulation::auto`] with its fallbacks, as [`solve`].
+    formulation: Option<Formulation>,
+    red: Option<Reduction>,
+    unit: Option<Grasp>,
+    parts: [Part; 3],
+}
+
+impl GraspSolver {
+    /// A solver that picks the formulation per grasp and falls back as [`solve`] does.
+    pub fn new(settings: &Settings) -> GraspSolver {
+        GraspSolver {
+            settings: settings.clone(),
+            formulation: None,
+            red: None,
+            unit: None,
+            parts: Default::default(),
+        }
     }
-    let outcome = interpret(&unit, &red, formulation, &solution, settings);
-    let outcome = scale_back(grasp, red.W(), sigma, outcome, settings);
-    red.recycle();
-    crate::reduce::recycle_problem(problem);
-    recycle_unit(unit);
-    outcome
+
+    /// A solver for one formulation, as [`solve_with`].
+    pub fn with_formulation(settings: &Settings, formulation: Formulation) -> GraspSolver {
+        GraspSolver {
+            formulation: Some(formulation),
+            ..GraspSolver::new(settings)
+        }
+    }
+
+    /// The interior-point settings it solves with.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Solves `grasp` (see [`solve`] and [`solve_with`]).
+    pub fn solve(&mut self, grasp: &Grasp) -> Result<GraspOutcome, GraspError> {
+        if let Some(f) = self.formulation {
+            return self.solve_in(grasp, f);
+        }
+        let first = Formulation::auto(grasp);
+        let second = first.fallback(grasp);
+        let third = [
+            Formulation::Reduced,
+            Formulation::FullSpace,
+            Formulation::Structured,
+        ]
+        .into_iter()
+        .find(|f| *f != first && *f != second)
+        .expect("three formulations");
+        let error = match self.solve_in(grasp, first) {
+            Err(e) if e.is_solver_failure() => e,
+            other => return other,
+        };
+        for f in [second, third] {
+            match self.solve_in(grasp, f) {
+                Err(e) if e.is_solver_failure() => {}
+                // A rank or input error cannot come from the second attempt after the first
+                // got as far as the solver; report the first failure then.
+                Err(_) => return Err(error),
+                other => return other,
+            }
+        }
+        Err(error)
+    }
+
+    /// One formulation: reduce, scale the load, solve, interpret, scale back.
+    fn solve_in(
+        &mut self,
+        grasp: &Grasp,
+        formulation: Formulation,
+    ) -> Result<GraspOutcome, GraspError> {
+        grasp.validate()?;
+        let mut red = self.reduce(grasp, formulation)?;
+        let sigma = load_scale(grasp, &red);
+        let outcome = self.prepare(grasp, &mut red, sigma, formulation).map(|p| {
+            let solution = p.solver.solve();
+            let structured_infeasible = formulation == Formulation::Structured
+                && solution.status == Status::PrimalInfeasible;
+            let outcome = interpret(p.unit, &red, formulation, &solution, p.settings);
+            (structured_infeasible, outcome)
+        });
+        let outcome = match outcome {
+            // Rare and not time-critical: an LMI formulation yields the certificate that
+            // `crate::certificate` turns into a wrench direction and verifies. The
+            // full-space one, in the same variables as the SOC problem: on the degenerate
+            // grasps of the fuzzer (several contacts at one point, μ = 0.001) it proves
+            // infeasibility in 4-14 iterations where the reduced one runs to its iteration
+            // limit (`tests/stress.rs`), and `solve` would then try the reduced one again as
+            // its fallback.
+            Ok((true, _)) => {
+                self.red = Some(red);
+                return self.solve_in(grasp, Formulation::FullSpace);
+            }
+            Ok((false, outcome)) => scale_back(grasp, red.W(), sigma, outcome, &self.settings),
+            Err(e) => Err(e),
+        };
+        self.red = Some(red);
+        outcome
+    }
+
+    /// `W`, its SVD and `c0` for `formulation`, in the storage of the last reduction.
+    pub(crate) fn reduce(
+        &mut self,
+        grasp: &Grasp,
+        formulation: Formulation,
+    ) -> Result<Reduction, GraspError> {
+        Reduction::for_formulation(grasp, formulation, self.red.take())
+    }
+
+    /// Hands a reduction's storage back for the next solve.
+    pub(crate) fn keep(&mut self, red: Reduction) {
+        self.red = Some(red);
+    }
+
+    /// The grasp with its load divided by `sigma` ([`divide_load`]; `red` changed to match),
+    /// its conic problem in `formulation`, and the interior-point solver set up for that
+    /// problem — updated in place when the last one of this formulation had its shape.
+    pub(crate) fn prepare<'s>(
+        &'s mut self,
+        grasp: &'s Grasp,
+        red: &mut Reduction,
+        sigma: f64,
+        formulation: Formulation,
+    ) -> Result<Prepared<'s>, GraspError> {
+        let unit = divide_load(grasp, red, sigma, &mut self.unit);
+        let part = &mut self.parts[formulation as usize];
+        let problem = part
+            .problem
+            .get_or_insert_with(|| ConicProblem::new(Vec::new()));
+        build_problem_in(unit, red, formulation, problem);
+        let updated = match &mut part.ipm {
+            Some(solver) => solver.update(problem).is_ok(),
+            None => false,
+        };
+        if !updated {
+            part.ipm = Some(ipm::Solver::new(problem, &self.settings)?);
+        }
+        Ok(Prepared {
+            unit,
+            solver: part.ipm.as_mut().expect("set up above"),
+            settings: &self.settings,
+        })
+    }
+}
+
+/// What [`GraspSolver::prepare`] set up for one solve.
+pub(crate) struct Prepared<'s> {
+    /// The grasp with its load scaled.
+    pub unit: &'s Grasp,
+    /// The interior-point solver set up for its conic problem.
+    pub solver: &'s mut ipm::Solver,
+    pub settings: &'s Settings,
 }
 
 /// The factor `σ` the load (wrench and margin) is divided by before solving: the power of two
@@ -205,35 +332,28 @@ pub fn load_scale(grasp: &Grasp, red: &Reduction) -> f64 {
 }
 
 /// The grasp with its load divided by `sigma` ([`load_scale`]), and `red` changed to match
-/// (`c0 / σ`; `W`, its SVD and `V_η` do not depend on the load). Borrowed when `sigma = 1`.
-/// The copy is made in the storage of the last one [`recycle_unit`] handed back.
-pub(crate) fn divide_load<'g>(grasp: &'g Grasp, red: &mut Reduction, sigma: f64) -> Cow<'g, Grasp> {
+/// (`c0 / σ`; `W`, its SVD and `V_η` do not depend on the load): `grasp` itself when
+/// `sigma = 1`, else a copy made in `storage`.
+pub(crate) fn divide_load<'g>(
+    grasp: &'g Grasp,
+    red: &mut Reduction,
+    sigma: f64,
+    storage: &'g mut Option<Grasp>,
+) -> &'g Grasp {
     if sigma == 1.0 {
-        return Cow::Borrowed(grasp);
+        return grasp;
     }
     red.c0.iter_mut().for_each(|x| *x /= sigma);
-    let mut unit = match SPARE_UNIT.take() {
-        Some(mut u) => {
+    let unit = match storage {
+        Some(u) => {
             u.clone_from(grasp);
             u
         }
-        None => grasp.clone(),
+        None => storage.insert(grasp.clone()),
     };
     unit.wrench = grasp.wrench.map(|f| f / sigma);
     unit.margin = grasp.margin / sigma;
-    Cow::Owned(unit)
-}
-
-thread_local! {
-    /// This thread's last scaled copy of a grasp ([`divide_load`], [`recycle_unit`]).
-    static SPARE_UNIT: std::cell::Cell<Option<Grasp>> = const { std::cell::Cell::new(None) };
-}
-
-/// Hands the storage of a scaled copy ([`divide_load`]) to the next one of this thread.
-pub(crate) fn recycle_unit(unit: Cow<'_, Grasp>) {
-    if let Cow::Owned(u) = unit {
-        SPARE_UNIT.set(Some(u));
-    }
+    unit
 }
 
 /// The solver's summary with the numbers that carry the load's unit (objectives, gap, `μ`)
@@ -306,10 +426,22 @@ pub(crate) fn scale_back(
 /// The conic problem of `formulation` ([`Reduction::conic_problem`] or
 /// [`crate::reduce::full_space_problem`]).
 pub fn build_problem(grasp: &Grasp, red: &Reduction, formulation: Formulation) -> ConicProblem {
+    let mut problem = ConicProblem::new(Vec::new());
+    build_problem_in(grasp, red, formulation, &mut problem);
+    problem
+}
+
+/// [`build_problem`] into `problem` (in its storage where the builder reuses it).
+pub(crate) fn build_problem_in(
+    grasp: &Grasp,
+    red: &Reduction,
+    formulation: Formulation,
+    problem: &mut ConicProblem,
+) {
     match formulation {
-        Formulation::Reduced => red.conic_problem(grasp),
-        Formulation::FullSpace => full_space_problem(grasp, red.W()),
-        Formulation::Structured => crate::structured::structured_problem(grasp, red.W()),
+        Formulation::Reduced => red.conic_problem_in(grasp, problem),
+        Formulation::FullSpace => *problem = full_space_problem(grasp, red.W()),
+        Formulation::Structured => *problem = crate::structured::structured_problem(grasp, red.W()),
     }
 }
 

@@ -22,8 +22,7 @@ use crate::error::GraspError;
 use crate::model::Grasp;
 use crate::reduce::Reduction;
 use crate::solve::{
-    Formulation, GraspOutcome, build_problem, divide_load, interpret, load_scale, scale_back,
-    verify_tolerance,
+    Formulation, GraspOutcome, GraspSolver, interpret, load_scale, scale_back, verify_tolerance,
 };
 use crate::spec::{Spec, SpecError, UncertainParameter};
 use crate::verify::{check_feasible, residuals};
@@ -144,11 +143,12 @@ pub struct ChainedSolve {
 
 /// Solves `grasp` in `formulation` from `previous`, the state of an earlier solve of a grasp
 /// of the same shape (same model, number of contacts and formulation), or cold when `None`
-/// (module documentation). Without `previous` the outcome equals
+/// (module documentation), in `solver`'s storage (its settings; its formulation is not
+/// used). Without `previous` the outcome equals
 /// [`crate::solve_with`]`(grasp, settings, formulation)`'s.
 pub fn solve_chained(
+    solver: &mut GraspSolver,
     grasp: &Grasp,
-    settings: &Settings,
     formulation: Formulation,
     previous: Option<&ChainState>,
 ) -> ChainedSolve {
@@ -161,31 +161,42 @@ pub fn solve_chained(
     if let Err(e) = grasp.validate() {
         return failed(e.into());
     }
-    let mut red = match Reduction::for_formulation(grasp, formulation) {
+    let mut red = match solver.reduce(grasp, formulation) {
         Ok(r) => r,
         Err(e) => return failed(e),
     };
-    let chained = solve_reduced_chained(grasp, settings, formulation, previous, &mut red);
-    red.recycle();
+    let chained = solve_reduced_chained(solver, grasp, formulation, previous, &mut red);
+    solver.keep(red);
     chained
 }
 
 /// [`solve_chained`] once `W` is reduced.
 fn solve_reduced_chained(
+    solver: &mut GraspSolver,
     grasp: &Grasp,
-    settings: &Settings,
     formulation: Formulation,
     previous: Option<&ChainState>,
     red: &mut Reduction,
 ) -> ChainedSolve {
     // As in `crate::solve_with`: the solver sees the load scaled to unit size.
     let sigma = load_scale(grasp, red);
-    let unit = divide_load(grasp, red, sigma);
+    let settings = solver.settings().clone();
+    let p = match solver.prepare(grasp, red, sigma, formulation) {
+        Ok(p) => p,
+        Err(e) => {
+            return ChainedSolve {
+                outcome: Err(e),
+                next: None,
+                iterations: 0,
+                start: StartUsed::Cold,
+            };
+        }
+    };
+    let (unit, ipm_solver) = (p.unit, p.solver);
     let red = &*red;
-    let problem = build_problem(&unit, red, formulation);
     let finish = |sol: &Solution| {
-        let outcome = interpret(&unit, red, formulation, sol, settings);
-        scale_back(grasp, red.W(), sigma, outcome, settings)
+        let outcome = interpret(unit, red, formulation, sol, &settings);
+        scale_back(grasp, red.W(), sigma, outcome, &settings)
     };
     let next_state = |opt: &crate::solve::GraspSolution, sol: Solution| ChainState {
         c: opt.c.clone(),
@@ -215,7 +226,7 @@ fn solve_reduced_chained(
             z: prev.z.clone(),
             info: ipm::Info::default(),
         };
-        if let Ok(sol) = ipm::solve_warm(&problem, settings, &start) {
+        if let Ok(sol) = ipm_solver.solve_warm(&start) {
             let outcome = finish(&sol);
             if let Ok(GraspOutcome::Optimal(ref opt)) = outcome {
                 let iterations = sol.info.iterations;
@@ -236,48 +247,37 @@ fn solve_reduced_chained(
     } else {
         StartUsed::Cold
     };
-    match ipm::solve(&problem, settings) {
-        Ok(sol)
-            if formulation == Formulation::Structured && sol.status == Status::PrimalInfeasible =>
-        {
-            // As in `crate::solve_with`: the SOC certificate is stated and verified through
-            // the LMI formulation.
-            let outcome = crate::solve_with(grasp, settings, Formulation::FullSpace);
-            let again = match &outcome {
-                Ok(GraspOutcome::Optimal(o)) => o.iterations,
-                Ok(GraspOutcome::Infeasible(i)) => i.iterations,
-                Err(
-                    GraspError::NotConverged { info, .. } | GraspError::Unverified { info, .. },
-                ) => info.iterations,
-                Err(_) => 0,
-            };
-            ChainedSolve {
-                outcome,
-                next: None,
-                iterations: spent + sol.info.iterations + again,
-                start,
+    let sol = ipm_solver.solve();
+    if formulation == Formulation::Structured && sol.status == Status::PrimalInfeasible {
+        // As in `crate::solve_with`: the SOC certificate is stated and verified through
+        // the LMI formulation.
+        let outcome = crate::solve_with(grasp, &settings, Formulation::FullSpace);
+        let again = match &outcome {
+            Ok(GraspOutcome::Optimal(o)) => o.iterations,
+            Ok(GraspOutcome::Infeasible(i)) => i.iterations,
+            Err(GraspError::NotConverged { info, .. } | GraspError::Unverified { info, .. }) => {
+                info.iterations
             }
-        }
-        Ok(sol) => {
-            let outcome = finish(&sol);
-            let iterations = spent + sol.info.iterations;
-            let next = match &outcome {
-                Ok(GraspOutcome::Optimal(opt)) => Some(next_state(opt, sol)),
-                _ => None,
-            };
-            ChainedSolve {
-                outcome,
-                next,
-                iterations,
-                start,
-            }
-        }
-        Err(e) => ChainedSolve {
-            outcome: Err(e.into()),
+            Err(_) => 0,
+        };
+        return ChainedSolve {
+            outcome,
             next: None,
-            iterations: spent,
+            iterations: spent + sol.info.iterations + again,
             start,
-        },
+        };
+    }
+    let outcome = finish(&sol);
+    let iterations = spent + sol.info.iterations;
+    let next = match &outcome {
+        Ok(GraspOutcome::Optimal(opt)) => Some(next_state(opt, sol)),
+        _ => None,
+    };
+    ChainedSolve {
+        outcome,
+        next,
+        iterations,
+        start,
     }
 }
 
@@ -338,12 +338,16 @@ pub fn optimal_face(
         slack,
         iterations: 0,
     };
+    // One solver for the 2n LPs: they differ in the objective only.
+    let mut solver = ipm::Solver::new(&faced, settings)?;
+    let mut q = vec![0.0; kf];
     for j in 0..n {
-        let row: Vec<f64> = (0..kf).map(|t| red.V_eta()[(j, t)]).collect();
         for sign in [1.0, -1.0] {
-            let mut p = faced.clone();
-            p.q = row.iter().map(|v| sign * v).collect();
-            let sol = ipm::solve(&p, settings)?;
+            for (t, qt) in q.iter_mut().enumerate() {
+                *qt = sign * red.V_eta()[(j, t)];
+            }
+            solver.update_q(&q)?;
+            let sol = solver.solve();
             out.iterations += sol.info.iterations;
             if sol.status != Status::Optimal {
                 return Err(GraspError::NotConverged {

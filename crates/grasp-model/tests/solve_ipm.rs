@@ -213,12 +213,12 @@ fn a_badly_scaled_grasp_is_answered_as_the_dense_system_answers_it() {
 }
 
 #[test]
-fn a_solve_in_recycled_storage_gives_a_fresh_solves_bits() {
-    // `solve` recycles its reduction's matrices for the next grasp of this thread
-    // (reduce.rs, `Reduction::recycle`): a run of grasps of different sizes and models, each
-    // answer (forces, objective, residuals, solver summary: `Debug` prints every bit) against
-    // the same grasp solved in a fresh thread, whose storage is new. Infeasible and
-    // rank-deficient grasps in the run: their reductions are not handed back.
+fn a_reused_grasp_solver_gives_a_fresh_solves_bits() {
+    // `GraspSolver` keeps its storage (W, the SVD, the conic problems, the interior-point
+    // solvers) from one grasp to the next and promises the answers of a fresh `solve`: a run
+    // of grasps of different sizes and models through one solver, each answer (forces,
+    // objective, residuals, solver summary: `Debug` prints every bit) against `solve` on the
+    // same grasp. Infeasible and rank-deficient grasps in the run.
     // three contacts under the object, which the load pulls up: no forces balance it
     // (tests/rank_and_infeasible.rs, `floor`)
     let up = [0.0, 0.0, 1.0];
@@ -250,14 +250,10 @@ fn a_solve_in_recycled_storage_gives_a_fresh_solves_bits() {
     ];
     let st = ipm::Settings::default();
     let mut kinds = Vec::new();
+    let mut reused = grasp_model::GraspSolver::new(&st);
     for (k, g) in grasps.iter().enumerate() {
-        let here = format!("{:?}", solve(g, &st));
-        let fresh = {
-            let (g, st) = (g.clone(), st.clone());
-            std::thread::spawn(move || format!("{:?}", solve(&g, &st)))
-                .join()
-                .expect("fresh thread")
-        };
+        let here = format!("{:?}", reused.solve(g));
+        let fresh = format!("{:?}", solve(g, &st));
         assert_eq!(here, fresh, "grasp {k} ({})", g.name);
         kinds.push(here.split('(').take(2).collect::<Vec<_>>().join("("));
     }

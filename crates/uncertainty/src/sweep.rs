@@ -16,6 +16,7 @@
 //! vertex bounds are only an inner approximation of the forces over the box (the optimum is not
 //! monotone in the parameters), and the samples' bounds show where it falls short.
 
+use grasp_model::GraspSolver;
 use grasp_model::sweep::{ChainState, StartUsed, optimal_face, solve_chained};
 use grasp_model::{Formulation, GraspError, GraspOutcome};
 use ipm::Settings;
@@ -94,6 +95,15 @@ impl FormulationChoice {
         match self {
             FormulationChoice::Auto => grasp_model::solve(grasp, settings),
             other => grasp_model::solve_with(grasp, settings, other.resolve(grasp)),
+        }
+    }
+
+    /// A [`GraspSolver`] that solves grasps like `grasp` as [`FormulationChoice::solve`]
+    /// does, keeping its storage from one solve to the next.
+    pub fn solver(self, grasp: &grasp_model::Grasp, settings: &Settings) -> GraspSolver {
+        match self {
+            FormulationChoice::Auto => GraspSolver::new(settings),
+            other => GraspSolver::with_formulation(settings, other.resolve(grasp)),
         }
     }
 }
@@ -257,9 +267,9 @@ fn classify(e: GraspError) -> PointEnd {
 
 /// Solves the point `values` from `warm`; returns how it ended, the work, the next state.
 fn solve_point(
+    solver: &mut GraspSolver,
     b: &UncertainBox,
     values: &[f64],
-    settings: &Settings,
     how: &How,
     warm: Option<&ChainState>,
 ) -> (PointEnd, Work, Option<ChainState>) {
@@ -271,7 +281,7 @@ fn solve_point(
         Ok(g) => g,
         Err(e) => return (classify(e), work, None),
     };
-    let r = solve_chained(&grasp, settings, how.formulation, warm);
+    let r = solve_chained(solver, &grasp, how.formulation, warm);
     work.iterations = r.iterations as u64;
     match r.start {
         StartUsed::Warm => work.warm_kept = 1,
@@ -281,7 +291,7 @@ fn solve_point(
     let end = match r.outcome {
         Ok(GraspOutcome::Optimal(sol)) => {
             let face = if how.face {
-                match optimal_face(&grasp, sol.objective, settings) {
+                match optimal_face(&grasp, sol.objective, solver.settings()) {
                     Ok(f) => {
                         work.face_iterations = f.iterations as u64;
                         Some((f.min, f.max))
@@ -327,11 +337,12 @@ struct How {
 /// Solves the vertices `[start, end)` as one warm-start chain.
 fn vertex_chunk(b: &UncertainBox, settings: &Settings, how: &How, start: u64, end: u64) -> Tally {
     let mut tally = Tally::default();
+    let mut solver = GraspSolver::new(settings);
     let mut prev: Option<ChainState> = None;
     for v in start..end {
         let values = b.vertex_values(v);
         let warm = if how.warm_start { prev.as_ref() } else { None };
-        let (result, work, next) = solve_point(b, &values, settings, how, warm);
+        let (result, work, next) = solve_point(&mut solver, b, &values, how, warm);
         if next.is_some() {
             prev = next;
         }
@@ -376,9 +387,10 @@ fn sample_chunk(
     end: u64,
 ) -> Tally {
     let mut tally = Tally::default();
+    let mut solver = GraspSolver::new(settings);
     for i in start..end {
         let values = b.interior_values(&sample_fractions(seed, i, b.k()));
-        let (result, work, _) = solve_point(b, &values, settings, how, None);
+        let (result, work, _) = solve_point(&mut solver, b, &values, how, None);
         record(&mut tally, i, result, work);
     }
     tally
