@@ -215,7 +215,8 @@ struct SolverArgs {
     /// method takes at least 1 - sigma of the iteration, docs/ipm.md §5).
     #[arg(long)]
     gamma: Option<f64>,
-    /// Relative gap and residual tolerance (default 1e-11 for `solve`, 1e-9 for `lp`/`sdp`).
+    /// Relative gap and residual tolerance (default 1e-11 for `solve`, 1e-9 for `bounds`,
+    /// 1e-8 for `lp`/`sdp`).
     #[arg(long)]
     tol: Option<f64>,
     /// Iteration limit.
@@ -227,7 +228,8 @@ struct SolverArgs {
 }
 
 impl SolverArgs {
-    fn settings(&self) -> Result<ipm::Settings, Failure> {
+    /// The settings with `tol` as the tolerance unless `--tol` gives one.
+    fn settings(&self, tol: f64) -> Result<ipm::Settings, Failure> {
         let mut st = match self.variant {
             VariantArg::Mehrotra => ipm::Settings::default(),
             VariantArg::Basic => ipm::Settings::basic(self.sigma, 0.9),
@@ -235,6 +237,9 @@ impl SolverArgs {
         if let Some(g) = self.gamma {
             st.gamma = g;
         }
+        st.tol_gap_rel = tol;
+        st.tol_gap_abs = tol;
+        st.tol_feas = tol;
         if let Some(t) = self.tol {
             // A looser tolerance lets the starting point pass as an optimum (negative normal
             // forces, p* below the optimum), so it is refused as bad usage.
@@ -273,8 +278,14 @@ impl Failure {
 /// The loosest `--tol` accepted.
 const MAX_TOL: f64 = 1e-5;
 
-/// Default tolerance of `grasp solve` (see `Command::Solve`).
+/// Default tolerance of `grasp solve`. Grasp problems are small: one or two more iterations
+/// than at 1e-9 buy p* to the ten digits the table prints.
 const GRASP_TOL: f64 = 1e-11;
+
+/// Default tolerance of `grasp lp` and `grasp sdp`, Clarabel's: SDPLIB's LMI problems reach
+/// 1e-8 on the residuals relative to the iterate (docs/ipm.md §6) where 1e-9 is often below
+/// the rounding floor of their Newton directions.
+const CONIC_TOL: f64 = 1e-8;
 
 fn read_text(path: &Path) -> Result<String, Failure> {
     let bytes = std::fs::read(path)
@@ -321,14 +332,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             formulation,
         } => {
             let grasp = load_grasp(&spec)?;
-            let mut st = solver.settings()?;
-            if solver.tol.is_none() {
-                // Grasp problems are small: one or two more iterations buy p* to the ten
-                // digits the table prints (1e-9 would leave the ninth digit uncertain).
-                st.tol_gap_rel = GRASP_TOL;
-                st.tol_gap_abs = GRASP_TOL;
-                st.tol_feas = GRASP_TOL;
-            }
+            let st = solver.settings(GRASP_TOL)?;
             let formulation = formulation.choice();
             let outcome = formulation.solve(&grasp, &st);
             let timing = match (&outcome, repeat) {
@@ -383,7 +387,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let text = read_text(&file)?;
             let mps = ipm::io::mps::parse_mps(&text)
                 .map_err(|e| Failure::usage(format!("{}: {e}", file.display())))?;
-            let st = solver.settings()?;
+            let st = solver.settings(CONIC_TOL)?;
             let sol = ipm::solve(&mps.to_conic(), &st)
                 .map_err(|e| Failure::usage(format!("{}: {e}", file.display())))?;
             let objective = sol.info.primal_objective + mps.objective_offset();
@@ -393,7 +397,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let text = read_text(&file)?;
             let sdpa = ipm::io::sdpa::parse_sdpa(&text)
                 .map_err(|e| Failure::usage(format!("{}: {e}", file.display())))?;
-            let st = solver.settings()?;
+            let st = solver.settings(CONIC_TOL)?;
             let sol = ipm::solve(&sdpa.to_conic(), &st)
                 .map_err(|e| Failure::usage(format!("{}: {e}", file.display())))?;
             // SDPA's (P) is our primal: the primal objective is SDPLIB's published value.
@@ -722,7 +726,7 @@ fn report_bounds(
 fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
     let label = a.spec.display().to_string();
     let input = sweep_input(&label, read_text(&a.spec)?)?;
-    let st = a.solver.settings()?;
+    let st = a.solver.settings(ipm::Settings::default().tol_feas)?;
     if st.verbose {
         return Err(Failure::usage(
             "--verbose would print one iteration log per solve; it is not available for bounds \

@@ -40,7 +40,8 @@ pub struct Settings {
     /// accuracy that refinement has to win back.
     pub static_reg: f64,
     /// Iterative-refinement steps against the full KKT system on each solve near the end
-    /// (default 3; stops early when the residual stops shrinking).
+    /// (default 10; stops early when the residual stops halving, and takes back a
+    /// correction that made it larger).
     pub refine_steps: usize,
     /// Reduced tolerance: a run that stalls or hits the iteration limit at a point whose
     /// residuals and relative gap are all below this is reported `AlmostOptimal` (default 1e-6).
@@ -64,7 +65,7 @@ impl Default for Settings {
             variant: Variant::Mehrotra,
             gamma: 0.99,
             static_reg: 1e-13,
-            refine_steps: 3,
+            refine_steps: 10,
             tol_reduced: 1e-6,
             kkt: crate::KktMethod::Auto,
             verbose: false,

@@ -356,6 +356,10 @@ struct Measures {
     dobj: f64,
     pres: f64,
     dres: f64,
+    /// The residuals relative to the terms that cancel in them (SCS's measure):
+    /// `‖r_z‖ / (τ(1 + ‖b‖) + ‖A x‖ + ‖s‖)` and `‖r_x‖ / (τ(1 + ‖q‖) + ‖A'z‖)`.
+    pres_data: f64,
+    dres_data: f64,
     gap_abs: f64,
     gap_rel: f64,
     mu: f64,
@@ -372,10 +376,17 @@ impl Measures {
             .all(|v| v.is_finite())
     }
 
+    /// The reduced-accuracy test of a point the run ends at without converging: both
+    /// measures of the residuals, and the gap, within `tol_reduced`.
+    fn reduced(&self, st: &Settings) -> bool {
+        self.merit().max(self.pres_data).max(self.dres_data) <= st.tol_reduced
+    }
+
     /// The stopping test of an optimum.
     fn converged(&self, st: &Settings) -> bool {
         self.pres <= st.tol_feas
             && self.dres <= st.tol_feas
+            && self.pres_data.max(self.dres_data) <= st.tol_reduced.max(st.tol_feas)
             && (self.gap_abs <= st.tol_gap_abs || self.gap_rel <= st.tol_gap_rel)
     }
 
@@ -557,21 +568,26 @@ impl Ipm<'_> {
             *r = *ax - bi * p.tau;
         }
         let (qx, bz, sz) = (dot(q, &p.x), dot(b, &p.z), dot(&p.s, &p.z));
-        // Residuals relative to the sizes of the terms that cancel in them (as SCS measures
-        // them): `‖A'z + qτ‖ / (τ(1 + ‖q‖) + ‖A'z‖)`, `‖Ax + s − bτ‖ / (τ(1 + ‖b‖) + ‖Ax‖ + ‖s‖)`.
-        // Not relative to `‖x‖ + ‖z‖`: a huge iterate then hides an `A'z + q` far from zero,
-        // and the dual objective is no bound.
+        // Residuals of `(x̄, s̄, z̄) = (x, s, z)/τ` relative to `max(1, ‖b‖ + ‖x̄‖ + ‖s̄‖)` and
+        // `max(1, ‖q‖ + ‖x̄‖ + ‖z̄‖)` (Clarabel's measure; docs/ipm.md §6), written without
+        // dividing by τ. A residual is then small next to the iterate as well as next to the
+        // data: SDPLIB's LMI problems have solutions of norm 10²-10⁵, and the cancellation
+        // in `Aᵀz̄ + q` leaves an error of that order times the rounding unit.
         let pobj = qx / p.tau;
         let dobj = -bz / p.tau;
         let gap_abs = (pobj - dobj).abs();
-        let n_b = norm_inf(b);
-        let n_q = norm_inf(q);
+        let (n_x, n_s, n_z) = (norm_inf(&p.x), norm_inf(&p.s), norm_inf(&p.z));
+        let pden = (p.tau * norm_inf(b) + n_x + n_s).max(p.tau);
+        let dden = (p.tau * norm_inf(q) + n_x + n_z).max(p.tau);
+        let (n_rz, n_rx) = (norm_inf(&w.rz), norm_inf(&w.rx));
         Measures {
             rtau: qx + bz + p.kappa,
             pobj,
             dobj,
-            pres: norm_inf(&w.rz) / (p.tau * (1.0 + n_b) + n_ax + norm_inf(&p.s)),
-            dres: norm_inf(&w.rx) / (p.tau * (1.0 + n_q) + norm_inf(&w.atz)),
+            pres: n_rz / pden,
+            dres: n_rx / dden,
+            pres_data: n_rz / (p.tau * (1.0 + norm_inf(b)) + n_ax + n_s),
+            dres_data: n_rx / (p.tau * (1.0 + norm_inf(q)) + norm_inf(&w.atz)),
             gap_abs,
             gap_rel: gap_abs / pobj.abs().min(dobj.abs()).max(1.0),
             mu: (sz + p.tau * p.kappa) / (data.degree as f64 + 1.0),
@@ -700,6 +716,7 @@ impl Ipm<'_> {
         }
         let mut small_steps = 0;
         let (mut have_best, mut best_merit) = (false, f64::INFINITY);
+        let mut best_reduced = false;
         let mut best_info = Info::default();
         let (mut last_step, mut last_sigma) = (f64::NAN, f64::NAN);
         let mut mu0 = f64::INFINITY;
@@ -733,6 +750,7 @@ impl Ipm<'_> {
             let merit = m.merit();
             if merit < best_merit {
                 best_merit = merit;
+                best_reduced = m.reduced(st);
                 self.w.best.copy_from(&p);
                 best_info = info.clone();
                 have_best = true;
@@ -846,7 +864,7 @@ impl Ipm<'_> {
         let mut out = best_info;
         out.iterations = info.iterations;
         out.regularised_factorisations = info.regularised_factorisations;
-        let status = if best_merit <= st.tol_reduced {
+        let status = if best_reduced {
             Status::AlmostOptimal
         } else {
             status

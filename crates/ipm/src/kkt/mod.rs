@@ -231,6 +231,7 @@ impl Newton {
         let steps = if self.refine { self.steps } else { 0 };
         let scale = 1.0 + norm_inf(rx).max(norm_inf(rz));
         let mut last = f64::INFINITY;
+        let undo = |v: &mut [f64], c: &[f64]| v.iter_mut().zip(c).for_each(|(v, c)| *v -= c);
         for _ in 0..steps {
             // e_x = r_x − AᵀΔz,  e_z = r_z − (AΔx − HΔz)
             data.at_mul(dz, &mut self.ex);
@@ -245,7 +246,16 @@ impl Newton {
                 *e = r - (adx - hz);
             }
             let e = norm_inf(&self.ex).max(norm_inf(&self.ez));
-            if e.is_nan() || e >= 0.5 * last || e <= 1e-14 * scale {
+            if !(e < last) {
+                // The last correction made the residual larger (or NaN): undo it.
+                if last.is_finite() {
+                    undo(dx, &self.cx);
+                    undo(dz, &self.cz);
+                    undo(&mut self.adx_sum, &self.adx);
+                }
+                break;
+            }
+            if e >= 0.5 * last || e <= 1e-14 * scale {
                 break;
             }
             last = e;
