@@ -246,7 +246,7 @@ impl Newton {
                 *e = r - (adx - hz);
             }
             let e = norm_inf(&self.ex).max(norm_inf(&self.ez));
-            if !(e < last) {
+            if e.is_nan() || e >= last {
                 // The last correction made the residual larger (or NaN): undo it.
                 if last.is_finite() {
                     undo(dx, &self.cx);
