@@ -295,12 +295,86 @@ fn sdplib_hinf1() {
     check_solved("hinf1", Status::AlmostOptimal);
 }
 
-/// control1 (27-28 iterations) is the instance nearest the edge: its dual residual, relative
-/// to `‖q‖ + ‖A'z‖` (solver.rs `measures`), gets to 2e-10 only because the early iterations
-/// skip refinement; refined at every iteration it stalls at 1.4e-9 (`AlmostOptimal`).
+/// control1 has no strictly feasible dual point (optima.tsv); optimal at the default 1e-9.
 #[test]
 fn sdplib_control1() {
     check_optimal("control1");
+}
+
+/// `grasp sdp`'s default tolerance (Clarabel's), at which the instances below are run.
+const CONIC_TOL: f64 = 1e-8;
+
+fn solve_at(name: &str, tol: f64) -> (ConicProblem, Solution) {
+    let st = Settings {
+        tol_feas: tol,
+        tol_gap_abs: tol,
+        tol_gap_rel: tol,
+        ..Settings::default()
+    };
+    let cp = load(name).to_conic();
+    let sol = ipm::solve(&cp, &st).unwrap_or_else(|e| panic!("{name}: {e}"));
+    (cp, sol)
+}
+
+/// `Optimal` at `CONIC_TOL` with the published objective and a primal-feasible point.
+fn check_optimal_at_conic_tol(name: &str) {
+    assert_eq!(expected_status(name), Status::Optimal, "{name}: optima.tsv");
+    let (value, rtol) = published(name);
+    let (cp, sol) = solve_at(name, CONIC_TOL);
+    assert_eq!(sol.status, Status::Optimal, "{name}: status ({:?})", sol.info);
+    let got = sol.info.primal_objective;
+    let err = (got - value).abs() / value.abs().max(1.0);
+    assert!(err <= rtol, "{name}: objective {got:.9e}, published {value:e}");
+    check_primal_feasible(&cp, &sol.x);
+}
+
+/// The instances of the families that once failed (arch, control, gpp, hinf, qap, truss),
+/// solved to their published digits at `grasp sdp`'s tolerance.
+#[test]
+fn sdplib_control3_gpp124_1_hinf4_truss5_optimal() {
+    for name in ["control3", "gpp124-1", "hinf4", "truss5"] {
+        check_optimal_at_conic_tol(name);
+    }
+}
+
+/// arch2 and qap7 end short of 1e-8 (the dual residual stops at 3e-7 on arch2; qap7 has no
+/// interior, as hinf1): the best point is returned with its objective, right to the published
+/// digits, and the status says the tolerance was not met.
+#[test]
+fn sdplib_arch2_qap7_best_point_is_right_and_labelled() {
+    for name in ["arch2", "qap7"] {
+        let (value, rtol) = published(name);
+        let (cp, sol) = solve_at(name, CONIC_TOL);
+        assert!(
+            matches!(sol.status, Status::Optimal | Status::AlmostOptimal),
+            "{name}: {:?}",
+            sol.info
+        );
+        let got = sol.info.primal_objective;
+        let err = (got - value).abs() / value.abs().max(1.0);
+        assert!(err <= rtol, "{name}: objective {got:.9e}, published {value:e}");
+        check_primal_feasible(&cp, &sol.x);
+    }
+}
+
+/// hinf10 is ill-posed (published to 3 digits): whatever the run ends with, it is never an
+/// optimum off the published value, and a returned point is primal feasible.
+#[test]
+fn sdplib_hinf10_never_a_wrong_optimum() {
+    let (value, rtol) = published("hinf10");
+    let (cp, sol) = solve_at("hinf10", CONIC_TOL);
+    assert!(
+        !matches!(sol.status, Status::PrimalInfeasible | Status::DualInfeasible),
+        "{:?}",
+        sol.info
+    );
+    if sol.status == Status::Optimal {
+        let got = sol.info.primal_objective;
+        assert!((got - value).abs() / value.abs().max(1.0) <= rtol, "objective {got}");
+    }
+    if sol.x.iter().all(|v| v.is_finite()) {
+        check_primal_feasible(&cp, &sol.x);
+    }
 }
 
 #[test]
