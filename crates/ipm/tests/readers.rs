@@ -87,7 +87,7 @@ fn assert_err(e: &ipm::io::sdpa::ReadError, line: usize, fragment: &str) {
 #[test]
 fn sdplib_instances_parse_with_published_sizes() {
     let rows = read_tsv("sdplib");
-    assert_eq!(rows.len(), 9);
+    assert_eq!(rows.len(), 16);
     for r in &rows {
         let name = &r["name"];
         let p = read_sdpa(&data_dir("sdplib").join(format!("{name}.dat-s")))
