@@ -70,9 +70,14 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&
         let _ = writeln!(s, "{}", grasp.name);
     }
     let accuracy = if sol.status == ipm::Status::AlmostOptimal {
-        " (to the solver's reduced accuracy 1e-6 only: it stalled short of --tol)"
+        format!(
+            " (reduced accuracy: the solver stopped at a relative gap of {:.1e} and residuals \
+             of {:.1e}, short of --tol; verified at the reduced tolerance 1e-6)",
+            sol.info.gap_rel,
+            sol.info.primal_residual.max(sol.info.dual_residual)
+        )
     } else {
-        ""
+        String::new()
     };
     let _ = writeln!(
         s,

@@ -554,7 +554,13 @@ fn optimal(
         .max(info.primal_objective.abs())
         .max(info.dual_objective.abs())
         .max(objective.abs());
-    let gap_tol = 10.0 * (settings.tol_gap_abs + settings.tol_gap_rel * scale);
+    // The gap the solver's status claims: the tolerance asked for when optimal, the reduced
+    // tolerance when almost optimal (ipm's reduced-accuracy rule, docs/ipm.md §6).
+    let gap_tol = if solution.status == Status::AlmostOptimal {
+        settings.tol_reduced * scale
+    } else {
+        10.0 * (settings.tol_gap_abs + settings.tol_gap_rel * scale)
+    };
     if info.gap_abs.is_nan() || info.gap_abs > gap_tol {
         return Err(format!(
             "duality gap {:e} exceeds {gap_tol:e}",

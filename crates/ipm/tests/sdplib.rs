@@ -321,10 +321,18 @@ fn check_optimal_at_conic_tol(name: &str) {
     assert_eq!(expected_status(name), Status::Optimal, "{name}: optima.tsv");
     let (value, rtol) = published(name);
     let (cp, sol) = solve_at(name, CONIC_TOL);
-    assert_eq!(sol.status, Status::Optimal, "{name}: status ({:?})", sol.info);
+    assert_eq!(
+        sol.status,
+        Status::Optimal,
+        "{name}: status ({:?})",
+        sol.info
+    );
     let got = sol.info.primal_objective;
     let err = (got - value).abs() / value.abs().max(1.0);
-    assert!(err <= rtol, "{name}: objective {got:.9e}, published {value:e}");
+    assert!(
+        err <= rtol,
+        "{name}: objective {got:.9e}, published {value:e}"
+    );
     check_primal_feasible(&cp, &sol.x);
 }
 
@@ -352,7 +360,10 @@ fn sdplib_arch2_qap7_best_point_is_right_and_labelled() {
         );
         let got = sol.info.primal_objective;
         let err = (got - value).abs() / value.abs().max(1.0);
-        assert!(err <= rtol, "{name}: objective {got:.9e}, published {value:e}");
+        assert!(
+            err <= rtol,
+            "{name}: objective {got:.9e}, published {value:e}"
+        );
         check_primal_feasible(&cp, &sol.x);
     }
 }
@@ -364,13 +375,19 @@ fn sdplib_hinf10_never_a_wrong_optimum() {
     let (value, rtol) = published("hinf10");
     let (cp, sol) = solve_at("hinf10", CONIC_TOL);
     assert!(
-        !matches!(sol.status, Status::PrimalInfeasible | Status::DualInfeasible),
+        !matches!(
+            sol.status,
+            Status::PrimalInfeasible | Status::DualInfeasible
+        ),
         "{:?}",
         sol.info
     );
     if sol.status == Status::Optimal {
         let got = sol.info.primal_objective;
-        assert!((got - value).abs() / value.abs().max(1.0) <= rtol, "objective {got}");
+        assert!(
+            (got - value).abs() / value.abs().max(1.0) <= rtol,
+            "objective {got}"
+        );
     }
     if sol.x.iter().all(|v| v.is_finite()) {
         check_primal_feasible(&cp, &sol.x);

@@ -58,7 +58,8 @@ const INFEASIBLE_PER_GROUP: usize = 2;
 /// [`OBJECTIVE_TOL`].
 pub const REFERENCE_TOLS: [f64; 3] = [1e-10, 1e-9, 1e-8];
 
-/// Objective errors `|p − p_ref| / max(1, |p_ref|)` above this are wrong answers.
+/// Objective errors `|p − p_ref| / max(1, |p_ref|)` above this are wrong answers (above the
+/// solver's reduced tolerance for an answer reported at reduced accuracy).
 pub const OBJECTIVE_TOL: f64 = 1e-7;
 
 /// The upper bound on `δ` in [`clarabel_ref::max_margin`]: a margin this large means no
@@ -785,6 +786,8 @@ pub enum Outcome {
         force: f64,
         /// The formulation that gave it.
         formulation: Formulation,
+        /// At the solver's reduced accuracy only (`AlmostOptimal`, verified at it).
+        reduced: bool,
     },
     /// A verified infeasibility certificate.
     Infeasible,
@@ -887,6 +890,7 @@ pub fn run_case(case: &Case, settings: &ipm::Settings) -> Record {
                 objective: sol.objective,
                 force: norm_inf(&sol.c),
                 formulation: sol.formulation,
+                reduced: sol.status == ipm::Status::AlmostOptimal,
             },
             sol.iterations,
         ),
@@ -937,8 +941,13 @@ fn judge(
     settings: &ipm::Settings,
 ) -> Verdict {
     let tol = verify_tolerance(settings);
+    // An answer at reduced accuracy says so; it is held to the accuracy it claims.
+    let objective_tol = match outcome {
+        Outcome::Optimal { reduced: true, .. } => settings.tol_reduced,
+        _ => OBJECTIVE_TOL,
+    };
     let optimum = |error: Option<f64>| match error {
-        Some(e) if e <= OBJECTIVE_TOL => Verdict::Right,
+        Some(e) if e <= objective_tol => Verdict::Right,
         Some(_) => Verdict::WrongObjective,
         None => Verdict::Unchecked,
     };
@@ -1186,7 +1195,8 @@ impl fmt::Display for Summary<'_> {
         match self.worst_objective_error() {
             Some((e, i)) => writeln!(
                 f,
-                "worst objective error of an optimum: {e:.2e} (case {i}; tolerance {OBJECTIVE_TOL:e})"
+                "worst objective error of an optimum: {e:.2e} (case {i}; tolerance {OBJECTIVE_TOL:e}, \
+                 reduced-accuracy answers the reduced tolerance)"
             )?,
             None => writeln!(f, "worst objective error of an optimum: none compared")?,
         }
@@ -1197,6 +1207,15 @@ impl fmt::Display for Summary<'_> {
             .iter()
             .filter(|r| matches!(r.outcome, Outcome::Optimal { .. }))
             .collect();
+        let reduced = opt
+            .iter()
+            .filter(|r| matches!(r.outcome, Outcome::Optimal { reduced: true, .. }))
+            .count();
+        writeln!(
+            f,
+            "optima at the solver's reduced accuracy only (held to it): {reduced} of {}",
+            opt.len()
+        )?;
         if !opt.is_empty() {
             let mean = opt.iter().map(|r| r.iterations).sum::<usize>() as f64 / opt.len() as f64;
             let max = opt.iter().map(|r| r.iterations).max().unwrap_or(0);

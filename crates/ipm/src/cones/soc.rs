@@ -15,6 +15,8 @@ pub(crate) struct SocCone {
     w: Vec<f64>,
     eta: f64,
     lambda: Vec<f64>,
+    /// `‖λ‖_J² = ‖s‖_J ‖z‖_J`, from `s` and `z`.
+    det: f64,
     /// Scratch of the block's order; the columns `W^{-1} a_j` for the Schur complement.
     tmp: Vec<f64>,
     cols: Vec<f64>,
@@ -26,6 +28,7 @@ impl SocCone {
             w: vec![0.0; dim],
             eta: 1.0,
             lambda: vec![0.0; dim],
+            det: 1.0,
             tmp: vec![0.0; dim],
             cols: Vec::new(),
         };
@@ -102,6 +105,7 @@ impl Cone for SocCone {
         self.w.fill(0.0);
         self.lambda.fill(0.0);
         self.eta = 1.0;
+        self.det = 1.0;
         if let (Some(w), Some(l)) = (self.w.first_mut(), self.lambda.first_mut()) {
             *w = 1.0;
             *l = 1.0;
@@ -123,10 +127,18 @@ impl Cone for SocCone {
         if !(self.eta.is_finite() && self.w.iter().all(|v| v.is_finite())) {
             return false;
         }
-        let mut l = std::mem::take(&mut self.lambda);
-        self.apply(z, &mut l, false);
-        self.lambda = l;
-        true
+        // λ = W z from the normalised points rather than by the product (CVXOPT's
+        // `compute_scaling`): λ̄ = (γ, ((γ + z̄₀) s̄₁ + (γ + s̄₀) z̄₁) / (s̄₀ + z̄₀ + 2γ)),
+        // λ = sqrt(‖s‖_J ‖z‖_J) λ̄. Near the boundary the product cancels in `λ₁`.
+        let (s0, z0) = (s[0] / ns, z[0] / nz);
+        let scale = (ns * nz).sqrt();
+        let dd = s0 + z0 + 2.0 * gamma;
+        self.lambda[0] = scale * gamma;
+        for i in 1..d {
+            self.lambda[i] = scale * ((gamma + z0) * s[i] / ns + (gamma + s0) * z[i] / nz) / dd;
+        }
+        self.det = ns * nz;
+        self.lambda.iter().all(|v| v.is_finite())
     }
     fn add_e(&self, v: &mut [f64], t: f64) {
         v[0] += t;
@@ -144,8 +156,7 @@ impl Cone for SocCone {
     fn lambda_div(&self, u: &[f64], out: &mut [f64]) {
         let (l, d) = (&self.lambda, self.lambda.len());
         let l1u1: f64 = (1..d).map(|i| l[i] * u[i]).sum();
-        let det = jnorm(l).powi(2);
-        let x0 = (l[0] * u[0] - l1u1) / det;
+        let x0 = (l[0] * u[0] - l1u1) / self.det;
         out[0] = x0;
         for i in 1..d {
             out[i] = (u[i] - x0 * l[i]) / l[0];
