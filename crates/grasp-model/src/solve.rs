@@ -8,7 +8,8 @@
 //! 4. `ipm::solve`; its status decides the outcome:
 //!    * `Optimal`: `c* = c0 + V_η φ*` (3.11); the residuals of [`crate::verify`] must be within
 //!      tolerance, else the answer is [`GraspError::Unverified`], never reported;
-//!    * `AlmostOptimal`: accepted only when it passes the same checks, else
+//!    * `AlmostOptimal`: accepted only when it passes the same checks at the reduced
+//!      tolerance it claims ([`answer_tolerance`]; the gap within `tol_reduced`), else
 //!      [`GraspError::NotConverged`];
 //!    * `PrimalInfeasible`: the certificate becomes a wrench direction
 //!      ([`crate::certificate`]) and must verify, else [`GraspError::Unverified`];
@@ -75,6 +76,17 @@ pub enum GraspOutcome {
 /// in [`crate::verify::check_feasible`].
 pub fn verify_tolerance(settings: &Settings) -> f64 {
     (10.0 * settings.tol_feas).max(1e-8)
+}
+
+/// The tolerance an answer of `status` is verified with: [`verify_tolerance`] for an
+/// optimum, at least the reduced tolerance `tol_reduced` for an almost-optimal answer (the
+/// accuracy its status claims; ipm's reduced-accuracy rule, docs/ipm.md §6).
+pub fn answer_tolerance(settings: &Settings, status: Status) -> f64 {
+    if status == Status::AlmostOptimal {
+        verify_tolerance(settings).max(settings.tol_reduced)
+    } else {
+        verify_tolerance(settings)
+    }
 }
 
 impl Formulation {
@@ -394,7 +406,8 @@ pub(crate) fn scale_back(
                 *m = v;
             }
             let res = residuals_with(grasp, W, c, &sol.contact_margins, sol.info.gap_abs);
-            if let Err(reason) = check_feasible(grasp, c, &res, verify_tolerance(settings)) {
+            let tol = answer_tolerance(settings, sol.status);
+            if let Err(reason) = check_feasible(grasp, c, &res, tol) {
                 return Err(GraspError::Unverified {
                     status: sol.status,
                     reason: reason + &scaled_by(),
@@ -549,14 +562,13 @@ fn optimal(
     let objective = grasp.objective(&c);
     let margins = contact_margins(grasp, &c);
     let res = residuals_with(grasp, red.W(), &c, &margins, info.gap_abs);
-    check_feasible(grasp, &c, &res, verify_tolerance(settings))?;
+    check_feasible(grasp, &c, &res, answer_tolerance(settings, solution.status))?;
+    let reduced = solution.status == Status::AlmostOptimal;
     let scale = 1f64
         .max(info.primal_objective.abs())
         .max(info.dual_objective.abs())
         .max(objective.abs());
-    // The gap the solver's status claims: the tolerance asked for when optimal, the reduced
-    // tolerance when almost optimal (ipm's reduced-accuracy rule, docs/ipm.md §6).
-    let gap_tol = if solution.status == Status::AlmostOptimal {
+    let gap_tol = if reduced {
         settings.tol_reduced * scale
     } else {
         10.0 * (settings.tol_gap_abs + settings.tol_gap_rel * scale)

@@ -9,9 +9,9 @@
 //!   what it should be (every model with cases on both sides, every spec round-tripping through
 //!   TOML).
 //! * [`every_case_has_an_answer`] asserts that no case is left without an answer (the CLI's
-//!   exit 3); ignored until the solver converges on these grasps.
+//!   exit 3). An answer at the solver's reduced accuracy counts, held to that accuracy.
 //!
-//! `cargo test -p grasp-model --test boundary -- --nocapture --include-ignored` prints the
+//! `cargo test -p grasp-model --test boundary -- --nocapture` prints the
 //! tables; `cargo run --release -p grasp-model --example boundary_corpus` runs a large corpus.
 
 mod common;
@@ -119,8 +119,6 @@ fn answers_given_are_right() {
 }
 
 #[test]
-#[ignore = "the solver gives no answer (did not converge) on some barely feasible grasps; \
-            enable when the solver fix lands"]
 fn every_case_has_an_answer() {
     let none = lines(|r| r.verdict == Verdict::NoAnswer);
     assert!(

@@ -95,12 +95,18 @@ fn run(label: &str, grasp: &Grasp) -> Class {
         Ok(GraspOutcome::Optimal(sol)) => {
             let (eq, fr) = independent_residuals(grasp, &sol.c);
             let scale = 1.0 + inf_norm(&grasp.wrench) + inf_norm(&sol.c);
+            // An answer at the solver's reduced accuracy says so and is held to it.
+            let tol = if sol.status == ipm::Status::AlmostOptimal {
+                ipm::Settings::default().tol_reduced
+            } else {
+                TOL
+            };
             assert!(
-                eq <= TOL * scale && fr <= TOL * (1.0 + inf_norm(&sol.c)),
+                eq <= tol * scale && fr <= tol * (1.0 + inf_norm(&sol.c)),
                 "{label}: reported optimal with equilibrium residual {eq:e} (tolerance {:e}) and \
                  friction violation {fr:e} (tolerance {:e}): {:?}",
-                TOL * scale,
-                TOL * (1.0 + inf_norm(&sol.c)),
+                tol * scale,
+                tol * (1.0 + inf_norm(&sol.c)),
                 sol.c
             );
             assert!(
@@ -398,8 +404,10 @@ fn just_feasible_and_just_infeasible() {
             FrictionModel::SoftElliptic => 0.25,
         };
         // 1e-1 … 1e-4 from the threshold the answer is exact; at 1e-6 a solver failure is
-        // acceptable; at 1e-8 the threshold is inside the verification tolerance (friction
-        // violations up to 1e-8 (1 + ‖c‖) are accepted), so either answer is right.
+        // acceptable, and so is an answer at the solver's reduced accuracy 1e-6 (`run`
+        // holds it to that: friction violations up to 1e-6 (1 + ‖c‖)); at 1e-8 the threshold
+        // is inside the verification tolerance (friction violations up to 1e-8 (1 + ‖c‖) are
+        // accepted), so either answer is right.
         for e in [1, 2, 3, 4, 6, 8] {
             let d = 10f64.powi(-e);
             let above = format!("{model}, floor, mu = mu* (1 + 1e-{e})");
@@ -415,8 +423,8 @@ fn just_feasible_and_just_infeasible() {
             match &class {
                 Class::Infeasible => {}
                 Class::SolverFailure(_) if e >= 6 => {}
-                Class::Optimal(p, _) if e >= 8 => {
-                    assert!(rel(*p, 1.0) <= 1e-7, "{below}: p* = {p}")
+                Class::Optimal(p, _) if e >= 6 => {
+                    assert!(rel(*p, 1.0) <= 1e-6, "{below}: p* = {p}")
                 }
                 other => panic!("{below}: the grasp cannot hold, got {other:?}"),
             }

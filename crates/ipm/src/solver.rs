@@ -716,7 +716,7 @@ impl Ipm<'_> {
         }
         let mut small_steps = 0;
         let (mut have_best, mut best_merit) = (false, f64::INFINITY);
-        let mut best_reduced = false;
+        let (mut best_reduced, mut best_data_ok) = (false, false);
         let mut best_info = Info::default();
         let (mut last_step, mut last_sigma) = (f64::NAN, f64::NAN);
         let mut mu0 = f64::INFINITY;
@@ -747,9 +747,13 @@ impl Ipm<'_> {
                 status = Status::NumericalError;
                 break;
             }
+            // The best point: one whose data-relative residuals are within the reduced
+            // tolerance before one whose are not, then the smaller merit.
             let merit = m.merit();
-            if merit < best_merit {
+            let data_ok = m.pres_data.max(m.dres_data) <= st.tol_reduced;
+            if (data_ok && !best_data_ok) || (data_ok == best_data_ok && merit < best_merit) {
                 best_merit = merit;
+                best_data_ok = data_ok;
                 best_reduced = m.reduced(st);
                 self.w.best.copy_from(&p);
                 best_info = info.clone();

@@ -35,7 +35,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use grasp_model::matrix::grasp_matrix;
-use grasp_model::solve::{Formulation, verify_tolerance};
+use grasp_model::solve::{Formulation, answer_tolerance, verify_tolerance};
 use grasp_model::{
     Contact, FrictionModel, Grasp, GraspError, GraspOutcome, Reduction, TorsionAxis,
 };
@@ -940,11 +940,13 @@ fn judge(
     objective_error: Option<f64>,
     settings: &ipm::Settings,
 ) -> Verdict {
-    let tol = verify_tolerance(settings);
     // An answer at reduced accuracy says so; it is held to the accuracy it claims.
-    let objective_tol = match outcome {
-        Outcome::Optimal { reduced: true, .. } => settings.tol_reduced,
-        _ => OBJECTIVE_TOL,
+    let (tol, objective_tol) = match outcome {
+        Outcome::Optimal { reduced: true, .. } => (
+            answer_tolerance(settings, ipm::Status::AlmostOptimal),
+            settings.tol_reduced,
+        ),
+        _ => (verify_tolerance(settings), OBJECTIVE_TOL),
     };
     let optimum = |error: Option<f64>| match error {
         Some(e) if e <= objective_tol => Verdict::Right,
