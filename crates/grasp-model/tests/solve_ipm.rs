@@ -143,10 +143,8 @@ fn the_thesis_basic_method_also_solves_the_examples() {
 }
 
 /// Fuzz-corpus grasp 0a285493 (fuzz/, soft-linear): torsion coefficients from 1.6e-5 to
-/// 0.13 next to friction 0.03-1.6, millimetre positions. At `grasp solve`'s tolerance 1e-11
-/// the grouped kernel's lean first pass (no equilibration) stalls on it, the dual residual
-/// near 1e-3, and so does the equilibrated kernel after it; the general kernel's dense
-/// system answers.
+/// 0.13 next to friction 0.03-1.6, millimetre positions: a badly scaled grasp, answered at
+/// `grasp solve`'s tolerance 1e-11 with the dense Newton system's p*.
 const BADLY_SCALED: &str = r#"
 model = "soft-linear"
 torsion_axis = "outward"

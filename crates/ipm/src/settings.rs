@@ -3,8 +3,9 @@
 /// Which path-following variant to run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Variant {
-    /// Mehrotra predictor-corrector: an affine-scaling predictor, `σ = (μ_aff/μ)³`, and a
-    /// corrector with the second-order term. The default.
+    /// Mehrotra predictor-corrector: an affine-scaling predictor of step `α_aff`,
+    /// `σ = (1 − α_aff)³` (in the embedding this is Mehrotra's `(μ_aff/μ)³`), and a corrector
+    /// with the second-order term. The default.
     Mehrotra,
     /// The thesis' basic method (Antoniou & Lu, Algorithm 14.1): one Newton direction per
     /// iteration towards the target `σ μ` with a fixed `σ`, step `min(1, γ α̂)`.
@@ -86,8 +87,9 @@ pub struct SettingsError {
 }
 
 impl Settings {
-    /// The thesis' basic method with its usual parameters (σ = 0.5... see docs/ipm.md):
-    /// fixed centring `sigma`, step fraction `gamma`.
+    /// The thesis' basic method (docs/ipm.md §5): fixed centring `sigma` (`0 ≤ σ < 1`; the
+    /// CLI's `--variant basic` uses 0.3), step fraction `gamma` (the CLI uses 0.9), and an
+    /// iteration limit of 500.
     pub fn basic(sigma: f64, gamma: f64) -> Self {
         Settings {
             variant: Variant::Basic { sigma },

@@ -66,7 +66,8 @@ pub struct Info {
     pub mu: f64,
     /// Last primal and dual step lengths.
     pub step: (f64, f64),
-    /// KKT factorisations that needed extra regularisation.
+    /// Factorisations of the answer's run that needed dynamic regularisation (a pivot
+    /// replaced); the attempts before it are not counted.
     pub regularised_factorisations: usize,
     /// The Newton system of the run whose answer this is; `None` before a solve.
     pub kkt: Option<NewtonSystem>,

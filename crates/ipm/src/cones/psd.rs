@@ -8,9 +8,12 @@
 //! `Q = G^{-1} = L_z U Λ^{-1} Uᵀ L_zᵀ`. The Jordan product is `(uv + vu)/2`; in the scaled
 //! space `λ` is diagonal, so `λ \ u` is `u_ij · 2/(λ_i + λ_j)`.
 //!
-//! The Schur complement's entries are `M_ij = ⟨A_i, Q A_j Q⟩`: `Q A_j Q` by rank-one (diagonal) and rank-two
-//! (off-diagonal) updates when `A_j` has fewer than `d` entries (SDPLIB's sparse constraint matrices), by two dense
-//! products otherwise, then the inner products with the sparse `A_i`.
+//! The Schur complement's entries are `M_ij = ⟨A_i, Q A_j Q⟩`. For a sparse `A_j` (fewer than
+//! `d` entries) when all of `A` has at most `d²` entries, each `M_ij` comes from the entries of
+//! `Q` directly, `(Q A_j Q)_ab = Σ v (Q_ak Q_lb + Q_al Q_kb)` over `A_j`'s entries, at a cost of
+//! `nnz(A_i) nnz(A_j)`; otherwise `Q A_j Q` is formed, by rank-one (diagonal) and rank-two
+//! (off-diagonal) updates when `A_j` is sparse, by two dense products when not, and then
+//! the inner products with the sparse `A_i`.
 //!
 //! Blocks up to order [`SMALL`] use the kernels of `linalg.rs` (one-sided Jacobi SVD, Jacobi
 //! eigenvalues) and never allocate; larger blocks go through faer.
@@ -286,7 +289,30 @@ impl Cone for PsdCone {
         let d = self.d;
         let q = &self.q;
         let (t, aj, qa) = (&mut self.t1, &mut self.t2, &mut self.work[..d * d]);
+        let nnz: usize = a.cols().map(|c| c.entries.len()).sum();
         for cj in a.cols() {
+            if cj.entries.len() < d && nnz <= d * d {
+                // A_j sparse and A's entries fewer than T's: each ⟨A_i, Q A_j Q⟩ from the
+                // entries of Q directly (SDPA's formula for sparse pairs), T never formed:
+                // (Q A_j Q)_ab = Σ_kl v (Q_ak Q_lb + Q_al Q_kb) over A_j's entries (k, l, v).
+                let qe = |r: usize, c: usize| q[r + c * d];
+                for ci in a.cols() {
+                    let mut m = 0.0;
+                    for &(ia, ib, w) in ci.entries {
+                        let mut t_ab = 0.0;
+                        for &(k, l, v) in cj.entries {
+                            t_ab += if k == l {
+                                v * qe(ia, k) * qe(k, ib)
+                            } else {
+                                v * (qe(ia, k) * qe(l, ib) + qe(ia, l) * qe(k, ib))
+                            };
+                        }
+                        m += if ia == ib { w * t_ab } else { 2.0 * w * t_ab };
+                    }
+                    put(ci.var, cj.var, m);
+                }
+                continue;
+            }
             // T = Q A_j Q, by rank-one and rank-two updates when A_j is sparse.
             if cj.entries.len() < d {
                 t.fill(0.0);
