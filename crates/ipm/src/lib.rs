@@ -10,6 +10,7 @@
 //! path-following method (Mehrotra predictor-corrector by default, or the thesis' basic
 //! method). See `docs/ipm.md` for the equations the code follows.
 #![allow(non_snake_case)]
+#![warn(missing_docs)]
 // Index loops mirror the subscripts of the equations they implement.
 #![allow(clippy::needless_range_loop)]
 

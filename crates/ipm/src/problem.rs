@@ -110,20 +110,32 @@ pub struct ConicProblem {
 pub enum ProblemError {
     /// `q` does not have `n` entries.
     #[error("objective has {got} entries, expected n = {n}")]
-    ObjectiveLength { n: usize, got: usize },
+    ObjectiveLength {
+        /// The number of variables.
+        n: usize,
+        /// The length of `q`.
+        got: usize,
+    },
     /// A block's `b` has the wrong length.
     #[error("block {block}: right-hand side has {got} entries, expected {expected}")]
     RhsLength {
+        /// The block's index.
         block: usize,
+        /// The length its cone needs.
         expected: usize,
+        /// The length given.
         got: usize,
     },
     /// An entry points outside its block or at a variable that does not exist.
     #[error("block {block}: entry (row {row}, col {col}, var {var}) is out of range")]
     EntryOutOfRange {
+        /// The block's index.
         block: usize,
+        /// The entry's row in the block.
         row: usize,
+        /// The entry's column in the block (PSD blocks; 0 otherwise).
         col: usize,
+        /// The entry's variable.
         var: usize,
     },
     /// A PSD entry below the diagonal.
@@ -131,16 +143,25 @@ pub enum ProblemError {
         "block {block}: PSD entry ({row}, {col}) is below the diagonal; give the upper triangle"
     )]
     LowerTriangle {
+        /// The block's index.
         block: usize,
+        /// The entry's row.
         row: usize,
+        /// The entry's column.
         col: usize,
     },
     /// A PSD right-hand side that is not symmetric.
     #[error("block {block}: right-hand side matrix is not symmetric")]
-    NotSymmetric { block: usize },
+    NotSymmetric {
+        /// The block's index.
+        block: usize,
+    },
     /// A NaN or infinite number in the data.
     #[error("non-finite number in {what}")]
-    NonFinite { what: String },
+    NonFinite {
+        /// Which part of the data.
+        what: String,
+    },
 }
 
 impl ConicProblem {

@@ -85,9 +85,11 @@ pub struct Attempt {
     pub status: Status,
     /// Its iterations.
     pub iterations: usize,
-    /// Its returned point's relative residuals and gap (as in [`Info`]).
+    /// Its returned point's relative primal residual (as in [`Info`]).
     pub primal_residual: f64,
+    /// Its returned point's relative dual residual (as in [`Info`]).
     pub dual_residual: f64,
+    /// Its returned point's relative gap (as in [`Info`]).
     pub gap_rel: f64,
 }
 
