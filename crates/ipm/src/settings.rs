@@ -25,7 +25,9 @@ pub struct Settings {
     pub tol_gap_abs: f64,
     /// Relative primal and dual residual tolerance (default 1e-9).
     pub tol_feas: f64,
-    /// Tolerance on the normalised infeasibility certificates (default 1e-9).
+    /// Tolerance on the normalised infeasibility certificates (default 1e-8, as Clarabel):
+    /// with `‖A'z‖∞ ≤ tol · (−b'z)`, `z'(b − A x) < 0` for every `x` with `‖x‖₁ < 1/tol`, so
+    /// no such `x` is feasible.
     pub tol_infeas: f64,
     /// Iteration limit (default 200).
     pub max_iter: usize,
@@ -61,7 +63,7 @@ impl Default for Settings {
             tol_gap_rel: 1e-9,
             tol_gap_abs: 1e-9,
             tol_feas: 1e-9,
-            tol_infeas: 1e-9,
+            tol_infeas: 1e-8,
             max_iter: 200,
             variant: Variant::Mehrotra,
             gamma: 0.99,
