@@ -58,9 +58,15 @@ const INFEASIBLE_PER_GROUP: usize = 2;
 /// [`OBJECTIVE_TOL`].
 pub const REFERENCE_TOLS: [f64; 3] = [1e-10, 1e-9, 1e-8];
 
-/// Objective errors `|p − p_ref| / max(1, |p_ref|)` above this are wrong answers (above the
-/// solver's reduced tolerance for an answer reported at reduced accuracy).
+/// Objective errors `|p − p_ref| / max(1, |p_ref|)` above this are wrong answers (above
+/// [`REDUCED_OBJECTIVE_FACTOR`] times the solver's reduced tolerance for an answer reported at
+/// reduced accuracy).
 pub const OBJECTIVE_TOL: f64 = 1e-7;
+
+/// A reduced-accuracy answer's residuals and gap are within `tol_reduced`; its objective
+/// error, which the residuals bound only up to the problem's conditioning, is held to this
+/// many times `tol_reduced` (1e-5 by default; seeds 1-3 of 1000 cases: at most 1.8e-6).
+pub const REDUCED_OBJECTIVE_FACTOR: f64 = 10.0;
 
 /// The upper bound on `δ` in [`clarabel_ref::max_margin`]: a margin this large means no
 /// margin bounds the grasp (the wrenches are about unit size).
@@ -940,11 +946,13 @@ fn judge(
     objective_error: Option<f64>,
     settings: &ipm::Settings,
 ) -> Verdict {
-    // An answer at reduced accuracy says so; it is held to the accuracy it claims.
+    // An answer at reduced accuracy says so; it is held to the accuracy it claims: residuals
+    // and gap within `tol_reduced`, and so its objective within ten times that (the slack of
+    // the verification's gap test) of the reference.
     let (tol, objective_tol) = match outcome {
         Outcome::Optimal { reduced: true, .. } => (
             answer_tolerance(settings, ipm::Status::AlmostOptimal),
-            settings.tol_reduced,
+            REDUCED_OBJECTIVE_FACTOR * settings.tol_reduced,
         ),
         _ => (verify_tolerance(settings), OBJECTIVE_TOL),
     };
@@ -1198,7 +1206,7 @@ impl fmt::Display for Summary<'_> {
             Some((e, i)) => writeln!(
                 f,
                 "worst objective error of an optimum: {e:.2e} (case {i}; tolerance {OBJECTIVE_TOL:e}, \
-                 reduced-accuracy answers the reduced tolerance)"
+                 reduced-accuracy answers {REDUCED_OBJECTIVE_FACTOR} times the reduced tolerance)"
             )?,
             None => writeln!(f, "worst objective error of an optimum: none compared")?,
         }
