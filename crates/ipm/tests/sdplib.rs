@@ -238,20 +238,31 @@ fn check_primal_feasible(p: &ConicProblem, x: &[f64]) {
 }
 
 fn solve(name: &str) -> (ConicProblem, Solution) {
+    solve_with(name, &Settings::default())
+}
+
+fn solve_with(name: &str, st: &Settings) -> (ConicProblem, Solution) {
     let cp = load(name).to_conic();
-    let sol = ipm::solve(&cp, &Settings::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let sol = ipm::solve(&cp, st).unwrap_or_else(|e| panic!("{name}: {e}"));
     (cp, sol)
 }
 
 fn check_optimal(name: &str) {
-    check_solved(name, Status::Optimal);
+    check_solved(name, &Settings::default(), &[Status::Optimal]);
 }
 
-fn check_solved(name: &str, status: Status) {
+/// Solved with `st`: a status among `statuses`, the published objective to the instance's
+/// tolerance and a primal-feasible point.
+fn check_solved(name: &str, st: &Settings, statuses: &[Status]) {
     assert_eq!(expected_status(name), Status::Optimal, "{name}: optima.tsv");
     let (value, rtol) = published(name);
-    let (cp, sol) = solve(name);
-    assert_eq!(sol.status, status, "{name}: status ({:?})", sol.info);
+    let (cp, sol) = solve_with(name, st);
+    assert!(
+        statuses.contains(&sol.status),
+        "{name}: status {:?} ({:?})",
+        sol.status,
+        sol.info
+    );
     let got = sol.info.primal_objective;
     let err = (got - value).abs() / value.abs().max(1.0);
     assert!(
@@ -292,7 +303,7 @@ fn sdplib_qap5() {
 /// `AlmostOptimal` (reduced tolerance 1e-6), never `Optimal`.
 #[test]
 fn sdplib_hinf1() {
-    check_solved("hinf1", Status::AlmostOptimal);
+    check_solved("hinf1", &Settings::default(), &[Status::AlmostOptimal]);
 }
 
 /// control1 has no strictly feasible dual point (optima.tsv); optimal at the default 1e-9.
@@ -302,38 +313,14 @@ fn sdplib_control1() {
 }
 
 /// `grasp sdp`'s default tolerance (Clarabel's), at which the instances below are run.
-const CONIC_TOL: f64 = 1e-8;
-
-fn solve_at(name: &str, tol: f64) -> (ConicProblem, Solution) {
-    let st = Settings {
+fn conic_tol() -> Settings {
+    let tol = 1e-8;
+    Settings {
         tol_feas: tol,
         tol_gap_abs: tol,
         tol_gap_rel: tol,
         ..Settings::default()
-    };
-    let cp = load(name).to_conic();
-    let sol = ipm::solve(&cp, &st).unwrap_or_else(|e| panic!("{name}: {e}"));
-    (cp, sol)
-}
-
-/// `Optimal` at `CONIC_TOL` with the published objective and a primal-feasible point.
-fn check_optimal_at_conic_tol(name: &str) {
-    assert_eq!(expected_status(name), Status::Optimal, "{name}: optima.tsv");
-    let (value, rtol) = published(name);
-    let (cp, sol) = solve_at(name, CONIC_TOL);
-    assert_eq!(
-        sol.status,
-        Status::Optimal,
-        "{name}: status ({:?})",
-        sol.info
-    );
-    let got = sol.info.primal_objective;
-    let err = (got - value).abs() / value.abs().max(1.0);
-    assert!(
-        err <= rtol,
-        "{name}: objective {got:.9e}, published {value:e}"
-    );
-    check_primal_feasible(&cp, &sol.x);
+    }
 }
 
 /// The instances of the families that once failed (arch, control, gpp, hinf, qap, truss),
@@ -341,30 +328,21 @@ fn check_optimal_at_conic_tol(name: &str) {
 #[test]
 fn sdplib_control3_gpp124_1_hinf4_truss5_optimal() {
     for name in ["control3", "gpp124-1", "hinf4", "truss5"] {
-        check_optimal_at_conic_tol(name);
+        check_solved(name, &conic_tol(), &[Status::Optimal]);
     }
 }
 
 /// arch2 and qap7 end short of 1e-8 (the dual residual stops at 3e-7 on arch2; qap7 has no
 /// interior, as hinf1): the best point is returned with its objective, right to the published
-/// digits, and the status says the tolerance was not met.
+/// digits, and the status says whether the tolerance was met.
 #[test]
 fn sdplib_arch2_qap7_best_point_is_right_and_labelled() {
     for name in ["arch2", "qap7"] {
-        let (value, rtol) = published(name);
-        let (cp, sol) = solve_at(name, CONIC_TOL);
-        assert!(
-            matches!(sol.status, Status::Optimal | Status::AlmostOptimal),
-            "{name}: {:?}",
-            sol.info
+        check_solved(
+            name,
+            &conic_tol(),
+            &[Status::Optimal, Status::AlmostOptimal],
         );
-        let got = sol.info.primal_objective;
-        let err = (got - value).abs() / value.abs().max(1.0);
-        assert!(
-            err <= rtol,
-            "{name}: objective {got:.9e}, published {value:e}"
-        );
-        check_primal_feasible(&cp, &sol.x);
     }
 }
 
@@ -373,7 +351,7 @@ fn sdplib_arch2_qap7_best_point_is_right_and_labelled() {
 #[test]
 fn sdplib_hinf10_never_a_wrong_optimum() {
     let (value, rtol) = published("hinf10");
-    let (cp, sol) = solve_at("hinf10", CONIC_TOL);
+    let (cp, sol) = solve_with("hinf10", &conic_tol());
     assert!(
         !matches!(
             sol.status,
