@@ -269,9 +269,13 @@ impl Solver {
         .run(retry);
         let mut attempts = first.info.attempts.clone();
         attempts.append(&mut second.info.attempts);
-        let keep_first = !answered(second.status)
-            && merit_of(&first.info) < merit_of(&second.info)
-            && first.status == Status::AlmostOptimal;
+        // An almost-optimal first attempt stands against a second without an answer that is
+        // not almost optimal itself (its merit may be smaller, its data-relative residuals
+        // are then too large), and against one with a larger merit.
+        let keep_first = first.status == Status::AlmostOptimal
+            && !answered(second.status)
+            && (second.status != Status::AlmostOptimal
+                || merit_of(&first.info) < merit_of(&second.info));
         let mut sol = if keep_first { first } else { second };
         sol.info.attempts = attempts;
         sol
@@ -376,17 +380,17 @@ impl Measures {
             .all(|v| v.is_finite())
     }
 
-    /// The reduced-accuracy test of a point the run ends at without converging: both
-    /// measures of the residuals, and the gap, within `tol_reduced`.
-    fn reduced(&self, st: &Settings) -> bool {
-        self.merit().max(self.pres_data).max(self.dres_data) <= st.tol_reduced
+    /// The data-relative residuals within `tol_reduced` (needed by an optimum, and by the
+    /// reduced-accuracy rule together with a merit within `tol_reduced`).
+    fn data_ok(&self, st: &Settings) -> bool {
+        self.pres_data.max(self.dres_data) <= st.tol_reduced.max(st.tol_feas)
     }
 
     /// The stopping test of an optimum.
     fn converged(&self, st: &Settings) -> bool {
         self.pres <= st.tol_feas
             && self.dres <= st.tol_feas
-            && self.pres_data.max(self.dres_data) <= st.tol_reduced.max(st.tol_feas)
+            && self.data_ok(st)
             && (self.gap_abs <= st.tol_gap_abs || self.gap_rel <= st.tol_gap_rel)
     }
 
@@ -577,8 +581,9 @@ impl Ipm<'_> {
         let dobj = -bz / p.tau;
         let gap_abs = (pobj - dobj).abs();
         let (n_x, n_s, n_z) = (norm_inf(&p.x), norm_inf(&p.s), norm_inf(&p.z));
-        let pden = (p.tau * norm_inf(b) + n_x + n_s).max(p.tau);
-        let dden = (p.tau * norm_inf(q) + n_x + n_z).max(p.tau);
+        let (n_b, n_q) = (norm_inf(b), norm_inf(q));
+        let pden = (p.tau * n_b + n_x + n_s).max(p.tau);
+        let dden = (p.tau * n_q + n_x + n_z).max(p.tau);
         let (n_rz, n_rx) = (norm_inf(&w.rz), norm_inf(&w.rx));
         Measures {
             rtau: qx + bz + p.kappa,
@@ -586,8 +591,8 @@ impl Ipm<'_> {
             dobj,
             pres: n_rz / pden,
             dres: n_rx / dden,
-            pres_data: n_rz / (p.tau * (1.0 + norm_inf(b)) + n_ax + n_s),
-            dres_data: n_rx / (p.tau * (1.0 + norm_inf(q)) + norm_inf(&w.atz)),
+            pres_data: n_rz / (p.tau * (1.0 + n_b) + n_ax + n_s),
+            dres_data: n_rx / (p.tau * (1.0 + n_q) + norm_inf(&w.atz)),
             gap_abs,
             gap_rel: gap_abs / pobj.abs().min(dobj.abs()).max(1.0),
             mu: (sz + p.tau * p.kappa) / (data.degree as f64 + 1.0),
@@ -716,7 +721,7 @@ impl Ipm<'_> {
         }
         let mut small_steps = 0;
         let (mut have_best, mut best_merit) = (false, f64::INFINITY);
-        let (mut best_reduced, mut best_data_ok) = (false, false);
+        let mut best_data_ok = false;
         let mut best_info = Info::default();
         let (mut last_step, mut last_sigma) = (f64::NAN, f64::NAN);
         let mut mu0 = f64::INFINITY;
@@ -750,11 +755,10 @@ impl Ipm<'_> {
             // The best point: one whose data-relative residuals are within the reduced
             // tolerance before one whose are not, then the smaller merit.
             let merit = m.merit();
-            let data_ok = m.pres_data.max(m.dres_data) <= st.tol_reduced;
+            let data_ok = m.data_ok(st);
             if (data_ok && !best_data_ok) || (data_ok == best_data_ok && merit < best_merit) {
                 best_merit = merit;
                 best_data_ok = data_ok;
-                best_reduced = m.reduced(st);
                 self.w.best.copy_from(&p);
                 best_info = info.clone();
                 have_best = true;
@@ -868,7 +872,7 @@ impl Ipm<'_> {
         let mut out = best_info;
         out.iterations = info.iterations;
         out.regularised_factorisations = info.regularised_factorisations;
-        let status = if best_reduced {
+        let status = if best_data_ok && best_merit <= st.tol_reduced {
             Status::AlmostOptimal
         } else {
             status
