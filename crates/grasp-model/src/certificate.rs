@@ -23,6 +23,14 @@
 //! `Σ_{d_i<0} |d_i| (1 + ‖c0‖₂) / D ≤ CERTIFICATE_TOLERANCE`; `w` is first tried with its entries
 //! below `1e-3 ‖w‖∞` set to zero, which usually gives a plainer direction that verifies as well.
 //!
+//! Normal-force limits `lo_i ≤ c_i1 ≤ hi_i` make the bound exact per contact: over
+//! `{a_i + c' : c' ∈ K_i, lo_i ≤ c_i1 ≤ hi_i}` the least `h_i'c_i` is `h_i1 a_i1 + d_i c'_1` at the
+//! smallest `c'_1 = max(lo_i − a_i1, 0)` when `d_i ≥ 0`, at the largest `c'_1 = hi_i − a_i1`
+//! when `d_i < 0`. Such a contact adds that term to `D` instead of `|d_i|` to the residual, and
+//! the certificate names its limit ([`InfeasibleGrasp::binding_limits`]): the limit is what
+//! keeps the contacts from balancing the load. The linear rows' part of `z` (pyramid rows and
+//! limits, [`crate::friction::linear_rows`]) enters `g` as `(Aᵀz)ᵀc` like the pyramid's.
+//!
 //! [`crate::solve`](mod@crate::solve) verifies the certificate of the grasp with its load scaled to unit size
 //! ([`crate::solve::load_scale`]): `W` and the cones do not change, `D` scales with the load and
 //! `Σ |d_i|` does not, so `w` proves the same for both grasps and the bound `D / Σ |d_i|` scales
@@ -32,8 +40,8 @@
 
 use faer::{Mat, Side};
 
-use crate::friction::{dual_margin, lmi_blocks, min_normal_force, pyramid_matrix};
-use crate::model::Grasp;
+use crate::friction::{RowKind, dual_margin, linear_rows, lmi_blocks, min_normal_force};
+use crate::model::{Grasp, contact_label};
 use crate::reduce::Reduction;
 use crate::vec3::norm;
 use crate::words;
@@ -45,7 +53,7 @@ pub const CERTIFICATE_TOLERANCE: f64 = 1e-6;
 /// A verified infeasible grasp: the contacts cannot balance the wrench.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InfeasibleGrasp {
-    /// Unit `w = [force; torque]` with `w'(W c) ≥ margin_bound ≥ 0` for every admissible `c`
+    /// Unit `w = [force; torque]` with `w'(W c) ≥ margin_bound` for every admissible `c`
     /// (up to the residual), while balancing needs `w'(W c) = −w'f_ext` below that: the
     /// contacts cannot push the object along `−w`.
     pub wrench_direction: [f64; 6],
@@ -57,12 +65,17 @@ pub struct InfeasibleGrasp {
     pub certificate_residual: f64,
     /// `w'f_ext`: how hard the external wrench pushes along `w`.
     pub load: f64,
-    /// `Σ_i h_i1 c_i1,min`: the least component along `w` the contacts' wrench has under the
-    /// margin; 0 without a margin.
+    /// The least component along `w` the contacts' wrench has under the margin and the
+    /// normal-force limits (module documentation): `Σ_i h_i1 c_i1,min` from the margin, plus
+    /// per contact whose limit binds `d_i` times its least (`min_normal`) or largest
+    /// (`max_normal`) normal force beyond the margin's; 0 without a margin or limits.
     pub margin_bound: f64,
     /// `D / Σ_{d_i<0} |d_i|`: any balancing forces would need a normal force at least this
     /// large (∞ when every `d_i ≥ 0`).
     pub min_force_norm: f64,
+    /// The normal-force limits the proof uses (contact index, `MinNormal` or `MaxNormal`):
+    /// without them the contacts could balance the load along `−w`.
+    pub binding_limits: Vec<(usize, RowKind)>,
     /// Solver iterations.
     pub iterations: usize,
     /// The solver's summary.
@@ -75,14 +88,14 @@ impl InfeasibleGrasp {
     /// direction and residual; `load`, `margin_bound` and `min_force_norm` times `sigma`; the
     /// description in `grasp`'s numbers. `info` is left for the caller.
     pub(crate) fn scaled_back(self, grasp: &Grasp, sigma: f64) -> InfeasibleGrasp {
-        let (load, margin_bound) = (self.load * sigma, self.margin_bound * sigma);
-        InfeasibleGrasp {
-            description: describe(grasp, &self.wrench_direction, load, margin_bound),
-            load,
-            margin_bound,
+        let mut inf = InfeasibleGrasp {
+            load: self.load * sigma,
+            margin_bound: self.margin_bound * sigma,
             min_force_norm: self.min_force_norm * sigma,
             ..self
-        }
+        };
+        inf.description = describe(grasp, &inf);
+        inf
     }
 }
 
@@ -116,46 +129,50 @@ pub fn interpret_certificate(
     z: &[Vec<f64>],
 ) -> Result<InfeasibleGrasp, String> {
     let n = grasp.components();
+    let ranges = grasp.ranges();
     let mut g = vec![0.0; n];
-    if grasp.model.is_lp() {
-        let A = pyramid_matrix(grasp);
-        let zb = z.first().ok_or("the certificate has no friction block")?;
-        if zb.len() != A.nrows() {
-            return Err(format!(
-                "the certificate's LP block has {} entries, expected {}",
-                zb.len(),
-                A.nrows()
-            ));
-        }
-        for (r, &zr) in zb.iter().enumerate() {
-            let zr = zr.max(0.0);
-            for (j, gj) in g.iter_mut().enumerate() {
-                *gj += A[(r, j)] * zr;
-            }
-        }
+    let rows = linear_rows(grasp);
+    let z = if rows.is_empty() {
+        z
     } else {
-        let blocks = lmi_blocks(grasp);
-        if z.len() != blocks.len() {
+        let zb = z.first().ok_or("the certificate has no friction block")?;
+        if zb.len() != rows.len() {
             return Err(format!(
-                "the certificate has {} friction blocks, expected {}",
-                z.len(),
-                blocks.len()
+                "the certificate's linear block has {} entries, expected {}",
+                zb.len(),
+                rows.len()
             ));
         }
-        for ((i, lmi), Zk) in blocks.iter().zip(z) {
-            let d = lmi.dim();
-            if Zk.len() != d * d {
-                return Err(format!(
-                    "a certificate block has {} entries, expected {}",
-                    Zk.len(),
-                    d * d
-                ));
+        for (row, &zr) in rows.iter().zip(zb) {
+            let zr = zr.max(0.0);
+            let off = ranges[row.contact].start;
+            for (t, &a) in row.coef.iter().enumerate() {
+                g[off + t] += a * zr;
             }
-            let Zp = psd_part(Zk, d)?;
-            let off = grasp.offset(*i);
-            for (t, v) in lmi.adjoint(&Zp).into_iter().enumerate() {
-                g[off + t] += v;
-            }
+        }
+        &z[1..]
+    };
+    let blocks = lmi_blocks(grasp);
+    if z.len() != blocks.len() {
+        return Err(format!(
+            "the certificate has {} LMI blocks, expected {}",
+            z.len(),
+            blocks.len()
+        ));
+    }
+    for ((i, lmi), Zk) in blocks.iter().zip(z) {
+        let d = lmi.dim();
+        if Zk.len() != d * d {
+            return Err(format!(
+                "a certificate block has {} entries, expected {}",
+                Zk.len(),
+                d * d
+            ));
+        }
+        let Zp = psd_part(Zk, d)?;
+        let off = ranges[*i].start;
+        for (t, v) in lmi.adjoint(&Zp).into_iter().enumerate() {
+            g[off + t] += v;
         }
     }
     let mut w = red.wrench_least_squares(&g);
@@ -175,7 +192,7 @@ pub fn interpret_certificate(
         first
     };
     let mut inf = checked?;
-    inf.description = describe(grasp, &inf.wrench_direction, inf.load, inf.margin_bound);
+    inf.description = describe(grasp, &inf);
     Ok(inf)
 }
 
@@ -186,14 +203,30 @@ fn check_direction(
     w: &[f64; 6],
 ) -> Result<InfeasibleGrasp, String> {
     let W = red.W();
-    let k = grasp.components_per_contact();
     let (mut margin_bound, mut negative) = (0.0, 0.0);
-    for (i, contact) in grasp.contacts.iter().enumerate() {
-        let h: Vec<f64> = (0..k)
-            .map(|t| (0..6).map(|r| W[(r, i * k + t)] * w[r]).sum())
+    let mut binding_limits = Vec::new();
+    for (i, (contact, range)) in grasp.contacts.iter().zip(grasp.ranges()).enumerate() {
+        let model = grasp.contact_model(i);
+        let h: Vec<f64> = range
+            .map(|j| (0..6).map(|r| W[(r, j)] * w[r]).sum())
             .collect();
-        margin_bound += h[0] * min_normal_force(grasp.model, contact, grasp.margin);
-        negative += (-dual_margin(grasp.model, contact, &h)).max(0.0);
+        // Over the contact's admissible set {c = a + c', c' ∈ K_i, lo ≤ c_1 ≤ hi} the least
+        // h'c is h_1 a_1 + d_i c'_1 at the smallest c'_1 (d_i ≥ 0) or the largest (d_i < 0).
+        let apex = min_normal_force(model, contact, grasp.margin);
+        let d = dual_margin(model, contact, &h);
+        margin_bound += h[0] * apex;
+        if d >= 0.0 {
+            let least = contact.min_normal.map_or(0.0, |lo| (lo - apex).max(0.0));
+            if least > 0.0 && d > 0.0 {
+                margin_bound += d * least;
+                binding_limits.push((i, RowKind::MinNormal));
+            }
+        } else if let Some(hi) = contact.max_normal {
+            margin_bound += d * (hi - apex).max(0.0);
+            binding_limits.push((i, RowKind::MaxNormal));
+        } else {
+            negative -= d;
+        }
     }
     let load: f64 = w.iter().zip(&grasp.wrench).map(|(a, b)| a * b).sum();
     let D = load + margin_bound;
@@ -223,6 +256,7 @@ fn check_direction(
         load,
         margin_bound,
         min_force_norm,
+        binding_limits,
         iterations: 0,
         info: ipm::Info::default(),
     })
@@ -246,20 +280,65 @@ fn action(u: &[f64; 6]) -> String {
     }
 }
 
-fn describe(grasp: &Grasp, w: &[f64; 6], load: f64, margin_bound: f64) -> String {
+/// The limits of `inf.binding_limits` in words: `max_normal = 2 of contact 1 and min_normal = 1
+/// of contact 3`.
+fn limits_in_words(grasp: &Grasp, limits: &[(usize, RowKind)]) -> String {
+    let items: Vec<String> = limits
+        .iter()
+        .map(|&(i, kind)| {
+            let c = &grasp.contacts[i];
+            let (key, v) = match kind {
+                RowKind::MaxNormal => ("max_normal", c.max_normal),
+                _ => ("min_normal", c.min_normal),
+            };
+            format!(
+                "{key} = {} of {}",
+                words::num(v.unwrap_or(f64::NAN)),
+                contact_label(i, &c.name)
+            )
+        })
+        .collect();
+    words::and_list(&items)
+}
+
+fn describe(grasp: &Grasp, inf: &InfeasibleGrasp) -> String {
+    let (w, load, margin_bound) = (&inf.wrench_direction, inf.load, inf.margin_bound);
     let d = w.map(|x| -x);
-    if load > 0.0 {
+    let limits = if inf.binding_limits.is_empty() {
+        String::new()
+    } else {
         format!(
-            "the contacts cannot {} with these friction limits, but balancing the external wrench needs \
-             {} in that direction",
+            " (the normal-force limits that bind: {})",
+            limits_in_words(grasp, &inf.binding_limits)
+        )
+    };
+    if margin_bound < 0.0 && !inf.binding_limits.is_empty() {
+        format!(
+            "the contacts can {} by at most {} with these friction and normal-force limits{limits}, \
+             but balancing the external wrench needs {} in that direction",
+            action(&d),
+            words::num(-margin_bound),
+            words::num(load)
+        )
+    } else if load > 0.0 {
+        format!(
+            "the contacts cannot {} with these friction limits{limits}, but balancing the external \
+             wrench needs {} in that direction",
             action(&d),
             words::num(load)
         )
     } else {
+        let why = match (grasp.margin > 0.0, inf.binding_limits.is_empty()) {
+            (true, true) => format!("with the margin eps = {}", words::num(grasp.margin)),
+            (true, false) => format!(
+                "with the margin eps = {} and the least normal forces",
+                words::num(grasp.margin)
+            ),
+            (false, _) => "with the least normal forces".to_string(),
+        };
         format!(
-            "with the margin eps = {}, the contacts must {} by at least {}, but balancing the external \
+            "{why}{limits}, the contacts must {} by at least {}, but balancing the external \
              wrench allows only {}",
-            words::num(grasp.margin),
             action(w),
             words::num(margin_bound),
             words::num(-load)

@@ -1,6 +1,7 @@
 //! Errors of the grasp layer: bad data, an under-ranked grasp, a solver that did not deliver.
 
 use crate::spec::SpecError;
+use crate::words;
 
 /// Why a grasp could not be solved (an infeasible grasp is an answer, not an error:
 /// see [`crate::GraspOutcome::Infeasible`]).
@@ -9,8 +10,14 @@ pub enum GraspError {
     /// The grasp data are invalid.
     #[error(transparent)]
     Spec(#[from] SpecError),
-    /// `rank W < 6` (docs/theory.md §6): some wrench directions cannot be resisted at all.
-    #[error("the grasp matrix W has rank {rank} < 6: the contacts cannot resist {description}")]
+    /// `rank W < 6` (docs/theory.md §6) and the load has a component that no contact force can
+    /// balance (a load within the range of `W` is solved: [`crate::GraspSolution::unresisted`]
+    /// names the directions then).
+    #[error(
+        "the grasp matrix W has rank {rank} < 6: the contacts cannot resist {description}, and the \
+         external wrench has the component {} (force; torque) in these directions",
+        words::vec(load_outside)
+    )]
     RankDeficient {
         /// Numerical rank of `W`.
         rank: usize,
@@ -21,6 +28,9 @@ pub enum GraspError {
         /// The directions in plain words, e.g. `torque about the axis through contact 1 and
         /// contact 2`.
         description: String,
+        /// The part of `f_ext` in these directions, `U_⊥ U_⊥ᵀ f_ext` (its norm is above
+        /// [`crate::reduce::RANGE_TOLERANCE`]` (1 + ‖f_ext‖₂)`).
+        load_outside: [f64; 6],
     },
     /// A dense factorisation (SVD, eigen) did not converge.
     #[error("linear algebra failed: {0}")]

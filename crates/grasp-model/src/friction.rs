@@ -21,8 +21,6 @@
 //! Because `P` is linear, `P(c0 + V_η φ) = P(c0) + Σ_j φ_j P(V_η[:, j])`: the reduction of
 //! docs/theory.md §5 applies [`ArrowLmi::matrix`] to `c0` and to the columns of `V_η`.
 
-use faer::Mat;
-
 use crate::model::{Contact, FrictionModel, Grasp};
 use crate::vec3::norm;
 
@@ -38,19 +36,64 @@ pub fn pyramid_rows(mu: f64) -> [[f64; 3]; 5] {
     ]
 }
 
-/// The block-diagonal `5m × 3m` pyramid matrix `A` of (3.3); only meaningful for the
-/// point-pyramid model (it reads `c_i1..c_i3` of each contact).
-pub fn pyramid_matrix(grasp: &Grasp) -> Mat<f64> {
-    let k = grasp.components_per_contact();
-    let mut A = Mat::<f64>::zeros(5 * grasp.contacts.len(), grasp.components());
-    for (i, c) in grasp.contacts.iter().enumerate() {
-        for (r, row) in pyramid_rows(c.mu).iter().enumerate() {
-            for (j, &v) in row.iter().enumerate() {
-                A[(5 * i + r, k * i + j)] = v;
-            }
-        }
-    }
-    A
+/// What a [`LinearRow`] bounds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RowKind {
+    /// One of the five pyramid rows (3.3) of a point-pyramid contact.
+    Pyramid,
+    /// `c_i1 ≥ min_normal`.
+    MinNormal,
+    /// `c_i1 ≤ max_normal`, written `−c_i1 ≥ −max_normal`.
+    MaxNormal,
+}
+
+/// One linear constraint on contact `contact`'s force: `coef · (c_i1, c_i2, c_i3) ≥ rhs`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearRow {
+    /// 0-based contact index.
+    pub contact: usize,
+    /// Coefficients of the normal and the two tangential components.
+    pub coef: [f64; 3],
+    /// Right-hand side.
+    pub rhs: f64,
+    /// Which constraint it is.
+    pub kind: RowKind,
+}
+
+/// The linear rows of contact `i`, in order: its five pyramid rows (point-pyramid contacts),
+/// then `c_i1 ≥ min_normal` and `c_i1 ≤ max_normal` where given.
+pub fn contact_rows(grasp: &Grasp, i: usize) -> impl Iterator<Item = LinearRow> + '_ {
+    let c = &grasp.contacts[i];
+    let pyramid = grasp.contact_model(i).is_lp();
+    let rows = pyramid.then(|| pyramid_rows(c.mu)).into_iter().flatten();
+    rows.map(move |coef| LinearRow {
+        contact: i,
+        coef,
+        rhs: 0.0,
+        kind: RowKind::Pyramid,
+    })
+    .chain(c.min_normal.map(|lo| LinearRow {
+        contact: i,
+        coef: [1.0, 0.0, 0.0],
+        rhs: lo,
+        kind: RowKind::MinNormal,
+    }))
+    .chain(c.max_normal.map(|hi| LinearRow {
+        contact: i,
+        coef: [-1.0, 0.0, 0.0],
+        rhs: -hi,
+        kind: RowKind::MaxNormal,
+    }))
+}
+
+/// Every linear row of the grasp ([`contact_rows`]), contact by contact. For a point-pyramid
+/// grasp without limits these are the `5m` rows of the block-diagonal pyramid matrix `A` of
+/// (3.3). In the conic problems of [`crate::reduce`] they form one NonNeg block, before the
+/// PSD blocks.
+pub fn linear_rows(grasp: &Grasp) -> Vec<LinearRow> {
+    (0..grasp.contacts.len())
+        .flat_map(|i| contact_rows(grasp, i))
+        .collect()
 }
 
 /// At most this many force components per contact (soft finger: normal, two tangential,
@@ -226,27 +269,32 @@ pub fn lmi_blocks(grasp: &Grasp) -> Vec<(usize, ArrowLmi)> {
         .iter()
         .enumerate()
         .flat_map(|(i, c)| {
-            let blocks = contact_lmis(grasp.model, c);
+            let blocks = contact_lmis(grasp.contact_model(i), c);
             (0..blocks.len()).map(move |k| (i, blocks[k]))
         })
         .collect()
 }
 
-/// How far contact `i`'s force `c_i` is inside its friction constraint: `min(A_i c_i)` for
-/// the LP model, `min_blocks λ_min(P_i(c_i)) − ε` for the SDP models. Negative means violated.
+/// How far contact `i`'s force `c_i` is inside its constraints: the least of `min(A_i c_i)`
+/// (point-pyramid) or `min_blocks λ_min(P_i(c_i)) − ε` (the SDP models) and of the normal-force
+/// limits' slacks `c_i1 − min_normal`, `max_normal − c_i1`. Negative means violated.
 pub fn contact_margin(grasp: &Grasp, i: usize, c_i: &[f64]) -> f64 {
     let contact = &grasp.contacts[i];
-    if grasp.model.is_lp() {
+    let model = grasp.contact_model(i);
+    let friction = if model.is_lp() {
         pyramid_rows(contact.mu)
             .iter()
             .map(|row| row.iter().zip(c_i).map(|(a, x)| a * x).sum::<f64>())
             .fold(f64::INFINITY, f64::min)
     } else {
-        contact_lmis(grasp.model, contact)
+        contact_lmis(model, contact)
             .iter()
             .map(|b| b.min_eig(c_i) - grasp.margin)
             .fold(f64::INFINITY, f64::min)
-    }
+    };
+    let lo = contact.min_normal.map_or(f64::INFINITY, |lo| c_i[0] - lo);
+    let hi = contact.max_normal.map_or(f64::INFINITY, |hi| hi - c_i[0]);
+    friction.min(lo).min(hi)
 }
 
 /// How far `h` (a linear functional on contact `i`'s force, `h'c_i`) is inside the dual cone
@@ -278,7 +326,8 @@ pub fn dual_margin(model: FrictionModel, contact: &Contact, h: &[f64]) -> f64 {
 }
 
 /// The least normal force `c_i1` that the margin `ε` allows: `ε/μ` (point-cone,
-/// soft-linear), `ε` (soft-elliptic), 0 (LP). The set `{P_i(c) ⪰ ε I}` is the cone shifted to
+/// soft-linear), `ε` (soft-elliptic), 0 (point-pyramid: the margin applies to the LMI models
+/// only). The set `{P_i(c) ⪰ ε I}` is the cone shifted to
 /// the apex `(c_i1 = this, 0, …)`.
 pub fn min_normal_force(model: FrictionModel, contact: &Contact, eps: f64) -> f64 {
     match model {
@@ -291,7 +340,7 @@ pub fn min_normal_force(model: FrictionModel, contact: &Contact, eps: f64) -> f6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use faer::Side;
+    use faer::{Mat, Side};
 
     fn dense(m: &[f64], d: usize) -> Mat<f64> {
         Mat::from_fn(d, d, |r, c| m[r + c * d])

@@ -145,6 +145,13 @@ pub struct Contact {
     pub mu_t: Option<f64>,
     /// Objective weight `w_i ≥ 0` on the normal component.
     pub weight: f64,
+    /// This contact's friction model when it differs from the grasp's ([`Grasp::model`]); see
+    /// [`Grasp::contact_model`].
+    pub model: Option<FrictionModel>,
+    /// Upper limit on the normal force, `c_i1 ≤ max_normal` (force units), if any.
+    pub max_normal: Option<f64>,
+    /// Lower limit on the normal force, `c_i1 ≥ min_normal ≥ 0` (force units), if any.
+    pub min_normal: Option<f64>,
 }
 
 /// The default tangents of a normal `n` (module documentation): `t1` = the coordinate axis
@@ -183,6 +190,9 @@ impl Contact {
             mu,
             mu_t: None,
             weight: 1.0,
+            model: None,
+            max_normal: None,
+            min_normal: None,
         }
     }
 
@@ -210,6 +220,19 @@ impl Contact {
         self.weight = weight;
         self
     }
+
+    /// Gives the contact a friction model of its own (a soft thumb among point fingers).
+    pub fn with_model(mut self, model: FrictionModel) -> Contact {
+        self.model = Some(model);
+        self
+    }
+
+    /// Sets the normal-force limits `min ≤ c_i1 ≤ max` (`None`: no limit on that side).
+    pub fn with_normal_limits(mut self, min: Option<f64>, max: Option<f64>) -> Contact {
+        self.min_normal = min;
+        self.max_normal = max;
+        self
+    }
 }
 
 /// A complete grasp: what the solver needs (docs/theory.md §2).
@@ -217,7 +240,8 @@ impl Contact {
 pub struct Grasp {
     /// Display name.
     pub name: String,
-    /// Friction model, the same for all contacts.
+    /// The hand's friction model: that of every contact without a model of its own
+    /// ([`Contact::model`], [`Grasp::contact_model`]).
     pub model: FrictionModel,
     /// Direction of the torsion columns (soft models).
     pub torsion_axis: TorsionAxis,
@@ -331,46 +355,96 @@ impl Grasp {
         }
     }
 
-    /// Force components per contact (3 or 4).
-    pub fn components_per_contact(&self) -> usize {
-        self.model.components()
+    /// The friction model of contact `i`: its own ([`Contact::model`]) or the grasp's.
+    pub fn contact_model(&self, i: usize) -> FrictionModel {
+        self.contacts[i].model.unwrap_or(self.model)
     }
 
-    /// Total number of force components `n` (3m or 4m), the columns of `W`.
+    /// True when every contact has one model (none overrides the grasp's with another).
+    pub fn is_uniform(&self) -> bool {
+        self.contacts
+            .iter()
+            .all(|c| c.model.is_none_or(|m| m == self.model))
+    }
+
+    /// True when the problem is a linear program: every contact is a point-pyramid contact.
+    pub fn is_lp(&self) -> bool {
+        (0..self.contacts.len()).all(|i| self.contact_model(i).is_lp())
+    }
+
+    /// True when some contact has a soft-finger model.
+    pub fn has_soft(&self) -> bool {
+        (0..self.contacts.len()).any(|i| self.contact_model(i).is_soft())
+    }
+
+    /// The most force components any contact has: 4 when some contact is a soft finger,
+    /// else 3 (the columns of a table of forces).
+    pub fn components_per_contact(&self) -> usize {
+        if self.has_soft() { 4 } else { 3 }
+    }
+
+    /// Force components of contact `i` (3 point, 4 soft finger).
+    pub fn contact_components(&self, i: usize) -> usize {
+        self.contact_model(i).components()
+    }
+
+    /// Total number of force components `n` (the sum over the contacts), the columns of `W`.
     pub fn components(&self) -> usize {
-        self.model.components() * self.contacts.len()
+        if self.is_uniform() {
+            return self.model.components() * self.contacts.len();
+        }
+        (0..self.contacts.len())
+            .map(|i| self.contact_components(i))
+            .sum()
     }
 
     /// Index of contact `i`'s first component in the stacked force vector `c`.
     pub fn offset(&self, i: usize) -> usize {
-        i * self.model.components()
+        if self.is_uniform() {
+            return i * self.model.components();
+        }
+        (0..i).map(|j| self.contact_components(j)).sum()
+    }
+
+    /// The range of contact `i`'s components in the stacked force vector `c`.
+    pub fn range(&self, i: usize) -> std::ops::Range<usize> {
+        let off = self.offset(i);
+        off..off + self.contact_components(i)
+    }
+
+    /// Every contact's range in `c` ([`Grasp::range`]), in contact order.
+    pub fn ranges(&self) -> Vec<std::ops::Range<usize>> {
+        let mut off = 0;
+        (0..self.contacts.len())
+            .map(|i| {
+                let k = self.contact_components(i);
+                off += k;
+                off - k..off
+            })
+            .collect()
     }
 
     /// The objective vector `w` over `c`: `w_i` on each normal component, 0 elsewhere.
     pub fn objective_vector(&self) -> Vec<f64> {
-        let k = self.model.components();
         let mut w = vec![0.0; self.components()];
-        for (i, contact) in self.contacts.iter().enumerate() {
-            w[i * k] = contact.weight;
+        for (contact, r) in self.contacts.iter().zip(self.ranges()) {
+            w[r.start] = contact.weight;
         }
         w
     }
 
     /// The objective `p = Σ_i w_i c_i1`.
     pub fn objective(&self, c: &[f64]) -> f64 {
-        let k = self.model.components();
         self.contacts
             .iter()
-            .enumerate()
-            .map(|(i, contact)| contact.weight * c[i * k])
+            .zip(self.ranges())
+            .map(|(contact, r)| contact.weight * c[r.start])
             .sum()
     }
 
     /// Splits a stacked force vector into per-contact forces (model order, normal first).
     pub fn split_forces(&self, c: &[f64]) -> Vec<Vec<f64>> {
-        c.chunks(self.model.components())
-            .map(|chunk| chunk.to_vec())
-            .collect()
+        self.ranges().into_iter().map(|r| c[r].to_vec()).collect()
     }
 
     /// Checks every number against docs/theory.md §2–§3 and docs/interface.md §1: at least one contact,
@@ -442,13 +516,13 @@ impl Grasp {
                 ));
             }
             check_magnitude_at(|| format!("{}: friction", at()), c.mu)?;
+            let model = c.model.unwrap_or(self.model);
             match c.mu_t {
-                None if self.model.is_soft() => {
+                None if model.is_soft() => {
                     return Err(SpecError::Missing {
                         key: format!("{}: torsion", at()),
                         needed: format!(
-                            "the {} model needs torsion > 0 (give it on the contact or in [defaults])",
-                            self.model
+                            "the {model} model needs torsion > 0 (give it on the contact or in [defaults])"
                         ),
                     });
                 }
@@ -470,6 +544,27 @@ impl Grasp {
                 ));
             }
             check_magnitude_at(|| format!("{}: weight", at()), c.weight)?;
+            for (key, v) in [("min_normal", c.min_normal), ("max_normal", c.max_normal)] {
+                if let Some(v) = v {
+                    if !(v.is_finite() && v >= 0.0) {
+                        return Err(SpecError::invalid(
+                            format!("{}: {key}", at()),
+                            v,
+                            "must be a finite number >= 0 (a force, in the units of the wrench)",
+                        ));
+                    }
+                    check_magnitude_at(|| format!("{}: {key}", at()), v)?;
+                }
+            }
+            if let (Some(lo), Some(hi)) = (c.min_normal, c.max_normal)
+                && lo > hi
+            {
+                return Err(SpecError::invalid(
+                    format!("{}: min_normal", at()),
+                    lo,
+                    format!("must be at most max_normal = {hi}"),
+                ));
+            }
         }
         if self.wrench.iter().any(|v| !v.is_finite()) {
             return Err(SpecError::invalid(
@@ -495,7 +590,7 @@ impl Grasp {
             ));
         }
         check_magnitude("margin", self.margin)?;
-        if self.model.is_lp() && self.margin != 0.0 {
+        if self.is_lp() && self.margin != 0.0 {
             return Err(SpecError::invalid(
                 "margin",
                 self.margin,

@@ -25,7 +25,7 @@ use faer::{Mat, MatRef};
 use ipm::{Block, ConeKind, ConicProblem, Entry};
 
 use crate::error::GraspError;
-use crate::friction::{lmi_blocks, pyramid_matrix, pyramid_rows};
+use crate::friction::{LinearRow, contact_rows, linear_rows, lmi_blocks};
 use crate::model::{Grasp, contact_label};
 use crate::vec3::{cross, dot, norm, scale, sub};
 use crate::words;
@@ -33,6 +33,15 @@ use crate::words;
 /// The rank tolerance: `σ_i` counts when `σ_i > 1e-10 · σ_max · max(n, 6)`.
 pub fn rank_tolerance(sigma_max: f64, n: usize) -> f64 {
     1e-10 * sigma_max * n.max(6) as f64
+}
+
+/// A grasp with `rank W < 6` is solved when the load's component outside the range of `W`,
+/// `‖U_⊥ U_⊥ᵀ f_ext‖₂`, is at most `RANGE_TOLERANCE (1 + ‖f_ext‖₂)`; else no contact forces
+/// balance it ([`GraspError::RankDeficient`]).
+pub const RANGE_TOLERANCE: f64 = 1e-9;
+
+fn norm6(v: &[f64; 6]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
 
 /// The grasp matrix and its SVD `W = U S Vᵀ` (full, or thin: only `V`'s first 6 columns).
@@ -176,6 +185,19 @@ impl GraspSvd {
             rank,
             tolerance,
         })
+    }
+
+    /// The part of the wrench `f` outside the range of `W`, `U_⊥ U_⊥ᵀ f` (zero at full rank).
+    pub fn load_outside_range(&self, f: &[f64; 6]) -> [f64; 6] {
+        let mut out = [0.0; 6];
+        for k in self.rank..6 {
+            let u = self.U.col_as_slice(k);
+            let p: f64 = u.iter().zip(f).map(|(a, b)| a * b).sum();
+            for (o, a) in out.iter_mut().zip(u) {
+                *o += p * a;
+            }
+        }
+        out
     }
 
     /// When `rank W < 6`: an orthonormal basis of the left null space of `W` (each `[v; ω]`)
@@ -368,40 +390,70 @@ impl Reduction {
         Self::with_svd_in(grasp, svd, Vec::new())
     }
 
-    /// [`Reduction::with_svd`] with `c0` in the storage of `c0`.
-    fn with_svd_in(
+    /// [`Reduction::with_svd`] with `c0` in the storage of `c0`; [`GraspError::RankDeficient`]
+    /// when `rank W < 6` and the load has a component outside the range of `W`
+    /// ([`RANGE_TOLERANCE`]).
+    pub(crate) fn with_svd_in(
         grasp: &Grasp,
         svd: GraspSvd,
-        mut c0: Vec<f64>,
+        c0: Vec<f64>,
     ) -> Result<Reduction, GraspError> {
-        if let Some((directions, description)) = svd.deficiency(grasp) {
-            return Err(GraspError::RankDeficient {
-                rank: svd.rank,
-                directions,
-                description,
-            });
+        let r = svd.rank;
+        if r < 6 {
+            let outside = svd.load_outside_range(&grasp.wrench);
+            let f_norm = norm6(&grasp.wrench);
+            if norm6(&outside) > RANGE_TOLERANCE * (1.0 + f_norm) {
+                let (directions, description) = svd
+                    .deficiency(grasp)
+                    .unwrap_or_else(|| (Vec::new(), String::new()));
+                return Err(GraspError::RankDeficient {
+                    rank: r,
+                    directions,
+                    description,
+                    load_outside: outside,
+                });
+            }
         }
-        let n = svd.W.ncols();
-        let f = &grasp.wrench;
-        // c0 = −V_6 S⁻¹ Uᵀ f_ext
-        let y: [f64; 6] = std::array::from_fn(|k| {
-            -(0..6).map(|r| svd.U[(r, k)] * f[r]).sum::<f64>() / svd.sigma[k]
-        });
-        c0.clear();
-        c0.extend((0..n).map(|i| (0..6).map(|k| svd.V[(i, k)] * y[k]).sum::<f64>()));
-        Ok(Reduction { svd, c0 })
+        Ok(Self::balancing_in(grasp, svd, c0))
     }
 
-    /// `V_η = V[:, 6..n]`, an orthonormal basis of the null space of `W` (`n × 0` in a
-    /// [`Reduction::thin`]).
+    /// The reduction whatever the load: `c0 = −W⁺ f_ext` balances the load's component in the
+    /// range of `W` only (its sizes are those of a balanceable load's problems).
+    pub(crate) fn balancing(grasp: &Grasp, svd: GraspSvd) -> Reduction {
+        Self::balancing_in(grasp, svd, Vec::new())
+    }
+
+    fn balancing_in(grasp: &Grasp, svd: GraspSvd, mut c0: Vec<f64>) -> Reduction {
+        let r = svd.rank;
+        let n = svd.W.ncols();
+        let f = &grasp.wrench;
+        // c0 = −V_r S_r⁻¹ U_rᵀ f_ext
+        let mut y = [0.0; 6];
+        for (k, yk) in y.iter_mut().enumerate().take(r) {
+            *yk = -(0..6).map(|row| svd.U[(row, k)] * f[row]).sum::<f64>() / svd.sigma[k];
+        }
+        c0.clear();
+        c0.extend((0..n).map(|i| (0..r).map(|k| svd.V[(i, k)] * y[k]).sum::<f64>()));
+        Reduction { svd, c0 }
+    }
+
+    /// The directions the contacts cannot resist (`rank W < 6` with the load in the range of
+    /// `W`, which is then solved), as [`GraspSvd::deficiency`] gives them; `None` at full rank.
+    pub fn unresisted(&self, grasp: &Grasp) -> Option<(Vec<[f64; 6]>, String)> {
+        self.svd.deficiency(grasp)
+    }
+
+    /// `V_η = V[:, r..n]` (`r = rank W`, 6 for a grasp that resists every wrench), an
+    /// orthonormal basis of the null space of `W` (`n × 0` in a [`Reduction::thin`]).
     pub fn V_eta(&self) -> MatRef<'_, f64> {
         let V = self.svd.V.as_ref();
-        V.subcols(6, V.ncols() - 6)
+        let r = self.svd.rank;
+        V.subcols(r, V.ncols() - r)
     }
 
     /// Column `j` of `V_η`.
     fn V_eta_col(&self, j: usize) -> &[f64] {
-        self.svd.V.col_as_slice(6 + j)
+        self.svd.V.col_as_slice(self.svd.rank + j)
     }
 
     /// `W`.
@@ -414,9 +466,10 @@ impl Reduction {
         self.svd.V.ncols() < self.c0.len()
     }
 
-    /// Number of free parameters `n − 6`.
+    /// Number of free parameters `n − rank W` (`n − 6` for a grasp that resists every
+    /// wrench).
     pub fn free_parameters(&self) -> usize {
-        self.svd.V.ncols() - 6
+        self.svd.V.ncols() - self.svd.rank
     }
 
     /// `c = c0 + V_η φ` (3.11).
@@ -447,18 +500,20 @@ impl Reduction {
             .collect()
     }
 
-    /// The least-squares `w` of `Wᵀ w ≈ g`: `w = U S⁻¹ V_6ᵀ g`.
+    /// The least-squares `w` of `Wᵀ w ≈ g` in the range of `W`: `w = U_r S_r⁻¹ V_rᵀ g`.
     pub fn wrench_least_squares(&self, g: &[f64]) -> [f64; 6] {
         let svd = &self.svd;
-        let y: Vec<f64> = (0..6)
+        let r = svd.rank;
+        let y: Vec<f64> = (0..r)
             .map(|k| (0..g.len()).map(|i| svd.V[(i, k)] * g[i]).sum::<f64>() / svd.sigma[k])
             .collect();
-        std::array::from_fn(|r| (0..6).map(|k| svd.U[(r, k)] * y[k]).sum())
+        std::array::from_fn(|row| (0..r).map(|k| svd.U[(row, k)] * y[k]).sum())
     }
 
     /// The reduced problem in `φ` (module documentation), in `ipm`'s form. The constraint
-    /// blocks are: one NonNeg block of `5m` rows (LP), or one PSD block per LMI block of
-    /// [`crate::friction::lmi_blocks`], in that order.
+    /// blocks are: one NonNeg block of the linear rows ([`crate::friction::linear_rows`]:
+    /// the pyramid rows of point-pyramid contacts and the normal-force limits) when there are
+    /// any, then one PSD block per LMI block of [`crate::friction::lmi_blocks`], in that order.
     pub fn conic_problem(&self, grasp: &Grasp) -> ConicProblem {
         let mut problem = ConicProblem::new(Vec::new());
         self.conic_problem_in(grasp, &mut problem);
@@ -474,79 +529,40 @@ impl Reduction {
         let k = self.free_parameters();
         let w = grasp.objective_vector();
         let q = (0..k).map(|j| self.V_eta_col(j).iter().zip(&w).map(|(v, w)| v * w).sum());
-        if grasp.model.is_lp() {
+        let ranges = grasp.ranges();
+        if grasp.is_lp() {
             problem.q.clear();
             problem.q.extend(q);
             problem.n = k;
             problem.blocks.truncate(1);
-            let (mut b, mut a) = match problem.blocks.pop() {
-                Some(Block { mut b, mut a, .. }) => {
-                    b.clear();
-                    a.clear();
-                    (b, a)
-                }
-                None => (Vec::new(), Vec::new()),
-            };
-            // G = A V_η and b = A c0 contact by contact: each row of the block-diagonal
-            // pyramid matrix A (friction::pyramid_matrix) reads only its contact's
-            // components, so each entry is a sum of 3 products, not of n.
-            let kk = grasp.components_per_contact();
-            let rows = 5 * grasp.contacts.len();
-            b.extend(grasp.contacts.iter().enumerate().flat_map(|(i, c)| {
-                let c0 = &self.c0[kk * i..kk * i + 3];
-                pyramid_rows(c.mu).map(|row| (0..3).map(|t| row[t] * c0[t]).sum::<f64>())
-            }));
-            // A's nonzeros column by column (variable j), rows in order. With the pyramid
-            // rows' zeros and ones (`[1, 0, 0]`, `[m, ±1, 0]`, `[m, 0, ±1]`) written out, each
-            // nonzero has the bits of the 3-term sum `Σ_t row[t] v[t]`: adding `0 · v_t`
-            // (finite `v`) or starting from −0 changes only the sign of a zero, and zeros
-            // are left out.
-            a.reserve(rows * k);
-            for j in 0..k {
-                let col = self.V_eta_col(j);
-                for (i, c) in grasp.contacts.iter().enumerate() {
-                    let v = &col[kk * i..kk * i + 3];
-                    let t = pyramid_rows(c.mu)[1][0] * v[0];
-                    let g = [v[0], t + v[1], t - v[1], t + v[2], t - v[2]];
-                    for (r, &g) in g.iter().enumerate() {
-                        if g != 0.0 {
-                            a.push(Entry {
-                                row: 5 * i + r,
-                                col: 0,
-                                var: j,
-                                val: -g,
-                            });
-                        }
-                    }
-                }
-            }
-            problem.blocks.push(Block {
-                kind: ConeKind::NonNeg,
-                dim: rows,
-                b,
-                a,
-            });
+            let block = problem.blocks.pop();
+            problem
+                .blocks
+                .push(self.linear_block(grasp, &ranges, block));
             return;
         }
         *problem = ConicProblem::new(q.collect());
-        let kk = grasp.components_per_contact();
+        if (0..grasp.contacts.len()).any(|i| contact_rows(grasp, i).next().is_some()) {
+            let block = self.linear_block(grasp, &ranges, None);
+            problem.blocks.push(block);
+        }
         for (i, lmi) in lmi_blocks(grasp) {
-            let off = grasp.offset(i);
+            let r = ranges[i].clone();
             let d = lmi.dim();
-            let mut b = lmi.matrix(&self.c0[off..off + kk]);
-            for r in 0..d {
-                b[r + r * d] -= grasp.margin;
+            let mut b = lmi.matrix(&self.c0[r.clone()]);
+            for t in 0..d {
+                b[t + t * d] -= grasp.margin;
             }
             let mut a = Vec::new();
             for j in 0..k {
-                let col = &self.V_eta_col(j)[off..off + kk];
+                let col = &self.V_eta_col(j)[r.clone()];
                 let m = lmi.matrix(col);
                 for c in 0..d {
-                    for r in 0..=c {
-                        let v = m[r + c * d];
+                    for row in 0..=c {
+                        let v = m[row + c * d];
                         if v != 0.0 {
                             a.push(Entry {
-                                row: r,
+                                row,
                                 col: c,
                                 var: j,
                                 val: -v,
@@ -563,65 +579,147 @@ impl Reduction {
             });
         }
     }
+
+    /// The NonNeg block of the linear rows in `φ` (in the storage of `spare` when given):
+    /// row `coef · c_i ≥ rhs` with `c = c0 + V_η φ` is `s = (coef · c0_i − rhs) − (−coef ·
+    /// V_η,i) φ ≥ 0`. Each entry reads only its contact's components, a sum of 3 products,
+    /// not of `n`; the pyramid rows' zeros and ones (`[1, 0, 0]`, `[m, ±1, 0]`, `[m, 0, ±1]`)
+    /// change only the sign of a zero, and zeros are left out.
+    fn linear_block(
+        &self,
+        grasp: &Grasp,
+        ranges: &[std::ops::Range<usize>],
+        spare: Option<Block>,
+    ) -> Block {
+        let k = self.free_parameters();
+        let (mut b, mut a) = match spare {
+            Some(Block { mut b, mut a, .. }) => {
+                b.clear();
+                a.clear();
+                (b, a)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        let rows = || (0..grasp.contacts.len()).flat_map(|i| contact_rows(grasp, i));
+        b.extend(rows().map(|row| {
+            let c0 = &self.c0[ranges[row.contact].start..];
+            (0..3).map(|t| row.coef[t] * c0[t]).sum::<f64>() - row.rhs
+        }));
+        let dim = b.len();
+        a.reserve(dim * k);
+        for j in 0..k {
+            let col = self.V_eta_col(j);
+            for (r, row) in rows().enumerate() {
+                let v = &col[ranges[row.contact].start..];
+                let g = (0..3).map(|t| row.coef[t] * v[t]).sum::<f64>();
+                if g != 0.0 {
+                    a.push(Entry {
+                        row: r,
+                        col: 0,
+                        var: j,
+                        val: -g,
+                    });
+                }
+            }
+        }
+        Block {
+            kind: ConeKind::NonNeg,
+            dim,
+            b,
+            a,
+        }
+    }
 }
 
-/// The objective `wᵀc` and the equality block `W c = −f_ext` of the full-space problems
-/// (this one and the structured one), without their cones.
-pub(crate) fn equilibrium_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
+/// The objective `wᵀc` and the equality block of the full-space problems (this one and the
+/// structured one), without their cones: `W c = −f_ext` at full rank; at rank `r < 6` the `r`
+/// independent rows `U_rᵀ W c = −U_rᵀ f_ext` (the load lies in the range of `W`, so the rows
+/// dropped hold for every `c`, and the equality block keeps full row rank).
+pub(crate) fn equilibrium_problem(grasp: &Grasp, red: &Reduction) -> ConicProblem {
+    let r = red.svd.rank;
+    if r >= 6 {
+        let e: Vec<f64> = grasp.wrench.iter().map(|f| -f).collect();
+        return equality_problem(grasp, red.W(), e);
+    }
+    let U_r = red.svd.U.as_ref().subcols(0, r);
+    let E = U_r.transpose() * red.W();
+    let e = (0..r)
+        .map(|k| {
+            -(0..6)
+                .map(|row| U_r[(row, k)] * grasp.wrench[row])
+                .sum::<f64>()
+        })
+        .collect();
+    equality_problem(grasp, E.as_ref(), e)
+}
+
+/// `min wᵀc s.t. E c = e` (a Zero block), the cones to be added.
+fn equality_problem(grasp: &Grasp, E: MatRef<'_, f64>, e: Vec<f64>) -> ConicProblem {
     let n = grasp.components();
+    let rows = E.nrows();
     let mut problem = ConicProblem::new(grasp.objective_vector());
-    let mut a = Vec::with_capacity(6 * n);
+    let mut a = Vec::with_capacity(rows * n);
     for j in 0..n {
-        for r in 0..6 {
-            if W[(r, j)] != 0.0 {
+        for r in 0..rows {
+            if E[(r, j)] != 0.0 {
                 a.push(Entry {
                     row: r,
                     col: 0,
                     var: j,
-                    val: W[(r, j)],
+                    val: E[(r, j)],
                 });
             }
         }
     }
     problem.blocks.push(Block {
         kind: ConeKind::Zero,
-        dim: 6,
-        b: grasp.wrench.iter().map(|f| -f).collect(),
+        dim: rows,
+        b: e,
         a,
     });
     problem
 }
 
-/// The full-space problem in `c` (module documentation): block 0 is the Zero block
-/// `W c = −f_ext`; then the friction blocks in the order of [`Reduction::conic_problem`].
-pub fn full_space_problem(grasp: &Grasp, W: MatRef<'_, f64>) -> ConicProblem {
-    let n = grasp.components();
-    let mut problem = equilibrium_problem(grasp, W);
-    if grasp.model.is_lp() {
-        let A = pyramid_matrix(grasp);
-        let mut a = Vec::new();
-        for j in 0..n {
-            for r in 0..A.nrows() {
-                if A[(r, j)] != 0.0 {
-                    a.push(Entry {
-                        row: r,
-                        col: 0,
-                        var: j,
-                        val: -A[(r, j)],
-                    });
-                }
+/// The NonNeg block of the grasp's linear rows ([`linear_rows`]) in the full-space
+/// variables `c`: `s = A c − rhs ≥ 0`, i.e. `b = −rhs`, entries `−A`, column by column.
+/// `None` without linear rows.
+fn linear_block_full(rows: &[LinearRow], ranges: &[std::ops::Range<usize>]) -> Option<Block> {
+    if rows.is_empty() {
+        return None;
+    }
+    let mut a = Vec::with_capacity(rows.len() * 3);
+    for (r, row) in rows.iter().enumerate() {
+        let off = ranges[row.contact].start;
+        for (t, &v) in row.coef.iter().enumerate() {
+            if v != 0.0 {
+                a.push(Entry {
+                    row: r,
+                    col: 0,
+                    var: off + t,
+                    val: -v,
+                });
             }
         }
-        problem.blocks.push(Block {
-            kind: ConeKind::NonNeg,
-            dim: A.nrows(),
-            b: vec![0.0; A.nrows()],
-            a,
-        });
-        return problem;
     }
+    a.sort_by_key(|e| (e.var, e.row));
+    Some(Block {
+        kind: ConeKind::NonNeg,
+        dim: rows.len(),
+        b: rows.iter().map(|row| 0.0 - row.rhs).collect(), // +0 without a right-hand side
+        a,
+    })
+}
+
+/// The full-space problem in `c` (module documentation): block 0 is the Zero block of
+/// equilibrium ([`equilibrium_problem`]); then the friction blocks in the order of
+/// [`Reduction::conic_problem`].
+pub fn full_space_problem(grasp: &Grasp, red: &Reduction) -> ConicProblem {
+    let mut problem = equilibrium_problem(grasp, red);
+    let ranges = grasp.ranges();
+    let rows = linear_rows(grasp);
+    problem.blocks.extend(linear_block_full(&rows, &ranges));
     for (i, lmi) in lmi_blocks(grasp) {
-        let off = grasp.offset(i);
+        let off = ranges[i].start;
         let d = lmi.dim();
         let mut b = vec![0.0; d * d];
         for r in 0..d {

@@ -58,6 +58,10 @@ pub struct GraspSolution {
     pub formulation: Formulation,
     /// The solver's status (`Optimal`, or `AlmostOptimal` that passed verification).
     pub status: Status,
+    /// When `rank W < 6` and the load lies in the range of `W` (so it is balanced): the
+    /// wrench directions the contacts cannot resist, as [`GraspError::RankDeficient`] gives
+    /// them (an orthonormal basis and its description). `None` at full rank.
+    pub unresisted: Option<(Vec<[f64; 6]>, String)>,
     /// The solver's summary; when the load was scaled ([`load_scale`]), its objectives, gap and
     /// `μ` are scaled back, its relative measures are those of the problem solved.
     pub info: ipm::Info,
@@ -322,9 +326,10 @@ pub(crate) struct Prepared<'s> {
     pub settings: &'s Settings,
 }
 
-/// The factor `σ` the load (wrench and margin) is divided by before solving: the power of two
-/// at or below the size of the forces it asks for, `max(‖c0‖∞, ε)` with `c0 = −W⁺ f_ext` the
-/// least-norm balancing forces, when that is below 1; else 1 (nothing to scale: above unit
+/// The factor `σ` the load (wrench, margin and normal-force limits) is divided by before
+/// solving: the power of two at or below the size of the forces it asks for,
+/// `max(‖c0‖∞, ε, max_i min_normal_i)` with `c0 = −W⁺ f_ext` the least-norm balancing forces,
+/// when that is below 1; else 1 (nothing to scale: above unit
 /// size the tolerances are relative already, and a zero load has the answer `c = 0`).
 ///
 /// Why: the solver stops on `|p − d| ≤ 1e-9 + 1e-9 |p|` and [`check_feasible`] accepts
@@ -334,7 +339,12 @@ pub(crate) struct Prepared<'s> {
 /// `c* / σ` and the same infeasibility certificates. A power of two makes the scaling and its
 /// undoing exact in floating point.
 pub fn load_scale(grasp: &Grasp, red: &Reduction) -> f64 {
-    let size = norm_inf(&red.c0).max(grasp.margin);
+    let least = grasp
+        .contacts
+        .iter()
+        .filter_map(|c| c.min_normal)
+        .fold(0.0, f64::max);
+    let size = norm_inf(&red.c0).max(grasp.margin).max(least);
     if size > 0.0 && size < 1.0 {
         // f64::MIN_EXP keeps σ a normal number and 1/σ finite.
         2f64.powi((size.log2().floor() as i32).max(f64::MIN_EXP))
@@ -365,6 +375,10 @@ pub(crate) fn divide_load<'g>(
     };
     unit.wrench = grasp.wrench.map(|f| f / sigma);
     unit.margin = grasp.margin / sigma;
+    for c in &mut unit.contacts {
+        c.min_normal = c.min_normal.map(|v| v / sigma);
+        c.max_normal = c.max_normal.map(|v| v / sigma);
+    }
     unit
 }
 
@@ -453,8 +467,8 @@ pub(crate) fn build_problem_in(
 ) {
     match formulation {
         Formulation::Reduced => red.conic_problem_in(grasp, problem),
-        Formulation::FullSpace => *problem = full_space_problem(grasp, red.W()),
-        Formulation::Structured => *problem = crate::structured::structured_problem(grasp, red.W()),
+        Formulation::FullSpace => *problem = full_space_problem(grasp, red),
+        Formulation::Structured => *problem = crate::structured::structured_problem(grasp, red),
     }
 }
 
@@ -494,12 +508,15 @@ pub fn interpret(
                 ))
             }),
         Status::PrimalInfeasible => {
+            let flat;
             let cones = match formulation {
                 Formulation::Reduced => &solution.z[..],
                 Formulation::FullSpace => solution.z.get(1..).unwrap_or(&[]),
-                // For the pyramid the structured problem is the full-space LP.
-                Formulation::Structured if grasp.model.is_lp() => {
-                    solution.z.get(1..).unwrap_or(&[])
+                // Without cones the structured problem is the full-space LP with one orthant
+                // block per contact: together, the rows of the full-space one.
+                Formulation::Structured if grasp.is_lp() => {
+                    flat = [solution.z.get(1..).unwrap_or(&[]).concat()];
+                    &flat[..]
                 }
                 // The certificate is in SOC form; `solve_with` re-solves with the LMI
                 // formulation to state and verify it.
@@ -588,6 +605,7 @@ fn optimal(
         residuals: res,
         formulation,
         status: solution.status,
+        unresisted: red.unresisted(grasp),
         info: info.clone(),
     })
 }
@@ -631,7 +649,7 @@ impl ProblemSize {
 /// What `grasp check` prints: `W`'s rank and the problems' sizes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckReport {
-    /// Friction model.
+    /// The hand's friction model (contacts may have their own: [`Grasp::contact_model`]).
     pub model: FrictionModel,
     /// Number of contacts `m`.
     pub contacts: usize,
@@ -646,7 +664,11 @@ pub struct CheckReport {
     /// When `rank W < 6`: the unresisted directions and their description (see
     /// [`GraspError::RankDeficient`]).
     pub deficiency: Option<(Vec<[f64; 6]>, String)>,
-    /// The reduced problem's size (`None` when `rank W < 6`).
+    /// When `rank W < 6` and the load has a component in those directions (beyond
+    /// [`crate::reduce::RANGE_TOLERANCE`]): that component, `U_⊥ U_⊥ᵀ f_ext`. No contact
+    /// forces balance such a load; `solve` reports [`GraspError::RankDeficient`].
+    pub load_outside: Option<[f64; 6]>,
+    /// The reduced problem's size (`None` when the load cannot be balanced).
     pub reduced: Option<ProblemSize>,
     /// The full-space problem's size.
     pub full_space: ProblemSize,
@@ -656,22 +678,28 @@ pub struct CheckReport {
 pub fn check(grasp: &Grasp) -> Result<CheckReport, GraspError> {
     grasp.validate()?;
     let svd = GraspSvd::new(grasp)?;
-    let full_space = ProblemSize::of(&full_space_problem(grasp, svd.W.as_ref()));
     let deficiency = svd.deficiency(grasp);
-    let reduced = match deficiency {
-        None => Some(ProblemSize::of(
-            &Reduction::new(grasp)?.conic_problem(grasp),
-        )),
-        Some(_) => None,
+    let (singular_values, rank, rank_tolerance) = (svd.sigma.clone(), svd.rank, svd.tolerance);
+    let (red, load_outside) = match Reduction::with_svd_in(grasp, svd.clone(), Vec::new()) {
+        Ok(red) => (red, None),
+        Err(GraspError::RankDeficient { load_outside, .. }) => {
+            (Reduction::balancing(grasp, svd), Some(load_outside))
+        }
+        Err(e) => return Err(e),
     };
+    let full_space = ProblemSize::of(&full_space_problem(grasp, &red));
+    let reduced = load_outside
+        .is_none()
+        .then(|| ProblemSize::of(&red.conic_problem(grasp)));
     Ok(CheckReport {
         model: grasp.model,
         contacts: grasp.contacts.len(),
         components: grasp.components(),
-        rank: svd.rank,
-        singular_values: svd.sigma.clone(),
-        rank_tolerance: svd.tolerance,
+        rank,
+        singular_values,
+        rank_tolerance,
         deficiency,
+        load_outside,
         reduced,
         full_space,
     })

@@ -6,6 +6,7 @@
 mod common;
 
 use common::clarabel_outcome;
+use grasp_model::reduce::GraspSvd;
 use grasp_model::solve::{Formulation, GraspOutcome, check, solve_with};
 use grasp_model::{Contact, FrictionModel, Grasp, GraspError, InfeasibleGrasp, Reduction};
 
@@ -22,15 +23,11 @@ fn grasp(model: FrictionModel, contacts: Vec<Contact>, wrench: [f64; 6], eps: f6
         .unwrap()
 }
 
+/// `W`'s rank and its deficiency (the directions no contact force opposes), whatever the load.
 fn rank_deficiency(g: &Grasp) -> (usize, Vec<[f64; 6]>, String) {
-    match Reduction::new(g) {
-        Err(GraspError::RankDeficient {
-            rank,
-            directions,
-            description,
-        }) => (rank, directions, description),
-        other => panic!("expected RankDeficient, got {other:?}"),
-    }
+    let svd = GraspSvd::new(g).unwrap();
+    let (directions, description) = svd.deficiency(g).expect("rank < 6");
+    (svd.rank, directions, description)
 }
 
 /// `‖Wᵀ u‖∞`: a left null vector of W moves no contact along any force direction.
@@ -71,15 +68,31 @@ fn two_point_contacts_cannot_resist_torque_about_their_line() {
             u.iter().zip(&expect).all(|(a, b)| (a - b).abs() < 1e-12),
             "{u:?}"
         );
+        // The load (gravity at the origin, 0.1 from the jaw line) has a torque about it.
+        let Err(GraspError::RankDeficient { load_outside, .. }) = Reduction::new(&g) else {
+            panic!("{model}: the load has a torque about the jaw line");
+        };
+        // U_⊥ U_⊥ᵀ f_ext = u (u · f_ext) with f_ext = (0, 0, −1, 0, 0, 0).
+        let expect_outside = u.map(|x| x * -u[2]);
+        assert!(
+            load_outside
+                .iter()
+                .zip(&expect_outside)
+                .all(|(a, b)| (a - b).abs() < 1e-12),
+            "{load_outside:?}"
+        );
         let msg = GraspError::RankDeficient {
             rank,
             directions: dirs,
             description,
+            load_outside: [0.0, 0.0, -0.0099, 0.0, -0.099, 0.0],
         }
         .to_string();
         assert_eq!(
             msg,
-            "the grasp matrix W has rank 5 < 6: the contacts cannot resist torque about the axis through contact 1 and contact 2"
+            "the grasp matrix W has rank 5 < 6: the contacts cannot resist torque about the axis \
+             through contact 1 and contact 2, and the external wrench has the component \
+             (0, 0, -0.0099, 0, -0.099, 0) (force; torque) in these directions"
         );
     }
 }
@@ -116,26 +129,88 @@ fn collinear_contacts_and_single_contacts_are_described() {
 }
 
 #[test]
-fn rank_deficiency_is_reported_by_solve_and_check() {
+fn a_pinch_balances_a_load_through_its_jaw_line_and_refuses_one_with_torque_about_it() {
+    // A parallel-jaw pinch: rank 5, torque about the jaw line (the y axis) is unresisted.
     let pinch = vec![
         Contact::new([0.0, -0.05, 0.0], [0.0, 1.0, 0.0], 0.5),
         Contact::new([0.0, 0.05, 0.0], [0.0, -1.0, 0.0], 0.5),
     ];
+    for model in [FrictionModel::PointPyramid, FrictionModel::PointCone] {
+        for formulation in [
+            Formulation::Reduced,
+            Formulation::FullSpace,
+            Formulation::Structured,
+        ] {
+            // Gravity through the jaw line: balanced by friction, half the load per finger.
+            let g = grasp(model, pinch.clone(), [0.0, 0.0, -1.0, 0.0, 0.0, 0.0], 0.0);
+            let Ok(GraspOutcome::Optimal(sol)) =
+                solve_with(&g, &ipm::Settings::default(), formulation)
+            else {
+                panic!("{model} {formulation:?}: the pinch holds a load through its jaw line");
+            };
+            // Each finger carries 0.5 along z with tangential force ≤ μ' c1, μ' = μ (cone)
+            // or μ/√2 (pyramid): the least total normal force is 1/μ'.
+            let mu_eff = if model.is_lp() {
+                0.5 / 2f64.sqrt()
+            } else {
+                0.5
+            };
+            assert!(
+                (sol.objective - 1.0 / mu_eff).abs() < 1e-7,
+                "{model} {formulation:?}: p* = {}",
+                sol.objective
+            );
+            assert!(sol.residuals.equilibrium < 1e-9);
+            let (dirs, description) = sol.unresisted.expect("rank 5");
+            assert_eq!(dirs.len(), 1);
+            assert_eq!(
+                description,
+                "torque about the axis through contact 1 and contact 2"
+            );
+            // A torque about the jaw line: no contact force balances it.
+            let g = grasp(model, pinch.clone(), [0.0, 0.0, -1.0, 0.0, 0.2, 0.0], 0.0);
+            let e = solve_with(&g, &ipm::Settings::default(), formulation).unwrap_err();
+            let GraspError::RankDeficient {
+                rank, load_outside, ..
+            } = e
+            else {
+                panic!("{model} {formulation:?}: {e}");
+            };
+            assert_eq!(rank, 5);
+            assert!(
+                (load_outside[4] - 0.2).abs() < 1e-12
+                    && load_outside
+                        .iter()
+                        .enumerate()
+                        .all(|(k, x)| k == 4 || x.abs() < 1e-12),
+                "{load_outside:?}"
+            );
+        }
+    }
     let g = grasp(
         FrictionModel::PointCone,
-        pinch,
+        pinch.clone(),
         [0.0, 0.0, -1.0, 0.0, 0.0, 0.0],
         0.0,
     );
-    // The rank test runs before the solver.
-    let e = solve_with(&g, &ipm::Settings::default(), Formulation::Reduced).unwrap_err();
-    assert!(
-        matches!(e, GraspError::RankDeficient { rank: 5, .. }),
-        "{e}"
-    );
     let report = check(&g).unwrap();
     assert_eq!(report.rank, 5);
-    assert!(report.reduced.is_none());
+    assert!(report.load_outside.is_none());
+    // 6 components, rank 5: one free parameter, two 3×3 blocks; full space 5 equality rows.
+    let reduced = report.reduced.clone().unwrap();
+    assert_eq!(
+        (reduced.variables, reduced.psd_orders.clone()),
+        (1, vec![3, 3])
+    );
+    assert_eq!(report.full_space.equalities, 5);
+    let g = grasp(
+        FrictionModel::PointCone,
+        pinch,
+        [0.0, 0.0, -1.0, 0.0, 0.2, 0.0],
+        0.0,
+    );
+    let report = check(&g).unwrap();
+    assert!(report.reduced.is_none() && report.load_outside.is_some());
     let (_, description) = report.deficiency.unwrap();
     assert_eq!(
         description,

@@ -103,7 +103,7 @@ fn clarabel_optimum_is_feasible_and_optimal_in_our_conic_problems() {
         let offset: f64 = w.iter().zip(&red.c0).map(|(a, b)| a * b).sum();
         assert!(rel(objective(&reduced, &phi) + offset, p_ref) < 1e-8);
         // Full-space problem: the same point.
-        let full = full_space_problem(&grasp, red.W());
+        let full = full_space_problem(&grasp, &red);
         full.validate().unwrap();
         for (k, s) in slacks(&full, c).iter().enumerate() {
             assert!(
