@@ -148,6 +148,10 @@ fn short_name(p: Parameter) -> &'static str {
         Parameter::Friction { .. } => "mu",
         Parameter::Torsion { .. } => "mu_t",
         Parameter::Weight { .. } => "w",
+        Parameter::MaxNormal { .. } => "max",
+        Parameter::MinNormal { .. } => "min",
+        Parameter::Tilt { about: 0, .. } => "tilt t1",
+        Parameter::Tilt { .. } => "tilt t2",
         Parameter::Force { .. } | Parameter::Torque { .. } => "",
     }
 }
@@ -158,8 +162,8 @@ fn sigma(v: &View, i: usize) -> String {
     let entries: Vec<String> =
         v.b.contact_parameters(i)
             .into_iter()
-            .map(|(j, p)| {
-                let u = &v.spec.uncertain[j];
+            .map(|(_, p)| {
+                let u = &v.spec.uncertain[p.entry];
                 let name = short_name(p.parameter);
                 if let Some(s) = u.relative {
                     format!("{name} {s}")
@@ -263,7 +267,7 @@ pub fn table(v: &View) -> String {
             short(nominal),
             short(p.lower),
             short(p.upper),
-            given_as(&v.spec.uncertain[j])
+            given_as(&v.spec.uncertain[p.entry])
         );
     }
     if v.k() > 0 {
@@ -632,14 +636,13 @@ pub fn json(v: &View) -> String {
         v.b.parameters()
             .iter()
             .zip(v.b.nominal_values())
-            .enumerate()
-            .map(|(j, (p, nominal))| {
+            .map(|(p, nominal)| {
                 json!({
                     "parameter": p.parameter.to_string(),
                     "nominal": nominal,
                     "lower": p.lower,
                     "upper": p.upper,
-                    "given_as": given_as(&v.spec.uncertain[j]),
+                    "given_as": given_as(&v.spec.uncertain[p.entry]),
                 })
             })
             .collect();

@@ -303,7 +303,15 @@ fn load_grasp(path: &Path) -> Result<Grasp, Failure> {
     let text = read_text(path)?;
     let spec = grasp_model::parse_spec(&text)
         .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
+    warn(path, &spec);
     Grasp::from_spec(&spec).map_err(|e| Failure::usage(format!("{}: {e}", path.display())))
+}
+
+/// Prints the spec's warnings ([`grasp_model::Spec::warnings`]) on stderr.
+fn warn(path: &Path, spec: &grasp_model::Spec) {
+    for w in spec.warnings() {
+        eprintln!("{}: warning: {w}", path.display());
+    }
 }
 
 /// Exit status for a grasp-layer error: 3 when the solver failed, 1 when the grasp cannot
@@ -371,13 +379,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 "{}",
                 report::check(&grasp, &rep, out.format == Format::Json)
             );
-            if let Some((_, description)) = &rep.deficiency {
+            if let (Some((_, description)), Some(outside)) = (&rep.deficiency, rep.load_outside) {
                 return Err(Failure {
                     code: 1,
                     message: format!(
-                        "{}: the grasp matrix W has rank {} < 6: the contacts cannot resist {description}",
+                        "{}: the grasp matrix W has rank {} < 6: the contacts cannot resist \
+                         {description}, and the external wrench has the component {} (force; \
+                         torque) there",
                         spec.display(),
-                        rep.rank
+                        rep.rank,
+                        grasp_model::words::vec(&outside)
                     ),
                 });
             }
@@ -489,6 +500,9 @@ fn sweep_input(label: &str, text: String) -> Result<SweepInput, Failure> {
     let (spec, params) = grasp_model::sweep::parse_sweep_spec(&text).map_err(|e| bad(&e))?;
     let b = UncertainBox::new(&spec, params).map_err(|e| bad(&e))?;
     let grasp = b.nominal_grasp().map_err(|e| bad(&e))?;
+    for w in spec.warnings() {
+        eprintln!("{label}: warning: {w}");
+    }
     Ok(SweepInput {
         text,
         spec,

@@ -41,7 +41,13 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&
             .forces
             .iter()
             .enumerate()
-            .map(|(i, f)| json!({ "name": contact_name(grasp, i), "force": f }))
+            .map(|(i, f)| {
+                json!({
+                    "name": contact_name(grasp, i),
+                    "model": grasp.contact_model(i).as_str(),
+                    "force": f,
+                })
+            })
             .collect();
         let mut v = json!({
             "status": "optimal",
@@ -59,6 +65,9 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&
             "solver_status": sol.status.as_str(),
             "formulation": sol.formulation.as_str(),
         });
+        if let Some((directions, description)) = &sol.unresisted {
+            v["unresisted"] = json!({ "description": description, "directions": directions });
+        }
         if let Some(t) = timing {
             v["timing"] =
                 json!({ "repeats": t.repeats, "median_us": t.median_us, "min_us": t.min_us });
@@ -92,20 +101,38 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&
         .max()
         .unwrap_or(7)
         .max(7);
+    // A hand of mixed models shows each contact's model; a point contact has no torsion.
+    let mixed = !grasp.is_uniform();
     let _ = write!(s, "{:<width$}", "contact");
+    if mixed {
+        let _ = write!(s, " {:<13}", "model");
+    }
     for n in names {
         let _ = write!(s, " {n:>13}");
     }
     s.push('\n');
     for (i, f) in sol.forces.iter().enumerate() {
         let _ = write!(s, "{:<width$}", contact_name(grasp, i));
+        if mixed {
+            let _ = write!(s, " {:<13}", grasp.contact_model(i).as_str());
+        }
         for v in f {
             // Below half the last printed digit a value is zero to the precision shown, and
             // "-0.000000" would read as a sign (JSON keeps the raw values).
             let v = if v.abs() < 5e-7 { 0.0 } else { *v };
             let _ = write!(s, " {v:>13.6}");
         }
+        if f.len() < names.len() {
+            let _ = write!(s, " {:>13}", "-");
+        }
         s.push('\n');
+    }
+    if let Some((_, description)) = &sol.unresisted {
+        let _ = writeln!(
+            s,
+            "\nnote: rank W < 6: the contacts cannot resist {description}; the load has no \
+             component there, so it is balanced, but any such disturbance would move the object"
+        );
     }
     let _ = writeln!(s, "\np* = {:.10}", sol.objective);
     let _ = writeln!(
@@ -154,11 +181,15 @@ pub fn error_json(grasp: &Grasp, e: &GraspError) -> String {
         "reason": e.to_string(),
     });
     if let GraspError::RankDeficient {
-        rank, directions, ..
+        rank,
+        directions,
+        load_outside,
+        ..
     } = e
     {
         v["rank"] = json!(rank);
         v["unresisted_directions"] = json!(directions);
+        v["load_outside"] = json!(load_outside);
     }
     if let GraspError::NotConverged { status, info, .. }
     | GraspError::Unverified { status, info, .. } = e
@@ -190,6 +221,8 @@ pub fn check(grasp: &Grasp, rep: &CheckReport, json: bool) -> String {
             "singular_values": rep.singular_values,
             "rank_tolerance": rep.rank_tolerance,
             "unresisted": rep.deficiency.as_ref().map(|(_, d)| d.clone()),
+            "load_balanceable": rep.load_outside.is_none(),
+            "load_outside": rep.load_outside,
             "reduced_problem": rep.reduced.as_ref().map(size),
             "full_space_problem": size(&rep.full_space),
         }));
@@ -238,14 +271,32 @@ pub fn check(grasp: &Grasp, rep: &CheckReport, json: bool) -> String {
             }
         )
     };
-    match (&rep.reduced, &rep.deficiency) {
-        (Some(r), _) => {
+    if let Some((_, d)) = &rep.deficiency {
+        match rep.load_outside {
+            None => {
+                let _ = writeln!(
+                    s,
+                    "note: the contacts cannot resist {d}; the load has no component there \
+                     (it can be balanced)"
+                );
+            }
+            Some(out) => {
+                let _ = writeln!(
+                    s,
+                    "the contacts cannot resist {d}, and the load has the component {} \
+                     (force; torque) there: no contact forces balance it",
+                    grasp_model::words::vec(&out)
+                );
+            }
+        }
+    }
+    match &rep.reduced {
+        Some(r) => {
             let _ = writeln!(s, "reduced problem in phi: {}", describe(r));
         }
-        (None, Some((_, d))) => {
-            let _ = writeln!(s, "no reduced problem: the contacts cannot resist {d}");
+        None => {
+            let _ = writeln!(s, "no reduced problem: the load cannot be balanced");
         }
-        (None, None) => {}
     }
     let _ = writeln!(s, "full-space problem in c: {}", describe(&rep.full_space));
     s

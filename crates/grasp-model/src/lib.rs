@@ -33,11 +33,11 @@ pub mod structured;
 pub mod sweep;
 mod vec3;
 pub mod verify;
-mod words;
+pub mod words;
 
 pub use certificate::InfeasibleGrasp;
 pub use error::GraspError;
-pub use model::{Contact, FrictionModel, Grasp, GraspBuilder, TorsionAxis};
+pub use model::{Contact, FrictionLaw, FrictionModel, Grasp, GraspBuilder, Tilt, TorsionAxis};
 pub use reduce::{GraspSvd, Reduction};
 pub use solve::{
     CheckReport, Formulation, GraspOutcome, GraspSolution, GraspSolver, check, solve, solve_with,

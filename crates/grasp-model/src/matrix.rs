@@ -1,6 +1,6 @@
 //! The grasp matrix `W` of docs/theory.md §2, equation (2.1): `W c = −f_ext`.
 //!
-//! `W` is `6 × n` (`n = 3m` point contacts, `4m` soft fingers). Contact `i` contributes, in model
+//! `W` is `6 × n` (3 columns per point contact, 4 per soft finger). Contact `i` contributes, in model
 //! order, the columns `[d; p_i × d]` for `d = n_i, t_i1, t_i2`, and for soft fingers the torsion
 //! column `[0; s n_i]` with `s = +1` (inward) or `−1` (outward, the book's `W`, docs/theory.md §2).
 
@@ -18,24 +18,25 @@ pub fn grasp_matrix(grasp: &Grasp) -> Mat<f64> {
 
 /// [`grasp_matrix`] into `W` (resized to `6 × n` if it is not).
 pub fn fill_grasp_matrix(grasp: &Grasp, W: &mut Mat<f64>) {
-    let k = grasp.components_per_contact();
-    if (W.nrows(), W.ncols()) == (6, grasp.components()) {
+    let n = grasp.components();
+    if (W.nrows(), W.ncols()) == (6, n) {
         W.fill(0.0);
     } else {
-        *W = Mat::<f64>::zeros(6, grasp.components());
+        *W = Mat::<f64>::zeros(6, n);
     }
     let s = grasp.torsion_axis.sign();
-    for (i, c) in grasp.contacts.iter().enumerate() {
+    for (c, range) in grasp.contacts.iter().zip(grasp.ranges()) {
+        let off = range.start;
         for (j, d) in [c.normal, c.t1, c.t2].into_iter().enumerate() {
             let m = cross(c.position, d);
             for r in 0..3 {
-                W[(r, i * k + j)] = d[r];
-                W[(r + 3, i * k + j)] = m[r];
+                W[(r, off + j)] = d[r];
+                W[(r + 3, off + j)] = m[r];
             }
         }
-        if k == 4 {
+        if range.len() == 4 {
             for r in 0..3 {
-                W[(r + 3, i * k + 3)] = s * c.normal[r];
+                W[(r + 3, off + 3)] = s * c.normal[r];
             }
         }
     }

@@ -126,6 +126,97 @@ impl TorsionAxis {
     }
 }
 
+/// How the spec's `friction` and `torsion` of a soft-elliptic contact are read (the other
+/// models read them the same way under both laws).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrictionLaw {
+    /// The thesis' (and the book's) coefficients, unsquared in (2.5): the tangential force is
+    /// at most `√μ` times the normal force and the torsional moment at most `√μ_t` times it.
+    /// The default, which keeps the thesis' examples exact.
+    #[default]
+    Thesis,
+    /// Coulomb coefficients: tangential force at most `μ` times the normal force, torsional
+    /// moment at most `μ_t` (a length) times it; the model's `μ`, `μ_t` are their squares.
+    Coulomb,
+}
+
+impl FrictionLaw {
+    /// The coefficient `μ` (or `μ_t`) of docs/theory.md §3 that a contact of `model` uses
+    /// for the value `v` the spec gives.
+    pub fn coefficient(self, model: FrictionModel, v: f64) -> f64 {
+        match (self, model) {
+            (FrictionLaw::Coulomb, FrictionModel::SoftElliptic) => v * v,
+            _ => v,
+        }
+    }
+
+    /// The spec name: `thesis` or `coulomb`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FrictionLaw::Thesis => "thesis",
+            FrictionLaw::Coulomb => "coulomb",
+        }
+    }
+}
+
+/// A contact frame tilted from its nominal one (an uncertain normal direction): the normal
+/// and tangents are `R (n, t1, t2)` with `R = R(t2, a2) R(t1, a1)`, the rotations by `a1`
+/// about the nominal `t1` and then by `a2` about the nominal `t2` (radians, right-handed).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tilt {
+    /// `[a1, a2]`.
+    pub angles: [f64; 2],
+    /// The nominal `[n, t1, t2]`.
+    pub frame: [[f64; 3]; 3],
+}
+
+/// `v` rotated by `angle` about the unit `axis` (Rodrigues).
+fn rotate(v: [f64; 3], axis: [f64; 3], angle: f64) -> [f64; 3] {
+    let (s, c) = angle.sin_cos();
+    let kxv = cross(axis, v);
+    let kv = dot(axis, v);
+    std::array::from_fn(|i| v[i] * c + kxv[i] * s + axis[i] * kv * (1.0 - c))
+}
+
+impl Tilt {
+    /// The tilted `[n, t1, t2]`.
+    pub fn apply(&self) -> [[f64; 3]; 3] {
+        let [_, t1, t2] = self.frame;
+        self.frame
+            .map(|v| rotate(rotate(v, t1, self.angles[0]), t2, self.angles[1]))
+    }
+}
+
+/// Normals and tangents within this of unit length and orthogonality (float32 data from
+/// sensors and CAD) are made orthonormal, in double precision, before the grasp is checked
+/// with [`UNIT_TOLERANCE`]; larger deviations are refused.
+pub const NORMALISE_TOLERANCE: f64 = 1e-6;
+
+/// Makes the contact's frame orthonormal when it is within [`NORMALISE_TOLERANCE`] of it but
+/// not within [`UNIT_TOLERANCE`]: `n` normalised, `t1` and then `t2` Gram-Schmidt
+/// orthogonalised against it and normalised. A frame within [`UNIT_TOLERANCE`] is left as
+/// it is (bit for bit), one beyond [`NORMALISE_TOLERANCE`] for [`Grasp::validate`] to refuse.
+pub(crate) fn normalise_frame(c: &mut Contact) {
+    let off = |a: [f64; 3], b: [f64; 3]| dot(a, b).abs();
+    let unit_off = |a: [f64; 3]| (norm(&a) - 1.0).abs();
+    let worst = unit_off(c.normal)
+        .max(unit_off(c.t1))
+        .max(unit_off(c.t2))
+        .max(off(c.normal, c.t1))
+        .max(off(c.normal, c.t2))
+        .max(off(c.t1, c.t2));
+    if !(worst > UNIT_TOLERANCE && worst <= NORMALISE_TOLERANCE) {
+        return;
+    }
+    let n = scale(1.0 / norm(&c.normal), c.normal);
+    let t1 = sub(c.t1, scale(dot(c.t1, n), n));
+    let t1 = scale(1.0 / norm(&t1), t1);
+    let t2 = sub(sub(c.t2, scale(dot(c.t2, n), n)), scale(dot(c.t2, t1), t1));
+    let t2 = scale(1.0 / norm(&t2), t2);
+    (c.normal, c.t1, c.t2) = (n, t1, t2);
+}
+
 /// One contact (docs/theory.md §2).
 #[derive(Debug, PartialEq)]
 pub struct Contact {
@@ -152,6 +243,9 @@ pub struct Contact {
     pub max_normal: Option<f64>,
     /// Lower limit on the normal force, `c_i1 ≥ min_normal ≥ 0` (force units), if any.
     pub min_normal: Option<f64>,
+    /// When the frame is tilted from a nominal one (uncertain normal directions): the
+    /// nominal frame and the angles; `normal`, `t1`, `t2` are the tilted frame.
+    pub tilt: Option<Tilt>,
 }
 
 /// The default tangents of a normal `n` (module documentation): `t1` = the coordinate axis
@@ -193,7 +287,20 @@ impl Contact {
             model: None,
             max_normal: None,
             min_normal: None,
+            tilt: None,
         }
+    }
+
+    /// Tilts the frame to `angles` from its nominal one ([`Tilt`]): the nominal frame is the
+    /// current one the first time, and stays that of the first call afterwards.
+    pub fn set_tilt(&mut self, angles: [f64; 2]) {
+        let frame = match self.tilt {
+            Some(t) => t.frame,
+            None => [self.normal, self.t1, self.t2],
+        };
+        let tilt = Tilt { angles, frame };
+        [self.normal, self.t1, self.t2] = tilt.apply();
+        self.tilt = Some(tilt);
     }
 
     /// Sets the name.
@@ -251,6 +358,10 @@ pub struct Grasp {
     pub wrench: [f64; 6],
     /// Margin `ε ≥ 0`: `P(c) − ε I ⪰ 0` (SDP models; 0 for the LP).
     pub margin: f64,
+    /// How the contacts' `mu`, `mu_t` were given ([`FrictionLaw`]): they hold the
+    /// coefficients of docs/theory.md §3 already converted; [`Grasp::set_parameter`] converts
+    /// a new value the same way.
+    pub friction_law: FrictionLaw,
 }
 
 // `Clone` by hand for `clone_from`, which keeps the names' and the contacts' storage (the
@@ -351,6 +462,7 @@ impl Grasp {
                 contacts: Vec::new(),
                 wrench: [0.0; 6],
                 margin: 0.0,
+                friction_law: FrictionLaw::Thesis,
             },
         }
     }
@@ -450,7 +562,9 @@ impl Grasp {
     /// Checks every number against docs/theory.md §2–§3 and docs/interface.md §1: at least one contact,
     /// finite positions, unit normals, tangents orthonormal with the normal (tolerance
     /// [`UNIT_TOLERANCE`]), `μ > 0`, `μ_t > 0` present for soft models, `w ≥ 0`, a finite
-    /// wrench, `ε ≥ 0` and `ε = 0` for the LP model; no number above [`MAX_MAGNITUDE`] in
+    /// wrench, `ε ≥ 0` and `ε = 0` for the LP model, normal-force limits `≥ 0` with
+    /// `min_normal ≤ max_normal` and `max_normal` at least the margin's least normal force
+    /// ([`crate::friction::min_normal_force`]); no number above [`MAX_MAGNITUDE`] in
     /// magnitude.
     pub fn validate(&self) -> Result<(), SpecError> {
         if self.contacts.is_empty() {
@@ -473,7 +587,7 @@ impl Grasp {
                     format!("{}: normal", at()),
                     format!("{:?}", c.normal),
                     format!(
-                        "must have unit length (its length is {nn:.12}, tolerance {UNIT_TOLERANCE:e})"
+                        "must have unit length (its length is {nn:.12}; lengths within {NORMALISE_TOLERANCE:e} of 1 are normalised)"
                     ),
                 ));
             }
@@ -488,7 +602,7 @@ impl Grasp {
                         key(),
                         value(),
                         format!(
-                            "the {label} tangent must have unit length (its length is {len:.12})"
+                            "the {label} tangent must have unit length (its length is {len:.12}; lengths within {NORMALISE_TOLERANCE:e} of 1 are normalised)"
                         ),
                     ));
                 }
@@ -503,7 +617,7 @@ impl Grasp {
                         key(),
                         value(),
                         format!(
-                            "{what} must be orthogonal (their dot product is {d:e}, tolerance {UNIT_TOLERANCE:e})"
+                            "{what} must be orthogonal (their dot product is {d:e}; up to {NORMALISE_TOLERANCE:e} they are orthogonalised)"
                         ),
                     ));
                 }
@@ -563,6 +677,20 @@ impl Grasp {
                     format!("{}: min_normal", at()),
                     lo,
                     format!("must be at most max_normal = {hi}"),
+                ));
+            }
+            let apex = crate::friction::min_normal_force(model, c, self.margin);
+            if let Some(hi) = c.max_normal
+                && hi < apex
+            {
+                return Err(SpecError::invalid(
+                    format!("{}: max_normal", at()),
+                    hi,
+                    format!(
+                        "is below the least normal force {apex} that the margin eps = {} allows \
+                         this contact",
+                        self.margin
+                    ),
                 ));
             }
         }
@@ -656,12 +784,14 @@ impl GraspBuilder {
         self
     }
 
-    /// Names unnamed contacts `contact N`, then validates ([`Grasp::validate`]).
+    /// Names unnamed contacts `contact N`, makes nearly orthonormal frames orthonormal
+    /// ([`NORMALISE_TOLERANCE`]), then validates ([`Grasp::validate`]).
     pub fn build(mut self) -> Result<Grasp, SpecError> {
         for (i, c) in self.grasp.contacts.iter_mut().enumerate() {
             if c.name.is_empty() {
                 c.name = format!("contact {}", i + 1);
             }
+            normalise_frame(c);
         }
         self.grasp.validate()?;
         Ok(self.grasp)

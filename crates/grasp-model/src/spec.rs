@@ -12,8 +12,10 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use crate::model::{
-    Contact, FrictionModel, Grasp, MAX_MAGNITUDE, TorsionAxis, check_magnitude, contact_label,
+    Contact, FrictionLaw, FrictionModel, Grasp, MAX_MAGNITUDE, TorsionAxis, check_magnitude,
+    contact_label, normalise_frame,
 };
+use crate::vec3::{dot, norm, sub};
 
 /// At most this many `[[uncertain]]` entries (`2^20` vertices) are accepted.
 pub const MAX_UNCERTAIN_PARAMETERS: usize = 20;
@@ -102,6 +104,9 @@ pub struct Spec {
     /// Torsion-axis convention (soft models), default inward.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torsion_axis: Option<TorsionAxis>,
+    /// How `friction` and `torsion` of soft-elliptic contacts are read, default the thesis'.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_law: Option<FrictionLaw>,
     /// The external wrench.
     pub wrench: WrenchSpec,
     /// Defaults for all contacts.
@@ -140,6 +145,12 @@ pub struct DefaultsSpec {
     /// Default weight.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weight: Option<f64>,
+    /// Default upper limit on the normal force.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_normal: Option<f64>,
+    /// Default lower limit on the normal force.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_normal: Option<f64>,
 }
 
 /// One `[[contact]]` table.
@@ -171,6 +182,24 @@ pub struct ContactSpec {
     /// Objective weight `≥ 0` (or from `[defaults]`, else 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub weight: Option<f64>,
+    /// This contact's friction model, overriding the top-level `model`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<FrictionModel>,
+    /// Upper limit on the normal force `c_i1` (or from `[defaults]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_normal: Option<f64>,
+    /// Lower limit on the normal force `c_i1` (or from `[defaults]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_normal: Option<f64>,
+    /// Tilt `[a1, a2]` of the normal and tangents from the given ones, radians: `a1` about
+    /// `t1`, then `a2` about `t2` ([`crate::model::Tilt`]). What `[[uncertain]]`
+    /// `contact.N.normal` varies.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "exact::tilt"
+    )]
+    pub tilt: Option<[f64; 2]>,
 }
 
 /// One `[[uncertain]]` table: a parameter and exactly one interval form.
@@ -215,6 +244,10 @@ mod exact {
         Option::<Vec<f64>>::deserialize(d)?.map(array).transpose()
     }
 
+    pub(super) fn tilt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+        interval(d)
+    }
+
     pub(super) fn tangents<'de, D: Deserializer<'de>>(
         d: D,
     ) -> Result<Option<[[f64; 3]; 2]>, D::Error> {
@@ -255,6 +288,25 @@ pub enum Parameter {
         /// 0-based contact index.
         contact: usize,
     },
+    /// `contact.N.max_normal`.
+    MaxNormal {
+        /// 0-based contact index.
+        contact: usize,
+    },
+    /// `contact.N.min_normal`.
+    MinNormal {
+        /// 0-based contact index.
+        contact: usize,
+    },
+    /// `contact.N.normal.t1` or `.t2`: the tilt angle (radians) of the normal and tangents
+    /// about the nominal tangent `t1` (`about = 0`) or `t2` (`about = 1`). `[[uncertain]]`
+    /// `contact.N.normal` is both.
+    Tilt {
+        /// 0-based contact index.
+        contact: usize,
+        /// 0 for `t1`, 1 for `t2`.
+        about: usize,
+    },
     /// `wrench.force.{x,y,z}`.
     Force {
         /// 0, 1, 2 for x, y, z.
@@ -268,7 +320,13 @@ pub enum Parameter {
 }
 
 const GRAMMAR: &str = "expected contact.N.position.{x,y,z}, contact.N.friction, contact.N.torsion, \
-                       contact.N.weight, wrench.force.{x,y,z} or wrench.torque.{x,y,z}";
+                       contact.N.weight, contact.N.max_normal, contact.N.min_normal, \
+                       contact.N.normal.{t1,t2}, wrench.force.{x,y,z} or wrench.torque.{x,y,z} \
+                       (and contact.N.normal for both tilts in [[uncertain]])";
+
+/// The largest tilt of a normal accepted, in radians (a tilt of `π/2` turns the normal into
+/// a tangent).
+pub const MAX_TILT: f64 = 1.0;
 
 fn axis_of(s: &str) -> Option<usize> {
     match s {
@@ -317,6 +375,10 @@ impl Parameter {
                     ["friction"] => Ok(Parameter::Friction { contact }),
                     ["torsion"] => Ok(Parameter::Torsion { contact }),
                     ["weight"] => Ok(Parameter::Weight { contact }),
+                    ["max_normal"] => Ok(Parameter::MaxNormal { contact }),
+                    ["min_normal"] => Ok(Parameter::MinNormal { contact }),
+                    ["normal", "t1"] => Ok(Parameter::Tilt { contact, about: 0 }),
+                    ["normal", "t2"] => Ok(Parameter::Tilt { contact, about: 1 }),
                     _ => Err(unknown(GRAMMAR.to_string())),
                 }
             }
@@ -335,6 +397,11 @@ impl fmt::Display for Parameter {
             Parameter::Friction { contact } => write!(f, "contact.{}.friction", contact + 1),
             Parameter::Torsion { contact } => write!(f, "contact.{}.torsion", contact + 1),
             Parameter::Weight { contact } => write!(f, "contact.{}.weight", contact + 1),
+            Parameter::MaxNormal { contact } => write!(f, "contact.{}.max_normal", contact + 1),
+            Parameter::MinNormal { contact } => write!(f, "contact.{}.min_normal", contact + 1),
+            Parameter::Tilt { contact, about } => {
+                write!(f, "contact.{}.normal.t{}", contact + 1, about + 1)
+            }
             Parameter::Force { axis } => write!(f, "wrench.force.{}", AXES[axis]),
             Parameter::Torque { axis } => write!(f, "wrench.torque.{}", AXES[axis]),
         }
@@ -350,7 +417,10 @@ impl Parameter {
             && value.abs() <= MAX_MAGNITUDE
             && match self {
                 Parameter::Friction { .. } | Parameter::Torsion { .. } => value > 0.0,
-                Parameter::Weight { .. } => value >= 0.0,
+                Parameter::Weight { .. }
+                | Parameter::MaxNormal { .. }
+                | Parameter::MinNormal { .. } => value >= 0.0,
+                Parameter::Tilt { .. } => value.abs() <= MAX_TILT,
                 _ => true,
             };
         if allowed {
@@ -365,7 +435,14 @@ impl Parameter {
             Parameter::Friction { .. } | Parameter::Torsion { .. } => {
                 check_positive(&key, Some(value))
             }
-            Parameter::Weight { .. } => check_weight(&key, Some(value)),
+            Parameter::Weight { .. }
+            | Parameter::MaxNormal { .. }
+            | Parameter::MinNormal { .. } => check_weight(&key, Some(value)),
+            Parameter::Tilt { .. } => Err(SpecError::invalid(
+                key,
+                value,
+                format!("a tilt must be at most {MAX_TILT} rad in magnitude"),
+            )),
             _ => Ok(()),
         }
     }
@@ -376,21 +453,36 @@ impl Grasp {
     /// [`Spec::set`] followed by [`Grasp::from_spec`] gives, without validating and building
     /// the whole spec again (a sweep moves its nominal grasp to every vertex this way).
     pub fn set_parameter(&mut self, p: Parameter, value: f64) -> Result<(), SpecError> {
-        if let Parameter::Torsion { .. } = p
-            && !self.model.is_soft()
+        if let Parameter::Torsion { contact } = p
+            && !self.contact_model(contact).is_soft()
         {
             return Err(SpecError::UnknownParameter {
                 name: p.to_string(),
-                reason: format!("the {} model has no torsion", self.model),
+                reason: format!("the {} model has no torsion", self.contact_model(contact)),
             });
         }
         p.check_value(value)?;
-        let cs = &mut self.contacts;
+        let law = self.friction_law;
+        let model = |i: usize| self.contact_model(i);
         match p {
-            Parameter::Position { contact, axis } => cs[contact].position[axis] = value,
-            Parameter::Friction { contact } => cs[contact].mu = value,
-            Parameter::Torsion { contact } => cs[contact].mu_t = Some(value),
-            Parameter::Weight { contact } => cs[contact].weight = value,
+            Parameter::Friction { contact } => {
+                let mu = law.coefficient(model(contact), value);
+                self.contacts[contact].mu = mu;
+            }
+            Parameter::Torsion { contact } => {
+                let mu_t = law.coefficient(model(contact), value);
+                self.contacts[contact].mu_t = Some(mu_t);
+            }
+            Parameter::Position { contact, axis } => self.contacts[contact].position[axis] = value,
+            Parameter::Weight { contact } => self.contacts[contact].weight = value,
+            Parameter::MaxNormal { contact } => self.contacts[contact].max_normal = Some(value),
+            Parameter::MinNormal { contact } => self.contacts[contact].min_normal = Some(value),
+            Parameter::Tilt { contact, about } => {
+                let c = &mut self.contacts[contact];
+                let mut angles = c.tilt.map_or([0.0; 2], |t| t.angles);
+                angles[about] = value;
+                c.set_tilt(angles);
+            }
             Parameter::Force { axis } => self.wrench[axis] = value,
             Parameter::Torque { axis } => self.wrench[3 + axis] = value,
         }
@@ -398,9 +490,12 @@ impl Grasp {
     }
 }
 
-/// An `[[uncertain]]` entry resolved to its interval.
+/// An `[[uncertain]]` entry resolved to its interval (an entry `contact.N.normal` gives two,
+/// its tilts about `t1` and `t2`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct UncertainParameter {
+    /// The 0-based index of the `[[uncertain]]` entry it comes from.
+    pub entry: usize,
     /// Which scalar.
     pub parameter: Parameter,
     /// Lower end of the interval.
@@ -470,6 +565,8 @@ impl Spec {
             check_positive("defaults: friction", d.friction)?;
             check_positive("defaults: torsion", d.torsion)?;
             check_weight("defaults: weight", d.weight)?;
+            check_weight("defaults: max_normal", d.max_normal)?;
+            check_weight("defaults: min_normal", d.min_normal)?;
         }
         if let Some(eps) = self.margin
             && !(eps.is_finite() && eps >= 0.0)
@@ -485,6 +582,24 @@ impl Spec {
             check_positive(&format!("{at}: friction"), c.friction)?;
             check_positive(&format!("{at}: torsion"), c.torsion)?;
             check_weight(&format!("{at}: weight"), c.weight)?;
+            if let Some(t) = c.tilt {
+                for (k, a) in t.into_iter().enumerate() {
+                    Parameter::Tilt {
+                        contact: i,
+                        about: k,
+                    }
+                    .check_value(a)
+                    .map_err(|_| {
+                        SpecError::invalid(
+                            format!("{at}: tilt"),
+                            format!("{t:?}"),
+                            format!(
+                                "each angle must be finite and at most {MAX_TILT} rad in magnitude"
+                            ),
+                        )
+                    })?;
+                }
+            }
         }
         self.build_grasp()?.validate()?;
         self.uncertain_parameters()?;
@@ -510,12 +625,25 @@ impl Spec {
                     key: format!("{}: friction", contact_label(i, &name)),
                     needed: "give friction > 0 on the contact or in [defaults]".to_string(),
                 })?;
-            let mut contact = Contact::new(c.position, c.normal, mu).named(name);
+            let law = self.friction_law.unwrap_or_default();
+            let model = c.model.unwrap_or(self.model);
+            let mut contact =
+                Contact::new(c.position, c.normal, law.coefficient(model, mu)).named(name);
             if let Some([t1, t2]) = c.tangents {
                 contact = contact.with_tangents(t1, t2);
             }
-            contact.mu_t = c.torsion.or(defaults.torsion);
+            normalise_frame(&mut contact);
+            if let Some(angles) = c.tilt {
+                contact.set_tilt(angles);
+            }
+            contact.mu_t = c
+                .torsion
+                .or(defaults.torsion)
+                .map(|t| law.coefficient(model, t));
             contact.weight = c.weight.or(defaults.weight).unwrap_or(1.0);
+            contact.model = c.model;
+            contact.max_normal = c.max_normal.or(defaults.max_normal);
+            contact.min_normal = c.min_normal.or(defaults.min_normal);
             contacts.push(contact);
         }
         let f = self.wrench.force;
@@ -527,6 +655,7 @@ impl Spec {
             contacts,
             wrench: [f[0], f[1], f[2], t[0], t[1], t[2]],
             margin: self.margin.unwrap_or(0.0),
+            friction_law: self.friction_law.unwrap_or_default(),
         })
     }
 
@@ -546,10 +675,11 @@ impl Spec {
                 .or(defaults.friction)
                 .ok_or_else(|| missing("friction")),
             Parameter::Torsion { contact } => {
-                if !self.model.is_soft() {
+                let model = self.contacts[contact].model.unwrap_or(self.model);
+                if !model.is_soft() {
                     return Err(SpecError::UnknownParameter {
                         name: p.to_string(),
-                        reason: format!("the {} model has no torsion", self.model),
+                        reason: format!("the {model} model has no torsion"),
                     });
                 }
                 self.contacts[contact]
@@ -561,6 +691,17 @@ impl Spec {
                 .weight
                 .or(defaults.weight)
                 .unwrap_or(1.0)),
+            Parameter::MaxNormal { contact } => self.contacts[contact]
+                .max_normal
+                .or(defaults.max_normal)
+                .ok_or_else(|| missing("max_normal")),
+            Parameter::MinNormal { contact } => self.contacts[contact]
+                .min_normal
+                .or(defaults.min_normal)
+                .ok_or_else(|| missing("min_normal")),
+            Parameter::Tilt { contact, about } => {
+                Ok(self.contacts[contact].tilt.map_or(0.0, |t| t[about]))
+            }
             Parameter::Force { axis } => Ok(self.wrench.force[axis]),
             Parameter::Torque { axis } => Ok(self.wrench.torque[axis]),
         }
@@ -579,6 +720,11 @@ impl Spec {
             Parameter::Friction { contact } => self.contacts[contact].friction = Some(value),
             Parameter::Torsion { contact } => self.contacts[contact].torsion = Some(value),
             Parameter::Weight { contact } => self.contacts[contact].weight = Some(value),
+            Parameter::MaxNormal { contact } => self.contacts[contact].max_normal = Some(value),
+            Parameter::MinNormal { contact } => self.contacts[contact].min_normal = Some(value),
+            Parameter::Tilt { contact, about } => {
+                self.contacts[contact].tilt.get_or_insert([0.0; 2])[about] = value
+            }
             Parameter::Force { axis } => self.wrench.force[axis] = value,
             Parameter::Torque { axis } => self.wrench.torque[axis] = value,
         }
@@ -608,21 +754,51 @@ impl Spec {
         }
         let mut out: Vec<UncertainParameter> = Vec::with_capacity(self.uncertain.len());
         for (k, u) in self.uncertain.iter().enumerate() {
-            let at = format!("uncertain {}", k + 1);
-            let parameter =
-                Parameter::parse(&u.parameter, self.contacts.len()).map_err(|e| match e {
-                    SpecError::UnknownParameter { reason, .. } => SpecError::invalid(
-                        format!("{at}: parameter"),
-                        format!("\"{}\"", u.parameter),
-                        reason,
-                    ),
-                    other => other,
-                })?;
+            // `contact.N.normal`: both tilts, `.t1` and `.t2`, with the same interval.
+            let names: Vec<String> = match u.parameter.split('.').collect::<Vec<_>>()[..] {
+                ["contact", n, "normal"] => vec![
+                    format!("contact.{n}.normal.t1"),
+                    format!("contact.{n}.normal.t2"),
+                ],
+                _ => vec![u.parameter.clone()],
+            };
+            for name in &names {
+                self.uncertain_entry(k, u, name, &mut out)?;
+            }
+        }
+        if out.len() > MAX_UNCERTAIN_PARAMETERS {
+            return Err(SpecError::TooManyVertices {
+                count: out.len(),
+                max: MAX_UNCERTAIN_PARAMETERS,
+            });
+        }
+        Ok(out)
+    }
+
+    /// One scalar parameter `name` of the `[[uncertain]]` entry `u` (labelled `at`), resolved
+    /// and checked, appended to `out`.
+    fn uncertain_entry(
+        &self,
+        entry: usize,
+        u: &UncertainSpec,
+        name: &str,
+        out: &mut Vec<UncertainParameter>,
+    ) -> Result<(), SpecError> {
+        let at = format!("uncertain {}", entry + 1);
+        {
+            let parameter = Parameter::parse(name, self.contacts.len()).map_err(|e| match e {
+                SpecError::UnknownParameter { reason, .. } => SpecError::invalid(
+                    format!("{at}: parameter"),
+                    format!("\"{}\"", u.parameter),
+                    reason,
+                ),
+                other => other,
+            })?;
             if let Some(j) = out.iter().position(|o| o.parameter == parameter) {
                 return Err(SpecError::invalid(
                     format!("{at}: parameter"),
                     format!("\"{}\"", u.parameter),
-                    format!("already made uncertain by uncertain {}", j + 1),
+                    format!("already made uncertain by uncertain {}", out[j].entry + 1),
                 ));
             }
             let v = self.get(parameter).map_err(|e| match e {
@@ -652,6 +828,16 @@ impl Spec {
                         format!("{at}: relative"),
                         s,
                         "must be a finite number >= 0",
+                    ));
+                }
+                if v == 0.0 && s > 0.0 {
+                    return Err(SpecError::invalid(
+                        format!("{at}: relative"),
+                        s,
+                        format!(
+                            "{parameter} is 0, and an interval relative to 0 is the single point 0: \
+                             give absolute = d or interval = [lo, hi]"
+                        ),
                     ));
                 }
                 (v - v.abs() * s, v + v.abs() * s)
@@ -684,14 +870,20 @@ impl Spec {
             };
             let allowed = match parameter {
                 Parameter::Friction { .. } | Parameter::Torsion { .. } => lower > 0.0,
-                Parameter::Weight { .. } => lower >= 0.0,
+                Parameter::Weight { .. }
+                | Parameter::MaxNormal { .. }
+                | Parameter::MinNormal { .. } => lower >= 0.0,
+                Parameter::Tilt { .. } => lower >= -MAX_TILT && upper <= MAX_TILT,
                 _ => true,
             };
             if !allowed {
                 return Err(SpecError::invalid(
                     at,
                     format!("[{lower}, {upper}] for {parameter}"),
-                    "the whole interval must be allowed values (friction and torsion > 0, weight >= 0)",
+                    format!(
+                        "the whole interval must be allowed values (friction and torsion > 0, \
+                         weight and normal-force limits >= 0, tilts within ±{MAX_TILT} rad)"
+                    ),
                 ));
             }
             if !(lower.abs() <= MAX_MAGNITUDE && upper.abs() <= MAX_MAGNITUDE) {
@@ -702,12 +894,96 @@ impl Spec {
                 ));
             }
             out.push(UncertainParameter {
+                entry,
                 parameter,
                 lower,
                 upper,
             });
         }
-        Ok(out)
+        Ok(())
+    }
+}
+
+impl Spec {
+    /// What is allowed but probably not meant, one sentence each (the CLI prints them on
+    /// stderr): a `torsion` on a point contact (ignored), a normal that points away from the
+    /// other contacts (normals point into the object), two contacts with the same position
+    /// and normal, soft-elliptic contacts without `friction_law` (their `friction` is the
+    /// thesis' `μ`, not a Coulomb coefficient). Call on a validated spec.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let Ok(grasp) = self.build_grasp() else {
+            return out;
+        };
+        let label = |i: usize| contact_label(i, &grasp.contacts[i].name);
+        for (i, c) in self.contacts.iter().enumerate() {
+            let model = grasp.contact_model(i);
+            if let Some(t) = c.torsion
+                && !model.is_soft()
+            {
+                out.push(format!(
+                    "{}: torsion = {t} is ignored: the {model} model has no torsion",
+                    label(i)
+                ));
+            }
+        }
+        if let Some(t) = self.defaults.as_ref().and_then(|d| d.torsion)
+            && !grasp.has_soft()
+        {
+            out.push(format!(
+                "defaults: torsion = {t} is ignored: no contact has a soft-finger model"
+            ));
+        }
+        let m = grasp.contacts.len();
+        if m >= 2 {
+            let sum = grasp.contacts.iter().fold([0.0; 3], |a, c| {
+                [
+                    a[0] + c.position[0],
+                    a[1] + c.position[1],
+                    a[2] + c.position[2],
+                ]
+            });
+            for (i, c) in grasp.contacts.iter().enumerate() {
+                let others: [f64; 3] =
+                    std::array::from_fn(|k| (sum[k] - c.position[k]) / (m - 1) as f64);
+                let to_others = sub(others, c.position);
+                let d = norm(&to_others);
+                if d > 0.0 && dot(c.normal, to_others) < -1e-9 * d {
+                    out.push(format!(
+                        "{}: the normal {} points away from the other contacts: normals point \
+                         into the object (is it the outward normal?)",
+                        label(i),
+                        crate::words::vec(&c.normal)
+                    ));
+                }
+            }
+        }
+        for i in 0..m {
+            for j in i + 1..m {
+                let (a, b) = (&grasp.contacts[i], &grasp.contacts[j]);
+                let scale = 1.0 + norm(&a.position).max(norm(&b.position));
+                if norm(&sub(a.position, b.position)) <= 1e-12 * scale
+                    && norm(&sub(a.normal, b.normal)) <= 1e-12
+                {
+                    out.push(format!(
+                        "{} and {} have the same position and normal: one contact given twice?",
+                        label(i),
+                        label(j)
+                    ));
+                }
+            }
+        }
+        let elliptic = (0..m).any(|i| grasp.contact_model(i) == FrictionModel::SoftElliptic);
+        if elliptic && self.friction_law.is_none() {
+            out.push(
+                "soft-elliptic contacts read friction = mu as the thesis' coefficient \
+                 (tangential force <= sqrt(mu) x normal force, torsional moment <= sqrt(mu_t) x \
+                 normal force); write friction_law = \"coulomb\" for Coulomb coefficients, or \
+                 friction_law = \"thesis\" to keep these and silence this note"
+                    .to_string(),
+            );
+        }
+        out
     }
 }
 

@@ -65,18 +65,17 @@ pub fn parse_sweep_spec(text: &str) -> Result<(Spec, Vec<UncertainParameter>), S
     for (j, entry) in spec.uncertain.iter().enumerate() {
         let mut one = base.clone();
         one.uncertain = vec![entry.clone()];
-        let p = one
-            .uncertain_parameters()
-            .map_err(|e| renumber(e, j + 1))?
-            .remove(0);
-        if let Some(i) = out.iter().position(|o| o.parameter == p.parameter) {
-            return Err(SpecError::invalid(
-                format!("uncertain {}: parameter", j + 1),
-                format!("\"{}\"", entry.parameter),
-                format!("already made uncertain by uncertain {}", i + 1),
-            ));
+        for mut p in one.uncertain_parameters().map_err(|e| renumber(e, j + 1))? {
+            if let Some(i) = out.iter().position(|o| o.parameter == p.parameter) {
+                return Err(SpecError::invalid(
+                    format!("uncertain {}: parameter", j + 1),
+                    format!("\"{}\"", entry.parameter),
+                    format!("already made uncertain by uncertain {}", out[i].entry + 1),
+                ));
+            }
+            p.entry = j;
+            out.push(p);
         }
-        out.push(p);
     }
     Ok((spec, out))
 }

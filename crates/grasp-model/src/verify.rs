@@ -39,8 +39,19 @@ pub fn contact_margins(grasp: &Grasp, c: &[f64]) -> Vec<f64> {
 
 /// [`contact_margins`] one by one.
 pub(crate) fn margins<'a>(grasp: &'a Grasp, c: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
-    let k = grasp.components_per_contact();
-    (0..grasp.contacts.len()).map(move |i| contact_margin(grasp, i, &c[i * k..(i + 1) * k]))
+    let uniform = grasp.is_uniform().then(|| grasp.model.components());
+    let ranges = if uniform.is_some() {
+        Vec::new()
+    } else {
+        grasp.ranges()
+    };
+    (0..grasp.contacts.len()).map(move |i| {
+        let r = match uniform {
+            Some(k) => i * k..(i + 1) * k,
+            None => ranges[i].clone(),
+        };
+        contact_margin(grasp, i, &c[r])
+    })
 }
 
 /// `max(0, −min_i m_i)`.

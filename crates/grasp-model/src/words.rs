@@ -1,7 +1,7 @@
 //! Plain-words formatting of vectors for error messages and reports.
 
 /// Formats a number with up to 4 significant digits, without a negative zero.
-pub(crate) fn num(v: f64) -> String {
+pub fn num(v: f64) -> String {
     if !v.is_finite() {
         return format!("{v}");
     }
@@ -24,13 +24,13 @@ pub(crate) fn num(v: f64) -> String {
 }
 
 /// Formats a vector as `(x, y, z)`.
-pub(crate) fn vec(v: &[f64]) -> String {
+pub fn vec(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|&x| num(x)).collect();
     format!("({})", parts.join(", "))
 }
 
 /// Joins names as `a`, `a and b`, `a, b and c`.
-pub(crate) fn and_list(items: &[String]) -> String {
+pub fn and_list(items: &[String]) -> String {
     match items {
         [] => String::new(),
         [a] => a.clone(),

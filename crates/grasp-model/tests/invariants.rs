@@ -16,7 +16,8 @@ use common::{cone_margin, slacks, spec_of};
 use grasp_model::reduce::Reduction;
 use grasp_model::spec::{ContactSpec, DefaultsSpec, UncertainSpec, WrenchSpec};
 use grasp_model::{
-    Contact, FrictionModel, Grasp, GraspError, GraspOutcome, Spec, TorsionAxis, parse_spec,
+    Contact, FrictionLaw, FrictionModel, Grasp, GraspError, GraspOutcome, Spec, TorsionAxis,
+    parse_spec,
 };
 use ipm::{ConeKind, ConicProblem, Status};
 use proptest::prelude::*;
@@ -145,9 +146,22 @@ fn any_spec() -> impl Strategy<Value = Spec> {
         prop::array::uniform3(number()),
         opt(prop::array::uniform2(prop::array::uniform3(number()))),
         (opt(number()), opt(number()), opt(number())),
+        (
+            opt(model()),
+            opt(number()),
+            opt(number()),
+            opt(prop::array::uniform2(number())),
+        ),
     )
         .prop_map(
-            |(name, position, normal, tangents, (friction, torsion, weight))| ContactSpec {
+            |(
+                name,
+                position,
+                normal,
+                tangents,
+                (friction, torsion, weight),
+                (model, max_normal, min_normal, tilt),
+            )| ContactSpec {
                 name,
                 position,
                 normal,
@@ -155,6 +169,10 @@ fn any_spec() -> impl Strategy<Value = Spec> {
                 friction,
                 torsion,
                 weight,
+                model,
+                max_normal,
+                min_normal,
+                tilt,
             },
         );
     let uncertain = (
@@ -179,7 +197,19 @@ fn any_spec() -> impl Strategy<Value = Spec> {
             prop::array::uniform3(number()),
             prop::array::uniform3(number()),
         ),
-        opt((opt(number()), opt(number()), opt(number()))),
+        (
+            opt((
+                opt(number()),
+                opt(number()),
+                opt(number()),
+                opt(number()),
+                opt(number()),
+            )),
+            opt(prop_oneof![
+                Just(FrictionLaw::Thesis),
+                Just(FrictionLaw::Coulomb)
+            ]),
+        ),
         prop::collection::vec(contact, 0..4),
         prop::collection::vec(uncertain, 0..3),
     )
@@ -188,7 +218,7 @@ fn any_spec() -> impl Strategy<Value = Spec> {
                 (name, model, margin),
                 torsion_axis,
                 (force, torque),
-                defaults,
+                (defaults, friction_law),
                 contacts,
                 uncertain,
             )| {
@@ -197,12 +227,17 @@ fn any_spec() -> impl Strategy<Value = Spec> {
                     model,
                     margin,
                     torsion_axis,
+                    friction_law,
                     wrench: WrenchSpec { force, torque },
-                    defaults: defaults.map(|(friction, torsion, weight)| DefaultsSpec {
-                        friction,
-                        torsion,
-                        weight,
-                    }),
+                    defaults: defaults.map(
+                        |(friction, torsion, weight, max_normal, min_normal)| DefaultsSpec {
+                            friction,
+                            torsion,
+                            weight,
+                            max_normal,
+                            min_normal,
+                        },
+                    ),
                     contacts,
                     uncertain,
                 }

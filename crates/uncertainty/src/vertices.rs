@@ -169,7 +169,10 @@ impl UncertainBox {
                     Parameter::Position { contact, .. }
                     | Parameter::Friction { contact }
                     | Parameter::Torsion { contact }
-                    | Parameter::Weight { contact } if contact == i)
+                    | Parameter::Weight { contact }
+                    | Parameter::MaxNormal { contact }
+                    | Parameter::MinNormal { contact }
+                    | Parameter::Tilt { contact, .. } if contact == i)
             })
             .collect()
     }

@@ -6,7 +6,9 @@
 //! * point-cone: `SecondOrderConeT(3)` on `(μ c1 − ε, c2, c3)`;
 //! * soft-linear: two `SecondOrderConeT(3)` on `(μ (c1 + c4/μ_t) − ε, c2, c3)` and
 //!   `(μ (c1 − c4/μ_t) − ε, c2, c3)`;
-//! * soft-elliptic: `SecondOrderConeT(4)` on `(c1 − ε, c2/√μ, c3/√μ, c4/√μ_t)`.
+//! * soft-elliptic: `SecondOrderConeT(4)` on `(c1 − ε, c2/√μ, c3/√μ, c4/√μ_t)`;
+//! * each contact under its own model (mixed hands), then the normal-force limits
+//!   `c1 ≥ min_normal`, `c1 ≤ max_normal` as `NonnegativeConeT(1)` rows.
 //!
 //! [`max_margin`] solves a companion problem with one more variable `δ`, the largest extra
 //! margin the grasp has (its sign tells feasible from infeasible away from the boundary).
@@ -65,16 +67,16 @@ impl RefAnswer {
 
 /// The cone sizes in row order after the 6 equality rows, one entry per cone.
 fn cone_dims(grasp: &Grasp) -> Vec<usize> {
-    let per: &[usize] = match grasp.model {
-        FrictionModel::PointPyramid => &[5],
-        FrictionModel::PointCone => &[3],
-        FrictionModel::SoftLinear => &[3, 3],
-        FrictionModel::SoftElliptic => &[4],
-    };
-    grasp
-        .contacts
-        .iter()
-        .flat_map(|_| per.iter().copied())
+    (0..grasp.contacts.len())
+        .flat_map(|i| {
+            let per: &[usize] = match grasp.contact_model(i) {
+                FrictionModel::PointPyramid => &[5],
+                FrictionModel::PointCone => &[3],
+                FrictionModel::SoftLinear => &[3, 3],
+                FrictionModel::SoftElliptic => &[4],
+            };
+            per.iter().copied()
+        })
         .collect()
 }
 
@@ -109,8 +111,8 @@ impl Rows {
     /// pyramid row and from the scalar part of every second-order cone: the cones with the
     /// margin `ε + δ`.
     fn friction_with(&mut self, grasp: &Grasp, delta: Option<usize>) {
-        let k = grasp.components_per_contact();
         let eps = grasp.margin;
+        let mut next = 0;
         let extra: &[(usize, f64)] = match &delta {
             Some(j) => &[(*j, -1.0)],
             None => &[],
@@ -118,9 +120,13 @@ impl Rows {
         // A row's coefficients followed by the `δ` term.
         let with = |coeffs: &[(usize, f64)]| [coeffs, extra].concat();
         for (i, c) in grasp.contacts.iter().enumerate() {
-            let o = i * k;
+            // Contact i's components follow those of the contacts before it (3 for a point
+            // contact, 4 for a soft finger).
+            let model = grasp.contact_model(i);
+            let o = next;
+            next += if model.is_soft() { 4 } else { 3 };
             let mu = c.mu;
-            match grasp.model {
+            match model {
                 FrictionModel::PointPyramid => {
                     let m = mu / 2f64.sqrt();
                     self.push(&with(&[(o, 1.0)]), 0.0);
@@ -154,6 +160,23 @@ impl Rows {
                     self.cones.push(SecondOrderConeT(4));
                 }
             }
+        }
+        // Normal-force limits, one orthant row each: c1 − lo ≥ 0, hi − c1 ≥ 0.
+        let mut o = 0;
+        for (i, c) in grasp.contacts.iter().enumerate() {
+            if let Some(lo) = c.min_normal {
+                self.push(&[(o, 1.0)], -lo);
+                self.cones.push(NonnegativeConeT(1));
+            }
+            if let Some(hi) = c.max_normal {
+                self.push(&[(o, -1.0)], hi);
+                self.cones.push(NonnegativeConeT(1));
+            }
+            o += if grasp.contact_model(i).is_soft() {
+                4
+            } else {
+                3
+            };
         }
     }
 
@@ -211,8 +234,7 @@ pub fn min_separation(grasp: &Grasp, w: &[f64; 6], bound: f64) -> RefAnswer {
         .map(|j| (0..6).map(|r| W[(r, j)] * w[r]).sum())
         .collect();
     let mut rows = Rows::default();
-    let k = grasp.components_per_contact();
-    let normals: Vec<(usize, f64)> = (0..grasp.contacts.len()).map(|i| (i * k, -1.0)).collect();
+    let normals: Vec<(usize, f64)> = grasp.ranges().iter().map(|r| (r.start, -1.0)).collect();
     rows.push(&normals, bound);
     rows.cones.push(NonnegativeConeT(1));
     rows.friction(grasp);
@@ -259,6 +281,14 @@ pub fn max_margin(grasp: &Grasp, cap: f64, tol: f64) -> RefAnswer {
 /// `Z = (y0/2)(ē ēᵀ + e_d e_dᵀ) + (‖ȳ‖/2)(ē e_dᵀ + e_d ēᵀ)`, `ē = [ȳ/‖ȳ‖; 0]`, which is PSD iff
 /// `y0 ≥ ‖ȳ‖` and has `⟨Arrow(a, v), Z⟩ = a y0 + v·ȳ` (the same pairing).
 pub fn lmi_duals(grasp: &Grasp, z: &[f64]) -> Vec<Vec<f64>> {
+    assert!(
+        grasp.is_uniform()
+            && grasp
+                .contacts
+                .iter()
+                .all(|c| c.min_normal.is_none() && c.max_normal.is_none()),
+        "the dual mapping is for one model and no normal-force limits"
+    );
     let dims = cone_dims(grasp);
     if grasp.model.is_lp() {
         return vec![z[6..].to_vec()];

@@ -98,6 +98,8 @@ pub fn spec_of(grasp: &Grasp) -> Spec {
         model: grasp.model,
         margin: (grasp.margin != 0.0).then_some(grasp.margin),
         torsion_axis: Some(grasp.torsion_axis),
+        // The grasp holds the model's coefficients: the thesis' law reads them as they are.
+        friction_law: None,
         wrench: WrenchSpec {
             force: [grasp.wrench[0], grasp.wrench[1], grasp.wrench[2]],
             torque: [grasp.wrench[3], grasp.wrench[4], grasp.wrench[5]],
@@ -106,14 +108,23 @@ pub fn spec_of(grasp: &Grasp) -> Spec {
         contacts: grasp
             .contacts
             .iter()
-            .map(|c| ContactSpec {
+            .enumerate()
+            .map(|(i, c)| ContactSpec {
                 name: Some(c.name.clone()),
                 position: c.position,
                 normal: c.normal,
                 tangents: Some([c.t1, c.t2]),
                 friction: Some(c.mu),
-                torsion: if grasp.model.is_soft() { c.mu_t } else { None },
+                torsion: if grasp.contact_model(i).is_soft() {
+                    c.mu_t
+                } else {
+                    None
+                },
                 weight: Some(c.weight),
+                model: c.model,
+                max_normal: c.max_normal,
+                min_normal: c.min_normal,
+                tilt: None,
             })
             .collect(),
         uncertain: Vec::new(),
