@@ -6,7 +6,15 @@
 use std::path::PathBuf;
 
 mod common;
-use common::{grasp, json_of, root, stderr};
+use common::{grasp, json_of, root, stderr, stdout};
+
+/// A fresh directory under the target directory for one test's files.
+fn tempdir(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
@@ -130,8 +138,107 @@ fn rank_deficient_grasp_names_the_axis() {
         msg.contains("rank 5") && msg.contains("torque about the axis through contact 1"),
         "{msg}"
     );
+    assert!(
+        msg.contains("the external wrench has the component (0, 0, 0, 0.01, 0, 0)"),
+        "{msg}"
+    );
     let out = grasp(&["check", "examples/rank-deficient-two-fingers.toml"]);
     assert_eq!(out.status.code(), Some(1));
+}
+
+#[test]
+fn a_parallel_jaw_pinch_holds_a_load_through_its_jaw_line() {
+    // examples/parallel-jaw.toml: p* = m g / mu = 4.905 / 0.6 (the example's header).
+    let out = grasp(&["solve", "examples/parallel-jaw.toml", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = json_of(&out);
+    let p = v["objective"].as_f64().unwrap();
+    assert!((p - 4.905 / 0.6).abs() < 1e-8, "{p}");
+    assert_eq!(
+        v["unresisted"]["description"],
+        "torque about the axis through contact 1 (\"left pad\") and contact 2 (\"right pad\")"
+    );
+    let out = grasp(&["solve", "examples/parallel-jaw.toml"]);
+    assert!(
+        stdout(&out).contains("note: rank W < 6"),
+        "{}",
+        stdout(&out)
+    );
+    let out = grasp(&["check", "examples/parallel-jaw.toml", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0));
+    let v = json_of(&out);
+    assert_eq!(
+        (v["rank"].as_u64(), v["load_balanceable"].as_bool()),
+        (Some(5), Some(true))
+    );
+}
+
+#[test]
+fn a_mixed_hand_shows_each_contacts_model() {
+    let out = grasp(&["solve", "examples/mixed-hand.toml", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = json_of(&out);
+    let models: Vec<&str> = v["contacts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["model"].as_str().unwrap())
+        .collect();
+    assert_eq!(models, ["soft-linear", "point-cone", "point-cone"]);
+    let forces: Vec<usize> = v["contacts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["force"].as_array().unwrap().len())
+        .collect();
+    assert_eq!(forces, [4, 3, 3]);
+    let table = stdout(&grasp(&["solve", "examples/mixed-hand.toml"]));
+    assert!(
+        table.contains("soft-linear") && table.contains("point-cone"),
+        "{table}"
+    );
+}
+
+#[test]
+fn force_limits_bind_and_an_infeasible_answer_names_them() {
+    let out = grasp(&["solve", "examples/force-limits.toml", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = json_of(&out);
+    let c1 = v["contacts"][1]["force"][0].as_f64().unwrap();
+    assert!((c1 - 1.0).abs() < 1e-7, "finger 2 at its max_normal: {c1}");
+    let text = std::fs::read_to_string(root().join("examples/force-limits.toml"))
+        .unwrap()
+        .replace("force  = [0.3, 0.0, -2.0]", "force  = [0.3, 0.0, -2.4]");
+    let dir = tempdir("limits");
+    let path = dir.join("heavier.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = grasp(&["solve", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let msg = stderr(&out);
+    assert!(
+        msg.contains("the normal-force limits that bind")
+            && msg.contains("max_normal = 1 of contact 2"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn questionable_input_gets_a_warning_on_stderr() {
+    let text = std::fs::read_to_string(root().join("examples/three-finger.toml")).unwrap();
+    let dir = tempdir("warnings");
+    let path = dir.join("torsion.toml");
+    std::fs::write(
+        &path,
+        text.replacen("[[contact]]", "[[contact]]\ntorsion = 0.1", 1),
+    )
+    .unwrap();
+    let out = grasp(&["solve", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("warning: contact 1") && stderr(&out).contains("is ignored"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 #[test]

@@ -209,11 +209,39 @@ fn normals_and_tangents_are_checked() {
         err(&normal("normal = [0.0, 0.0, 0.0]")),
         "contact 1: normal = [0.0, 0.0, 0.0]: must not be zero"
     );
-    let e = err(&normal("normal = [0.0, 0.0, 1.000001]"));
+    let e = err(&normal("normal = [0.0, 0.0, 1.00001]"));
     assert!(
-        e.starts_with("contact 1: normal = [0.0, 0.0, 1.000001]: must have unit length"),
+        e.starts_with("contact 1: normal = [0.0, 0.0, 1.00001]: must have unit length"),
         "{e}"
     );
+    // Float32 data (within 1e-6 of unit length and of orthogonality) are made orthonormal.
+    for n in [
+        "normal = [0.0, 0.0, 1.000001]",
+        "normal = [0.70710677, 0.0, 0.70710677]",
+    ] {
+        let g = Grasp::from_spec(&parse_spec(&normal(n)).unwrap()).unwrap();
+        let c = &g.contacts[0];
+        let unit = |v: [f64; 3]| (v.iter().map(|x| x * x).sum::<f64>().sqrt() - 1.0).abs();
+        let dot = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| a[k] * b[k]).sum::<f64>().abs();
+        assert!(
+            unit(c.normal) < 1e-15 && unit(c.t1) < 1e-15 && unit(c.t2) < 1e-15,
+            "{n}"
+        );
+        assert!(
+            dot(c.normal, c.t1) < 1e-15 && dot(c.normal, c.t2) < 1e-15,
+            "{n}"
+        );
+    }
+    let g = Grasp::from_spec(
+        &parse_spec(&one_contact(
+            "point-cone",
+            "",
+            "tangents = [[1.0000004, 0.0, 0.0], [0.0, 0.9999997, 0.0000005]]",
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    assert!((g.contacts[0].t1[0] - 1.0).abs() < 1e-15 && g.contacts[0].t2[2] == 0.0);
     // 10 digits of 1/√2 are unit to 1e-9.
     parse_spec(&normal("normal = [0.7071067812, 0.0, 0.7071067812]")).unwrap();
     let e = err(&one_contact(
@@ -384,4 +412,195 @@ fn spec_types_are_plain_data() {
     let mut spec: Spec = parse_spec(EXAMPLE2).unwrap();
     spec.contacts.clear();
     assert_eq!(spec.validate(), Err(SpecError::NoContacts));
+}
+
+#[test]
+fn contacts_take_their_own_model_and_normal_force_limits() {
+    let text = r#"
+model = "point-cone"
+[wrench]
+force = [0.0, 0.0, -1.0]
+[defaults]
+friction = 0.5
+max_normal = 4.0
+[[contact]]
+name = "thumb"
+model = "soft-linear"
+torsion = 0.01
+min_normal = 0.5
+position = [0.0, -0.03, 0.0]
+normal = [0.0, 1.0, 0.0]
+[[contact]]
+position = [0.0, 0.03, 0.0]
+normal = [0.0, -1.0, 0.0]
+max_normal = 2.0
+"#;
+    let spec = parse_spec(text).unwrap();
+    let g = Grasp::from_spec(&spec).unwrap();
+    assert_eq!(g.contact_model(0), FrictionModel::SoftLinear);
+    assert_eq!(g.contact_model(1), FrictionModel::PointCone);
+    assert_eq!((g.components(), g.offset(1)), (7, 4));
+    assert_eq!(
+        (g.contacts[0].min_normal, g.contacts[0].max_normal),
+        (Some(0.5), Some(4.0))
+    );
+    assert_eq!(g.contacts[1].max_normal, Some(2.0));
+    assert_eq!(parse_spec(&spec.to_toml().unwrap()).unwrap(), spec);
+    // Limits as uncertain parameters.
+    let p = Parameter::parse("contact.2.max_normal", 2).unwrap();
+    assert_eq!(spec.get(p).unwrap(), 2.0);
+    assert!(
+        spec.get(Parameter::parse("contact.2.min_normal", 2).unwrap())
+            .is_err()
+    );
+    // Bad limits are named.
+    let bad = |extra: &str| err(&one_contact("point-cone", "", extra));
+    assert_eq!(
+        bad("max_normal = -1.0"),
+        "contact 1: max_normal = -1: must be a finite number >= 0 (a force, in the units of the wrench)"
+    );
+    assert_eq!(
+        bad("min_normal = 3.0\nmax_normal = 2.0"),
+        "contact 1: min_normal = 3: must be at most max_normal = 2"
+    );
+    let e = err(&one_contact(
+        "point-cone",
+        "margin = 0.1",
+        "max_normal = 0.1",
+    ));
+    assert!(e.contains("least normal force 0.2"), "{e}");
+    // A point contact's torsion is ignored with a warning; soft models still need one.
+    let spec = parse_spec(&one_contact("point-cone", "", "torsion = 0.2")).unwrap();
+    assert_eq!(
+        spec.warnings(),
+        ["contact 1: torsion = 0.2 is ignored: the point-cone model has no torsion"]
+    );
+    let e = err(&one_contact("point-cone", "", "model = \"soft-elliptic\""));
+    assert!(e.starts_with("contact 1: torsion is missing"), "{e}");
+}
+
+#[test]
+fn the_friction_law_reads_coulomb_coefficients_for_the_elliptic_model() {
+    // Coulomb mu = 0.4, mu_t = 0.02 m are the thesis' mu = 0.16, mu_t = 0.0004.
+    let spec = |top: &str, mu: f64, mu_t: f64| {
+        let text = one_contact("soft-elliptic", top, &format!("torsion = {mu_t}"))
+            .replace("friction = 0.5", &format!("friction = {mu}"));
+        parse_spec(&text).unwrap()
+    };
+    let coulomb = Grasp::from_spec(&spec("friction_law = \"coulomb\"", 0.4, 0.02)).unwrap();
+    let thesis = Grasp::from_spec(&spec("", 0.16, 0.0004)).unwrap();
+    assert!((coulomb.contacts[0].mu - 0.16).abs() < 1e-16);
+    assert!((coulomb.contacts[0].mu_t.unwrap() - 0.0004).abs() < 1e-18);
+    assert_eq!(thesis.contacts[0].mu, 0.16);
+    // A sweep moves the Coulomb coefficient the same way.
+    let mut moved = coulomb.clone();
+    moved
+        .set_parameter(Parameter::Friction { contact: 0 }, 0.5)
+        .unwrap();
+    assert!((moved.contacts[0].mu - 0.25).abs() < 1e-16);
+    // Only the elliptic model's coefficients change; without friction_law a note says how
+    // they are read.
+    let cone = Grasp::from_spec(
+        &parse_spec(&one_contact("point-cone", "friction_law = \"coulomb\"", "")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(cone.contacts[0].mu, 0.5);
+    let notes = spec("", 0.16, 0.0004).warnings();
+    assert!(
+        notes.len() == 1 && notes[0].contains("friction_law = \"coulomb\""),
+        "{notes:?}"
+    );
+    assert!(
+        spec("friction_law = \"thesis\"", 0.16, 0.0004)
+            .warnings()
+            .is_empty()
+    );
+}
+
+#[test]
+fn normals_tilt_as_uncertain_parameters() {
+    let text = one_contact("point-cone", "", "")
+        + "[[uncertain]]\nparameter = \"contact.1.normal\"\ninterval = [-0.1, 0.1]\n";
+    let spec = parse_spec(&text).unwrap();
+    let params = spec.uncertain_parameters().unwrap();
+    let names: Vec<String> = params.iter().map(|p| p.parameter.to_string()).collect();
+    assert_eq!(names, ["contact.1.normal.t1", "contact.1.normal.t2"]);
+    assert!(
+        params
+            .iter()
+            .all(|p| p.entry == 0 && p.lower == -0.1 && p.upper == 0.1)
+    );
+    // Moving the grasp and building the moved spec agree, and the frame stays orthonormal.
+    let nominal = Grasp::from_spec(&spec).unwrap();
+    let mut moved = nominal.clone();
+    let mut moved_spec = spec.clone();
+    for (p, v) in params.iter().zip([0.1, -0.05]) {
+        moved.set_parameter(p.parameter, v).unwrap();
+        moved_spec.set(p.parameter, v).unwrap();
+    }
+    let built = Grasp::from_spec(&moved_spec).unwrap();
+    let c = &moved.contacts[0];
+    for (a, b) in [
+        (c.normal, built.contacts[0].normal),
+        (c.t1, built.contacts[0].t1),
+    ] {
+        assert!(
+            (0..3).all(|k| (a[k] - b[k]).abs() < 1e-15),
+            "{a:?} vs {b:?}"
+        );
+    }
+    // n = (0, 0, 1) has t1 = (1, 0, 0), t2 = t1 × n = (0, −1, 0) (default rule): 0.1 about t1
+    // then −0.05 about t2 (+0.05 about y) gives n = R_y(0.05) R_x(0.1) e_z.
+    let (s1, c1, s2, c2) = (0.1f64.sin(), 0.1f64.cos(), 0.05f64.sin(), 0.05f64.cos());
+    let expect = [s2 * c1, -s1, c2 * c1];
+    assert!(
+        (0..3).all(|k| (c.normal[k] - expect[k]).abs() < 1e-15),
+        "{:?}",
+        c.normal
+    );
+    let dot = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| a[k] * b[k]).sum::<f64>();
+    assert!(dot(c.normal, c.t1).abs() < 1e-15 && dot(c.t1, c.t2).abs() < 1e-15);
+    // Setting the same tilt again from elsewhere gives the same frame (not a compounded one).
+    moved.set_parameter(params[0].parameter, 0.1).unwrap();
+    assert!((0..3).all(|k| (moved.contacts[0].normal[k] - expect[k]).abs() < 1e-15));
+    // Tilts beyond a radian, and a relative interval around the zero nominal, are refused.
+    let e = err(&(one_contact("point-cone", "", "")
+        + "[[uncertain]]\nparameter = \"contact.1.normal.t1\"\nrelative = 0.1\n"));
+    assert!(e.contains("an interval relative to 0"), "{e}");
+    let e = err(&(one_contact("point-cone", "", "")
+        + "[[uncertain]]\nparameter = \"contact.1.normal\"\ninterval = [-2.0, 0.0]\n"));
+    assert!(e.contains("tilts within"), "{e}");
+}
+
+#[test]
+fn warnings_name_outward_normals_and_duplicate_contacts() {
+    let text = r#"
+model = "point-cone"
+[wrench]
+force = [0.0, 0.0, -1.0]
+[defaults]
+friction = 0.5
+[[contact]]
+position = [0.0, -0.03, 0.0]
+normal = [0.0, -1.0, 0.0]
+[[contact]]
+position = [0.0, 0.03, 0.0]
+normal = [0.0, -1.0, 0.0]
+[[contact]]
+position = [0.0, 0.03, 0.0]
+normal = [0.0, -1.0, 0.0]
+"#;
+    let w = parse_spec(text).unwrap().warnings();
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(
+        w[0].starts_with("contact 1: the normal (0, -1, 0) points away from the other contacts")
+    );
+    assert_eq!(
+        w[1],
+        "contact 2 and contact 3 have the same position and normal: one contact given twice?"
+    );
+    assert!(
+        parse_spec(EXAMPLE2).unwrap().warnings().len() == 1,
+        "the friction_law note only"
+    );
 }
