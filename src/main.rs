@@ -30,7 +30,7 @@ struct Cli {
 enum Command {
     /// Solve a grasp spec: the optimal force distribution.
     Solve {
-        /// The grasp spec (TOML, see docs/interface.md §1).
+        /// The grasp spec (TOML, see docs/interface.md §1); `-` reads it from standard input.
         spec: PathBuf,
         #[command(flatten)]
         out: OutputArgs,
@@ -49,7 +49,7 @@ enum Command {
     },
     /// Validate a grasp spec; print W's rank and the reduced problem's size.
     Check {
-        /// The grasp spec (TOML).
+        /// The grasp spec (TOML); `-` reads it from standard input.
         spec: PathBuf,
         #[command(flatten)]
         out: OutputArgs,
@@ -128,7 +128,7 @@ enum WarmStartArg {
 
 #[derive(Args, Debug)]
 struct BoundsArgs {
-    /// The grasp spec (TOML) with `[[uncertain]]` entries.
+    /// The grasp spec (TOML) with `[[uncertain]]` entries; `-` reads it from standard input.
     spec: PathBuf,
     #[command(flatten)]
     show: BoundsOutput,
@@ -287,23 +287,47 @@ const GRASP_TOL: f64 = 1e-11;
 /// the rounding floor of their Newton directions.
 const CONIC_TOL: f64 = 1e-8;
 
+/// How messages name an input: its path, or `<stdin>` for `-`.
+fn label(path: &Path) -> String {
+    if is_stdin(path) {
+        "<stdin>".to_string()
+    } else {
+        path.display().to_string()
+    }
+}
+
+/// `-` names standard input.
+fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// The text of the file at `path`, or of standard input for `-`.
 fn read_text(path: &Path) -> Result<String, Failure> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| Failure::usage(format!("{}: cannot read: {e}", path.display())))?;
+    use std::io::Read as _;
+    let mut bytes = Vec::new();
+    let read = if is_stdin(path) {
+        std::io::stdin().lock().read_to_end(&mut bytes).map(|_| ())
+    } else {
+        std::fs::read(path).map(|b| bytes = b)
+    };
+    read.map_err(|e| Failure::usage(format!("{}: cannot read: {e}", label(path))))?;
     String::from_utf8(bytes).map_err(|e| {
         Failure::usage(format!(
             "{}: not UTF-8 text (byte {})",
-            path.display(),
+            label(path),
             e.utf8_error().valid_up_to()
         ))
     })
 }
 
-fn load_grasp(path: &Path) -> Result<Grasp, Failure> {
+/// The spec read from `path` (`-`: standard input) and its grasp.
+fn load_grasp(path: &Path) -> Result<(grasp_model::Spec, Grasp), Failure> {
     let text = read_text(path)?;
     let spec = grasp_model::parse_spec(&text)
-        .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
-    Grasp::from_spec(&spec).map_err(|e| Failure::usage(format!("{}: {e}", path.display())))
+        .map_err(|e| Failure::usage(format!("{}: {e}", label(path))))?;
+    let grasp =
+        Grasp::from_spec(&spec).map_err(|e| Failure::usage(format!("{}: {e}", label(path))))?;
+    Ok((spec, grasp))
 }
 
 /// Exit status for a grasp-layer error: 3 when the solver failed, 1 when the grasp cannot
@@ -318,7 +342,7 @@ fn grasp_failure(path: &Path, e: &GraspError) -> Failure {
     };
     Failure {
         code,
-        message: format!("{}: {e}", path.display()),
+        message: format!("{}: {e}", label(path)),
     }
 }
 
@@ -331,13 +355,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
             repeat,
             formulation,
         } => {
-            let grasp = load_grasp(&spec)?;
+            let (spec_data, grasp) = load_grasp(&spec)?;
             let st = solver.settings(GRASP_TOL)?;
             let formulation = formulation.choice();
             let outcome = formulation.solve(&grasp, &st);
             let timing = match (&outcome, repeat) {
                 (Ok(GraspOutcome::Optimal(_)), Some(n)) => {
-                    Some(time_solves(&spec, &st, n, formulation)?)
+                    Some(time_solves(&spec_data, &st, n, formulation)?)
                 }
                 _ => None,
             };
@@ -353,7 +377,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     }
                     Err(Failure {
                         code: 1,
-                        message: format!("{}: infeasible: {}", spec.display(), inf.description),
+                        message: format!("{}: infeasible: {}", label(&spec), inf.description),
                     })
                 }
                 Err(e) => {
@@ -365,7 +389,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
         }
         Command::Check { spec, out } => {
-            let grasp = load_grasp(&spec)?;
+            let (_, grasp) = load_grasp(&spec)?;
             let rep = grasp_model::check(&grasp).map_err(|e| grasp_failure(&spec, &e))?;
             print!(
                 "{}",
@@ -376,7 +400,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     code: 1,
                     message: format!(
                         "{}: the grasp matrix W has rank {} < 6: the contacts cannot resist {description}",
-                        spec.display(),
+                        label(&spec),
                         rep.rank
                     ),
                 });
@@ -409,18 +433,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
     }
 }
 
-/// Times `n` whole solves of the spec at `path` (parse excluded: model, reduction, IPM,
-/// back-map and verification included) by one [`grasp_model::GraspSolver`], in
-/// microseconds.
+/// Times `n` whole solves of `spec` (parse excluded: model, reduction, IPM, back-map and
+/// verification included) by one [`grasp_model::GraspSolver`], in microseconds.
 fn time_solves(
-    path: &Path,
+    spec: &grasp_model::Spec,
     st: &ipm::Settings,
     n: u32,
     formulation: FormulationChoice,
 ) -> Result<report::Timing, Failure> {
-    let text = read_text(path)?;
-    let spec = grasp_model::parse_spec(&text)
-        .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
     let quiet = ipm::Settings {
         verbose: false,
         ..st.clone()
@@ -428,11 +448,11 @@ fn time_solves(
     let mut times = Vec::with_capacity(n as usize);
     // One solver for all `n`: its storage is reused (as in a control loop), every value is
     // computed again and every solve starts cold.
-    let first = Grasp::from_spec(&spec).map_err(|e| Failure::usage(e.to_string()))?;
+    let first = Grasp::from_spec(spec).map_err(|e| Failure::usage(e.to_string()))?;
     let mut solver = formulation.solver(&first, &quiet);
     for _ in 0..n {
         let t = std::time::Instant::now();
-        let grasp = Grasp::from_spec(&spec).map_err(|e| Failure::usage(e.to_string()))?;
+        let grasp = Grasp::from_spec(spec).map_err(|e| Failure::usage(e.to_string()))?;
         let r = solver.solve(&grasp);
         let dt = t.elapsed();
         std::hint::black_box(&r);
@@ -585,7 +605,7 @@ fn human_time(secs: f64) -> String {
 /// Refuses a sweep of more than `max` vertices, with the time it would take: a nominal solve
 /// timed (best of 3), times the solves per vertex, times the vertices, over the threads.
 fn check_sweep_size(
-    path: &Path,
+    label: &str,
     input: &SweepInput,
     st: &ipm::Settings,
     options: &SweepOptions,
@@ -615,7 +635,7 @@ fn check_sweep_size(
         "{}: {k} uncertain parameters give 2^{k} = {v} vertices, more than --max-vertices {max} \
          allows; at {:.0} us per vertex on {n} threads the sweep would take about {}{}. Pass \
          --max-vertices {v} to run it, or split it with --shard I/N",
-        path.display(),
+        label,
         per_vertex * 1e6,
         human_time(secs),
         if shards > 1 {
@@ -724,7 +744,7 @@ fn report_bounds(
 
 /// `grasp bounds`.
 fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
-    let label = a.spec.display().to_string();
+    let label = label(&a.spec);
     let input = sweep_input(&label, read_text(&a.spec)?)?;
     let st = a.solver.settings(ipm::Settings::default().tol_feas)?;
     if st.verbose {
@@ -765,7 +785,7 @@ fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
         shard: shard.unwrap_or(Shard::WHOLE),
     };
     let threads = a.threads.map(|n| n as usize);
-    check_sweep_size(&a.spec, &input, &st, &options, threads, a.max_vertices)?;
+    check_sweep_size(&label, &input, &st, &options, threads, a.max_vertices)?;
     let (v0, v1) = {
         let chunks = input.b.vertex_count().div_ceil(options.chunk);
         let (c0, c1) = options.shard.range(chunks);

@@ -303,3 +303,34 @@ fn repeat_adds_timing_to_the_json() {
     let out = grasp(&["solve", "examples/thesis-lp.toml", "--repeat", "0"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn a_dash_reads_the_spec_from_standard_input() {
+    let text = std::fs::read(root().join("examples/thesis-sdp.toml")).unwrap();
+    let out = common::grasp_with_stdin(&["solve", "-", "--format", "json"], &text);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let p = json_of(&out)["objective"].as_f64().unwrap();
+    assert!(rel(p, 6.3964687356) < 1e-7, "p* = {p} (docs/theory.md §10)");
+    let out = common::grasp_with_stdin(&["check", "-", "--format", "json"], &text);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(json_of(&out)["rank"], 6);
+    let table = std::fs::read(root().join("examples/thesis-table-4-1.toml")).unwrap();
+    let out = common::grasp_with_stdin(&["bounds", "-", "--format", "json"], &table);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(json_of(&out)["vertices"], 16);
+    // Errors name the input `<stdin>`.
+    let out = common::grasp_with_stdin(&["solve", "-"], b"model = \"point-cone\"\nfoo = 1\n");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).starts_with("grasp: <stdin>: "),
+        "{}",
+        stderr(&out)
+    );
+    let out = common::grasp_with_stdin(&["bounds", "-"], b"model = 3\n");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).starts_with("grasp: <stdin>: "),
+        "{}",
+        stderr(&out)
+    );
+}

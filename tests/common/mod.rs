@@ -20,6 +20,24 @@ pub fn grasp(args: &[&str]) -> Output {
         .expect("grasp runs")
 }
 
+/// Runs `grasp ARGS` in the workspace root with `input` on its standard input.
+pub fn grasp_with_stdin(args: &[&str], input: &[u8]) -> Output {
+    use std::io::Write as _;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_grasp"))
+        .args(args)
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("grasp starts");
+    let mut stdin = child.stdin.take().expect("piped stdin");
+    stdin.write_all(input).expect("grasp reads its input");
+    drop(stdin);
+    child.wait_with_output().expect("grasp runs")
+}
+
 pub fn stdout(out: &Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
