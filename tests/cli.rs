@@ -135,6 +135,37 @@ fn rank_deficient_grasp_names_the_axis() {
 }
 
 #[test]
+fn rank_deficient_json_has_the_documented_fields() {
+    // The pinch of examples/rank-deficient-two-fingers.toml loaded with a torque about the
+    // axis through its contacts, which no contact force can balance (docs/theory.md §6).
+    let text = std::fs::read_to_string(root().join("examples/rank-deficient-two-fingers.toml"))
+        .unwrap()
+        .replace("torque = [0.0, 0.0, 0.0]", "torque = [0.01, 0.0, 0.0]");
+    let path = temp_spec("rank-deficient-torque.toml", &text);
+    let out = grasp(&["solve", path.to_str().unwrap(), "--format", "json"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let v = json_of(&out);
+    assert_eq!(v["status"], "rank_deficient");
+    assert_eq!(v["rank"], 5);
+    assert!(v["reason"].as_str().unwrap().contains("rank 5"), "{v}");
+    let dirs = v["unresisted_directions"].as_array().unwrap();
+    assert_eq!(dirs.len(), 1);
+    let d: Vec<f64> = dirs[0]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    // [force; torque]: the torque about x, up to sign.
+    assert_eq!(d.len(), 6);
+    assert!((d[3].abs() - 1.0).abs() < 1e-9, "{d:?}");
+    assert!(
+        d.iter().enumerate().all(|(i, x)| i == 3 || x.abs() < 1e-9),
+        "{d:?}"
+    );
+}
+
+#[test]
 fn check_reports_rank_and_sizes() {
     let out = grasp(&["check", "examples/thesis-sdp.toml", "--format", "json"]);
     assert_eq!(out.status.code(), Some(0));
