@@ -119,6 +119,19 @@ fn infeasible_grasp_exits_1_with_the_wrench_direction() {
         msg.contains("infeasible") && msg.lines().count() == 1,
         "{msg}"
     );
+    // The message names the direction with the JSON's sign (docs/theory.md §7).
+    assert!(w[2] > 0.0, "{w:?}");
+    assert!(
+        msg.contains("cannot resist the external wrench along force (0, 0, 1)"),
+        "{msg}"
+    );
+    assert!(
+        v["reason"]
+            .as_str()
+            .unwrap()
+            .contains("along force (0, 0, 1)"),
+        "{v}"
+    );
 }
 
 #[test]

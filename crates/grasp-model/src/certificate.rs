@@ -228,41 +228,39 @@ fn check_direction(
     })
 }
 
-/// The direction `u` (6-vector) as a motion: "push the object along (…)", "twist the object
-/// about (…)", or a general wrench.
-fn action(u: &[f64; 6]) -> String {
-    let (f, t) = ([u[0], u[1], u[2]], [u[3], u[4], u[5]]);
+/// The unit wrench direction `w = [force; torque]` in words, with `w`'s own sign (the sign
+/// of [`InfeasibleGrasp::wrench_direction`]): `force (…)`, `torque (…)` or both parts.
+fn direction(w: &[f64; 6]) -> String {
+    let (f, t) = ([w[0], w[1], w[2]], [w[3], w[4], w[5]]);
     let (nf, nt) = (norm(&f), norm(&t));
     if nt <= 1e-9 * (nf + nt) {
-        format!("push the object along {}", words::vec(&f.map(|x| x / nf)))
+        format!("force {}", words::vec(&f.map(|x| x / nf)))
     } else if nf <= 1e-9 * (nf + nt) {
-        format!("twist the object about {}", words::vec(&t.map(|x| x / nt)))
+        format!("torque {}", words::vec(&t.map(|x| x / nt)))
     } else {
-        format!(
-            "produce any wrench with a positive component along force {}, torque {}",
-            words::vec(&f),
-            words::vec(&t)
-        )
+        format!("force {}, torque {}", words::vec(&f), words::vec(&t))
     }
 }
 
+/// The reason in words, naming `w` with the sign of [`InfeasibleGrasp::wrench_direction`]:
+/// every admissible contact wrench has a component of at least `margin_bound` (0 without a
+/// margin) along `w`, while balancing needs `−w'f_ext`, which is less.
 fn describe(grasp: &Grasp, w: &[f64; 6], load: f64, margin_bound: f64) -> String {
-    let d = w.map(|x| -x);
-    if load > 0.0 {
+    let along = direction(w);
+    let needs = words::num(-load);
+    if grasp.margin > 0.0 {
         format!(
-            "the contacts cannot {} with these friction limits, but balancing the external wrench needs \
-             {} in that direction",
-            action(&d),
-            words::num(load)
+            "with the margin eps = {}, the contacts cannot resist the external wrench along \
+             {along}: their wrench has a component of at least {} along it, but balancing the \
+             external wrench needs {needs}",
+            words::num(grasp.margin),
+            words::num(margin_bound)
         )
     } else {
         format!(
-            "with the margin eps = {}, the contacts must {} by at least {}, but balancing the external \
-             wrench allows only {}",
-            words::num(grasp.margin),
-            action(w),
-            words::num(margin_bound),
-            words::num(-load)
+            "the contacts cannot resist the external wrench along {along}: with these friction \
+             limits their wrench has no negative component along it, but balancing the external \
+             wrench needs {needs}"
         )
     }
 }

@@ -184,7 +184,7 @@ fn assert_pull_up_certificate(model: FrictionModel, inf: &InfeasibleGrasp) {
     assert!(w[2] > 0.5, "{model}: w = {w:?}");
     assert!(
         inf.description
-            .starts_with("the contacts cannot push the object along"),
+            .starts_with("the contacts cannot resist the external wrench along force ("),
         "{}",
         inf.description
     );
@@ -230,8 +230,8 @@ fn a_hand_made_certificate_reads_as_the_floor() {
     assert!(inf.certificate_residual < 1e-12);
     assert_eq!(
         inf.description,
-        "the contacts cannot push the object along (0, 0, -1) with these friction limits, but balancing the \
-         external wrench needs 1 in that direction"
+        "the contacts cannot resist the external wrench along force (0, 0, 1): with these friction limits \
+         their wrench has no negative component along it, but balancing the external wrench needs -1"
     );
     // A certificate of the wrong sign is refused.
     let neg: Vec<Vec<f64>> = z.iter().map(|b| b.iter().map(|v| -v).collect()).collect();
