@@ -378,3 +378,36 @@ fn a_dash_reads_the_spec_from_standard_input() {
         stderr(&out)
     );
 }
+
+/// The objectives of the last line of a `--verbose` iteration log.
+fn last_logged_objectives(log: &str) -> (f64, f64) {
+    let line = log
+        .lines()
+        .rfind(|l| {
+            l.split_whitespace()
+                .next()
+                .is_some_and(|w| w.parse::<u32>().is_ok())
+        })
+        .unwrap_or_else(|| panic!("no iteration lines in {log}"));
+    let mut words = line.split_whitespace().skip(1);
+    let mut next = || words.next().unwrap().parse::<f64>().unwrap();
+    (next(), next())
+}
+
+#[test]
+fn verbose_log_prints_the_grasps_objective() {
+    // thesis-lp's load is scaled by 1/4 and the reduced problem drops w'c0 from its
+    // objective; the log shows p of the grasp itself (docs/theory.md §9: 2.5·sqrt(2)).
+    for (spec, p) in [
+        ("examples/thesis-lp.toml", 2.5 * 2f64.sqrt()),
+        ("examples/thesis-sdp.toml", 6.3964687356),
+    ] {
+        for formulation in ["reduced", "full-space", "structured"] {
+            let out = grasp(&["solve", spec, "--verbose", "--formulation", formulation]);
+            assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+            let (pcost, dcost) = last_logged_objectives(&stderr(&out));
+            assert!(rel(pcost, p) < 1e-6, "{spec} {formulation}: pcost {pcost}");
+            assert!(rel(dcost, p) < 1e-6, "{spec} {formulation}: dcost {dcost}");
+        }
+    }
+}

@@ -305,9 +305,17 @@ impl GraspSolver {
         if !updated {
             part.ipm = Some(ipm::Solver::new(problem, &self.settings)?);
         }
+        let solver = part.ipm.as_mut().expect("set up above");
+        // The log shows p of `grasp`: σ times the unit grasp's objective, which in φ is
+        // w'c0 plus the problem's.
+        let dropped = match formulation {
+            Formulation::Reduced => unit.objective(&red.c0),
+            Formulation::FullSpace | Formulation::Structured => 0.0,
+        };
+        solver.set_log_objective(sigma, sigma * dropped);
         Ok(Prepared {
             unit,
-            solver: part.ipm.as_mut().expect("set up above"),
+            solver,
             settings: &self.settings,
         })
     }

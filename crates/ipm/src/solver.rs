@@ -100,6 +100,8 @@ pub struct Solver {
     /// The storage [`Solver::update`] fills before it takes the new data over (swapped
     /// with `data`, so that updates of one shape reuse both).
     spare: Data,
+    /// `(scale, offset)` of the objectives in the verbose log ([`Solver::set_log_objective`]).
+    log_objective: (f64, f64),
 }
 
 impl Solver {
@@ -128,12 +130,22 @@ impl Solver {
             fallback: None,
             w,
             spare: Data::default(),
+            log_objective: (1.0, 0.0),
         })
     }
 
     /// The settings the solver runs with.
     pub fn settings(&self) -> &Settings {
         &self.settings
+    }
+
+    /// Sets what the verbose log prints as `pcost` and `dcost`: `scale · v + offset` for the
+    /// primal and dual objective `v` of each iteration. A caller whose problem is a scaled or
+    /// shifted copy of its own (data divided by a factor, a constant dropped from the
+    /// objective) logs the objective of its own problem this way. The default `(1, 0)` logs
+    /// the objectives as they are; nothing else depends on it.
+    pub fn set_log_objective(&mut self, scale: f64, offset: f64) {
+        self.log_objective = (scale, offset);
     }
 
     /// Replaces the objective `q`.
@@ -249,6 +261,7 @@ impl Solver {
                 newton: &mut self.newton,
                 st,
                 w: &mut self.w,
+                log_objective: self.log_objective,
             };
             ipm.run(warm)
         };
@@ -265,6 +278,7 @@ impl Solver {
             newton: fallback,
             st,
             w: &mut self.w,
+            log_objective: self.log_objective,
         }
         .run(retry);
         let mut attempts = first.info.attempts.clone();
@@ -472,6 +486,8 @@ struct Ipm<'a> {
     newton: &'a mut Newton,
     st: &'a Settings,
     w: &'a mut Work,
+    /// `(scale, offset)` of the logged objectives.
+    log_objective: (f64, f64),
 }
 
 impl Ipm<'_> {
@@ -736,8 +752,8 @@ impl Ipm<'_> {
                 eprintln!(
                     "{:>4} {:>14.7e} {:>14.7e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>7.4} {:>7.4}",
                     iter,
-                    m.pobj,
-                    m.dobj,
+                    self.log_objective.0 * m.pobj + self.log_objective.1,
+                    self.log_objective.0 * m.dobj + self.log_objective.1,
                     m.gap_abs,
                     m.pres,
                     m.dres,
