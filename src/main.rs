@@ -215,8 +215,8 @@ struct SolverArgs {
     /// method takes at least 1 - sigma of the iteration, docs/ipm.md §5).
     #[arg(long)]
     gamma: Option<f64>,
-    /// Relative gap and residual tolerance (default 1e-11 for `solve`, 1e-9 for `bounds`,
-    /// 1e-8 for `lp`/`sdp`).
+    /// Relative gap and residual tolerance (default 1e-11 for `solve` and `bounds`, 1e-8 for
+    /// `lp`/`sdp`).
     #[arg(long)]
     tol: Option<f64>,
     /// Iteration limit.
@@ -278,8 +278,8 @@ impl Failure {
 /// The loosest `--tol` accepted.
 const MAX_TOL: f64 = 1e-5;
 
-/// Default tolerance of `grasp solve`. Grasp problems are small: one or two more iterations
-/// than at 1e-9 buy p* to the ten digits the table prints.
+/// Default tolerance of `grasp solve` and `grasp bounds`. Grasp problems are small: one or
+/// two more iterations than at 1e-9 buy p* to the ten digits the table prints.
 const GRASP_TOL: f64 = 1e-11;
 
 /// Default tolerance of `grasp lp` and `grasp sdp`, Clarabel's: SDPLIB's LMI problems reach
@@ -746,7 +746,8 @@ fn report_bounds(
 fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
     let label = label(&a.spec);
     let input = sweep_input(&label, read_text(&a.spec)?)?;
-    let st = a.solver.settings(ipm::Settings::default().tol_feas)?;
+    // The tolerance of `grasp solve`: the nominal answer is then the one `grasp solve` prints.
+    let st = a.solver.settings(GRASP_TOL)?;
     if st.verbose {
         return Err(Failure::usage(
             "--verbose would print one iteration log per solve; it is not available for bounds \

@@ -401,3 +401,28 @@ fn bad_bounds_usage_exits_2() {
         );
     }
 }
+
+#[test]
+fn the_nominal_is_the_answer_of_solve() {
+    // Same tolerance, same formulation, a cold solve: the same numbers, bit for bit.
+    for spec in [
+        "examples/thesis-table-3-1.toml",
+        "examples/thesis-table-4-1.toml",
+        "examples/three-finger-thumb-slides.toml",
+    ] {
+        let solve = grasp(&["solve", spec, "--format", "json"]);
+        assert_eq!(solve.status.code(), Some(0), "{}", stderr(&solve));
+        let bounds = grasp(&["bounds", spec, "--format", "json"]);
+        assert_eq!(bounds.status.code(), Some(0), "{}", stderr(&bounds));
+        let (s, b) = (json_of(&solve), json_of(&bounds));
+        assert_eq!(b["nominal"]["objective"], s["objective"], "{spec}");
+        for (bc, sc) in b["nominal"]["contacts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(s["contacts"].as_array().unwrap())
+        {
+            assert_eq!(bc["force"], sc["force"], "{spec}");
+        }
+    }
+}
