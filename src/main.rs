@@ -787,14 +787,29 @@ fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
     };
     let threads = a.threads.map(|n| n as usize);
     check_sweep_size(&label, &input, &st, &options, threads, a.max_vertices)?;
-    let (v0, v1) = {
-        let chunks = input.b.vertex_count().div_ceil(options.chunk);
-        let (c0, c1) = options.shard.range(chunks);
-        (
-            c0 * options.chunk,
-            (c1 * options.chunk).min(input.b.vertex_count()),
-        )
-    };
+    let (v0, v1) = options.shard_vertices(input.b.vertex_count(), input.grasp.model);
+    if shard.is_some() && v0 == v1 {
+        let v = input.b.vertex_count();
+        let why = if options.shard_unit(input.grasp.model) > 1 {
+            let chains = v.div_ceil(options.chunk);
+            format!(
+                "the {v} vertices are {chains} warm-start chain{} of --chunk {} for {} shards \
+                 (a smaller --chunk gives more chains)",
+                if chains == 1 { "" } else { "s" },
+                options.chunk,
+                options.shard.count
+            )
+        } else {
+            format!(
+                "the {v} vertices are fewer than the {} shards",
+                options.shard.count
+            )
+        };
+        eprintln!(
+            "grasp: {label}: shard {} holds no vertex: {why}",
+            a.shard.as_deref().unwrap_or("")
+        );
+    }
     let (s0, s1) = options.shard.range(options.samples);
     let total = v1.saturating_sub(v0) + (s1 - s0);
     let result = with_progress(total, |progress| {

@@ -258,6 +258,68 @@ fn sharded_then_merged_equals_unsharded() {
     assert!(stderr(&out).contains("3 shards"), "{}", stderr(&out));
 }
 
+/// Shards 1..=n of `spec` (extra `args`) written to `dir`; their vertex ranges and files.
+fn run_shards(dir: &Path, spec: &str, n: u64, args: &[&str]) -> (Vec<(u64, u64)>, Vec<String>) {
+    let (mut ranges, mut files) = (vec![], vec![]);
+    for i in 1..=n {
+        let file = dir.join(format!("shard-{i}.json"));
+        let shard = format!("{i}/{n}");
+        let mut all = vec!["bounds", spec, "--shard", &shard];
+        all.extend(args);
+        all.extend(["--output", file.to_str().unwrap()]);
+        let out = grasp(&all);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+        let r = &v["result"]["vertex_range"];
+        ranges.push((r[0].as_u64().unwrap(), r[1].as_u64().unwrap()));
+        files.push(file.to_string_lossy().into_owned());
+    }
+    (ranges, files)
+}
+
+#[test]
+fn shards_share_the_vertices_evenly() {
+    // The LP of Table 3.1 with 6 uncertain parameters: 64 vertices, one chunk of 64, each
+    // solved cold (no warm start for an LP): 3 shards hold 21, 21 and 22.
+    let dir = temp_dir("bounds-balanced-shards");
+    let mut text = example("thesis-table-3-1.toml");
+    for i in 1..=2 {
+        text += &format!("\n[[uncertain]]\nparameter = \"contact.{i}.friction\"\nrelative = 0.2\n");
+    }
+    let spec = write(&dir, "k6.toml", &text);
+    let (ranges, files) = run_shards(&dir, &spec, 3, &[]);
+    assert_eq!(ranges, [(0, 21), (21, 42), (42, 64)]);
+    let whole = grasp(&["bounds", &spec, "--format", "json"]);
+    assert_eq!(whole.status.code(), Some(0), "{}", stderr(&whole));
+    let merged = grasp(&["merge", &files[1], &files[2], &files[0], "--format", "json"]);
+    assert_eq!(merged.status.code(), Some(0), "{}", stderr(&merged));
+    assert_eq!(stdout(&merged), stdout(&whole));
+    // Warm-started chains (the SDP of Table 4.1, k = 6) are not cut: with --chunk 16 the
+    // 4 chains go 1, 1, 2; a shard without a vertex says why.
+    let mut text = example("thesis-table-4-1.toml");
+    for i in 1..=2 {
+        text += &format!("\n[[uncertain]]\nparameter = \"contact.{i}.friction\"\nrelative = 0.2\n");
+    }
+    let spec = write(&dir, "k6-sdp.toml", &text);
+    let (ranges, files) = run_shards(&dir, &spec, 3, &["--chunk", "16"]);
+    assert_eq!(ranges, [(0, 16), (16, 32), (32, 64)]);
+    let whole = grasp(&["bounds", &spec, "--chunk", "16", "--format", "json"]);
+    let merged = grasp(&["merge", &files[0], &files[1], &files[2], "--format", "json"]);
+    assert_eq!(merged.status.code(), Some(0), "{}", stderr(&merged));
+    assert_eq!(stdout(&merged), stdout(&whole));
+    let file = dir.join("empty.json");
+    let out = grasp(&[
+        "bounds",
+        &spec,
+        "--shard",
+        "1/3",
+        "--output",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stderr(&out).contains("holds no vertex"), "{}", stderr(&out));
+}
+
 #[test]
 fn threads_do_not_change_the_result() {
     let dir = temp_dir("bounds-threads");

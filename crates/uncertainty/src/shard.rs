@@ -1,9 +1,12 @@
 //! Shard files and their merge: a huge sweep as a job array (a Slurm array, GNU parallel),
 //! merged to exactly the unsharded result.
 //!
-//! Shard `I/N` solves the chunks `[⌊(I−1)C/N⌋, ⌊IC/N⌋)` of the `C` chunks of the sweep (and
-//! the same share of the samples), with the same chunk boundaries as the unsharded run, so
-//! every vertex is solved from the same warm-start chain. A shard file is JSON holding the
+//! Shard `I/N` solves the units `[⌊(I−1)U/N⌋, ⌊IU/N⌋)` of the `U` units of the sweep's
+//! vertices (and the same share of the samples), with the same chunk boundaries as the
+//! unsharded run, so every vertex is solved from the same warm-start chain. A unit is a chunk
+//! when a chunk's solves are chained by warm starts and one vertex when every vertex is solved
+//! cold ([`crate::SweepOptions::shard_unit`]); each shard then holds at most `⌈2^k/N⌉`
+//! vertices rounded up to a whole unit. A shard file is JSON holding the
 //! spec's text, a fingerprint of the solver settings, the options and the shard's
 //! [`SweepResult`]; floats are written in shortest round-trip form and read back bit-exactly.
 //! [`merge`] checks that the files are the `N` distinct shards of one sweep and combines their
@@ -14,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::UncertaintyError;
 use crate::bounds::Tally;
 use crate::sweep::{Shard, SweepResult};
+use crate::vertices::UncertainBox;
 
 /// The `format` field of a shard file.
 pub const SHARD_FORMAT: &str = "grasp-bounds-shard";
@@ -74,6 +78,14 @@ impl ShardFile {
     }
 }
 
+/// The friction model of the nominal grasp of the spec `text`, as [`crate::run`] finds it.
+fn nominal_model(text: &str) -> Result<grasp_model::FrictionModel, UncertaintyError> {
+    let bad = |e: &dyn std::fmt::Display| UncertaintyError::Merge(format!("the shards' spec: {e}"));
+    let (spec, params) = grasp_model::sweep::parse_sweep_spec(text).map_err(|e| bad(&e))?;
+    let b = UncertainBox::new(&spec, params).map_err(|e| bad(&e))?;
+    Ok(b.nominal_grasp().map_err(|e| bad(&e))?.model)
+}
+
 /// Merges the `N` shard files of one sweep into the unsharded result; returns the spec text,
 /// the settings fingerprint and the result. Refuses files of different sweeps (spec,
 /// settings, options, nominal answer), a missing or repeated shard, and ranges that do not fit.
@@ -89,6 +101,8 @@ pub fn merge(files: Vec<ShardFile>) -> Result<(String, String, SweepResult), Unc
             files.len()
         ));
     }
+    // The shards' parts depend on the model (whole chains or single vertices).
+    let model = nominal_model(&first.spec)?;
     let mut seen = vec![false; count as usize];
     let same = |f: &ShardFile| {
         let mut a = f.result.options.clone();
@@ -125,12 +139,7 @@ pub fn merge(files: Vec<ShardFile>) -> Result<(String, String, SweepResult), Unc
             ));
         }
         let o = &f.result.options;
-        let chunks = f.result.vertices.div_ceil(o.chunk);
-        let (c0, c1) = shard.range(chunks);
-        let expect = (
-            (c0 * o.chunk).min(f.result.vertices),
-            (c1 * o.chunk).min(f.result.vertices),
-        );
+        let expect = o.shard_vertices(f.result.vertices, model);
         if f.result.vertex_range != expect || f.result.sample_range != shard.range(o.samples) {
             return bad(format!(
                 "file {}: shard {}/{count} covers vertices {:?} and samples {:?}, expected {:?} and {:?}",

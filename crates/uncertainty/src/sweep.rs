@@ -108,7 +108,8 @@ impl FormulationChoice {
     }
 }
 
-/// Part `index` (0-based) of `count` equal parts of a sweep's chunks (and of its samples).
+/// Part `index` (0-based) of `count` equal parts of a sweep's vertices (in whole chunks when
+/// a chunk is a warm-start chain, [`SweepOptions::shard_unit`]) and of its samples.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
     /// 0-based part number, `< count`.
@@ -162,6 +163,18 @@ impl Shard {
         let at = |i: u64| ((i as u128 * total as u128) / self.count as u128) as u64;
         (at(self.index), at(self.index + 1))
     }
+
+    /// This part of `0..total` in whole units of `unit` (the last unit may be short): the
+    /// units [`Shard::range`] gives this part of the `⌈total/unit⌉` units. Each part holds at
+    /// most `⌈total/count⌉` rounded up to a whole unit.
+    pub fn range_in_units(&self, total: u64, unit: u64) -> (u64, u64) {
+        let unit = unit.max(1);
+        let (a, z) = self.range(total.div_ceil(unit));
+        (
+            a.saturating_mul(unit).min(total),
+            z.saturating_mul(unit).min(total),
+        )
+    }
 }
 
 /// What a sweep computes. Every field is part of the result's definition: two runs with equal
@@ -183,6 +196,26 @@ pub struct SweepOptions {
     pub seed: u64,
     /// Which part of the sweep to run.
     pub shard: Shard,
+}
+
+impl SweepOptions {
+    /// The vertices a shard's part is made of whole numbers of, for a sweep of a grasp under
+    /// `model`: a chunk when its solves are one warm-start chain ([`WarmStart::applies`]), so
+    /// that no chain is cut; one vertex when every vertex is solved cold and its answer
+    /// depends on no other.
+    pub fn shard_unit(&self, model: grasp_model::FrictionModel) -> u64 {
+        if self.warm_start.applies(model) {
+            self.chunk
+        } else {
+            1
+        }
+    }
+
+    /// The vertices `[start, end)` of `0..vertices` that the shard `self.shard` solves, for a
+    /// grasp under `model` ([`SweepOptions::shard_unit`]).
+    pub fn shard_vertices(&self, vertices: u64, model: grasp_model::FrictionModel) -> (u64, u64) {
+        self.shard.range_in_units(vertices, self.shard_unit(model))
+    }
 }
 
 impl Default for SweepOptions {
@@ -501,12 +534,7 @@ pub fn run(
         face: options.face,
     };
     let vertices = b.vertex_count();
-    let chunks = vertices.div_ceil(options.chunk);
-    let (c0, c1) = options.shard.range(chunks);
-    let vertex_range = (
-        (c0 * options.chunk).min(vertices),
-        (c1 * options.chunk).min(vertices),
-    );
+    let vertex_range = options.shard_vertices(vertices, nominal_grasp.model);
     let sample_range = options.shard.range(options.samples);
     let vertex = over_chunks(
         vertex_range.0,
@@ -590,6 +618,39 @@ mod tests {
                 assert_eq!(next, total);
             }
         }
+    }
+
+    #[test]
+    fn shards_in_units_partition_and_balance() {
+        for count in 1..=9u64 {
+            for total in [0u64, 1, 5, 16, 17, 64, 100, 1 << 20] {
+                for unit in [1u64, 3, 4, 64, 1000] {
+                    let most = total.div_ceil(count).div_ceil(unit) * unit;
+                    let mut next = 0;
+                    for index in 0..count {
+                        let (a, z) = Shard { index, count }.range_in_units(total, unit);
+                        assert_eq!(a, next, "shard {index}/{count} of {total} in {unit}");
+                        assert!(a == total || a % unit == 0);
+                        assert!(z - a <= most, "shard {index}/{count} of {total} in {unit}");
+                        next = z;
+                    }
+                    assert_eq!(next, total);
+                }
+            }
+        }
+        // 64 vertices in 3 shards: 21, 21 and 22 when solved cold; one chain of 64 is not
+        // cut.
+        let parts = |unit| {
+            (0..3)
+                .map(|index| {
+                    let (a, z) = Shard { index, count: 3 }.range_in_units(64, unit);
+                    z - a
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(parts(1), [21, 21, 22]);
+        assert_eq!(parts(64), [0, 0, 64]);
+        assert_eq!(parts(16), [16, 16, 32]);
     }
 
     #[test]
