@@ -61,6 +61,50 @@ pub(crate) fn short_list(v: &[f64]) -> String {
     )
 }
 
+/// One line of `grasp bounds --verbose` for a solved point: which point (vertex number and
+/// signs, or sample number) at which values, how it ended, the iterations and the start.
+pub(crate) fn point_line(b: &UncertainBox, p: &uncertainty::PointLog) -> String {
+    let which = if p.sample {
+        format!("sample {}", p.point)
+    } else {
+        let mask = gray(p.point);
+        let signs: String = (0..b.k())
+            .map(|j| if mask >> j & 1 == 1 { '+' } else { '-' })
+            .collect();
+        format!("vertex {} ({signs})", p.point)
+    };
+    let end = match p.end {
+        uncertainty::PointLogEnd::Optimal(objective) => format!("optimal, p* = {objective:.10}"),
+        uncertainty::PointLogEnd::Infeasible(why) => format!("infeasible: {why}"),
+        uncertainty::PointLogEnd::Failed(why) => format!("no answer: {why}"),
+    };
+    let start = if p.work.warm_kept > 0 {
+        ", warm start"
+    } else if p.work.warm_discarded > 0 {
+        ", warm start discarded, solved cold"
+    } else {
+        ""
+    };
+    format!(
+        "{which} = {}: {end}; {} iterations{start}",
+        short_list(p.values),
+        p.work.iterations
+    )
+}
+
+/// The nominal answer in one line, for `grasp bounds --verbose`.
+pub(crate) fn nominal_line(n: &Nominal) -> String {
+    match n {
+        Nominal::Optimal {
+            objective,
+            iterations,
+            ..
+        } => format!("nominal: optimal, p* = {objective:.10}; {iterations} iterations"),
+        Nominal::Infeasible { reason } => format!("nominal: infeasible: {reason}"),
+        Nominal::Failed { reason } => format!("nominal: no answer: {reason}"),
+    }
+}
+
 /// Drops the padding at the ends of lines.
 fn trim_lines(s: &str) -> String {
     let mut out = String::with_capacity(s.len());

@@ -222,7 +222,8 @@ struct SolverArgs {
     /// Iteration limit.
     #[arg(long)]
     max_iter: Option<usize>,
-    /// Print the interior-point iteration log to stderr.
+    /// Print the interior-point iteration log to stderr (`bounds`: one line per solved vertex
+    /// and sample, and the nominal answer).
     #[arg(long, short)]
     verbose: bool,
 }
@@ -747,14 +748,10 @@ fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
     let label = label(&a.spec);
     let input = sweep_input(&label, read_text(&a.spec)?)?;
     // The tolerance of `grasp solve`: the nominal answer is then the one `grasp solve` prints.
-    let st = a.solver.settings(GRASP_TOL)?;
-    if st.verbose {
-        return Err(Failure::usage(
-            "--verbose would print one iteration log per solve; it is not available for bounds \
-             (grasp solve --verbose shows the nominal solve)"
-                .to_string(),
-        ));
-    }
+    let mut st = a.solver.settings(GRASP_TOL)?;
+    // --verbose: a line per solved point instead of an iteration log per solve (the settings,
+    // which shards must share, do not depend on it).
+    let verbose = std::mem::replace(&mut st.verbose, false);
     let shard = match &a.shard {
         Some(text) => Some(Shard::parse(text).map_err(|e| Failure::usage(e.to_string()))?),
         None => None,
@@ -812,10 +809,17 @@ fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
     }
     let (s0, s1) = options.shard.range(options.samples);
     let total = v1.saturating_sub(v0) + (s1 - s0);
+    let log = |p: &uncertainty::PointLog| {
+        eprintln!("grasp: {}", bounds_report::point_line(&input.b, p));
+    };
     let result = with_progress(total, |progress| {
-        uncertainty::run_on(&input.b, &st, &options, threads, progress)
+        let log: Option<uncertainty::Log> = if verbose { Some(&log) } else { None };
+        uncertainty::run_on_logged(&input.b, &st, &options, threads, progress, log)
     })
     .map_err(|e| Failure::usage(format!("{label}: {e}")))?;
+    if verbose {
+        eprintln!("grasp: {}", bounds_report::nominal_line(&result.nominal));
+    }
     if let Some(shard) = shard {
         let note = format!(
             "{label}: shard {}/{}: vertices {}..{}: {} optimal, {} infeasible, {} not converged",

@@ -465,6 +465,52 @@ fn bad_bounds_usage_exits_2() {
 }
 
 #[test]
+fn verbose_prints_a_line_per_vertex_and_the_nominal() {
+    let quiet = grasp(&[
+        "bounds",
+        "examples/thesis-table-4-1.toml",
+        "--format",
+        "json",
+    ]);
+    let out = grasp(&[
+        "bounds",
+        "examples/thesis-table-4-1.toml",
+        "--verbose",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    // The report does not depend on --verbose.
+    assert_eq!(stdout(&out), stdout(&quiet));
+    let log = stderr(&out);
+    let vertices: Vec<&str> = log
+        .lines()
+        .filter(|l| l.starts_with("grasp: vertex "))
+        .collect();
+    assert_eq!(vertices.len(), 16, "{log}");
+    for n in 0..16 {
+        assert!(
+            vertices
+                .iter()
+                .any(|l| l.starts_with(&format!("grasp: vertex {n} ("))),
+            "vertex {n}: {log}"
+        );
+    }
+    // Vertex 1 (+---): a1 = -0.09, the upper objective bound 6.9602 (docs/theory.md §12).
+    let v1 = vertices
+        .iter()
+        .find(|l| l.starts_with("grasp: vertex 1 (+---) = [-0.09, "))
+        .unwrap();
+    let p: f64 = v1.split("p* = ").nth(1).unwrap()[..12].parse().unwrap();
+    assert!((p - 6.9602).abs() < 1e-4, "{v1}");
+    let nominal = log
+        .lines()
+        .find(|l| l.starts_with("grasp: nominal: optimal, p* = "))
+        .unwrap();
+    assert!(nominal.contains("6.39646873"), "{nominal}");
+}
+
+#[test]
 fn the_nominal_is_the_answer_of_solve() {
     // Same tolerance, same formulation, a cold solve: the same numbers, bit for bit.
     for spec in [

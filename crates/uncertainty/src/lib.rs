@@ -20,7 +20,8 @@ pub mod vertices;
 pub use bounds::{Extremum, Interval, Summary, Tally};
 pub use shard::{ShardFile, merge};
 pub use sweep::{
-    FormulationChoice, Nominal, Shard, SweepOptions, SweepResult, WarmStart, run, run_on,
+    FormulationChoice, Log, Nominal, PointLog, PointLogEnd, Shard, SweepOptions, SweepResult,
+    WarmStart, run, run_logged, run_on, run_on_logged,
 };
 pub use vertices::UncertainBox;
 

@@ -360,11 +360,65 @@ fn record(tally: &mut Tally, point: u64, end: PointEnd, work: Work) {
     }
 }
 
-/// The options resolved for the nominal grasp.
-struct How {
+/// The options resolved for the nominal grasp, and the log of each point.
+struct How<'l> {
     formulation: Formulation,
     warm_start: bool,
     face: bool,
+    log: Option<Log<'l>>,
+}
+
+/// What a sweep tells its log about each point it solved ([`run_logged`]).
+pub type Log<'l> = &'l (dyn Fn(&PointLog<'_>) + Sync);
+
+/// One solved point of a sweep, as [`run_logged`] reports it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointLog<'a> {
+    /// True for an interior sample, false for a vertex.
+    pub sample: bool,
+    /// The vertex number (Gray-code sequence) or the sample number.
+    pub point: u64,
+    /// The parameter values solved at, in the order of the box's parameters.
+    pub values: &'a [f64],
+    /// How the solve ended.
+    pub end: PointLogEnd<'a>,
+    /// The solve's work: iterations (discarded warm solves included), whether a warm start
+    /// was kept or discarded.
+    pub work: Work,
+}
+
+/// How a point of [`PointLog`] ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PointLogEnd<'a> {
+    /// A verified optimum `p*`.
+    Optimal(f64),
+    /// The grasp cannot hold there; why.
+    Infeasible(&'a str),
+    /// No trustworthy answer; why.
+    Failed(&'a str),
+}
+
+impl PointEnd {
+    fn logged(&self) -> PointLogEnd<'_> {
+        match self {
+            PointEnd::Optimal { objective, .. } => PointLogEnd::Optimal(*objective),
+            PointEnd::Infeasible(why) => PointLogEnd::Infeasible(why),
+            PointEnd::Failed(why) => PointLogEnd::Failed(why),
+        }
+    }
+}
+
+/// Tells `how.log` (if any) how the point ended.
+fn log_point(how: &How, sample: bool, point: u64, values: &[f64], end: &PointEnd, work: Work) {
+    if let Some(log) = how.log {
+        log(&PointLog {
+            sample,
+            point,
+            values,
+            end: end.logged(),
+            work,
+        });
+    }
 }
 
 /// Solves the vertices `[start, end)` as one warm-start chain.
@@ -379,6 +433,7 @@ fn vertex_chunk(b: &UncertainBox, settings: &Settings, how: &How, start: u64, en
         if next.is_some() {
             prev = next;
         }
+        log_point(how, false, v, &values, &result, work);
         record(&mut tally, v, result, work);
     }
     tally
@@ -424,6 +479,7 @@ fn sample_chunk(
     for i in start..end {
         let values = b.interior_values(&sample_fractions(seed, i, b.k()));
         let (result, work, _) = solve_point(&mut solver, b, &values, how, None);
+        log_point(how, true, i, &values, &result, work);
         record(&mut tally, i, result, work);
     }
     tally
@@ -502,6 +558,20 @@ pub fn run(
     parallel: bool,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<SweepResult, UncertaintyError> {
+    run_logged(b, settings, options, parallel, progress, None)
+}
+
+/// [`run`], and `log` (if given) told of every point as it is solved, from whichever thread
+/// solved it (in order within a chunk, in any order across chunks). The result does not
+/// depend on `log`.
+pub fn run_logged(
+    b: &UncertainBox,
+    settings: &Settings,
+    options: &SweepOptions,
+    parallel: bool,
+    progress: &(dyn Fn(u64) + Sync),
+    log: Option<Log<'_>>,
+) -> Result<SweepResult, UncertaintyError> {
     settings
         .validate()
         .map_err(|e| UncertaintyError::Settings(e.to_string()))?;
@@ -532,6 +602,7 @@ pub fn run(
         formulation: options.formulation.resolve(&nominal_grasp),
         warm_start: options.warm_start.applies(nominal_grasp.model),
         face: options.face,
+        log,
     };
     let vertices = b.vertex_count();
     let vertex_range = options.shard_vertices(vertices, nominal_grasp.model);
@@ -589,14 +660,26 @@ pub fn run_on(
     threads: Option<usize>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<SweepResult, UncertaintyError> {
+    run_on_logged(b, settings, options, threads, progress, None)
+}
+
+/// [`run_on`] with the `log` of [`run_logged`].
+pub fn run_on_logged(
+    b: &UncertainBox,
+    settings: &Settings,
+    options: &SweepOptions,
+    threads: Option<usize>,
+    progress: &(dyn Fn(u64) + Sync),
+    log: Option<Log<'_>>,
+) -> Result<SweepResult, UncertaintyError> {
     match threads {
-        Some(0 | 1) => run(b, settings, options, false, progress),
+        Some(0 | 1) => run_logged(b, settings, options, false, progress, log),
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
             .map_err(|e| UncertaintyError::Options(format!("cannot start {n} threads: {e}")))?
-            .install(|| run(b, settings, options, true, progress)),
-        None => run(b, settings, options, true, progress),
+            .install(|| run_logged(b, settings, options, true, progress, log)),
+        None => run_logged(b, settings, options, true, progress, log),
     }
 }
 
