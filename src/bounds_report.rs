@@ -14,7 +14,7 @@ use uncertainty::sweep::sample_fractions;
 use uncertainty::vertices::gray;
 use uncertainty::{Nominal, SweepResult, UncertainBox};
 
-use crate::report::component_names;
+use crate::report::{component_names, contact_force_json};
 
 /// Everything a bounds report shows.
 pub struct View<'a> {
@@ -696,8 +696,9 @@ pub fn json(v: &View) -> String {
             "status": "optimal",
             "objective": objective,
             "iterations": iterations,
+            // Zeros are set already (uncertainty::Nominal).
             "contacts": v.grasp.contacts.iter().zip(forces)
-                .map(|(c, f)| json!({ "name": c.name, "force": f })).collect::<Vec<_>>(),
+                .map(|(c, f)| contact_force_json(c, f, 0.0)).collect::<Vec<_>>(),
         }),
         Nominal::Infeasible { reason } => json!({ "status": "infeasible", "reason": reason }),
         Nominal::Failed { reason } => json!({ "status": "not_converged", "reason": reason }),

@@ -369,7 +369,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
             match outcome {
                 Ok(GraspOutcome::Optimal(sol)) => {
                     let json = out.format == Format::Json;
-                    print!("{}", report::solution(&grasp, &sol, json, timing.as_ref()));
+                    let zero = grasp_model::forces::zero_threshold(&sol, &st);
+                    print!(
+                        "{}",
+                        report::solution(&grasp, &sol, zero, json, timing.as_ref())
+                    );
                     Ok(())
                 }
                 Ok(GraspOutcome::Infeasible(inf)) => {
@@ -390,11 +394,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
         }
         Command::Check { spec, out } => {
-            let (_, grasp) = load_grasp(&spec)?;
+            let (spec_data, grasp) = load_grasp(&spec)?;
             let rep = grasp_model::check(&grasp).map_err(|e| grasp_failure(&spec, &e))?;
+            let given: Vec<bool> = spec_data
+                .contacts
+                .iter()
+                .map(|c| c.tangents.is_some())
+                .collect();
             print!(
                 "{}",
-                report::check(&grasp, &rep, out.format == Format::Json)
+                report::check(&grasp, &rep, &given, out.format == Format::Json)
             );
             if let Some((_, description)) = &rep.deficiency {
                 return Err(Failure {

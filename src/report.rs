@@ -4,7 +4,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use grasp_model::{CheckReport, Grasp, GraspError, GraspSolution, InfeasibleGrasp};
+use grasp_model::forces::snap;
+use grasp_model::{
+    CheckReport, Contact, Grasp, GraspError, GraspSolution, InfeasibleGrasp, TorsionAxis,
+};
 use serde_json::{Value, json};
 
 fn to_string(v: &Value) -> String {
@@ -34,20 +37,64 @@ pub struct Timing {
     pub min_us: f64,
 }
 
-/// `grasp solve`: per contact its components, then p* (like the thesis' answers).
-pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&Timing>) -> String {
+/// `torsion_axis` as the spec writes it.
+fn torsion_axis_name(axis: TorsionAxis) -> &'static str {
+    match axis {
+        TorsionAxis::Inward => "inward",
+        TorsionAxis::Outward => "outward",
+    }
+}
+
+/// A contact's force in the forms a controller uses (docs/interface.md §3): its components,
+/// the force in the object frame, the torsional moment (soft fingers), each with the values
+/// within `zero` of 0 reported as 0.
+pub(crate) fn contact_force_json(contact: &Contact, f: &[f64], zero: f64) -> Value {
+    let components: Vec<f64> = f.iter().map(|v| snap(*v, zero)).collect();
+    let mut v = json!({
+        "name": contact.name,
+        "force": components,
+        "force_xyz": contact.force_xyz(f).map(|x| snap(x, zero)),
+    });
+    if let Some(m) = contact.torsion_moment(f) {
+        v["torsion_moment"] = json!(snap(m, zero));
+    }
+    v
+}
+
+/// A contact's frame: `normal` and `tangents` as used (given or by the default rule).
+fn frame_json(contact: &Contact) -> Value {
+    json!({ "normal": contact.normal, "tangents": [contact.t1, contact.t2] })
+}
+
+/// `grasp solve`: per contact its components and its force in the object frame, then p*
+/// (like the thesis' answers). Values within `zero` of 0 are reported as 0
+/// ([`grasp_model::forces::zero_threshold`]).
+pub fn solution(
+    grasp: &Grasp,
+    sol: &GraspSolution,
+    zero: f64,
+    json: bool,
+    timing: Option<&Timing>,
+) -> String {
+    let soft = grasp.model.is_soft();
     if json {
         let contacts: Vec<Value> = sol
             .forces
             .iter()
-            .enumerate()
-            .map(|(i, f)| json!({ "name": contact_name(grasp, i), "force": f }))
+            .zip(&grasp.contacts)
+            .map(|(f, contact)| {
+                let mut v = contact_force_json(contact, f, zero);
+                let frame = frame_json(contact);
+                v["normal"] = frame["normal"].clone();
+                v["tangents"] = frame["tangents"].clone();
+                v
+            })
             .collect();
         let mut v = json!({
             "status": "optimal",
             "name": grasp.name,
             "model": grasp.model.as_str(),
-            "objective": sol.objective,
+            "objective": snap(sol.objective, zero),
             "iterations": sol.iterations,
             "contacts": contacts,
             "residuals": {
@@ -58,7 +105,11 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&
             },
             "solver_status": sol.status.as_str(),
             "formulation": sol.formulation.as_str(),
+            "zero_threshold": zero,
         });
+        if soft {
+            v["torsion_axis"] = json!(torsion_axis_name(grasp.torsion_axis));
+        }
         if let Some(t) = timing {
             v["timing"] =
                 json!({ "repeats": t.repeats, "median_us": t.median_us, "min_us": t.min_us });
@@ -86,28 +137,47 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&
         grasp.contacts.len(),
         sol.iterations
     );
-    let names = component_names(grasp);
     let width = (0..grasp.contacts.len())
         .map(|i| contact_name(grasp, i).len())
         .max()
         .unwrap_or(7)
         .max(7);
-    let _ = write!(s, "{:<width$}", "contact");
-    for n in names {
-        let _ = write!(s, " {n:>13}");
-    }
-    s.push('\n');
-    for (i, f) in sol.forces.iter().enumerate() {
-        let _ = write!(s, "{:<width$}", contact_name(grasp, i));
-        for v in f {
-            // Below half the last printed digit a value is zero to the precision shown, and
-            // "-0.000000" would read as a sign (JSON keeps the raw values).
-            let v = if v.abs() < 5e-7 { 0.0 } else { *v };
-            let _ = write!(s, " {v:>13.6}");
+    let row = |s: &mut String, name: &str, values: &[f64]| {
+        let _ = write!(s, "{name:<width$}");
+        for v in values {
+            let _ = write!(s, " {:>13}", table_num(*v, zero));
         }
         s.push('\n');
+    };
+    let heading = |s: &mut String, names: &[&str]| {
+        let _ = write!(s, "{:<width$}", "contact");
+        for n in names {
+            let _ = write!(s, " {n:>13}");
+        }
+        s.push('\n');
+    };
+    heading(&mut s, component_names(grasp));
+    for (i, f) in sol.forces.iter().enumerate() {
+        row(&mut s, contact_name(grasp, i), f);
     }
-    let _ = writeln!(s, "\np* = {:.10}", sol.objective);
+    let _ = writeln!(s, "\nforce in the object frame:");
+    heading(&mut s, &["f_x", "f_y", "f_z"]);
+    for (i, f) in sol.forces.iter().enumerate() {
+        row(
+            &mut s,
+            contact_name(grasp, i),
+            &grasp.contacts[i].force_xyz(f),
+        );
+    }
+    if soft {
+        let _ = writeln!(
+            s,
+            "torsion: the moment about the {} normal (torsion_axis = \"{}\")",
+            torsion_axis_name(grasp.torsion_axis),
+            torsion_axis_name(grasp.torsion_axis)
+        );
+    }
+    let _ = writeln!(s, "\np* = {:.10}", snap(sol.objective, zero));
     let _ = writeln!(
         s,
         "residuals: equilibrium {:.1e}, friction {:.1e}, gap {:.1e}, dual {:.1e}",
@@ -124,6 +194,12 @@ pub fn solution(grasp: &Grasp, sol: &GraspSolution, json: bool, timing: Option<&
         );
     }
     s
+}
+
+/// A force value as the table prints it: 6 decimals, 0 within `zero` of 0 and below half
+/// the last printed digit (no "-0.000000").
+fn table_num(v: f64, zero: f64) -> String {
+    format!("{:.6}", snap(v, zero.max(5e-7)))
 }
 
 /// `grasp solve --format json` for an infeasible grasp.
@@ -169,8 +245,16 @@ pub fn error_json(grasp: &Grasp, e: &GraspError) -> String {
     to_string(&v)
 }
 
-/// `grasp check`.
-pub fn check(grasp: &Grasp, rep: &CheckReport, json: bool) -> String {
+/// `grasp check`. `given[i]`: contact `i`'s tangents are the spec's (else the default rule's,
+/// docs/interface.md §1).
+pub fn check(grasp: &Grasp, rep: &CheckReport, given: &[bool], json: bool) -> String {
+    let source = |i: usize| {
+        if given.get(i).copied().unwrap_or(false) {
+            "given"
+        } else {
+            "default rule"
+        }
+    };
     let size = |p: &grasp_model::solve::ProblemSize| {
         json!({
             "variables": p.variables,
@@ -192,6 +276,12 @@ pub fn check(grasp: &Grasp, rep: &CheckReport, json: bool) -> String {
             "unresisted": rep.deficiency.as_ref().map(|(_, d)| d.clone()),
             "reduced_problem": rep.reduced.as_ref().map(size),
             "full_space_problem": size(&rep.full_space),
+            "contact_frames": grasp.contacts.iter().enumerate().map(|(i, c)| {
+                let mut v = frame_json(c);
+                v["name"] = json!(c.name);
+                v["tangents_from"] = json!(source(i));
+                v
+            }).collect::<Vec<_>>(),
         }));
     }
     let mut s = String::new();
@@ -248,7 +338,38 @@ pub fn check(grasp: &Grasp, rep: &CheckReport, json: bool) -> String {
         (None, None) => {}
     }
     let _ = writeln!(s, "full-space problem in c: {}", describe(&rep.full_space));
+    let _ = writeln!(s, "contact frames (object frame):");
+    let width = grasp
+        .contacts
+        .iter()
+        .map(|c| c.name.len())
+        .max()
+        .unwrap_or(0);
+    for (i, c) in grasp.contacts.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "  {:<width$}  normal {}  t1 {}  t2 {}  (tangents: {})",
+            c.name,
+            vec3(&c.normal),
+            vec3(&c.t1),
+            vec3(&c.t2),
+            source(i)
+        );
+    }
     s
+}
+
+/// `(x, y, z)` with up to 6 decimals, trailing zeros dropped.
+fn vec3(v: &[f64; 3]) -> String {
+    let parts: Vec<String> = v
+        .iter()
+        .map(|x| {
+            let t = format!("{:.6}", if x.abs() < 5e-7 { 0.0 } else { *x });
+            let t = t.trim_end_matches('0').trim_end_matches('.');
+            t.to_string()
+        })
+        .collect();
+    format!("({})", parts.join(", "))
 }
 
 /// A status in words, for messages.

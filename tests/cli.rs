@@ -411,3 +411,119 @@ fn verbose_log_prints_the_grasps_objective() {
         }
     }
 }
+
+fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn cross(a: &[f64], b: &[f64]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The spec's wrench and contact positions, as the library reads them.
+fn wrench_and_positions(spec: &str) -> ([f64; 6], Vec<[f64; 3]>) {
+    let text = std::fs::read_to_string(root().join(spec)).unwrap();
+    let g = grasp_model::Grasp::from_spec(&grasp_model::parse_spec(&text).unwrap()).unwrap();
+    (g.wrench, g.contacts.iter().map(|c| c.position).collect())
+}
+
+#[test]
+fn solve_json_gives_forces_in_the_object_frame() {
+    // The contacts' wrench from force_xyz and the torsion moments balances the load,
+    // W c = -f_ext (docs/theory.md §2), on a point and a soft-finger grasp, with given
+    // tangents (thesis-sdp) and the default rule (three-finger).
+    for spec in [
+        "examples/thesis-sdp.toml",
+        "examples/three-finger.toml",
+        "examples/box-soft-linear.toml",
+    ] {
+        let out = grasp(&["solve", spec, "--format", "json"]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        let v = json_of(&out);
+        let (f_ext, positions) = wrench_and_positions(spec);
+        let soft = v["model"].as_str().unwrap().starts_with("soft");
+        let s = match v["torsion_axis"].as_str() {
+            Some("inward") => 1.0,
+            Some("outward") => -1.0,
+            _ => {
+                assert!(!soft, "{spec}: no torsion_axis");
+                0.0
+            }
+        };
+        let mut total = [0.0; 6];
+        for (c, p) in v["contacts"].as_array().unwrap().iter().zip(&positions) {
+            let (comp, xyz) = (floats(&c["force"]), floats(&c["force_xyz"]));
+            let n = floats(&c["normal"]);
+            let t: Vec<Vec<f64>> = c["tangents"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(floats)
+                .collect();
+            for r in 0..3 {
+                let want = comp[0] * n[r] + comp[1] * t[0][r] + comp[2] * t[1][r];
+                assert!((xyz[r] - want).abs() < 1e-12, "{spec}: {c}");
+            }
+            let m = c["torsion_moment"].as_f64();
+            assert_eq!(m.is_some(), soft, "{spec}: {c}");
+            let torque = cross(p, &xyz);
+            for r in 0..3 {
+                total[r] += xyz[r];
+                total[3 + r] += torque[r] + m.unwrap_or(0.0) * s * n[r];
+            }
+        }
+        for r in 0..6 {
+            assert!(
+                (total[r] + f_ext[r]).abs() < 1e-7,
+                "{spec}: {total:?} vs {f_ext:?}"
+            );
+        }
+    }
+    // thesis-sdp: n = (0, 1, 0), t1 = (1, 0, 0), t2 = (0, 0, 1) for finger 1, so
+    // force_xyz = (c2, c1, c3); fingers 2 and 4 carry nothing and print exact zeros
+    // (docs/theory.md §10: C1* = (2.698234, -1.631621, 0.5, 0)).
+    let v = json_of(&grasp(&[
+        "solve",
+        "examples/thesis-sdp.toml",
+        "--format",
+        "json",
+    ]));
+    let f1 = floats(&v["contacts"][0]["force_xyz"]);
+    for (a, b) in f1.iter().zip([-1.631621, 2.698234, 0.5]) {
+        assert!((a - b).abs() < 1e-6, "{f1:?}");
+    }
+    for i in [1, 3] {
+        let c = &v["contacts"][i];
+        assert!(floats(&c["force"]).iter().all(|x| *x == 0.0), "{c}");
+        assert!(floats(&c["force_xyz"]).iter().all(|x| *x == 0.0), "{c}");
+        assert_eq!(c["torsion_moment"].as_f64(), Some(0.0), "{c}");
+    }
+    assert!(v["zero_threshold"].as_f64().unwrap() <= 1e-7);
+}
+
+#[test]
+fn check_prints_the_contact_frames() {
+    let out = grasp(&["check", "examples/three-finger.toml", "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = json_of(&out);
+    let thumb = &v["contact_frames"][0];
+    assert_eq!(thumb["tangents_from"], "default rule");
+    // The default rule for n = (0, -1, 0): t1 = (1, 0, 0), t2 = t1 x n = (0, 0, -1)
+    // (docs/interface.md §1).
+    assert_eq!(floats(&thumb["tangents"][0]), [1.0, 0.0, 0.0]);
+    assert_eq!(floats(&thumb["tangents"][1]), [0.0, 0.0, -1.0]);
+    let out = grasp(&["check", "examples/thesis-sdp.toml"]);
+    let text = common::stdout(&out);
+    assert!(
+        text.contains("finger 3  normal (0, -1, 0)  t1 (1, 0, 0)  t2 (0, 0, 1)  (tangents: given)"),
+        "{text}"
+    );
+}

@@ -10,6 +10,8 @@
 //! * [`structured`]: the full-space problem with second-order cones (linear in the contacts);
 //! * [`verify`]: residuals of an answer;
 //! * [`certificate`]: an infeasibility certificate turned into a wrench direction;
+//! * [`forces`]: each contact's force and torsional moment in the object frame, and the zeros
+//!   of an answer;
 //! * [`solve`](mod@solve): the facade the CLI calls;
 //! * [`sweep`]: what an uncertainty sweep needs: specs with many `[[uncertain]]` entries,
 //!   warm-started chained solves, the optimal face of an LP;
@@ -22,6 +24,7 @@
 
 pub mod certificate;
 pub mod error;
+pub mod forces;
 pub mod friction;
 pub mod matrix;
 pub mod model;

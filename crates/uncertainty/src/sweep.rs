@@ -9,6 +9,9 @@
 //! vertex gets the same answer, bit for bit, however the chunks are scheduled. The per-chunk
 //! [`Tally`]s are combined exactly ([`crate::bounds`]).
 //!
+//! An answer's values within its [`grasp_model::forces::zero_threshold`] of 0 are tallied
+//! (and the nominal answer kept) as 0, as `grasp solve` reports them.
+//!
 //! Memory is `O(k + n)` per worker: a chunk keeps one previous answer and one tally.
 //!
 //! Interior samples (`--samples`) are points `lo + u (hi − lo)` with `u` drawn uniformly in the
@@ -17,6 +20,7 @@
 //! monotone in the parameters), and the samples' bounds show where it falls short.
 
 use grasp_model::GraspSolver;
+use grasp_model::forces::{snap, zero_threshold};
 use grasp_model::sweep::{ChainState, StartUsed, optimal_face, solve_chained};
 use grasp_model::{Formulation, GraspError, GraspOutcome};
 use ipm::Settings;
@@ -236,11 +240,12 @@ impl Default for SweepOptions {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
 pub enum Nominal {
-    /// The optimal forces.
+    /// The optimal forces, as `grasp solve` gives them.
     Optimal {
-        /// Per contact, its components (normal first).
+        /// Per contact, its components (normal first), those within the answer's
+        /// [`grasp_model::forces::zero_threshold`] of 0 set to 0.
         forces: Vec<Vec<f64>>,
-        /// `p*`.
+        /// `p*` (0 within the same threshold).
         objective: f64,
         /// Solver iterations.
         iterations: u64,
@@ -334,9 +339,10 @@ fn solve_point(
             } else {
                 None
             };
+            let zero = zero_threshold(&sol, solver.settings());
             PointEnd::Optimal {
-                c: sol.c,
-                objective: sol.objective,
+                c: sol.c.iter().map(|v| snap(*v, zero)).collect(),
+                objective: snap(sol.objective, zero),
                 face,
             }
         }
@@ -530,11 +536,18 @@ pub fn nominal(b: &UncertainBox, settings: &Settings, choice: FormulationChoice)
         }
     };
     match choice.solve(&grasp, settings) {
-        Ok(GraspOutcome::Optimal(sol)) => Nominal::Optimal {
-            forces: sol.forces,
-            objective: sol.objective,
-            iterations: sol.iterations as u64,
-        },
+        Ok(GraspOutcome::Optimal(sol)) => {
+            let zero = zero_threshold(&sol, settings);
+            Nominal::Optimal {
+                forces: sol
+                    .forces
+                    .iter()
+                    .map(|f| f.iter().map(|v| snap(*v, zero)).collect())
+                    .collect(),
+                objective: snap(sol.objective, zero),
+                iterations: sol.iterations as u64,
+            }
+        }
         Ok(GraspOutcome::Infeasible(inf)) => Nominal::Infeasible {
             reason: inf.description,
         },

@@ -71,10 +71,16 @@ fn brute_force(text: &str) -> (Vec<[f64; 2]>, Vec<[u64; 2]>, [f64; 2]) {
             s.set_parameter(&q.parameter.to_string(), v).unwrap();
         }
         let g = grasp_model::Grasp::from_spec(&s).unwrap();
-        let GraspOutcome::Optimal(sol) = grasp_model::solve(&g, &ipm::Settings::default()).unwrap()
-        else {
+        let settings = ipm::Settings::default();
+        let GraspOutcome::Optimal(mut sol) = grasp_model::solve(&g, &settings).unwrap() else {
             panic!("corner {mask:b} not optimal");
         };
+        // Values within the answer's zero threshold are tallied as 0 (grasp_model::forces).
+        let zero = grasp_model::forces::zero_threshold(&sol, &settings);
+        sol.c
+            .iter_mut()
+            .for_each(|c| *c = grasp_model::forces::snap(*c, zero));
+        sol.objective = grasp_model::forces::snap(sol.objective, zero);
         if lo.is_empty() {
             lo = vec![(f64::INFINITY, 0); sol.c.len()];
             hi = vec![(f64::NEG_INFINITY, 0); sol.c.len()];
