@@ -866,6 +866,65 @@ fn xml(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// A value as the chart labels it: 4 significant digits (scientific outside 1e-3..1e5), no
+/// "-0".
+fn sig4(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v.is_finite() {
+            "0".into()
+        } else {
+            v.to_string()
+        };
+    }
+    let mag = v.abs().log10().floor() as i32;
+    let s = if (-3..5).contains(&mag) {
+        format!("{:.*}", (3 - mag).max(0) as usize, v)
+    } else {
+        format!("{v:.3e}")
+    };
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+/// The SI unit of a parameter (docs/theory.md §1), with a leading space, or "" for the
+/// dimensionless ones.
+fn unit_of(parameter: &str, model: grasp_model::FrictionModel) -> &'static str {
+    if parameter.contains(".position.") {
+        " m"
+    } else if parameter.starts_with("wrench.force") {
+        " N"
+    } else if parameter.starts_with("wrench.torque") {
+        " N·m"
+    } else if parameter.ends_with(".torsion") {
+        match model {
+            grasp_model::FrictionModel::SoftElliptic => " m²",
+            _ => " m",
+        }
+    } else {
+        ""
+    }
+}
+
+/// A tick value of a grid with spacing `step`: the decimals the step needs and no more.
+fn tick_label(tick: f64, step: f64) -> String {
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    let s = format!("{:.*}", decimals, (tick / step).round() * step);
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        "0".into()
+    } else {
+        s
+    }
+}
+
 /// A tick step of 1, 2 or 5 times a power of ten giving about five ticks over `span`.
 fn tick_step(span: f64) -> f64 {
     let raw = (span / 5.0).max(1e-12);
@@ -889,8 +948,16 @@ pub fn svg(v: &View) -> String {
     let r = v.result;
     let k = v.per_contact();
     let m = v.grasp.contacts.len();
-    let (w, h) = ((160.0 + 150.0 * m as f64).max(680.0), 420.0);
-    let (left, right, top, bottom) = (70.0, 20.0, 60.0, 60.0);
+    // Below the plot: the uncertain parameters, one line each (at most LISTED).
+    const LISTED: usize = 12;
+    let params = v.b.parameters();
+    let listed = params.len().min(LISTED) + usize::from(params.len() > LISTED);
+    let (w, h) = (
+        (160.0 + 150.0 * m as f64).max(680.0),
+        420.0 + 16.0 * (listed as f64 + 1.0),
+    );
+    let plot_bottom = 420.0 - 60.0;
+    let (left, right, top) = (80.0, 20.0, 60.0);
     let normal = |b: &Summary, i: usize| b.components[i * k];
     let bounds = r.vertex.bounds.as_ref();
     let face = r.vertex.face_bounds.as_ref();
@@ -919,7 +986,7 @@ pub fn svg(v: &View) -> String {
     let step = tick_step(hi - lo);
     let lo = (lo / step).floor() * step;
     let hi = (hi / step).ceil() * step;
-    let plot_h = h - top - bottom;
+    let plot_h = plot_bottom - top;
     let y = |val: f64| top + plot_h * (hi - val) / (hi - lo);
     let x = |i: usize| left + 60.0 + 150.0 * i as f64;
     let mut s = String::new();
@@ -955,11 +1022,15 @@ pub fn svg(v: &View) -> String {
             ""
         }
     );
-    // Axis and grid.
+    // Axis, its label and the grid.
     let _ = writeln!(
         s,
-        r#"<line x1="{left}" y1="{top}" x2="{left}" y2="{}" stroke="black"/>"#,
-        h - bottom
+        r#"<line x1="{left}" y1="{top}" x2="{left}" y2="{plot_bottom}" stroke="black"/>"#
+    );
+    let mid = 0.5 * (top + plot_bottom);
+    let _ = writeln!(
+        s,
+        r#"<text x="18" y="{mid}" text-anchor="middle" transform="rotate(-90 18 {mid})">normal force [N]</text>"#
     );
     let mut tick = lo;
     while tick <= hi + step * 1e-6 {
@@ -971,7 +1042,7 @@ pub fn svg(v: &View) -> String {
             w - right,
             left - 6.0,
             ty + 4.0,
-            xml(&format!("{}", (tick / step).round() * step))
+            xml(&tick_label(tick, step))
         );
         tick += step;
     }
@@ -1013,7 +1084,7 @@ pub fn svg(v: &View) -> String {
                 cx - 14.0,
                 (yb - yt).max(0.5)
             );
-            let (ut, lt) = (num(iv.upper.value), num(iv.lower.value));
+            let (ut, lt) = (sig4(iv.upper.value), sig4(iv.lower.value));
             if yb - yt >= 12.0 {
                 let _ = writeln!(
                     s,
@@ -1037,18 +1108,69 @@ pub fn svg(v: &View) -> String {
         if let Some(f) = nominal {
             let _ = writeln!(
                 s,
-                r##"<circle cx="{cx:.2}" cy="{:.2}" r="4" fill="#c00"><title>nominal {}</title></circle>"##,
+                r##"<circle cx="{cx:.2}" cy="{:.2}" r="4" fill="#c00"><title>nominal {} N</title></circle>"##,
                 y(f[i][0]),
-                num(f[i][0])
+                sig4(f[i][0])
             );
         }
         let _ = writeln!(
             s,
             r#"<text x="{cx:.2}" y="{}" text-anchor="middle">{}</text>"#,
-            h - bottom + 20.0,
+            plot_bottom + 20.0,
             xml(&c.name)
+        );
+    }
+    let mut line_y = plot_bottom + 48.0;
+    let _ = writeln!(
+        s,
+        r#"<text x="{left}" y="{line_y}">uncertain parameters ({} vertices):</text>"#,
+        r.vertices
+    );
+    for (j, p) in params.iter().enumerate().take(LISTED) {
+        line_y += 16.0;
+        let _ = writeln!(
+            s,
+            r##"<text x="{}" y="{line_y}" fill="#444">{}</text>"##,
+            left + 12.0,
+            xml(&format!(
+                "{} in [{}, {}]{} ({})",
+                p.parameter,
+                short(p.lower),
+                short(p.upper),
+                unit_of(&p.parameter.to_string(), v.grasp.model),
+                given_as(&v.spec.uncertain[j])
+            ))
+        );
+    }
+    if params.len() > LISTED {
+        line_y += 16.0;
+        let _ = writeln!(
+            s,
+            r##"<text x="{}" y="{line_y}" fill="#444">and {} more (see the report)</text>"##,
+            left + 12.0,
+            params.len() - LISTED
         );
     }
     s.push_str("</svg>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chart_numbers_have_four_significant_digits() {
+        assert_eq!(sig4(2.460874), "2.461");
+        assert_eq!(sig4(3.980078), "3.980");
+        assert_eq!(sig4(-0.0123456), "-0.01235");
+        assert_eq!(sig4(1234.5678), "1235");
+        assert_eq!(sig4(123456.0), "1.235e5");
+        assert_eq!(sig4(-1e-9), "-1.000e-9");
+        assert_eq!(sig4(0.0), "0");
+        assert_eq!(tick_label(0.30000000000000004, 0.1), "0.3");
+        assert_eq!(tick_label(-0.0, 0.5), "0");
+        assert_eq!(tick_label(2.0, 1.0), "2");
+        assert_eq!(tick_label(0.025, 0.005), "0.025");
+    }
 }

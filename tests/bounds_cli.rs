@@ -139,10 +139,19 @@ fn plot_and_output_files_are_written_whole() {
         assert!(text.contains(&format!(">finger {f}</text>")));
     }
     assert_eq!(text.matches("<circle").count(), 4);
+    // Bar labels to 4 significant digits (Table 4.1: 2.4609, 3.9801), the axis with its
+    // label and unit, the uncertain parameters with their intervals.
     assert!(
-        text.contains("2.460874") && text.contains("3.980078"),
-        "bar labels"
+        text.contains(">2.461</text>") && text.contains(">3.980</text>"),
+        "bar labels: {text}"
     );
+    assert!(!text.contains("2.460874"), "{text}");
+    assert!(text.contains(">normal force [N]</text>"), "{text}");
+    assert!(
+        text.contains(">contact.1.position.x in [-0.11, -0.09] m (relative 0.1)</text>"),
+        "{text}"
+    );
+    assert_eq!(text.matches(" in [").count(), 4, "{text}");
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     assert_eq!(v["vertices"], 16);
     // No temporary files left behind.
