@@ -46,14 +46,14 @@ fn torsion_axis_name(axis: TorsionAxis) -> &'static str {
 }
 
 /// A contact's force in the forms a controller uses (docs/interface.md §3): its components,
-/// the force in the object frame, the torsional moment (soft fingers), each with the values
-/// within `zero` of 0 reported as 0.
+/// the force in the object frame (from the components as reported), the torsional moment
+/// (soft fingers), each with the values within `zero` of 0 reported as 0.
 pub(crate) fn contact_force_json(contact: &Contact, f: &[f64], zero: f64) -> Value {
     let components: Vec<f64> = f.iter().map(|v| snap(*v, zero)).collect();
     let mut v = json!({
         "name": contact.name,
+        "force_xyz": contact.force_xyz(&components).map(|x| snap(x, zero)),
         "force": components,
-        "force_xyz": contact.force_xyz(f).map(|x| snap(x, zero)),
     });
     if let Some(m) = contact.torsion_moment(f) {
         v["torsion_moment"] = json!(snap(m, zero));
@@ -163,11 +163,10 @@ pub fn solution(
     let _ = writeln!(s, "\nforce in the object frame:");
     heading(&mut s, &["f_x", "f_y", "f_z"]);
     for (i, f) in sol.forces.iter().enumerate() {
-        row(
-            &mut s,
-            contact_name(grasp, i),
-            &grasp.contacts[i].force_xyz(f),
-        );
+        // From the components as printed.
+        let reported: Vec<f64> = f.iter().map(|v| snap(*v, zero)).collect();
+        let xyz = grasp.contacts[i].force_xyz(&reported);
+        row(&mut s, contact_name(grasp, i), &xyz);
     }
     if soft {
         let _ = writeln!(
