@@ -14,7 +14,7 @@ use uncertainty::sweep::sample_fractions;
 use uncertainty::vertices::gray;
 use uncertainty::{Nominal, SweepResult, UncertainBox};
 
-use crate::report::component_names;
+use crate::report::{component_names, contact_force_json};
 
 /// Everything a bounds report shows.
 pub struct View<'a> {
@@ -61,6 +61,50 @@ pub(crate) fn short_list(v: &[f64]) -> String {
     )
 }
 
+/// One line of `grasp bounds --verbose` for a solved point: which point (vertex number and
+/// signs, or sample number) at which values, how it ended, the iterations and the start.
+pub(crate) fn point_line(b: &UncertainBox, p: &uncertainty::PointLog) -> String {
+    let which = if p.sample {
+        format!("sample {}", p.point)
+    } else {
+        let mask = gray(p.point);
+        let signs: String = (0..b.k())
+            .map(|j| if mask >> j & 1 == 1 { '+' } else { '-' })
+            .collect();
+        format!("vertex {} ({signs})", p.point)
+    };
+    let end = match p.end {
+        uncertainty::PointLogEnd::Optimal(objective) => format!("optimal, p* = {objective:.10}"),
+        uncertainty::PointLogEnd::Infeasible(why) => format!("infeasible: {why}"),
+        uncertainty::PointLogEnd::Failed(why) => format!("no answer: {why}"),
+    };
+    let start = if p.work.warm_kept > 0 {
+        ", warm start"
+    } else if p.work.warm_discarded > 0 {
+        ", warm start discarded, solved cold"
+    } else {
+        ""
+    };
+    format!(
+        "{which} = {}: {end}; {} iterations{start}",
+        short_list(p.values),
+        p.work.iterations
+    )
+}
+
+/// The nominal answer in one line, for `grasp bounds --verbose`.
+pub(crate) fn nominal_line(n: &Nominal) -> String {
+    match n {
+        Nominal::Optimal {
+            objective,
+            iterations,
+            ..
+        } => format!("nominal: optimal, p* = {objective:.10}; {iterations} iterations"),
+        Nominal::Infeasible { reason } => format!("nominal: infeasible: {reason}"),
+        Nominal::Failed { reason } => format!("nominal: no answer: {reason}"),
+    }
+}
+
 /// Drops the padding at the ends of lines.
 fn trim_lines(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
@@ -84,8 +128,12 @@ impl View<'_> {
             .collect()
     }
 
-    fn per_contact(&self) -> usize {
-        self.grasp.components_per_contact()
+    /// The contact and the component within it of stacked component `j` (contacts of mixed
+    /// models have 3 or 4 components each).
+    fn contact_of(&self, j: usize) -> (usize, usize) {
+        let ranges = self.grasp.ranges();
+        let i = ranges.iter().position(|r| r.contains(&j)).unwrap_or(0);
+        (i, j - ranges[i].start)
     }
 
     fn sample_values(&self, sample: u64) -> Vec<f64> {
@@ -113,10 +161,10 @@ impl View<'_> {
     }
 
     fn component_label(&self, j: usize) -> (String, &'static str) {
-        let k = self.per_contact();
+        let (i, t) = self.contact_of(j);
         (
-            self.grasp.contacts[j / k].name.clone(),
-            component_names(self.grasp)[j % k],
+            self.grasp.contacts[i].name.clone(),
+            component_names(self.grasp)[t],
         )
     }
 
@@ -327,7 +375,6 @@ pub fn table(v: &View) -> String {
         let _ = write!(s, " {:>12} {:>12}", "face lower", "face upper");
     }
     s.push('\n');
-    let k = v.per_contact();
     for (i, c) in v.grasp.contacts.iter().enumerate() {
         let _ = write!(
             s,
@@ -336,7 +383,7 @@ pub fn table(v: &View) -> String {
         );
         match &t.bounds {
             Some(b) => {
-                let iv = b.components[i * k];
+                let iv = b.components[v.grasp.offset(i)];
                 let _ = write!(
                     s,
                     " {:>12} {:>12}",
@@ -349,7 +396,7 @@ pub fn table(v: &View) -> String {
             }
         }
         if let Some(f) = face {
-            let iv = f.components[i * k];
+            let iv = f.components[v.grasp.offset(i)];
             let _ = write!(
                 s,
                 " {:>12} {:>12}",
@@ -561,23 +608,24 @@ fn interval_json(v: &View, iv: &Interval, at: fn(&View, &Extremum) -> Value) -> 
 }
 
 fn contacts_json(v: &View, b: &Summary, at: fn(&View, &Extremum) -> Value) -> Value {
-    let k = v.per_contact();
     let contacts: Vec<Value> = v
         .grasp
         .contacts
         .iter()
-        .enumerate()
-        .map(|(i, c)| {
-            let comps: Vec<Value> = (0..k)
-                .map(|t| {
-                    let mut x = interval_json(v, &b.components[i * k + t], at);
+        .zip(v.grasp.ranges())
+        .map(|(c, range)| {
+            let start = range.start;
+            let comps: Vec<Value> = range
+                .map(|j| {
+                    let t = j - start;
+                    let mut x = interval_json(v, &b.components[j], at);
                     x["component"] = json!(component_names(v.grasp)[t]);
                     x
                 })
                 .collect();
             json!({
                 "name": c.name,
-                "normal": interval_json(v, &b.components[i * k], at),
+                "normal": interval_json(v, &b.components[start], at),
                 "components": comps,
             })
         })
@@ -655,8 +703,9 @@ pub fn json(v: &View) -> String {
             "status": "optimal",
             "objective": objective,
             "iterations": iterations,
+            // Zeros are set already (uncertainty::Nominal).
             "contacts": v.grasp.contacts.iter().zip(forces)
-                .map(|(c, f)| json!({ "name": c.name, "force": f })).collect::<Vec<_>>(),
+                .map(|(c, f)| contact_force_json(c, f, 0.0)).collect::<Vec<_>>(),
         }),
         Nominal::Infeasible { reason } => json!({ "status": "infeasible", "reason": reason }),
         Nominal::Failed { reason } => json!({ "status": "not_converged", "reason": reason }),
@@ -722,7 +771,7 @@ pub fn json(v: &View) -> String {
             let w = widened(vb, sb);
             samples["widened"] = json!({
                 "objective": { "lower": w.objective.lower.value, "upper": w.objective.upper.value },
-                "contacts": w.components.chunks(v.per_contact()).map(|c| c.iter()
+                "contacts": v.grasp.ranges().into_iter().map(|r| w.components[r].iter()
                     .map(|iv| json!({ "lower": iv.lower.value, "upper": iv.upper.value }))
                     .collect::<Vec<_>>()).collect::<Vec<_>>(),
             });
@@ -766,14 +815,14 @@ pub fn csv(v: &View) -> String {
         s.push_str(",sample_lower,sample_upper");
     }
     s.push('\n');
-    let k = v.per_contact();
     let nominal = v.nominal_forces();
     for j in 0..v.grasp.components() {
         let (name, comp) = v.component_label(j);
         let _ = write!(s, "{},{}", csv_field(&name), comp);
         match nominal {
             Some(f) => {
-                let _ = write!(s, ",{}", f[j / k][j % k]);
+                let (i, t) = v.contact_of(j);
+                let _ = write!(s, ",{}", f[i][t]);
             }
             None => s.push(','),
         }
@@ -824,6 +873,65 @@ fn xml(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// A value as the chart labels it: 4 significant digits (scientific outside 1e-3..1e5), no
+/// "-0".
+fn sig4(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v.is_finite() {
+            "0".into()
+        } else {
+            v.to_string()
+        };
+    }
+    let mag = v.abs().log10().floor() as i32;
+    let s = if (-3..5).contains(&mag) {
+        format!("{:.*}", (3 - mag).max(0) as usize, v)
+    } else {
+        format!("{v:.3e}")
+    };
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+/// The SI unit of a parameter (docs/theory.md §1), with a leading space, or "" for the
+/// dimensionless ones.
+fn unit_of(parameter: &str, model: grasp_model::FrictionModel) -> &'static str {
+    if parameter.contains(".position.") {
+        " m"
+    } else if parameter.starts_with("wrench.force") {
+        " N"
+    } else if parameter.starts_with("wrench.torque") {
+        " N·m"
+    } else if parameter.ends_with(".torsion") {
+        match model {
+            grasp_model::FrictionModel::SoftElliptic => " m²",
+            _ => " m",
+        }
+    } else {
+        ""
+    }
+}
+
+/// A tick value of a grid with spacing `step`: the decimals the step needs and no more.
+fn tick_label(tick: f64, step: f64) -> String {
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    let s = format!("{:.*}", decimals, (tick / step).round() * step);
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        "0".into()
+    } else {
+        s
+    }
+}
+
 /// A tick step of 1, 2 or 5 times a power of ten giving about five ticks over `span`.
 fn tick_step(span: f64) -> f64 {
     let raw = (span / 5.0).max(1e-12);
@@ -845,11 +953,18 @@ fn tick_step(span: f64) -> f64 {
 /// (dashed) and the optimal-face range (outline) when computed.
 pub fn svg(v: &View) -> String {
     let r = v.result;
-    let k = v.per_contact();
     let m = v.grasp.contacts.len();
-    let (w, h) = ((160.0 + 150.0 * m as f64).max(680.0), 420.0);
-    let (left, right, top, bottom) = (70.0, 20.0, 60.0, 60.0);
-    let normal = |b: &Summary, i: usize| b.components[i * k];
+    // Below the plot: the uncertain parameters, one line each (at most LISTED).
+    const LISTED: usize = 12;
+    let params = v.b.parameters();
+    let listed = params.len().min(LISTED) + usize::from(params.len() > LISTED);
+    let (w, h) = (
+        (160.0 + 150.0 * m as f64).max(680.0),
+        420.0 + 16.0 * (listed as f64 + 1.0),
+    );
+    let plot_bottom = 420.0 - 60.0;
+    let (left, right, top) = (80.0, 20.0, 60.0);
+    let normal = |b: &Summary, i: usize| b.components[v.grasp.offset(i)];
     let bounds = r.vertex.bounds.as_ref();
     let face = r.vertex.face_bounds.as_ref();
     let wide = v.sample_check().map(|(vb, sb, _)| widened(vb, sb));
@@ -877,7 +992,7 @@ pub fn svg(v: &View) -> String {
     let step = tick_step(hi - lo);
     let lo = (lo / step).floor() * step;
     let hi = (hi / step).ceil() * step;
-    let plot_h = h - top - bottom;
+    let plot_h = plot_bottom - top;
     let y = |val: f64| top + plot_h * (hi - val) / (hi - lo);
     let x = |i: usize| left + 60.0 + 150.0 * i as f64;
     let mut s = String::new();
@@ -913,11 +1028,15 @@ pub fn svg(v: &View) -> String {
             ""
         }
     );
-    // Axis and grid.
+    // Axis, its label and the grid.
     let _ = writeln!(
         s,
-        r#"<line x1="{left}" y1="{top}" x2="{left}" y2="{}" stroke="black"/>"#,
-        h - bottom
+        r#"<line x1="{left}" y1="{top}" x2="{left}" y2="{plot_bottom}" stroke="black"/>"#
+    );
+    let mid = 0.5 * (top + plot_bottom);
+    let _ = writeln!(
+        s,
+        r#"<text x="18" y="{mid}" text-anchor="middle" transform="rotate(-90 18 {mid})">normal force [N]</text>"#
     );
     let mut tick = lo;
     while tick <= hi + step * 1e-6 {
@@ -929,7 +1048,7 @@ pub fn svg(v: &View) -> String {
             w - right,
             left - 6.0,
             ty + 4.0,
-            xml(&format!("{}", (tick / step).round() * step))
+            xml(&tick_label(tick, step))
         );
         tick += step;
     }
@@ -971,7 +1090,7 @@ pub fn svg(v: &View) -> String {
                 cx - 14.0,
                 (yb - yt).max(0.5)
             );
-            let (ut, lt) = (num(iv.upper.value), num(iv.lower.value));
+            let (ut, lt) = (sig4(iv.upper.value), sig4(iv.lower.value));
             if yb - yt >= 12.0 {
                 let _ = writeln!(
                     s,
@@ -995,18 +1114,69 @@ pub fn svg(v: &View) -> String {
         if let Some(f) = nominal {
             let _ = writeln!(
                 s,
-                r##"<circle cx="{cx:.2}" cy="{:.2}" r="4" fill="#c00"><title>nominal {}</title></circle>"##,
+                r##"<circle cx="{cx:.2}" cy="{:.2}" r="4" fill="#c00"><title>nominal {} N</title></circle>"##,
                 y(f[i][0]),
-                num(f[i][0])
+                sig4(f[i][0])
             );
         }
         let _ = writeln!(
             s,
             r#"<text x="{cx:.2}" y="{}" text-anchor="middle">{}</text>"#,
-            h - bottom + 20.0,
+            plot_bottom + 20.0,
             xml(&c.name)
+        );
+    }
+    let mut line_y = plot_bottom + 48.0;
+    let _ = writeln!(
+        s,
+        r#"<text x="{left}" y="{line_y}">uncertain parameters ({} vertices):</text>"#,
+        r.vertices
+    );
+    for (j, p) in params.iter().enumerate().take(LISTED) {
+        line_y += 16.0;
+        let _ = writeln!(
+            s,
+            r##"<text x="{}" y="{line_y}" fill="#444">{}</text>"##,
+            left + 12.0,
+            xml(&format!(
+                "{} in [{}, {}]{} ({})",
+                p.parameter,
+                short(p.lower),
+                short(p.upper),
+                unit_of(&p.parameter.to_string(), v.grasp.model),
+                given_as(&v.spec.uncertain[j])
+            ))
+        );
+    }
+    if params.len() > LISTED {
+        line_y += 16.0;
+        let _ = writeln!(
+            s,
+            r##"<text x="{}" y="{line_y}" fill="#444">and {} more (see the report)</text>"##,
+            left + 12.0,
+            params.len() - LISTED
         );
     }
     s.push_str("</svg>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chart_numbers_have_four_significant_digits() {
+        assert_eq!(sig4(2.460874), "2.461");
+        assert_eq!(sig4(3.980078), "3.980");
+        assert_eq!(sig4(-0.0123456), "-0.01235");
+        assert_eq!(sig4(1234.5678), "1235");
+        assert_eq!(sig4(123456.0), "1.235e5");
+        assert_eq!(sig4(-1e-9), "-1.000e-9");
+        assert_eq!(sig4(0.0), "0");
+        assert_eq!(tick_label(0.30000000000000004, 0.1), "0.3");
+        assert_eq!(tick_label(-0.0, 0.5), "0");
+        assert_eq!(tick_label(2.0, 1.0), "2");
+        assert_eq!(tick_label(0.025, 0.005), "0.025");
+    }
 }

@@ -30,7 +30,7 @@ struct Cli {
 enum Command {
     /// Solve a grasp spec: the optimal force distribution.
     Solve {
-        /// The grasp spec (TOML, see docs/interface.md §1).
+        /// The grasp spec (TOML, see docs/interface.md §1); `-` reads it from standard input.
         spec: PathBuf,
         #[command(flatten)]
         out: OutputArgs,
@@ -49,7 +49,7 @@ enum Command {
     },
     /// Validate a grasp spec; print W's rank and the reduced problem's size.
     Check {
-        /// The grasp spec (TOML).
+        /// The grasp spec (TOML); `-` reads it from standard input.
         spec: PathBuf,
         #[command(flatten)]
         out: OutputArgs,
@@ -128,7 +128,7 @@ enum WarmStartArg {
 
 #[derive(Args, Debug)]
 struct BoundsArgs {
-    /// The grasp spec (TOML) with `[[uncertain]]` entries.
+    /// The grasp spec (TOML) with `[[uncertain]]` entries; `-` reads it from standard input.
     spec: PathBuf,
     #[command(flatten)]
     show: BoundsOutput,
@@ -215,14 +215,15 @@ struct SolverArgs {
     /// method takes at least 1 - sigma of the iteration, docs/ipm.md §5).
     #[arg(long)]
     gamma: Option<f64>,
-    /// Relative gap and residual tolerance (default 1e-11 for `solve`, 1e-9 for `bounds`,
-    /// 1e-8 for `lp`/`sdp`).
+    /// Relative gap and residual tolerance (default 1e-11 for `solve` and `bounds`, 1e-8 for
+    /// `lp`/`sdp`).
     #[arg(long)]
     tol: Option<f64>,
     /// Iteration limit.
     #[arg(long)]
     max_iter: Option<usize>,
-    /// Print the interior-point iteration log to stderr.
+    /// Print the interior-point iteration log to stderr (`bounds`: one line per solved vertex
+    /// and sample, and the nominal answer).
     #[arg(long, short)]
     verbose: bool,
 }
@@ -278,8 +279,8 @@ impl Failure {
 /// The loosest `--tol` accepted.
 const MAX_TOL: f64 = 1e-5;
 
-/// Default tolerance of `grasp solve`. Grasp problems are small: one or two more iterations
-/// than at 1e-9 buy p* to the ten digits the table prints.
+/// Default tolerance of `grasp solve` and `grasp bounds`. Grasp problems are small: one or
+/// two more iterations than at 1e-9 buy p* to the ten digits the table prints.
 const GRASP_TOL: f64 = 1e-11;
 
 /// Default tolerance of `grasp lp` and `grasp sdp`, Clarabel's: SDPLIB's LMI problems reach
@@ -287,30 +288,54 @@ const GRASP_TOL: f64 = 1e-11;
 /// the rounding floor of their Newton directions.
 const CONIC_TOL: f64 = 1e-8;
 
+/// How messages name an input: its path, or `<stdin>` for `-`.
+fn label(path: &Path) -> String {
+    if is_stdin(path) {
+        "<stdin>".to_string()
+    } else {
+        path.display().to_string()
+    }
+}
+
+/// `-` names standard input.
+fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// The text of the file at `path`, or of standard input for `-`.
 fn read_text(path: &Path) -> Result<String, Failure> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| Failure::usage(format!("{}: cannot read: {e}", path.display())))?;
+    use std::io::Read as _;
+    let mut bytes = Vec::new();
+    let read = if is_stdin(path) {
+        std::io::stdin().lock().read_to_end(&mut bytes).map(|_| ())
+    } else {
+        std::fs::read(path).map(|b| bytes = b)
+    };
+    read.map_err(|e| Failure::usage(format!("{}: cannot read: {e}", label(path))))?;
     String::from_utf8(bytes).map_err(|e| {
         Failure::usage(format!(
             "{}: not UTF-8 text (byte {})",
-            path.display(),
+            label(path),
             e.utf8_error().valid_up_to()
         ))
     })
 }
 
-fn load_grasp(path: &Path) -> Result<Grasp, Failure> {
+/// The spec read from `path` (`-`: standard input) and its grasp.
+fn load_grasp(path: &Path) -> Result<(grasp_model::Spec, Grasp), Failure> {
     let text = read_text(path)?;
     let spec = grasp_model::parse_spec(&text)
-        .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
+        .map_err(|e| Failure::usage(format!("{}: {e}", label(path))))?;
     warn(path, &spec);
-    Grasp::from_spec(&spec).map_err(|e| Failure::usage(format!("{}: {e}", path.display())))
+    let grasp =
+        Grasp::from_spec(&spec).map_err(|e| Failure::usage(format!("{}: {e}", label(path))))?;
+    Ok((spec, grasp))
 }
 
 /// Prints the spec's warnings ([`grasp_model::Spec::warnings`]) on stderr.
 fn warn(path: &Path, spec: &grasp_model::Spec) {
     for w in spec.warnings() {
-        eprintln!("{}: warning: {w}", path.display());
+        eprintln!("{}: warning: {w}", label(path));
     }
 }
 
@@ -326,7 +351,7 @@ fn grasp_failure(path: &Path, e: &GraspError) -> Failure {
     };
     Failure {
         code,
-        message: format!("{}: {e}", path.display()),
+        message: format!("{}: {e}", label(path)),
     }
 }
 
@@ -339,20 +364,24 @@ fn run(cli: Cli) -> Result<(), Failure> {
             repeat,
             formulation,
         } => {
-            let grasp = load_grasp(&spec)?;
+            let (spec_data, grasp) = load_grasp(&spec)?;
             let st = solver.settings(GRASP_TOL)?;
             let formulation = formulation.choice();
             let outcome = formulation.solve(&grasp, &st);
             let timing = match (&outcome, repeat) {
                 (Ok(GraspOutcome::Optimal(_)), Some(n)) => {
-                    Some(time_solves(&spec, &st, n, formulation)?)
+                    Some(time_solves(&spec_data, &st, n, formulation)?)
                 }
                 _ => None,
             };
             match outcome {
                 Ok(GraspOutcome::Optimal(sol)) => {
                     let json = out.format == Format::Json;
-                    print!("{}", report::solution(&grasp, &sol, json, timing.as_ref()));
+                    let zero = grasp_model::forces::zero_threshold(&sol, &st);
+                    print!(
+                        "{}",
+                        report::solution(&grasp, &sol, zero, json, timing.as_ref())
+                    );
                     Ok(())
                 }
                 Ok(GraspOutcome::Infeasible(inf)) => {
@@ -361,7 +390,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     }
                     Err(Failure {
                         code: 1,
-                        message: format!("{}: infeasible: {}", spec.display(), inf.description),
+                        message: format!("{}: infeasible: {}", label(&spec), inf.description),
                     })
                 }
                 Err(e) => {
@@ -373,11 +402,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
         }
         Command::Check { spec, out } => {
-            let grasp = load_grasp(&spec)?;
+            let (spec_data, grasp) = load_grasp(&spec)?;
             let rep = grasp_model::check(&grasp).map_err(|e| grasp_failure(&spec, &e))?;
+            let given: Vec<bool> = spec_data
+                .contacts
+                .iter()
+                .map(|c| c.tangents.is_some())
+                .collect();
             print!(
                 "{}",
-                report::check(&grasp, &rep, out.format == Format::Json)
+                report::check(&grasp, &rep, &given, out.format == Format::Json)
             );
             if let (Some((_, description)), Some(outside)) = (&rep.deficiency, rep.load_outside) {
                 return Err(Failure {
@@ -386,7 +420,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                         "{}: the grasp matrix W has rank {} < 6: the contacts cannot resist \
                          {description}, and the external wrench has the component {} (force; \
                          torque) there",
-                        spec.display(),
+                        label(&spec),
                         rep.rank,
                         grasp_model::words::vec(&outside)
                     ),
@@ -420,18 +454,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
     }
 }
 
-/// Times `n` whole solves of the spec at `path` (parse excluded: model, reduction, IPM,
-/// back-map and verification included) by one [`grasp_model::GraspSolver`], in
-/// microseconds.
+/// Times `n` whole solves of `spec` (parse excluded: model, reduction, IPM, back-map and
+/// verification included) by one [`grasp_model::GraspSolver`], in microseconds.
 fn time_solves(
-    path: &Path,
+    spec: &grasp_model::Spec,
     st: &ipm::Settings,
     n: u32,
     formulation: FormulationChoice,
 ) -> Result<report::Timing, Failure> {
-    let text = read_text(path)?;
-    let spec = grasp_model::parse_spec(&text)
-        .map_err(|e| Failure::usage(format!("{}: {e}", path.display())))?;
     let quiet = ipm::Settings {
         verbose: false,
         ..st.clone()
@@ -439,11 +469,11 @@ fn time_solves(
     let mut times = Vec::with_capacity(n as usize);
     // One solver for all `n`: its storage is reused (as in a control loop), every value is
     // computed again and every solve starts cold.
-    let first = Grasp::from_spec(&spec).map_err(|e| Failure::usage(e.to_string()))?;
+    let first = Grasp::from_spec(spec).map_err(|e| Failure::usage(e.to_string()))?;
     let mut solver = formulation.solver(&first, &quiet);
     for _ in 0..n {
         let t = std::time::Instant::now();
-        let grasp = Grasp::from_spec(&spec).map_err(|e| Failure::usage(e.to_string()))?;
+        let grasp = Grasp::from_spec(spec).map_err(|e| Failure::usage(e.to_string()))?;
         let r = solver.solve(&grasp);
         let dt = t.elapsed();
         std::hint::black_box(&r);
@@ -599,7 +629,7 @@ fn human_time(secs: f64) -> String {
 /// Refuses a sweep of more than `max` vertices, with the time it would take: a nominal solve
 /// timed (best of 3), times the solves per vertex, times the vertices, over the threads.
 fn check_sweep_size(
-    path: &Path,
+    label: &str,
     input: &SweepInput,
     st: &ipm::Settings,
     options: &SweepOptions,
@@ -629,7 +659,7 @@ fn check_sweep_size(
         "{}: {k} uncertain parameters give 2^{k} = {v} vertices, more than --max-vertices {max} \
          allows; at {:.0} us per vertex on {n} threads the sweep would take about {}{}. Pass \
          --max-vertices {v} to run it, or split it with --shard I/N",
-        path.display(),
+        label,
         per_vertex * 1e6,
         human_time(secs),
         if shards > 1 {
@@ -738,16 +768,13 @@ fn report_bounds(
 
 /// `grasp bounds`.
 fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
-    let label = a.spec.display().to_string();
+    let label = label(&a.spec);
     let input = sweep_input(&label, read_text(&a.spec)?)?;
-    let st = a.solver.settings(ipm::Settings::default().tol_feas)?;
-    if st.verbose {
-        return Err(Failure::usage(
-            "--verbose would print one iteration log per solve; it is not available for bounds \
-             (grasp solve --verbose shows the nominal solve)"
-                .to_string(),
-        ));
-    }
+    // The tolerance of `grasp solve`: the nominal answer is then the one `grasp solve` prints.
+    let mut st = a.solver.settings(GRASP_TOL)?;
+    // --verbose: a line per solved point instead of an iteration log per solve (the settings,
+    // which shards must share, do not depend on it).
+    let verbose = std::mem::replace(&mut st.verbose, false);
     let shard = match &a.shard {
         Some(text) => Some(Shard::parse(text).map_err(|e| Failure::usage(e.to_string()))?),
         None => None,
@@ -779,21 +806,43 @@ fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
         shard: shard.unwrap_or(Shard::WHOLE),
     };
     let threads = a.threads.map(|n| n as usize);
-    check_sweep_size(&a.spec, &input, &st, &options, threads, a.max_vertices)?;
-    let (v0, v1) = {
-        let chunks = input.b.vertex_count().div_ceil(options.chunk);
-        let (c0, c1) = options.shard.range(chunks);
-        (
-            c0 * options.chunk,
-            (c1 * options.chunk).min(input.b.vertex_count()),
-        )
-    };
+    check_sweep_size(&label, &input, &st, &options, threads, a.max_vertices)?;
+    let (v0, v1) = options.shard_vertices(input.b.vertex_count(), input.grasp.model);
+    if shard.is_some() && v0 == v1 {
+        let v = input.b.vertex_count();
+        let why = if options.shard_unit(input.grasp.model) > 1 {
+            let chains = v.div_ceil(options.chunk);
+            format!(
+                "the {v} vertices are {chains} warm-start chain{} of --chunk {} for {} shards \
+                 (a smaller --chunk gives more chains)",
+                if chains == 1 { "" } else { "s" },
+                options.chunk,
+                options.shard.count
+            )
+        } else {
+            format!(
+                "the {v} vertices are fewer than the {} shards",
+                options.shard.count
+            )
+        };
+        eprintln!(
+            "grasp: {label}: shard {} holds no vertex: {why}",
+            a.shard.as_deref().unwrap_or("")
+        );
+    }
     let (s0, s1) = options.shard.range(options.samples);
     let total = v1.saturating_sub(v0) + (s1 - s0);
+    let log = |p: &uncertainty::PointLog| {
+        eprintln!("grasp: {}", bounds_report::point_line(&input.b, p));
+    };
     let result = with_progress(total, |progress| {
-        uncertainty::run_on(&input.b, &st, &options, threads, progress)
+        let log: Option<uncertainty::Log> = if verbose { Some(&log) } else { None };
+        uncertainty::run_on_logged(&input.b, &st, &options, threads, progress, log)
     })
     .map_err(|e| Failure::usage(format!("{label}: {e}")))?;
+    if verbose {
+        eprintln!("grasp: {}", bounds_report::nominal_line(&result.nominal));
+    }
     if let Some(shard) = shard {
         let note = format!(
             "{label}: shard {}/{}: vertices {}..{}: {} optimal, {} infeasible, {} not converged",

@@ -139,10 +139,19 @@ fn plot_and_output_files_are_written_whole() {
         assert!(text.contains(&format!(">finger {f}</text>")));
     }
     assert_eq!(text.matches("<circle").count(), 4);
+    // Bar labels to 4 significant digits (Table 4.1: 2.4609, 3.9801), the axis with its
+    // label and unit, the uncertain parameters with their intervals.
     assert!(
-        text.contains("2.460874") && text.contains("3.980078"),
-        "bar labels"
+        text.contains(">2.461</text>") && text.contains(">3.980</text>"),
+        "bar labels: {text}"
     );
+    assert!(!text.contains("2.460874"), "{text}");
+    assert!(text.contains(">normal force [N]</text>"), "{text}");
+    assert!(
+        text.contains(">contact.1.position.x in [-0.11, -0.09] m (relative 0.1)</text>"),
+        "{text}"
+    );
+    assert_eq!(text.matches(" in [").count(), 4, "{text}");
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     assert_eq!(v["vertices"], 16);
     // No temporary files left behind.
@@ -256,6 +265,68 @@ fn sharded_then_merged_equals_unsharded() {
     let out = grasp(&["merge", &shards[0], &shards[1]]);
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("3 shards"), "{}", stderr(&out));
+}
+
+/// Shards 1..=n of `spec` (extra `args`) written to `dir`; their vertex ranges and files.
+fn run_shards(dir: &Path, spec: &str, n: u64, args: &[&str]) -> (Vec<(u64, u64)>, Vec<String>) {
+    let (mut ranges, mut files) = (vec![], vec![]);
+    for i in 1..=n {
+        let file = dir.join(format!("shard-{i}.json"));
+        let shard = format!("{i}/{n}");
+        let mut all = vec!["bounds", spec, "--shard", &shard];
+        all.extend(args);
+        all.extend(["--output", file.to_str().unwrap()]);
+        let out = grasp(&all);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        let v: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+        let r = &v["result"]["vertex_range"];
+        ranges.push((r[0].as_u64().unwrap(), r[1].as_u64().unwrap()));
+        files.push(file.to_string_lossy().into_owned());
+    }
+    (ranges, files)
+}
+
+#[test]
+fn shards_share_the_vertices_evenly() {
+    // The LP of Table 3.1 with 6 uncertain parameters: 64 vertices, one chunk of 64, each
+    // solved cold (no warm start for an LP): 3 shards hold 21, 21 and 22.
+    let dir = temp_dir("bounds-balanced-shards");
+    let mut text = example("thesis-table-3-1.toml");
+    for i in 1..=2 {
+        text += &format!("\n[[uncertain]]\nparameter = \"contact.{i}.friction\"\nrelative = 0.2\n");
+    }
+    let spec = write(&dir, "k6.toml", &text);
+    let (ranges, files) = run_shards(&dir, &spec, 3, &[]);
+    assert_eq!(ranges, [(0, 21), (21, 42), (42, 64)]);
+    let whole = grasp(&["bounds", &spec, "--format", "json"]);
+    assert_eq!(whole.status.code(), Some(0), "{}", stderr(&whole));
+    let merged = grasp(&["merge", &files[1], &files[2], &files[0], "--format", "json"]);
+    assert_eq!(merged.status.code(), Some(0), "{}", stderr(&merged));
+    assert_eq!(stdout(&merged), stdout(&whole));
+    // Warm-started chains (the SDP of Table 4.1, k = 6) are not cut: with --chunk 16 the
+    // 4 chains go 1, 1, 2; a shard without a vertex says why.
+    let mut text = example("thesis-table-4-1.toml");
+    for i in 1..=2 {
+        text += &format!("\n[[uncertain]]\nparameter = \"contact.{i}.friction\"\nrelative = 0.2\n");
+    }
+    let spec = write(&dir, "k6-sdp.toml", &text);
+    let (ranges, files) = run_shards(&dir, &spec, 3, &["--chunk", "16"]);
+    assert_eq!(ranges, [(0, 16), (16, 32), (32, 64)]);
+    let whole = grasp(&["bounds", &spec, "--chunk", "16", "--format", "json"]);
+    let merged = grasp(&["merge", &files[0], &files[1], &files[2], "--format", "json"]);
+    assert_eq!(merged.status.code(), Some(0), "{}", stderr(&merged));
+    assert_eq!(stdout(&merged), stdout(&whole));
+    let file = dir.join("empty.json");
+    let out = grasp(&[
+        "bounds",
+        &spec,
+        "--shard",
+        "1/3",
+        "--output",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stderr(&out).contains("holds no vertex"), "{}", stderr(&out));
 }
 
 #[test]
@@ -399,5 +470,76 @@ fn bad_bounds_usage_exits_2() {
             "{args:?}: {}",
             stderr(&out)
         );
+    }
+}
+
+#[test]
+fn verbose_prints_a_line_per_vertex_and_the_nominal() {
+    let quiet = grasp(&[
+        "bounds",
+        "examples/thesis-table-4-1.toml",
+        "--format",
+        "json",
+    ]);
+    let out = grasp(&[
+        "bounds",
+        "examples/thesis-table-4-1.toml",
+        "--verbose",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    // The report does not depend on --verbose.
+    assert_eq!(stdout(&out), stdout(&quiet));
+    let log = stderr(&out);
+    let vertices: Vec<&str> = log
+        .lines()
+        .filter(|l| l.starts_with("grasp: vertex "))
+        .collect();
+    assert_eq!(vertices.len(), 16, "{log}");
+    for n in 0..16 {
+        assert!(
+            vertices
+                .iter()
+                .any(|l| l.starts_with(&format!("grasp: vertex {n} ("))),
+            "vertex {n}: {log}"
+        );
+    }
+    // Vertex 1 (+---): a1 = -0.09, the upper objective bound 6.9602 (docs/theory.md §12).
+    let v1 = vertices
+        .iter()
+        .find(|l| l.starts_with("grasp: vertex 1 (+---) = [-0.09, "))
+        .unwrap();
+    let p: f64 = v1.split("p* = ").nth(1).unwrap()[..12].parse().unwrap();
+    assert!((p - 6.9602).abs() < 1e-4, "{v1}");
+    let nominal = log
+        .lines()
+        .find(|l| l.starts_with("grasp: nominal: optimal, p* = "))
+        .unwrap();
+    assert!(nominal.contains("6.39646873"), "{nominal}");
+}
+
+#[test]
+fn the_nominal_is_the_answer_of_solve() {
+    // Same tolerance, same formulation, a cold solve: the same numbers, bit for bit.
+    for spec in [
+        "examples/thesis-table-3-1.toml",
+        "examples/thesis-table-4-1.toml",
+        "examples/three-finger-thumb-slides.toml",
+    ] {
+        let solve = grasp(&["solve", spec, "--format", "json"]);
+        assert_eq!(solve.status.code(), Some(0), "{}", stderr(&solve));
+        let bounds = grasp(&["bounds", spec, "--format", "json"]);
+        assert_eq!(bounds.status.code(), Some(0), "{}", stderr(&bounds));
+        let (s, b) = (json_of(&solve), json_of(&bounds));
+        assert_eq!(b["nominal"]["objective"], s["objective"], "{spec}");
+        for (bc, sc) in b["nominal"]["contacts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(s["contacts"].as_array().unwrap())
+        {
+            assert_eq!(bc["force"], sc["force"], "{spec}");
+        }
     }
 }

@@ -262,21 +262,17 @@ fn check_direction(
     })
 }
 
-/// The direction `u` (6-vector) as a motion: "push the object along (…)", "twist the object
-/// about (…)", or a general wrench.
-fn action(u: &[f64; 6]) -> String {
-    let (f, t) = ([u[0], u[1], u[2]], [u[3], u[4], u[5]]);
+/// The unit wrench direction `w = [force; torque]` in words, with `w`'s own sign (the sign
+/// of [`InfeasibleGrasp::wrench_direction`]): `force (…)`, `torque (…)` or both parts.
+fn direction(w: &[f64; 6]) -> String {
+    let (f, t) = ([w[0], w[1], w[2]], [w[3], w[4], w[5]]);
     let (nf, nt) = (norm(&f), norm(&t));
     if nt <= 1e-9 * (nf + nt) {
-        format!("push the object along {}", words::vec(&f.map(|x| x / nf)))
+        format!("force {}", words::vec(&f.map(|x| x / nf)))
     } else if nf <= 1e-9 * (nf + nt) {
-        format!("twist the object about {}", words::vec(&t.map(|x| x / nt)))
+        format!("torque {}", words::vec(&t.map(|x| x / nt)))
     } else {
-        format!(
-            "produce any wrench with a positive component along force {}, torque {}",
-            words::vec(&f),
-            words::vec(&t)
-        )
+        format!("force {}, torque {}", words::vec(&f), words::vec(&t))
     }
 }
 
@@ -301,47 +297,38 @@ fn limits_in_words(grasp: &Grasp, limits: &[(usize, RowKind)]) -> String {
     words::and_list(&items)
 }
 
+/// The reason in words, naming `w` with the sign of [`InfeasibleGrasp::wrench_direction`]:
+/// every admissible contact wrench has a component of at least `margin_bound` (0 without a
+/// margin or limits) along `w`, while balancing needs `−w'f_ext`, which is less; the
+/// normal-force limits the proof uses are named.
 fn describe(grasp: &Grasp, inf: &InfeasibleGrasp) -> String {
-    let (w, load, margin_bound) = (&inf.wrench_direction, inf.load, inf.margin_bound);
-    let d = w.map(|x| -x);
-    let limits = if inf.binding_limits.is_empty() {
-        String::new()
-    } else {
-        format!(
-            " (the normal-force limits that bind: {})",
-            limits_in_words(grasp, &inf.binding_limits)
-        )
-    };
-    if margin_bound < 0.0 && !inf.binding_limits.is_empty() {
-        format!(
-            "the contacts can {} by at most {} with these friction and normal-force limits{limits}, \
-             but balancing the external wrench needs {} in that direction",
-            action(&d),
-            words::num(-margin_bound),
-            words::num(load)
-        )
-    } else if load > 0.0 {
-        format!(
-            "the contacts cannot {} with these friction limits{limits}, but balancing the external \
-             wrench needs {} in that direction",
-            action(&d),
-            words::num(load)
-        )
-    } else {
-        let why = match (grasp.margin > 0.0, inf.binding_limits.is_empty()) {
-            (true, true) => format!("with the margin eps = {}", words::num(grasp.margin)),
-            (true, false) => format!(
-                "with the margin eps = {} and the least normal forces",
-                words::num(grasp.margin)
+    let along = direction(&inf.wrench_direction);
+    let needs = words::num(-inf.load);
+    let limits = !inf.binding_limits.is_empty();
+    if grasp.margin > 0.0 || limits {
+        let under = match (grasp.margin > 0.0, limits) {
+            (true, false) => format!("with the margin eps = {}", words::num(grasp.margin)),
+            (true, true) => format!(
+                "with the margin eps = {} and the normal-force limits {}",
+                words::num(grasp.margin),
+                limits_in_words(grasp, &inf.binding_limits)
             ),
-            (false, _) => "with the least normal forces".to_string(),
+            _ => format!(
+                "with the normal-force limits {}",
+                limits_in_words(grasp, &inf.binding_limits)
+            ),
         };
         format!(
-            "{why}{limits}, the contacts must {} by at least {}, but balancing the external \
-             wrench allows only {}",
-            action(w),
-            words::num(margin_bound),
-            words::num(-load)
+            "{under}, the contacts cannot resist the external wrench along {along}: their wrench \
+             has a component of at least {} along it, but balancing the external wrench needs \
+             {needs}",
+            words::num(inf.margin_bound)
+        )
+    } else {
+        format!(
+            "the contacts cannot resist the external wrench along {along}: with these friction \
+             limits their wrench has no negative component along it, but balancing the external \
+             wrench needs {needs}"
         )
     }
 }

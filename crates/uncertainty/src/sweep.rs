@@ -9,6 +9,9 @@
 //! vertex gets the same answer, bit for bit, however the chunks are scheduled. The per-chunk
 //! [`Tally`]s are combined exactly ([`crate::bounds`]).
 //!
+//! An answer's values within its [`grasp_model::forces::zero_threshold`] of 0 are tallied
+//! (and the nominal answer kept) as 0, as `grasp solve` reports them.
+//!
 //! Memory is `O(k + n)` per worker: a chunk keeps one previous answer and one tally.
 //!
 //! Interior samples (`--samples`) are points `lo + u (hi − lo)` with `u` drawn uniformly in the
@@ -17,6 +20,7 @@
 //! monotone in the parameters), and the samples' bounds show where it falls short.
 
 use grasp_model::GraspSolver;
+use grasp_model::forces::{snap, zero_threshold};
 use grasp_model::sweep::{ChainState, StartUsed, optimal_face, solve_chained};
 use grasp_model::{Formulation, GraspError, GraspOutcome};
 use ipm::Settings;
@@ -108,7 +112,8 @@ impl FormulationChoice {
     }
 }
 
-/// Part `index` (0-based) of `count` equal parts of a sweep's chunks (and of its samples).
+/// Part `index` (0-based) of `count` equal parts of a sweep's vertices (in whole chunks when
+/// a chunk is a warm-start chain, [`SweepOptions::shard_unit`]) and of its samples.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
     /// 0-based part number, `< count`.
@@ -162,6 +167,18 @@ impl Shard {
         let at = |i: u64| ((i as u128 * total as u128) / self.count as u128) as u64;
         (at(self.index), at(self.index + 1))
     }
+
+    /// This part of `0..total` in whole units of `unit` (the last unit may be short): the
+    /// units [`Shard::range`] gives this part of the `⌈total/unit⌉` units. Each part holds at
+    /// most `⌈total/count⌉` rounded up to a whole unit.
+    pub fn range_in_units(&self, total: u64, unit: u64) -> (u64, u64) {
+        let unit = unit.max(1);
+        let (a, z) = self.range(total.div_ceil(unit));
+        (
+            a.saturating_mul(unit).min(total),
+            z.saturating_mul(unit).min(total),
+        )
+    }
 }
 
 /// What a sweep computes. Every field is part of the result's definition: two runs with equal
@@ -185,6 +202,26 @@ pub struct SweepOptions {
     pub shard: Shard,
 }
 
+impl SweepOptions {
+    /// The vertices a shard's part is made of whole numbers of, for a sweep of a grasp under
+    /// `model`: a chunk when its solves are one warm-start chain ([`WarmStart::applies`]), so
+    /// that no chain is cut; one vertex when every vertex is solved cold and its answer
+    /// depends on no other.
+    pub fn shard_unit(&self, model: grasp_model::FrictionModel) -> u64 {
+        if self.warm_start.applies(model) {
+            self.chunk
+        } else {
+            1
+        }
+    }
+
+    /// The vertices `[start, end)` of `0..vertices` that the shard `self.shard` solves, for a
+    /// grasp under `model` ([`SweepOptions::shard_unit`]).
+    pub fn shard_vertices(&self, vertices: u64, model: grasp_model::FrictionModel) -> (u64, u64) {
+        self.shard.range_in_units(vertices, self.shard_unit(model))
+    }
+}
+
 impl Default for SweepOptions {
     fn default() -> Self {
         SweepOptions {
@@ -203,11 +240,12 @@ impl Default for SweepOptions {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
 pub enum Nominal {
-    /// The optimal forces.
+    /// The optimal forces, as `grasp solve` gives them.
     Optimal {
-        /// Per contact, its components (normal first).
+        /// Per contact, its components (normal first), those within the answer's
+        /// [`grasp_model::forces::zero_threshold`] of 0 set to 0.
         forces: Vec<Vec<f64>>,
-        /// `p*`.
+        /// `p*` (0 within the same threshold).
         objective: f64,
         /// Solver iterations.
         iterations: u64,
@@ -301,9 +339,10 @@ fn solve_point(
             } else {
                 None
             };
+            let zero = zero_threshold(&sol, solver.settings());
             PointEnd::Optimal {
-                c: sol.c,
-                objective: sol.objective,
+                c: sol.c.iter().map(|v| snap(*v, zero)).collect(),
+                objective: snap(sol.objective, zero),
                 face,
             }
         }
@@ -327,11 +366,65 @@ fn record(tally: &mut Tally, point: u64, end: PointEnd, work: Work) {
     }
 }
 
-/// The options resolved for the nominal grasp.
-struct How {
+/// The options resolved for the nominal grasp, and the log of each point.
+struct How<'l> {
     formulation: Formulation,
     warm_start: bool,
     face: bool,
+    log: Option<Log<'l>>,
+}
+
+/// What a sweep tells its log about each point it solved ([`run_logged`]).
+pub type Log<'l> = &'l (dyn Fn(&PointLog<'_>) + Sync);
+
+/// One solved point of a sweep, as [`run_logged`] reports it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointLog<'a> {
+    /// True for an interior sample, false for a vertex.
+    pub sample: bool,
+    /// The vertex number (Gray-code sequence) or the sample number.
+    pub point: u64,
+    /// The parameter values solved at, in the order of the box's parameters.
+    pub values: &'a [f64],
+    /// How the solve ended.
+    pub end: PointLogEnd<'a>,
+    /// The solve's work: iterations (discarded warm solves included), whether a warm start
+    /// was kept or discarded.
+    pub work: Work,
+}
+
+/// How a point of [`PointLog`] ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PointLogEnd<'a> {
+    /// A verified optimum `p*`.
+    Optimal(f64),
+    /// The grasp cannot hold there; why.
+    Infeasible(&'a str),
+    /// No trustworthy answer; why.
+    Failed(&'a str),
+}
+
+impl PointEnd {
+    fn logged(&self) -> PointLogEnd<'_> {
+        match self {
+            PointEnd::Optimal { objective, .. } => PointLogEnd::Optimal(*objective),
+            PointEnd::Infeasible(why) => PointLogEnd::Infeasible(why),
+            PointEnd::Failed(why) => PointLogEnd::Failed(why),
+        }
+    }
+}
+
+/// Tells `how.log` (if any) how the point ended.
+fn log_point(how: &How, sample: bool, point: u64, values: &[f64], end: &PointEnd, work: Work) {
+    if let Some(log) = how.log {
+        log(&PointLog {
+            sample,
+            point,
+            values,
+            end: end.logged(),
+            work,
+        });
+    }
 }
 
 /// Solves the vertices `[start, end)` as one warm-start chain.
@@ -346,6 +439,7 @@ fn vertex_chunk(b: &UncertainBox, settings: &Settings, how: &How, start: u64, en
         if next.is_some() {
             prev = next;
         }
+        log_point(how, false, v, &values, &result, work);
         record(&mut tally, v, result, work);
     }
     tally
@@ -391,6 +485,7 @@ fn sample_chunk(
     for i in start..end {
         let values = b.interior_values(&sample_fractions(seed, i, b.k()));
         let (result, work, _) = solve_point(&mut solver, b, &values, how, None);
+        log_point(how, true, i, &values, &result, work);
         record(&mut tally, i, result, work);
     }
     tally
@@ -441,11 +536,18 @@ pub fn nominal(b: &UncertainBox, settings: &Settings, choice: FormulationChoice)
         }
     };
     match choice.solve(&grasp, settings) {
-        Ok(GraspOutcome::Optimal(sol)) => Nominal::Optimal {
-            forces: sol.forces,
-            objective: sol.objective,
-            iterations: sol.iterations as u64,
-        },
+        Ok(GraspOutcome::Optimal(sol)) => {
+            let zero = zero_threshold(&sol, settings);
+            Nominal::Optimal {
+                forces: sol
+                    .forces
+                    .iter()
+                    .map(|f| f.iter().map(|v| snap(*v, zero)).collect())
+                    .collect(),
+                objective: snap(sol.objective, zero),
+                iterations: sol.iterations as u64,
+            }
+        }
         Ok(GraspOutcome::Infeasible(inf)) => Nominal::Infeasible {
             reason: inf.description,
         },
@@ -468,6 +570,20 @@ pub fn run(
     options: &SweepOptions,
     parallel: bool,
     progress: &(dyn Fn(u64) + Sync),
+) -> Result<SweepResult, UncertaintyError> {
+    run_logged(b, settings, options, parallel, progress, None)
+}
+
+/// [`run`], and `log` (if given) told of every point as it is solved, from whichever thread
+/// solved it (in order within a chunk, in any order across chunks). The result does not
+/// depend on `log`.
+pub fn run_logged(
+    b: &UncertainBox,
+    settings: &Settings,
+    options: &SweepOptions,
+    parallel: bool,
+    progress: &(dyn Fn(u64) + Sync),
+    log: Option<Log<'_>>,
 ) -> Result<SweepResult, UncertaintyError> {
     settings
         .validate()
@@ -499,14 +615,10 @@ pub fn run(
         formulation: options.formulation.resolve(&nominal_grasp),
         warm_start: options.warm_start.applies(nominal_grasp.model),
         face: options.face,
+        log,
     };
     let vertices = b.vertex_count();
-    let chunks = vertices.div_ceil(options.chunk);
-    let (c0, c1) = options.shard.range(chunks);
-    let vertex_range = (
-        (c0 * options.chunk).min(vertices),
-        (c1 * options.chunk).min(vertices),
-    );
+    let vertex_range = options.shard_vertices(vertices, nominal_grasp.model);
     let sample_range = options.shard.range(options.samples);
     let vertex = over_chunks(
         vertex_range.0,
@@ -561,14 +673,26 @@ pub fn run_on(
     threads: Option<usize>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<SweepResult, UncertaintyError> {
+    run_on_logged(b, settings, options, threads, progress, None)
+}
+
+/// [`run_on`] with the `log` of [`run_logged`].
+pub fn run_on_logged(
+    b: &UncertainBox,
+    settings: &Settings,
+    options: &SweepOptions,
+    threads: Option<usize>,
+    progress: &(dyn Fn(u64) + Sync),
+    log: Option<Log<'_>>,
+) -> Result<SweepResult, UncertaintyError> {
     match threads {
-        Some(0 | 1) => run(b, settings, options, false, progress),
+        Some(0 | 1) => run_logged(b, settings, options, false, progress, log),
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
             .map_err(|e| UncertaintyError::Options(format!("cannot start {n} threads: {e}")))?
-            .install(|| run(b, settings, options, true, progress)),
-        None => run(b, settings, options, true, progress),
+            .install(|| run_logged(b, settings, options, true, progress, log)),
+        None => run_logged(b, settings, options, true, progress, log),
     }
 }
 
@@ -590,6 +714,39 @@ mod tests {
                 assert_eq!(next, total);
             }
         }
+    }
+
+    #[test]
+    fn shards_in_units_partition_and_balance() {
+        for count in 1..=9u64 {
+            for total in [0u64, 1, 5, 16, 17, 64, 100, 1 << 20] {
+                for unit in [1u64, 3, 4, 64, 1000] {
+                    let most = total.div_ceil(count).div_ceil(unit) * unit;
+                    let mut next = 0;
+                    for index in 0..count {
+                        let (a, z) = Shard { index, count }.range_in_units(total, unit);
+                        assert_eq!(a, next, "shard {index}/{count} of {total} in {unit}");
+                        assert!(a == total || a % unit == 0);
+                        assert!(z - a <= most, "shard {index}/{count} of {total} in {unit}");
+                        next = z;
+                    }
+                    assert_eq!(next, total);
+                }
+            }
+        }
+        // 64 vertices in 3 shards: 21, 21 and 22 when solved cold; one chain of 64 is not
+        // cut.
+        let parts = |unit| {
+            (0..3)
+                .map(|index| {
+                    let (a, z) = Shard { index, count: 3 }.range_in_units(64, unit);
+                    z - a
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(parts(1), [21, 21, 22]);
+        assert_eq!(parts(64), [0, 0, 64]);
+        assert_eq!(parts(16), [16, 16, 32]);
     }
 
     #[test]
