@@ -20,11 +20,31 @@ use uncertainty::{
 
 /// Optimal contact forces for a multi-fingered grasp, and the LP/SDP solver behind them.
 #[derive(Parser, Debug)]
-#[command(name = "grasp", version, about, propagate_version = true)]
+#[command(
+    name = "grasp",
+    version,
+    about,
+    propagate_version = true,
+    after_help = CONVENTIONS
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
+
+/// Units and conventions, printed by `--help` (docs/interface.md §1 in full).
+const CONVENTIONS: &str = "\
+Units and conventions (docs/interface.md §1):
+  Any consistent units; the examples use SI: positions in m, forces, max_normal and min_normal
+  in N, torques and the torsional moment in N m, tilts in rad. Vectors are in the object frame;
+  the wrench's torque is about its origin. [wrench] is f_ext, what everything but the contacts
+  applies to the object (1 kg under gravity along -z: force = [0, 0, -9.81]); the contacts
+  supply W c = -f_ext. Normals point into the object.
+Friction coefficients: `friction` (mu) is a Coulomb coefficient for point-pyramid (inscribed
+  pyramid |c2|, |c3| <= mu/sqrt(2) c1), point-cone and soft-linear, whose `torsion` (mu_t) is a
+  length (|c4| <= mu_t c1). soft-elliptic reads the thesis' coefficients by default (tangential
+  <= sqrt(mu) c1, |c4| <= sqrt(mu_t) c1, mu_t an area); friction_law = \"coulomb\" reads Coulomb
+  coefficients (tangential <= mu c1, mu_t a length).";
 
 #[derive(Subcommand, Debug)]
 enum Command {

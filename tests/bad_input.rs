@@ -144,7 +144,7 @@ const CASES: &[(&str, &str)] = &[
     ),
     (
         "almost-unit-normal.toml",
-        "must have unit length (its length is 1.000001000000",
+        "must have unit length (its length is 1.000010000000",
     ),
     (
         "tangents-parallel.toml",
@@ -160,7 +160,7 @@ const CASES: &[(&str, &str)] = &[
     ),
     (
         "tangent-zero.toml",
-        "the first tangent must have unit length (its length is 0.000000000000)",
+        "the first tangent must have unit length (its length is 0.000000000000;",
     ),
     (
         "no-contacts.toml",

@@ -425,10 +425,10 @@ fn too_many_vertices_are_refused_with_an_estimate() {
             "torsion",
             "weight",
         ] {
-            text += &format!("[[uncertain]]\nparameter = \"contact.{i}.{p}\"\nrelative = 0.05\n");
+            text += &format!("[[uncertain]]\nparameter = \"contact.{i}.{p}\"\nabsolute = 0.005\n");
         }
     }
-    text += "[[uncertain]]\nparameter = \"wrench.force.x\"\nrelative = 0.05\n";
+    text += "[[uncertain]]\nparameter = \"wrench.force.x\"\nabsolute = 0.05\n";
     let spec = write(&dir, "k25.toml", &text);
     let out = grasp(&["bounds", &spec]);
     assert_eq!(out.status.code(), Some(2));

@@ -229,8 +229,7 @@ fn force_limits_bind_and_an_infeasible_answer_names_them() {
     assert_eq!(out.status.code(), Some(1));
     let msg = stderr(&out);
     assert!(
-        msg.contains("the normal-force limits that bind")
-            && msg.contains("max_normal = 1 of contact 2"),
+        msg.contains("with the normal-force limits") && msg.contains("max_normal = 1 of contact 2"),
         "{msg}"
     );
 }
