@@ -58,6 +58,15 @@ use crate::verify::{check_feasible, residuals};
 /// ```
 pub fn parse_sweep_spec(text: &str) -> Result<(Spec, Vec<UncertainParameter>), SpecError> {
     let spec: Spec = toml::from_str(text)?;
+    let params = sweep_parameters(&spec)?;
+    Ok((spec, params))
+}
+
+/// The checks of [`parse_sweep_spec`] on a spec already read (e.g. built in code): the spec
+/// without its `[[uncertain]]` entries must validate, and every entry is resolved and
+/// validated as [`Spec::uncertain_parameters`] does, in any number. Returns the intervals in
+/// order.
+pub fn sweep_parameters(spec: &Spec) -> Result<Vec<UncertainParameter>, SpecError> {
     let mut base = spec.clone();
     base.uncertain.clear();
     base.validate()?;
@@ -78,7 +87,7 @@ pub fn parse_sweep_spec(text: &str) -> Result<(Spec, Vec<UncertainParameter>), S
         }
         out.push(p);
     }
-    Ok((spec, out))
+    Ok(out)
 }
 
 /// An error about the single entry of a one-entry spec, renumbered to entry `number`.
