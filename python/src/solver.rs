@@ -1,0 +1,257 @@
+//! `grasp.Solver`: one grasp solved again and again with new data (a control loop), in the
+//! storage of one `grasp_model::GraspSolver`, warm-started from the previous answer where the
+//! sweep warm-starts (`grasp_model::sweep::solve_chained`, the SDP models by default).
+
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Instant;
+
+use grasp_model::model::default_tangents;
+use grasp_model::sweep::{ChainState, StartUsed, solve_chained};
+use grasp_model::{Grasp, GraspError, GraspOutcome, GraspSolver};
+use pyo3::prelude::*;
+use uncertainty::FormulationChoice;
+
+use crate::convert::float_array;
+use crate::grasp::{GRASP_TOL, PyGrasp, spec_err};
+use crate::solution::PySolution;
+
+/// What one solver keeps between solves.
+struct State {
+    grasp: Grasp,
+    solver: GraspSolver,
+    choice: FormulationChoice,
+    warm: bool,
+    chain: Option<ChainState>,
+}
+
+/// New data for the kept grasp, each `None` to keep the current values.
+#[derive(Default)]
+struct Update {
+    wrench: Option<Vec<f64>>,
+    positions: Option<Vec<f64>>,
+    normals: Option<Vec<f64>>,
+    tangents: Option<Vec<f64>>,
+}
+
+impl State {
+    /// Sets the new data and solves. Data that do not validate are not kept.
+    fn solve(&mut self, u: &Update) -> (Result<GraspOutcome, GraspError>, Option<&'static str>) {
+        let before = (u.positions.is_some() || u.normals.is_some() || u.tangents.is_some())
+            .then(|| self.grasp.clone());
+        let old_wrench = self.grasp.wrench;
+        if let Some(w) = &u.wrench {
+            self.grasp.wrench.copy_from_slice(w);
+        }
+        for (i, c) in self.grasp.contacts.iter_mut().enumerate() {
+            if let Some(p) = &u.positions {
+                c.position.copy_from_slice(&p[3 * i..3 * i + 3]);
+            }
+            if let Some(n) = &u.normals {
+                c.normal.copy_from_slice(&n[3 * i..3 * i + 3]);
+                (c.t1, c.t2) = default_tangents(c.normal);
+            }
+            if let Some(t) = &u.tangents {
+                c.t1.copy_from_slice(&t[6 * i..6 * i + 3]);
+                c.t2.copy_from_slice(&t[6 * i + 3..6 * i + 6]);
+            }
+        }
+        let (outcome, start) = self.run();
+        if let Err(GraspError::Spec(_)) = &outcome {
+            self.grasp.wrench = old_wrench;
+            if let Some(g) = before {
+                self.grasp = g;
+            }
+        }
+        (outcome, start)
+    }
+
+    /// One solve of the kept grasp: chained from the previous optimum when warm, else cold
+    /// (with `auto`'s fallback formulations).
+    fn run(&mut self) -> (Result<GraspOutcome, GraspError>, Option<&'static str>) {
+        if !self.warm {
+            return (self.solver.solve(&self.grasp), Some("cold"));
+        }
+        let formulation = self.choice.resolve(&self.grasp);
+        let r = solve_chained(
+            &mut self.solver,
+            &self.grasp,
+            formulation,
+            self.chain.as_ref(),
+        );
+        self.chain = r.next;
+        let start = match r.start {
+            StartUsed::Cold => "cold",
+            StartUsed::Warm => "warm",
+            StartUsed::WarmDiscarded { .. } => "warm_discarded",
+        };
+        match r.outcome {
+            // As grasp.solve with "auto": the other formulations when the first one fails.
+            Err(e) if e.is_solver_failure() && self.choice == FormulationChoice::Auto => {
+                (self.solver.solve(&self.grasp), Some("cold"))
+            }
+            outcome => (outcome, Some(start)),
+        }
+    }
+}
+
+/// A solver set up once for a grasp and solved again with new data.
+#[pyclass(name = "Solver", module = "grasp", frozen)]
+pub struct PySolver {
+    state: Mutex<State>,
+    names: Arc<[String]>,
+    m: usize,
+}
+
+impl PySolver {
+    fn lock(&self) -> MutexGuard<'_, State> {
+        // A panic cannot leave the state half-changed in a way a later solve would trust:
+        // every solve validates and recomputes everything.
+        self.state.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// The arrays of one call, read and shape-checked.
+    fn update(
+        &self,
+        wrench: Option<&Bound<'_, PyAny>>,
+        positions: Option<&Bound<'_, PyAny>>,
+        normals: Option<&Bound<'_, PyAny>>,
+        tangents: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Update> {
+        let m = self.m;
+        let read = |o: Option<&Bound<'_, PyAny>>, name: &str, shape: &[Option<usize>]| {
+            o.filter(|o| !o.is_none())
+                .map(|o| float_array(o, name, shape).map(|(v, _)| v))
+                .transpose()
+        };
+        Ok(Update {
+            wrench: read(wrench, "wrench", &[Some(6)])?,
+            positions: read(positions, "positions", &[Some(m), Some(3)])?,
+            normals: read(normals, "normals", &[Some(m), Some(3)])?,
+            tangents: read(tangents, "tangents", &[Some(m), Some(2), Some(3)])?,
+        })
+    }
+}
+
+#[pymethods]
+impl PySolver {
+    /// Solver(grasp, tol=1e-11, formulation="auto", max_iter=None, warm_start="auto")
+    ///
+    /// Keeps a copy of the grasp and one solver's storage (W and its SVD, the conic problems,
+    /// the interior-point solvers). warm_start "auto" starts each solve from the previous
+    /// optimum for the SDP models (their optimum is unique) and not for the LP (whose
+    /// returned point on a non-unique optimal face would then depend on the history); "on"
+    /// or True, "off" or False force it. A warm start that does not end in a verified
+    /// optimum is redone cold, so every answer is verified as grasp.solve's.
+    #[new]
+    #[pyo3(signature = (grasp, tol=GRASP_TOL, formulation="auto", max_iter=None, warm_start=None))]
+    fn new(
+        grasp: &Bound<'_, PyGrasp>,
+        tol: f64,
+        formulation: &str,
+        max_iter: Option<usize>,
+        warm_start: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PySolver> {
+        let st = crate::settings(tol, max_iter)?;
+        let choice = crate::formulation(formulation)?;
+        let warm = match warm_start {
+            Some(w) if !w.is_none() => crate::warm_start(w)?,
+            _ => uncertainty::WarmStart::Auto,
+        };
+        let g = grasp.get();
+        Ok(PySolver {
+            state: Mutex::new(State {
+                solver: choice.solver(&g.grasp, &st),
+                warm: warm.applies(g.grasp.model),
+                grasp: g.grasp.clone(),
+                choice,
+                chain: None,
+            }),
+            names: g.names.clone(),
+            m: g.grasp.contacts.len(),
+        })
+    }
+
+    /// solve(wrench=None, positions=None, normals=None, tangents=None) -> Solution
+    ///
+    /// Solves the kept grasp with the given data replacing its own: wrench (6,), positions
+    /// and normals (m, 3), tangents (m, 2, 3). New values stay for later calls; new normals
+    /// without tangents get each contact's default tangents. Data that do not validate raise
+    /// SpecError and are not kept. Runs with the GIL released; one solver answers one call
+    /// at a time (concurrent calls on one Solver wait for each other: use one per thread).
+    #[pyo3(signature = (wrench=None, positions=None, normals=None, tangents=None))]
+    fn solve(
+        &self,
+        py: Python<'_>,
+        wrench: Option<&Bound<'_, PyAny>>,
+        positions: Option<&Bound<'_, PyAny>>,
+        normals: Option<&Bound<'_, PyAny>>,
+        tangents: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PySolution> {
+        let u = self.update(wrench, positions, normals, tangents)?;
+        py.detach(|| {
+            let mut state = self.lock();
+            let (outcome, start) = state.solve(&u);
+            PySolution::build(&state.grasp, &self.names, outcome, start)
+        })
+        .map_err(|e| spec_err(py, None, None, &e))
+    }
+
+    /// Forgets the previous answer: the next solve starts cold.
+    fn reset(&self, py: Python<'_>) {
+        py.detach(|| self.lock().chain = None);
+    }
+
+    /// The kept grasp's external wrench, shape (6,).
+    #[getter]
+    fn wrench<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        numpy::PyArray1::from_slice(py, &self.lock().grasp.wrench)
+    }
+
+    /// The number of contacts m.
+    #[getter]
+    fn num_contacts(&self) -> usize {
+        self.m
+    }
+
+    /// Whether solves start from the previous answer.
+    #[getter]
+    fn warm_start(&self) -> bool {
+        self.lock().warm
+    }
+
+    /// _time_rust(repeats, wrench=None) -> list[float]
+    ///
+    /// Benchmark support (python/bench/bench_solver.py): the seconds of `repeats` calls of
+    /// the work one solve() does in Rust — set the wrench, solve, verify — timed in Rust
+    /// with the GIL released, without the Python call around it.
+    #[pyo3(signature = (repeats, wrench=None))]
+    fn _time_rust(
+        &self,
+        py: Python<'_>,
+        repeats: usize,
+        wrench: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Vec<f64>> {
+        let u = self.update(wrench, None, None, None)?;
+        Ok(py.detach(|| {
+            let mut state = self.lock();
+            (0..repeats)
+                .map(|_| {
+                    let t = Instant::now();
+                    let r = state.solve(&u);
+                    std::hint::black_box(&r);
+                    t.elapsed().as_secs_f64()
+                })
+                .collect()
+        }))
+    }
+
+    fn __repr__(&self) -> String {
+        let s = self.lock();
+        format!(
+            "Solver(model={:?}, contacts={}, warm_start={})",
+            s.grasp.model.as_str(),
+            self.m,
+            if s.warm { "True" } else { "False" }
+        )
+    }
+}
