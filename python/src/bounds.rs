@@ -383,7 +383,7 @@ pub(crate) fn bounds(
                 let x = PyDict::new(py);
                 match e.component {
                     Some(j) => {
-                        x.set_item("contact", &g.names[j / ctx.k])?;
+                        x.set_item("contact", &g.labels.contacts[j / ctx.k])?;
                         x.set_item("component", component_names(ctx.k)[j % ctx.k])?;
                     }
                     None => {

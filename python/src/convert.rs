@@ -6,11 +6,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use toml::Value;
 
-use crate::SpecError;
-
 /// A `SpecError` with `message` and no file position.
 pub(crate) fn spec_error(message: impl Into<String>) -> PyErr {
-    SpecError::new_err(message.into())
+    Python::attach(|py| crate::grasp::spec_error_at(py, message.into(), None, None, None))
 }
 
 /// A Python value as the TOML value of the spec key `key` (named in errors): `bool`, `int`,
@@ -109,10 +107,11 @@ pub(crate) fn float_array(
             dims
         )));
     }
-    let ro = array.readonly();
-    let data = match ro.as_slice() {
-        Ok(s) => s.to_vec(),
-        Err(_) => ro.as_array().iter().copied().collect(),
+    // A contiguous array is copied as it is (no borrow bookkeeping: the copy is made here,
+    // with the GIL held); any other through a read-only view.
+    let data = match array.to_vec() {
+        Ok(v) => v,
+        Err(_) => array.readonly().as_array().iter().copied().collect(),
     };
     Ok((data, dims))
 }

@@ -13,7 +13,7 @@ use toml::Value;
 
 use crate::SpecError;
 use crate::convert::{float_array, per_contact, spec_error, to_toml, vec_value};
-use crate::solution::PySolution;
+use crate::solution::{Labels, PySolution};
 
 /// The default tolerance of `solve`, the CLI's `grasp solve` default (src/main.rs).
 pub(crate) const GRASP_TOL: f64 = 1e-11;
@@ -31,7 +31,6 @@ pub(crate) fn spec_err(
         Some(l) => format!("{l}: {e}"),
         None => e.to_string(),
     };
-    let err = SpecError::new_err(message);
     let (line, column) = match (e, text) {
         (ModelSpecError::Toml(te), Some(text)) => match te.span() {
             Some(span) => {
@@ -44,9 +43,22 @@ pub(crate) fn spec_err(
         },
         _ => (None, None),
     };
+    spec_error_at(py, message, label, line, column)
+}
+
+/// A `grasp.SpecError` with `message` (its trailing newline dropped) and the attributes
+/// `path`, `line` and `column`.
+pub(crate) fn spec_error_at(
+    py: Python<'_>,
+    message: String,
+    path: Option<&str>,
+    line: Option<usize>,
+    column: Option<usize>,
+) -> PyErr {
+    let err = SpecError::new_err(message.trim_end().to_string());
     let value = err.value(py);
     // Setting attributes on a fresh exception instance cannot fail short of memory.
-    let _ = value.setattr("path", label);
+    let _ = value.setattr("path", path);
     let _ = value.setattr("line", line);
     let _ = value.setattr("column", column);
     err
@@ -59,7 +71,7 @@ pub struct PyGrasp {
     pub(crate) spec: Spec,
     pub(crate) params: Vec<UncertainParameter>,
     pub(crate) grasp: Grasp,
-    pub(crate) names: Arc<[String]>,
+    pub(crate) labels: Arc<Labels>,
     /// The file it was read from, for messages.
     pub(crate) label: Option<String>,
 }
@@ -73,12 +85,12 @@ impl PyGrasp {
         let mut base = spec.clone();
         base.uncertain.clear();
         let grasp = Grasp::from_spec(&base)?;
-        let names = grasp.contacts.iter().map(|c| c.name.clone()).collect();
+        let labels = Labels::of(&grasp);
         Ok(PyGrasp {
             spec,
             params,
             grasp,
-            names,
+            labels,
             label,
         })
     }
@@ -236,10 +248,11 @@ fn read_source(source: &Bound<'_, PyAny>) -> PyResult<(String, Option<String>)> 
         }
     })?;
     let text = String::from_utf8(bytes).map_err(|e| {
-        spec_error(format!(
+        let message = format!(
             "{label}: not UTF-8 text (byte {})",
             e.utf8_error().valid_up_to()
-        ))
+        );
+        spec_error_at(source.py(), message, Some(&label), None, None)
     })?;
     Ok((text, Some(label)))
 }
@@ -431,7 +444,7 @@ impl PyGrasp {
     /// The contacts' names.
     #[getter]
     fn contact_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        PyList::new(py, self.names.iter())
+        PyList::new(py, self.labels.contacts.iter())
     }
 
     /// The external wrench [force; torque], shape (6,).
@@ -573,6 +586,6 @@ pub(crate) fn solve(
     let st = crate::settings(tol, max_iter)?;
     let choice = crate::formulation(formulation)?;
     let g = grasp.get();
-    py.detach(|| PySolution::build(&g.grasp, &g.names, choice.solve(&g.grasp, &st), None))
+    py.detach(|| PySolution::build(&g.grasp, &g.labels, choice.solve(&g.grasp, &st), None))
         .map_err(|e| spec_err(py, None, None, &e))
 }

@@ -1,12 +1,12 @@
 //! `grasp._grasp`: the native part of the Python package `grasp` (python/grasp/__init__.py
 //! re-exports it).
 //!
-//! The binding holds no math. A [`grasp::PyGrasp`] wraps the TOML spec struct
+//! The binding holds no math. A `grasp.Grasp` (`grasp::PyGrasp`) wraps the TOML spec struct
 //! `grasp_model::Spec` and is validated by the code the CLI runs (`Spec` deserialisation,
 //! `grasp_model::sweep::sweep_parameters`, `Grasp::from_spec`); `solve` calls
 //! `FormulationChoice::solve` as `grasp solve` does, `bounds` calls `uncertainty::run_on` as
-//! `grasp bounds` does, and [`solver::PySolver`] keeps one `grasp_model::GraspSolver`. Every
-//! solve runs with the GIL released. Bad input raises `grasp.SpecError` (a `ValueError`);
+//! `grasp bounds` does, and `grasp.Solver` (`solver::PySolver`) keeps one
+//! `grasp_model::GraspSolver`. Every solve runs with the GIL released. Bad input raises `grasp.SpecError` (a `ValueError`);
 //! an infeasible or rank-deficient grasp and a solver that did not converge are statuses of
 //! the result, not exceptions.
 

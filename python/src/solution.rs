@@ -42,6 +42,22 @@ enum Answer {
     Error,
 }
 
+/// The names a solution shows: the grasp's and its contacts' (shared by the solutions of
+/// one grasp).
+pub(crate) struct Labels {
+    pub(crate) name: String,
+    pub(crate) contacts: Vec<String>,
+}
+
+impl Labels {
+    pub(crate) fn of(grasp: &Grasp) -> Arc<Labels> {
+        Arc::new(Labels {
+            name: grasp.name.clone(),
+            contacts: grasp.contacts.iter().map(|c| c.name.clone()).collect(),
+        })
+    }
+}
+
 /// The answer of a solve.
 #[pyclass(name = "Solution", module = "grasp", frozen)]
 pub struct PySolution {
@@ -50,8 +66,7 @@ pub struct PySolution {
     iterations: Option<usize>,
     reason: Option<String>,
     model: &'static str,
-    name: String,
-    names: Arc<[String]>,
+    labels: Arc<Labels>,
     k: usize,
     start: Option<&'static str>,
 }
@@ -62,7 +77,7 @@ impl PySolution {
     /// Needs no GIL.
     pub(crate) fn build(
         grasp: &Grasp,
-        names: &Arc<[String]>,
+        labels: &Arc<Labels>,
         outcome: Result<GraspOutcome, GraspError>,
         start: Option<&'static str>,
     ) -> Result<PySolution, SpecError> {
@@ -139,15 +154,14 @@ impl PySolution {
             iterations,
             reason,
             model: grasp.model.as_str(),
-            name: grasp.name.clone(),
-            names: names.clone(),
+            labels: labels.clone(),
             k,
             start,
         })
     }
 
     fn m(&self) -> usize {
-        self.names.len()
+        self.labels.contacts.len()
     }
 }
 
@@ -314,7 +328,7 @@ impl PySolution {
     /// The contacts' names.
     #[getter]
     fn contact_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        PyList::new(py, self.names.iter())
+        PyList::new(py, self.labels.contacts.iter())
     }
 
     /// The fields of `grasp solve --format json` as a dict (status, name, model, and with
@@ -325,7 +339,7 @@ impl PySolution {
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("status", self.status)?;
-        d.set_item("name", &self.name)?;
+        d.set_item("name", &self.labels.name)?;
         d.set_item("model", self.model)?;
         match &self.answer {
             Answer::Optimal {
@@ -338,7 +352,7 @@ impl PySolution {
                 d.set_item("objective", objective)?;
                 d.set_item("iterations", self.iterations)?;
                 let contacts = PyList::empty(py);
-                for (n, f) in self.names.iter().zip(c.chunks_exact(self.k)) {
+                for (n, f) in self.labels.contacts.iter().zip(c.chunks_exact(self.k)) {
                     let e = PyDict::new(py);
                     e.set_item("name", n)?;
                     e.set_item("force", f.to_vec())?;

@@ -13,7 +13,7 @@ use uncertainty::FormulationChoice;
 
 use crate::convert::float_array;
 use crate::grasp::{GRASP_TOL, PyGrasp, spec_err};
-use crate::solution::PySolution;
+use crate::solution::{Labels, PySolution};
 
 /// What one solver keeps between solves.
 struct State {
@@ -98,7 +98,7 @@ impl State {
 #[pyclass(name = "Solver", module = "grasp", frozen)]
 pub struct PySolver {
     state: Mutex<State>,
-    names: Arc<[String]>,
+    labels: Arc<Labels>,
     m: usize,
 }
 
@@ -166,7 +166,7 @@ impl PySolver {
                 choice,
                 chain: None,
             }),
-            names: g.names.clone(),
+            labels: g.labels.clone(),
             m: g.grasp.contacts.len(),
         })
     }
@@ -191,7 +191,7 @@ impl PySolver {
         py.detach(|| {
             let mut state = self.lock();
             let (outcome, start) = state.solve(&u);
-            PySolution::build(&state.grasp, &self.names, outcome, start)
+            PySolution::build(&state.grasp, &self.labels, outcome, start)
         })
         .map_err(|e| spec_err(py, None, None, &e))
     }

@@ -1,0 +1,202 @@
+"""Type stubs of the native extension grasp._grasp (see docs/python.md)."""
+
+import os
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+Formulation = Literal["auto", "reduced", "full-space", "full_space", "structured"]
+WarmStart = Union[Literal["auto", "on", "off"], bool, None]
+Status = Literal["optimal", "infeasible", "rank_deficient", "not_converged", "unverified", "error"]
+
+GRASP_TOL: float
+BOUNDS_TOL: float
+
+class SpecError(ValueError):
+    """Bad grasp input; the message is the CLI's (file, TOML line and column)."""
+
+    path: Optional[str]
+    line: Optional[int]
+    column: Optional[int]
+
+class Grasp:
+    """A grasp spec (docs/interface.md §1), validated as the grasp CLI validates it."""
+
+    def __init__(
+        self,
+        model: str,
+        positions: Optional[ArrayLike] = None,
+        normals: Optional[ArrayLike] = None,
+        friction: Union[float, ArrayLike, None] = None,
+        wrench: Optional[ArrayLike] = None,
+        *,
+        tangents: Optional[ArrayLike] = None,
+        torsion: Union[float, ArrayLike, None] = None,
+        weights: Union[float, ArrayLike, None] = None,
+        names: Optional[Sequence[str]] = None,
+        margin: float = 0.0,
+        name: Optional[str] = None,
+        torsion_axis: Optional[Literal["inward", "outward"]] = None,
+        uncertain: Optional[Sequence[Mapping[str, Any]]] = None,
+        defaults: Optional[Mapping[str, Any]] = None,
+        contacts: Optional[Sequence[Mapping[str, Any]]] = None,
+    ) -> None: ...
+    @staticmethod
+    def from_toml(source: Union[str, os.PathLike[str]]) -> "Grasp": ...
+    def to_toml(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def model(self) -> str: ...
+    @property
+    def num_contacts(self) -> int: ...
+    def __len__(self) -> int: ...
+    @property
+    def components_per_contact(self) -> int: ...
+    @property
+    def component_names(self) -> Tuple[str, ...]: ...
+    @property
+    def contact_names(self) -> List[str]: ...
+    @property
+    def wrench(self) -> FloatArray: ...
+    @property
+    def positions(self) -> FloatArray: ...
+    @property
+    def normals(self) -> FloatArray: ...
+    @property
+    def tangents(self) -> FloatArray: ...
+    @property
+    def friction(self) -> FloatArray: ...
+    @property
+    def torsion(self) -> Optional[FloatArray]: ...
+    @property
+    def weights(self) -> FloatArray: ...
+    @property
+    def margin(self) -> float: ...
+    @property
+    def torsion_axis(self) -> str: ...
+    @property
+    def uncertain(self) -> List[Dict[str, Any]]: ...
+
+class Solution:
+    """The answer of one solve."""
+
+    @property
+    def status(self) -> Status: ...
+    @property
+    def ok(self) -> bool: ...
+    @property
+    def objective(self) -> Optional[float]: ...
+    @property
+    def forces(self) -> Optional[FloatArray]: ...
+    @property
+    def forces_xyz(self) -> Optional[FloatArray]: ...
+    @property
+    def residuals(self) -> Optional[Dict[str, float]]: ...
+    @property
+    def iterations(self) -> Optional[int]: ...
+    @property
+    def formulation(self) -> Optional[str]: ...
+    @property
+    def solver_status(self) -> Optional[str]: ...
+    @property
+    def wrench_direction(self) -> Optional[FloatArray]: ...
+    @property
+    def unresisted_directions(self) -> Optional[FloatArray]: ...
+    @property
+    def rank(self) -> Optional[int]: ...
+    @property
+    def certificate_residual(self) -> Optional[float]: ...
+    @property
+    def reason(self) -> Optional[str]: ...
+    @property
+    def start(self) -> Optional[Literal["cold", "warm", "warm_discarded"]]: ...
+    @property
+    def model(self) -> str: ...
+    @property
+    def contact_names(self) -> List[str]: ...
+    @property
+    def component_names(self) -> List[str]: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Solver:
+    """One grasp set up once and solved again with new data."""
+
+    def __init__(
+        self,
+        grasp: Grasp,
+        tol: float = ...,
+        formulation: Formulation = "auto",
+        max_iter: Optional[int] = None,
+        warm_start: WarmStart = None,
+    ) -> None: ...
+    def solve(
+        self,
+        wrench: Optional[ArrayLike] = None,
+        positions: Optional[ArrayLike] = None,
+        normals: Optional[ArrayLike] = None,
+        tangents: Optional[ArrayLike] = None,
+    ) -> Solution: ...
+    def reset(self) -> None: ...
+    @property
+    def wrench(self) -> FloatArray: ...
+    @property
+    def num_contacts(self) -> int: ...
+    @property
+    def warm_start(self) -> bool: ...
+    def _time_rust(self, repeats: int, wrench: Optional[ArrayLike] = None) -> List[float]: ...
+
+class Bounds:
+    """The bounds of every force component over the vertices of the parameter box."""
+
+    status: Literal["optimal", "infeasible", "not_converged"]
+    name: str
+    model: str
+    num_parameters: int
+    vertices: int
+    feasible_vertices: int
+    infeasible_vertices: int
+    unconverged_vertices: int
+    bounds_over: str
+    parameters: List[Dict[str, Any]]
+    nominal: Dict[str, Any]
+    lower: Optional[FloatArray]
+    upper: Optional[FloatArray]
+    lower_vertex: Optional[IntArray]
+    upper_vertex: Optional[IntArray]
+    lower_signs: Optional[List[List[str]]]
+    upper_signs: Optional[List[List[str]]]
+    objective: Optional[Dict[str, Any]]
+    infeasible: List[Dict[str, Any]]
+    unconverged: List[Dict[str, Any]]
+    face_lower: Optional[FloatArray]
+    face_upper: Optional[FloatArray]
+    samples: Optional[Dict[str, Any]]
+    work: Dict[str, Any]
+    @property
+    def objective_bounds(self) -> Optional[Tuple[float, float]]: ...
+
+def solve(
+    grasp: Grasp,
+    tol: float = ...,
+    formulation: Formulation = "auto",
+    max_iter: Optional[int] = None,
+) -> Solution: ...
+def bounds(
+    grasp: Grasp,
+    uncertain: Optional[Sequence[Mapping[str, Any]]] = None,
+    samples: int = 0,
+    seed: int = 0,
+    face: bool = False,
+    threads: Optional[int] = None,
+    tol: float = ...,
+    formulation: Formulation = "auto",
+    warm_start: WarmStart = None,
+    chunk: int = 64,
+    max_vertices: int = 16777216,
+    max_iter: Optional[int] = None,
+) -> Bounds: ...
