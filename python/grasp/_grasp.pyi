@@ -1,17 +1,29 @@
 """Type stubs of the native extension grasp._grasp (see docs/python.md)."""
 
 import os
-from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
-ArrayLike = npt.ArrayLike
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.int64]
-Formulation = Literal["auto", "reduced", "full-space", "full_space", "structured"]
-WarmStart = Union[Literal["auto", "on", "off"], bool, None]
-Status = Literal["optimal", "infeasible", "rank_deficient", "not_converged", "unverified", "error"]
+_ArrayLike = npt.ArrayLike
+_FloatArray = npt.NDArray[np.float64]
+_IntArray = npt.NDArray[np.int64]
+_Formulation = Literal["auto", "reduced", "full-space", "full_space", "structured"]
+_WarmStart = Union[Literal["auto", "on", "off"], bool, None]
+_Status = Literal["optimal", "infeasible", "rank_deficient", "not_converged", "unverified", "error"]
+
+__all__ = [
+    "SpecError",
+    "GRASP_TOL",
+    "BOUNDS_TOL",
+    "Grasp",
+    "Solution",
+    "Solver",
+    "Bounds",
+    "solve",
+    "bounds",
+]
 
 GRASP_TOL: float
 BOUNDS_TOL: float
@@ -23,20 +35,21 @@ class SpecError(ValueError):
     line: Optional[int]
     column: Optional[int]
 
+@final
 class Grasp:
     """A grasp spec (docs/interface.md §1), validated as the grasp CLI validates it."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         model: str,
-        positions: Optional[ArrayLike] = None,
-        normals: Optional[ArrayLike] = None,
-        friction: Union[float, ArrayLike, None] = None,
-        wrench: Optional[ArrayLike] = None,
+        positions: Optional[_ArrayLike] = None,
+        normals: Optional[_ArrayLike] = None,
+        friction: Union[float, _ArrayLike, None] = None,
+        wrench: Optional[_ArrayLike] = None,
         *,
-        tangents: Optional[ArrayLike] = None,
-        torsion: Union[float, ArrayLike, None] = None,
-        weights: Union[float, ArrayLike, None] = None,
+        tangents: Optional[_ArrayLike] = None,
+        torsion: Union[float, _ArrayLike, None] = None,
+        weights: Union[float, _ArrayLike, None] = None,
         names: Optional[Sequence[str]] = None,
         margin: float = 0.0,
         name: Optional[str] = None,
@@ -44,7 +57,7 @@ class Grasp:
         uncertain: Optional[Sequence[Mapping[str, Any]]] = None,
         defaults: Optional[Mapping[str, Any]] = None,
         contacts: Optional[Sequence[Mapping[str, Any]]] = None,
-    ) -> None: ...
+    ) -> "Grasp": ...
     @staticmethod
     def from_toml(source: Union[str, os.PathLike[str]]) -> "Grasp": ...
     def to_toml(self) -> str: ...
@@ -62,19 +75,19 @@ class Grasp:
     @property
     def contact_names(self) -> List[str]: ...
     @property
-    def wrench(self) -> FloatArray: ...
+    def wrench(self) -> _FloatArray: ...
     @property
-    def positions(self) -> FloatArray: ...
+    def positions(self) -> _FloatArray: ...
     @property
-    def normals(self) -> FloatArray: ...
+    def normals(self) -> _FloatArray: ...
     @property
-    def tangents(self) -> FloatArray: ...
+    def tangents(self) -> _FloatArray: ...
     @property
-    def friction(self) -> FloatArray: ...
+    def friction(self) -> _FloatArray: ...
     @property
-    def torsion(self) -> Optional[FloatArray]: ...
+    def torsion(self) -> Optional[_FloatArray]: ...
     @property
-    def weights(self) -> FloatArray: ...
+    def weights(self) -> _FloatArray: ...
     @property
     def margin(self) -> float: ...
     @property
@@ -82,19 +95,20 @@ class Grasp:
     @property
     def uncertain(self) -> List[Dict[str, Any]]: ...
 
+@final
 class Solution:
     """The answer of one solve."""
 
     @property
-    def status(self) -> Status: ...
+    def status(self) -> _Status: ...
     @property
     def ok(self) -> bool: ...
     @property
     def objective(self) -> Optional[float]: ...
     @property
-    def forces(self) -> Optional[FloatArray]: ...
+    def forces(self) -> Optional[_FloatArray]: ...
     @property
-    def forces_xyz(self) -> Optional[FloatArray]: ...
+    def forces_xyz(self) -> Optional[_FloatArray]: ...
     @property
     def residuals(self) -> Optional[Dict[str, float]]: ...
     @property
@@ -104,9 +118,9 @@ class Solution:
     @property
     def solver_status(self) -> Optional[str]: ...
     @property
-    def wrench_direction(self) -> Optional[FloatArray]: ...
+    def wrench_direction(self) -> Optional[_FloatArray]: ...
     @property
-    def unresisted_directions(self) -> Optional[FloatArray]: ...
+    def unresisted_directions(self) -> Optional[_FloatArray]: ...
     @property
     def rank(self) -> Optional[int]: ...
     @property
@@ -123,33 +137,35 @@ class Solution:
     def component_names(self) -> List[str]: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
+@final
 class Solver:
     """One grasp set up once and solved again with new data."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         grasp: Grasp,
         tol: float = ...,
-        formulation: Formulation = "auto",
+        formulation: _Formulation = "auto",
         max_iter: Optional[int] = None,
-        warm_start: WarmStart = None,
-    ) -> None: ...
+        warm_start: _WarmStart = None,
+    ) -> "Solver": ...
     def solve(
         self,
-        wrench: Optional[ArrayLike] = None,
-        positions: Optional[ArrayLike] = None,
-        normals: Optional[ArrayLike] = None,
-        tangents: Optional[ArrayLike] = None,
+        wrench: Optional[_ArrayLike] = None,
+        positions: Optional[_ArrayLike] = None,
+        normals: Optional[_ArrayLike] = None,
+        tangents: Optional[_ArrayLike] = None,
     ) -> Solution: ...
     def reset(self) -> None: ...
     @property
-    def wrench(self) -> FloatArray: ...
+    def wrench(self) -> _FloatArray: ...
     @property
     def num_contacts(self) -> int: ...
     @property
     def warm_start(self) -> bool: ...
-    def _time_rust(self, repeats: int, wrench: Optional[ArrayLike] = None) -> List[float]: ...
+    def _time_rust(self, repeats: int, wrench: Optional[_ArrayLike] = None) -> List[float]: ...
 
+@final
 class Bounds:
     """The bounds of every force component over the vertices of the parameter box."""
 
@@ -164,17 +180,17 @@ class Bounds:
     bounds_over: str
     parameters: List[Dict[str, Any]]
     nominal: Dict[str, Any]
-    lower: Optional[FloatArray]
-    upper: Optional[FloatArray]
-    lower_vertex: Optional[IntArray]
-    upper_vertex: Optional[IntArray]
+    lower: Optional[_FloatArray]
+    upper: Optional[_FloatArray]
+    lower_vertex: Optional[_IntArray]
+    upper_vertex: Optional[_IntArray]
     lower_signs: Optional[List[List[str]]]
     upper_signs: Optional[List[List[str]]]
     objective: Optional[Dict[str, Any]]
     infeasible: List[Dict[str, Any]]
     unconverged: List[Dict[str, Any]]
-    face_lower: Optional[FloatArray]
-    face_upper: Optional[FloatArray]
+    face_lower: Optional[_FloatArray]
+    face_upper: Optional[_FloatArray]
     samples: Optional[Dict[str, Any]]
     work: Dict[str, Any]
     @property
@@ -183,7 +199,7 @@ class Bounds:
 def solve(
     grasp: Grasp,
     tol: float = ...,
-    formulation: Formulation = "auto",
+    formulation: _Formulation = "auto",
     max_iter: Optional[int] = None,
 ) -> Solution: ...
 def bounds(
@@ -194,9 +210,9 @@ def bounds(
     face: bool = False,
     threads: Optional[int] = None,
     tol: float = ...,
-    formulation: Formulation = "auto",
-    warm_start: WarmStart = None,
-    chunk: int = 64,
-    max_vertices: int = 16777216,
+    formulation: _Formulation = "auto",
+    warm_start: _WarmStart = None,
+    chunk: int = ...,
+    max_vertices: int = ...,
     max_iter: Optional[int] = None,
 ) -> Bounds: ...

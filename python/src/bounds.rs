@@ -13,13 +13,16 @@ use uncertainty::{
     Nominal, Shard, SweepOptions, SweepResult, UncertainBox, UncertaintyError, WarmStart,
 };
 
-use crate::convert::{spec_error, to_toml};
+use crate::convert::{quoted, spec_error, to_toml};
 use crate::grasp::{PyGrasp, component_names, reshape2, spec_err};
 
 /// The default tolerance of `bounds`, the CLI's `grasp bounds` default (the solver's).
 pub(crate) const BOUNDS_TOL: f64 = 1e-9;
 
-/// The result of a sweep: bounds per contact and component over the box's vertices.
+/// The result of grasp.bounds: per contact and component the lower and upper bound over the
+/// vertices of the uncertain box and the vertex attaining each, the objective's bounds,
+/// counts of feasible, infeasible and unconverged vertices (the content of
+/// `grasp bounds --format json`).
 #[pyclass(name = "Bounds", module = "grasp", frozen, get_all)]
 pub struct PyBounds {
     /// "optimal" when every vertex, sample and the nominal values have a verified optimum;
@@ -471,8 +474,10 @@ pub(crate) fn bounds(
 impl PyBounds {
     fn __repr__(&self) -> String {
         format!(
-            "Bounds(status={:?}, vertices={}, feasible_vertices={})",
-            self.status, self.vertices, self.feasible_vertices
+            "Bounds(status={}, vertices={}, feasible_vertices={})",
+            quoted(self.status),
+            self.vertices,
+            self.feasible_vertices
         )
     }
 

@@ -128,3 +128,8 @@ pub(crate) fn per_contact(obj: &Bound<'_, PyAny>, name: &str, m: usize) -> PyRes
 pub(crate) fn vec_value(v: &[f64]) -> Value {
     Value::Array(v.iter().map(|&x| Value::Float(x)).collect())
 }
+
+/// `s` quoted as Python's `repr` quotes a plain string: `'...'`.
+pub(crate) fn quoted(s: &str) -> String {
+    format!("'{}'", s.replace('\\', "\\\\").replace('\'', "\\'"))
+}

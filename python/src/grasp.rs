@@ -12,7 +12,7 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use toml::Value;
 
 use crate::SpecError;
-use crate::convert::{float_array, per_contact, spec_error, to_toml, vec_value};
+use crate::convert::{float_array, per_contact, quoted, spec_error, to_toml, vec_value};
 use crate::solution::{Labels, PySolution};
 
 /// The default tolerance of `solve`, the CLI's `grasp solve` default (src/main.rs).
@@ -64,8 +64,21 @@ pub(crate) fn spec_error_at(
     err
 }
 
-/// A grasp: the spec (as `grasp_model::Spec`, the TOML schema), its uncertain intervals and
-/// the validated grasp at the nominal values.
+/// A grasp: contacts, friction model, external wrench and any uncertain parameters, as a
+/// grasp spec (docs/interface.md §1) gives them, validated as the grasp CLI validates a
+/// spec (bad input raises SpecError). Immutable; pickles as its TOML text.
+///
+/// Grasp.from_toml(path_or_text) reads a spec. Grasp(model, positions, normals, friction,
+/// wrench, ...) builds one from arrays: positions and normals of shape (m, 3), friction a
+/// float or (m,), wrench (6,) = [force; torque] (the external wrench on the object, the
+/// spec's [wrench]), tangents (m, 2, 3), torsion a float or (m,) (soft models), weights a
+/// float or (m,), names m strings; contacts a list of m dicts of further [[contact]] keys
+/// (any key of the spec, overriding the arrays), or, without positions and normals, the
+/// whole [[contact]] tables; uncertain a list of dicts like the [[uncertain]] tables;
+/// defaults a dict like [defaults].
+//
+// Inside: the spec as `grasp_model::Spec` (the TOML schema), its resolved uncertain
+// intervals and the validated `grasp_model::Grasp` at the nominal values.
 #[pyclass(name = "Grasp", module = "grasp", frozen)]
 pub struct PyGrasp {
     pub(crate) spec: Spec,
@@ -259,17 +272,7 @@ fn read_source(source: &Bound<'_, PyAny>) -> PyResult<(String, Option<String>)> 
 
 #[pymethods]
 impl PyGrasp {
-    /// Grasp(model, positions=None, normals=None, friction=None, wrench=None, *, tangents=None,
-    /// torsion=None, weights=None, names=None, margin=0.0, name=None, torsion_axis=None,
-    /// uncertain=None, defaults=None, contacts=None)
-    ///
-    /// A grasp from arrays: positions and normals of shape (m, 3), friction a float or (m,),
-    /// wrench (6,) = [force; torque] (the external wrench on the object, as [wrench] in a
-    /// spec), tangents (m, 2, 3), torsion a float or (m,) (soft models), weights (m,).
-    /// contacts is a list of m dicts of further [[contact]] keys (any key of the spec,
-    /// overriding the arrays), or, without positions and normals, the whole [[contact]]
-    /// tables; uncertain a list of dicts like the [[uncertain]] tables; defaults a dict like
-    /// [defaults]. Validated as the CLI validates a spec; bad input raises SpecError.
+    /// The grasp of the arrays and dicts (the class documentation).
     #[new]
     #[pyo3(signature = (model, positions=None, normals=None, friction=None, wrench=None, *,
         tangents=None, torsion=None, weights=None, names=None, margin=0.0, name=None,
@@ -542,10 +545,10 @@ impl PyGrasp {
 
     fn __repr__(&self) -> String {
         format!(
-            "Grasp(model={:?}, contacts={}, name={:?})",
-            self.grasp.model.as_str(),
+            "Grasp(model={}, contacts={}, name={})",
+            quoted(self.grasp.model.as_str()),
             self.m(),
-            self.grasp.name
+            quoted(&self.grasp.name)
         )
     }
 

@@ -12,6 +12,7 @@ use pyo3::types::{PyDict, PyList};
 
 use grasp_model::SpecError;
 
+use crate::convert::quoted;
 use crate::grasp::{component_names, reshape2};
 
 /// Which answer a solve gave.
@@ -58,7 +59,9 @@ impl Labels {
     }
 }
 
-/// The answer of a solve.
+/// The answer of grasp.solve or Solver.solve: status, and with an optimum objective,
+/// forces (m, k), forces_xyz (m, 3), residuals; for an infeasible or rank-deficient grasp
+/// wrench_direction and reason. to_dict() gives the fields of `grasp solve --format json`.
 #[pyclass(name = "Solution", module = "grasp", frozen)]
 pub struct PySolution {
     status: &'static str,
@@ -396,9 +399,9 @@ impl PySolution {
                 format!("Solution(status='optimal', objective={objective:.10}, iterations={it})")
             }
             _ => format!(
-                "Solution(status={:?}, reason={:?})",
-                self.status,
-                self.reason.as_deref().unwrap_or("")
+                "Solution(status={}, reason={})",
+                quoted(self.status),
+                quoted(self.reason.as_deref().unwrap_or(""))
             ),
         }
     }

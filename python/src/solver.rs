@@ -11,7 +11,7 @@ use grasp_model::{Grasp, GraspError, GraspOutcome, GraspSolver};
 use pyo3::prelude::*;
 use uncertainty::FormulationChoice;
 
-use crate::convert::float_array;
+use crate::convert::{float_array, quoted};
 use crate::grasp::{GRASP_TOL, PyGrasp, spec_err};
 use crate::solution::{Labels, PySolution};
 
@@ -94,7 +94,16 @@ impl State {
     }
 }
 
-/// A solver set up once for a grasp and solved again with new data.
+/// A solver set up once for a grasp and solved again with new data (a wrench, positions,
+/// normals per call) with the GIL released: Solver(grasp, tol=1e-11, formulation="auto",
+/// max_iter=None, warm_start="auto").
+///
+/// It keeps a copy of the grasp and one solver's storage (W and its SVD, the conic problems,
+/// the interior-point solvers). warm_start "auto" starts each solve from the previous
+/// optimum for the SDP models (their optimum is unique) and not for the LP (whose returned
+/// point on a non-unique optimal face would then depend on the history); "on" or True, "off"
+/// or False force it. A warm start that does not end in a verified optimum is redone cold,
+/// so every answer is verified as grasp.solve's. One Solver answers one call at a time.
 #[pyclass(name = "Solver", module = "grasp", frozen)]
 pub struct PySolver {
     state: Mutex<State>,
@@ -134,14 +143,7 @@ impl PySolver {
 
 #[pymethods]
 impl PySolver {
-    /// Solver(grasp, tol=1e-11, formulation="auto", max_iter=None, warm_start="auto")
-    ///
-    /// Keeps a copy of the grasp and one solver's storage (W and its SVD, the conic problems,
-    /// the interior-point solvers). warm_start "auto" starts each solve from the previous
-    /// optimum for the SDP models (their optimum is unique) and not for the LP (whose
-    /// returned point on a non-unique optimal face would then depend on the history); "on"
-    /// or True, "off" or False force it. A warm start that does not end in a verified
-    /// optimum is redone cold, so every answer is verified as grasp.solve's.
+    /// The solver of `grasp` (the class documentation).
     #[new]
     #[pyo3(signature = (grasp, tol=GRASP_TOL, formulation="auto", max_iter=None, warm_start=None))]
     fn new(
@@ -248,8 +250,8 @@ impl PySolver {
     fn __repr__(&self) -> String {
         let s = self.lock();
         format!(
-            "Solver(model={:?}, contacts={}, warm_start={})",
-            s.grasp.model.as_str(),
+            "Solver(model={}, contacts={}, warm_start={})",
+            quoted(s.grasp.model.as_str()),
             self.m,
             if s.warm { "True" } else { "False" }
         )

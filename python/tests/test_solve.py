@@ -210,7 +210,9 @@ def test_properties():
     assert g.wrench.shape == (6,) and g.positions.shape == (4, 3)
     assert g.normals.shape == (4, 3) and g.tangents.shape == (4, 2, 3)
     assert g.torsion.shape == (4,)
-    assert "soft-elliptic" in repr(g)
+    assert repr(g) == f"Grasp(model='soft-elliptic', contacts=4, name='{g.name}')"
+    s = grasp.solve(g)
+    assert repr(s).startswith("Solution(status='optimal', objective=6.39646873")
 
 
 def test_pickle_round_trip():
