@@ -147,7 +147,7 @@ class Solver:
         tol: float = ...,
         formulation: _Formulation = "auto",
         max_iter: Optional[int] = None,
-        warm_start: _WarmStart = None,
+        warm_start: _WarmStart = "auto",
     ) -> "Solver": ...
     def solve(
         self,
@@ -211,8 +211,8 @@ def bounds(
     threads: Optional[int] = None,
     tol: float = ...,
     formulation: _Formulation = "auto",
-    warm_start: _WarmStart = None,
-    chunk: int = ...,
-    max_vertices: int = ...,
+    warm_start: _WarmStart = "auto",
+    chunk: int = 64,
+    max_vertices: int = 16777216,
     max_iter: Optional[int] = None,
 ) -> Bounds: ...

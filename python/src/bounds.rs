@@ -212,7 +212,10 @@ fn uncertainty_err(py: Python<'_>, label: Option<&str>, e: UncertaintyError) -> 
 #[pyfunction]
 #[pyo3(signature = (grasp, uncertain=None, samples=0, seed=0, face=false, threads=None,
     tol=BOUNDS_TOL, formulation="auto", warm_start=None, chunk=uncertainty::sweep::DEFAULT_CHUNK,
-    max_vertices=1 << 24, max_iter=None))]
+    max_vertices=1 << 24, max_iter=None),
+    text_signature = "(grasp, uncertain=None, samples=0, seed=0, face=False, threads=None, \
+    tol=1e-9, formulation='auto', warm_start='auto', chunk=64, max_vertices=16777216, \
+    max_iter=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn bounds(
     py: Python<'_>,

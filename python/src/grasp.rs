@@ -578,7 +578,8 @@ pub(crate) fn component_names(k: usize) -> &'static [&'static str] {
 /// converge). Infeasible and rank-deficient grasps and a solver that does not converge are
 /// statuses of the Solution. Runs with the GIL released.
 #[pyfunction]
-#[pyo3(signature = (grasp, tol=GRASP_TOL, formulation="auto", max_iter=None))]
+#[pyo3(signature = (grasp, tol=GRASP_TOL, formulation="auto", max_iter=None),
+    text_signature = "(grasp, tol=1e-11, formulation='auto', max_iter=None)")]
 pub(crate) fn solve(
     py: Python<'_>,
     grasp: &Bound<'_, PyGrasp>,

@@ -145,7 +145,8 @@ impl PySolver {
 impl PySolver {
     /// The solver of `grasp` (the class documentation).
     #[new]
-    #[pyo3(signature = (grasp, tol=GRASP_TOL, formulation="auto", max_iter=None, warm_start=None))]
+    #[pyo3(signature = (grasp, tol=GRASP_TOL, formulation="auto", max_iter=None, warm_start=None),
+        text_signature = "(grasp, tol=1e-11, formulation='auto', max_iter=None, warm_start='auto')")]
     fn new(
         grasp: &Bound<'_, PyGrasp>,
         tol: f64,
