@@ -34,9 +34,14 @@ pub(crate) fn spec_err(
     let (line, column) = match (e, text) {
         (ModelSpecError::Toml(te), Some(text)) => match te.span() {
             Some(span) => {
-                let before = &text[..span.start.min(text.len())];
+                let mut start = span.start.min(text.len());
+                while !text.is_char_boundary(start) {
+                    start -= 1;
+                }
+                let before = &text[..start];
                 let line = before.matches('\n').count() + 1;
-                let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+                let column = before[line_start..].chars().count() + 1;
                 (Some(line), Some(column))
             }
             None => (None, None),

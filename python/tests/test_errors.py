@@ -54,6 +54,15 @@ def test_toml_error_has_line_and_column():
     assert (e.value.path, e.value.line, e.value.column) == (None, 2, 1)
 
 
+def test_column_counts_characters():
+    text = 'name = "Greifer für Würfel" x\n'
+    with pytest.raises(grasp.SpecError) as e:
+        grasp.Grasp.from_toml(text)
+    where = f"line {e.value.line}, column {e.value.column}"
+    assert where in str(e.value), (where, str(e.value))
+    assert e.value.line == 1 and e.value.column == 29  # characters, not bytes (31)
+
+
 def test_missing_file():
     with pytest.raises(FileNotFoundError, match="cannot read"):
         grasp.Grasp.from_toml("no-such-spec.toml")
