@@ -51,7 +51,20 @@ enum Command {
     /// Solve a grasp spec: the optimal force distribution.
     Solve {
         /// The grasp spec (TOML, see docs/interface.md §1); `-` reads it from standard input.
-        spec: PathBuf,
+        /// Several specs, or a directory (its `*.toml` files, in name order), are solved in one
+        /// process: one JSON line each (with `--format table`, each table after a `# FILE`
+        /// line), the exit status the worst of them.
+        #[arg(required = true, value_name = "SPEC")]
+        specs: Vec<PathBuf>,
+        /// Keep the grasp loaded and solve it for every JSON line on standard input
+        /// (`{"wrench": [...]}`, optionally "positions", "normals", "tangents"): one JSON line
+        /// out per line in, flushed, warm-started from the previous answer where sweeps are
+        /// (the SDP models); a bad line gives an error line and the stream goes on.
+        #[arg(long, conflicts_with = "repeat")]
+        stream: bool,
+        /// With --stream: warm starts `auto` (SDP models), `on` or `off`.
+        #[arg(long, value_enum, default_value_t = WarmStartArg::Auto, requires = "stream")]
+        warm_start: WarmStartArg,
         #[command(flatten)]
         out: OutputArgs,
         #[command(flatten)]
@@ -144,6 +157,16 @@ enum WarmStartArg {
     On,
     /// Never.
     Off,
+}
+
+impl WarmStartArg {
+    fn choice(self) -> WarmStart {
+        match self {
+            WarmStartArg::Auto => WarmStart::Auto,
+            WarmStartArg::On => WarmStart::On,
+            WarmStartArg::Off => WarmStart::Off,
+        }
+    }
 }
 
 #[derive(Args, Debug)]
@@ -375,51 +398,253 @@ fn grasp_failure(path: &Path, e: &GraspError) -> Failure {
     }
 }
 
+/// `grasp solve SPEC`: the answer as a table or one JSON object.
+fn solve_one(
+    spec: &Path,
+    out: &OutputArgs,
+    st: &ipm::Settings,
+    formulation: FormulationChoice,
+    repeat: Option<u32>,
+) -> Result<(), Failure> {
+    let (spec_data, grasp) = load_grasp(spec)?;
+    let outcome = formulation.solve(&grasp, st);
+    let timing = match (&outcome, repeat) {
+        (Ok(GraspOutcome::Optimal(_)), Some(n)) => {
+            Some(time_solves(&spec_data, st, n, formulation)?)
+        }
+        _ => None,
+    };
+    let json = out.format == Format::Json;
+    if json {
+        print!(
+            "{}",
+            to_pretty(&outcome_json(&grasp, &outcome, st, timing.as_ref()))
+        );
+    } else if let Ok(GraspOutcome::Optimal(sol)) = &outcome {
+        let zero = grasp_model::forces::zero_threshold(sol, st);
+        print!(
+            "{}",
+            report::solution(&grasp, sol, zero, false, timing.as_ref())
+        );
+    }
+    outcome_failure(spec, &outcome).map_or(Ok(()), Err)
+}
+
+/// The JSON object of an outcome (docs/interface.md §3).
+fn outcome_json(
+    grasp: &Grasp,
+    outcome: &Result<GraspOutcome, GraspError>,
+    st: &ipm::Settings,
+    timing: Option<&report::Timing>,
+) -> serde_json::Value {
+    match outcome {
+        Ok(GraspOutcome::Optimal(sol)) => {
+            let zero = grasp_model::forces::zero_threshold(sol, st);
+            report::solution_json(grasp, sol, zero, timing)
+        }
+        Ok(GraspOutcome::Infeasible(inf)) => report::infeasible_value(grasp, inf),
+        Err(e) => report::error_value(grasp, e),
+    }
+}
+
+/// The exit status and message of an outcome without an optimum.
+fn outcome_failure(spec: &Path, outcome: &Result<GraspOutcome, GraspError>) -> Option<Failure> {
+    match outcome {
+        Ok(GraspOutcome::Optimal(_)) => None,
+        Ok(GraspOutcome::Infeasible(inf)) => Some(Failure {
+            code: 1,
+            message: format!("{}: infeasible: {}", label(spec), inf.description),
+        }),
+        Err(e) => Some(grasp_failure(spec, e)),
+    }
+}
+
+fn to_pretty(v: &serde_json::Value) -> String {
+    let mut s = serde_json::to_string_pretty(v).expect("JSON values always serialise");
+    s.push('\n');
+    s
+}
+
+/// The spec files of `grasp solve`'s arguments: files as given, a directory's `*.toml` files
+/// in name order.
+fn spec_files(specs: &[PathBuf]) -> Result<Vec<PathBuf>, Failure> {
+    let mut files = Vec::new();
+    for p in specs {
+        if p.is_dir() {
+            let entries = std::fs::read_dir(p)
+                .map_err(|e| Failure::usage(format!("{}: cannot read: {e}", p.display())))?;
+            let mut found: Vec<PathBuf> = entries
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.is_file() && f.extension().is_some_and(|x| x == "toml"))
+                .collect();
+            if found.is_empty() {
+                return Err(Failure::usage(format!(
+                    "{}: a directory without *.toml specs",
+                    p.display()
+                )));
+            }
+            found.sort();
+            files.extend(found);
+        } else {
+            files.push(p.clone());
+        }
+    }
+    Ok(files)
+}
+
+/// `grasp solve A.toml B.toml ...`: one JSON line per spec (with its `file`), or each table
+/// after a `# FILE` line; the exit status the worst of them (3 > 2 > 1 > 0), each failure's
+/// message on stderr.
+fn solve_many(
+    files: &[PathBuf],
+    out: &OutputArgs,
+    st: &ipm::Settings,
+    formulation: FormulationChoice,
+) -> Result<(), Failure> {
+    use std::io::Write as _;
+    let mut worst: Option<Failure> = None;
+    let mut failed = 0;
+    let mut stdout = std::io::stdout().lock();
+    for file in files {
+        let name = label(file);
+        let (line, failure) = match load_grasp(file) {
+            Err(f) => (
+                serde_json::json!({ "file": name, "status": "error", "reason": f.message }),
+                Some(f),
+            ),
+            Ok((_, grasp)) => {
+                let outcome = formulation.solve(&grasp, st);
+                let failure = outcome_failure(file, &outcome);
+                if out.format == Format::Table {
+                    let _ = writeln!(stdout, "# {name}");
+                    if let Ok(GraspOutcome::Optimal(sol)) = &outcome {
+                        let zero = grasp_model::forces::zero_threshold(sol, st);
+                        let _ = write!(
+                            stdout,
+                            "{}",
+                            report::solution(&grasp, sol, zero, false, None)
+                        );
+                    }
+                }
+                let mut v = outcome_json(&grasp, &outcome, st, None);
+                v["file"] = serde_json::json!(name);
+                (v, failure)
+            }
+        };
+        if out.format == Format::Json {
+            let _ = writeln!(stdout, "{line}");
+        }
+        let _ = stdout.flush();
+        if let Some(f) = failure {
+            failed += 1;
+            eprintln!("grasp: {}", f.message);
+            if worst.as_ref().is_none_or(|w| f.code > w.code) {
+                worst = Some(f);
+            }
+        }
+    }
+    match worst {
+        None => Ok(()),
+        Some(w) => Err(Failure {
+            code: w.code,
+            message: format!(
+                "{failed} of {} specs without an answer (exit status {}, the worst)",
+                files.len(),
+                w.code
+            ),
+        }),
+    }
+}
+
+/// `grasp solve SPEC --stream` (docs/interface.md §2): one JSON line out per JSON line in.
+fn stream_solves(
+    spec: &Path,
+    st: &ipm::Settings,
+    formulation: FormulationChoice,
+    warm: WarmStart,
+) -> Result<(), Failure> {
+    use std::io::{BufRead as _, Write as _};
+    if is_stdin(spec) {
+        return Err(Failure::usage(
+            "--stream reads its updates from standard input: give the spec as a file".to_string(),
+        ));
+    }
+    let (_, grasp) = load_grasp(spec)?;
+    let mut tracker = uncertainty::Tracker::new(grasp, st, formulation, warm);
+    let stdin = std::io::stdin().lock();
+    let mut stdout = std::io::stdout().lock();
+    for (n, line) in stdin.lines().enumerate() {
+        let line = line.map_err(|e| Failure::usage(format!("<stdin>: cannot read: {e}")))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let step = n + 1;
+        let v = match serde_json::from_str::<uncertainty::Update>(&line) {
+            Err(e) => serde_json::json!({
+                "step": step,
+                "status": "error",
+                "reason": format!("line {step}: {e}"),
+            }),
+            Ok(update) => {
+                let t = std::time::Instant::now();
+                let r = tracker.solve(&update);
+                let solve_us = t.elapsed().as_secs_f64() * 1e6;
+                let mut v = outcome_json(tracker.grasp(), &r.outcome, st, None);
+                if let Err(GraspError::Spec(e)) = &r.outcome {
+                    v["status"] = serde_json::json!("error");
+                    v["reason"] = serde_json::json!(format!("line {step}: {e}"));
+                }
+                v["step"] = serde_json::json!(step);
+                v["start"] = serde_json::json!(match r.start {
+                    grasp_model::sweep::StartUsed::Cold => "cold",
+                    grasp_model::sweep::StartUsed::Warm => "warm",
+                    grasp_model::sweep::StartUsed::WarmDiscarded { .. } => "warm_discarded",
+                });
+                v["total_iterations"] = serde_json::json!(r.iterations);
+                v["solve_us"] = serde_json::json!(solve_us);
+                v
+            }
+        };
+        writeln!(stdout, "{v}")
+            .and_then(|()| stdout.flush())
+            .map_err(|e| Failure::usage(format!("cannot write: {e}")))?;
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Solve {
-            spec,
+            specs,
             out,
             solver,
             repeat,
             formulation,
+            stream,
+            warm_start,
         } => {
-            let (spec_data, grasp) = load_grasp(&spec)?;
             let st = solver.settings(GRASP_TOL)?;
             let formulation = formulation.choice();
-            let outcome = formulation.solve(&grasp, &st);
-            let timing = match (&outcome, repeat) {
-                (Ok(GraspOutcome::Optimal(_)), Some(n)) => {
-                    Some(time_solves(&spec_data, &st, n, formulation)?)
-                }
-                _ => None,
-            };
-            match outcome {
-                Ok(GraspOutcome::Optimal(sol)) => {
-                    let json = out.format == Format::Json;
-                    let zero = grasp_model::forces::zero_threshold(&sol, &st);
-                    print!(
-                        "{}",
-                        report::solution(&grasp, &sol, zero, json, timing.as_ref())
-                    );
-                    Ok(())
-                }
-                Ok(GraspOutcome::Infeasible(inf)) => {
-                    if out.format == Format::Json {
-                        print!("{}", report::infeasible_json(&grasp, &inf));
-                    }
-                    Err(Failure {
-                        code: 1,
-                        message: format!("{}: infeasible: {}", label(&spec), inf.description),
-                    })
-                }
-                Err(e) => {
-                    if out.format == Format::Json {
-                        print!("{}", report::error_json(&grasp, &e));
-                    }
-                    Err(grasp_failure(&spec, &e))
-                }
+            if stream {
+                let [spec] = &specs[..] else {
+                    return Err(Failure::usage(
+                        "--stream solves one spec: give exactly one".to_string(),
+                    ));
+                };
+                return stream_solves(spec, &st, formulation, warm_start.choice());
             }
+            let files = spec_files(&specs)?;
+            if let [spec] = &files[..]
+                && !specs[0].is_dir()
+            {
+                return solve_one(spec, &out, &st, formulation, repeat);
+            }
+            if repeat.is_some() {
+                return Err(Failure::usage(
+                    "--repeat times one spec: give exactly one".to_string(),
+                ));
+            }
+            solve_many(&files, &out, &st, formulation)
         }
         Command::Check { spec, out } => {
             let (spec_data, grasp) = load_grasp(&spec)?;
@@ -808,17 +1033,13 @@ fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
                 .to_string(),
         ));
     }
-    if a.face && !input.grasp.model.is_lp() {
+    if a.face && !input.grasp.is_lp() {
         let e = uncertainty::UncertaintyError::FaceNeedsLp(input.grasp.model.to_string());
         return Err(Failure::usage(format!("{label}: {e}")));
     }
     let options = SweepOptions {
         chunk: a.chunk,
-        warm_start: match a.warm_start {
-            WarmStartArg::Auto => WarmStart::Auto,
-            WarmStartArg::On => WarmStart::On,
-            WarmStartArg::Off => WarmStart::Off,
-        },
+        warm_start: a.warm_start.choice(),
         formulation: a.formulation.choice(),
         face: a.face,
         samples: a.samples,
@@ -827,10 +1048,10 @@ fn bounds(a: &BoundsArgs) -> Result<(), Failure> {
     };
     let threads = a.threads.map(|n| n as usize);
     check_sweep_size(&label, &input, &st, &options, threads, a.max_vertices)?;
-    let (v0, v1) = options.shard_vertices(input.b.vertex_count(), input.grasp.model);
+    let (v0, v1) = options.shard_vertices(input.b.vertex_count(), &input.grasp);
     if shard.is_some() && v0 == v1 {
         let v = input.b.vertex_count();
-        let why = if options.shard_unit(input.grasp.model) > 1 {
+        let why = if options.shard_unit(&input.grasp) > 1 {
             let chains = v.div_ceil(options.chunk);
             format!(
                 "the {v} vertices are {chains} warm-start chain{} of --chunk {} for {} shards \

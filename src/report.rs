@@ -76,8 +76,21 @@ pub fn solution(
     json: bool,
     timing: Option<&Timing>,
 ) -> String {
-    let soft = grasp.has_soft();
     if json {
+        return to_string(&solution_json(grasp, sol, zero, timing));
+    }
+    solution_table(grasp, sol, zero, timing)
+}
+
+/// The JSON object of an optimal answer (docs/interface.md §3).
+pub fn solution_json(
+    grasp: &Grasp,
+    sol: &GraspSolution,
+    zero: f64,
+    timing: Option<&Timing>,
+) -> Value {
+    let soft = grasp.has_soft();
+    {
         let contacts: Vec<Value> = sol
             .forces
             .iter()
@@ -119,8 +132,18 @@ pub fn solution(
             v["timing"] =
                 json!({ "repeats": t.repeats, "median_us": t.median_us, "min_us": t.min_us });
         }
-        return to_string(&v);
+        v
     }
+}
+
+/// The table of an optimal answer.
+fn solution_table(
+    grasp: &Grasp,
+    sol: &GraspSolution,
+    zero: f64,
+    timing: Option<&Timing>,
+) -> String {
+    let soft = grasp.has_soft();
     let mut s = String::new();
     if !grasp.name.is_empty() {
         let _ = writeln!(s, "{}", grasp.name);
@@ -227,8 +250,8 @@ fn table_num(v: f64, zero: f64) -> String {
 }
 
 /// `grasp solve --format json` for an infeasible grasp.
-pub fn infeasible_json(grasp: &Grasp, inf: &InfeasibleGrasp) -> String {
-    to_string(&json!({
+pub fn infeasible_value(grasp: &Grasp, inf: &InfeasibleGrasp) -> Value {
+    let mut v = json!({
         "status": "infeasible",
         "name": grasp.name,
         "model": grasp.model.as_str(),
@@ -236,11 +259,26 @@ pub fn infeasible_json(grasp: &Grasp, inf: &InfeasibleGrasp) -> String {
         "wrench_direction": inf.wrench_direction,
         "iterations": inf.iterations,
         "certificate_residual": inf.certificate_residual,
-    }))
+    });
+    if !inf.binding_limits.is_empty() {
+        v["binding_limits"] = inf
+            .binding_limits
+            .iter()
+            .map(|&(i, kind)| {
+                let c = &grasp.contacts[i];
+                let (limit, value) = match kind {
+                    grasp_model::friction::RowKind::MaxNormal => ("max_normal", c.max_normal),
+                    _ => ("min_normal", c.min_normal),
+                };
+                json!({ "contact": c.name, "limit": limit, "value": value })
+            })
+            .collect();
+    }
+    v
 }
 
 /// `grasp solve --format json` when no answer could be given.
-pub fn error_json(grasp: &Grasp, e: &GraspError) -> String {
+pub fn error_value(grasp: &Grasp, e: &GraspError) -> Value {
     let status = match e {
         GraspError::RankDeficient { .. } => "rank_deficient",
         GraspError::NotConverged { .. } => "not_converged",
@@ -270,7 +308,7 @@ pub fn error_json(grasp: &Grasp, e: &GraspError) -> String {
         v["solver_status"] = json!(status.as_str());
         v["iterations"] = json!(info.iterations);
     }
-    to_string(&v)
+    v
 }
 
 /// `grasp check`. `given[i]`: contact `i`'s tangents are the spec's (else the default rule's,

@@ -164,7 +164,7 @@ impl PySolver {
         Ok(PySolver {
             state: Mutex::new(State {
                 solver: choice.solver(&g.grasp, &st),
-                warm: warm.applies(g.grasp.model),
+                warm: warm.applies(&g.grasp),
                 grasp: g.grasp.clone(),
                 choice,
                 chain: None,

@@ -6,7 +6,8 @@
 //! * [`sweep`](mod@sweep): the chunked, warm-started, parallel sweep and the interior samples;
 //! * [`bounds`]: exact, order-independent bounds and counts (serial = parallel = sharded);
 //! * [`exceed`]: where interior samples leave the vertex bounds;
-//! * [`shard`]: shard files for job arrays and their exact merge.
+//! * [`shard`]: shard files for job arrays and their exact merge;
+//! * [`track`]: one grasp solved again and again with new data (control loops, streams).
 //!
 //! The crate computes; it prints nothing (the `grasp bounds` command formats the results).
 #![warn(missing_docs)]
@@ -15,6 +16,7 @@ pub mod bounds;
 pub mod exceed;
 pub mod shard;
 pub mod sweep;
+pub mod track;
 pub mod vertices;
 
 pub use bounds::{Extremum, Interval, Summary, Tally};
@@ -23,6 +25,7 @@ pub use sweep::{
     FormulationChoice, Log, Nominal, PointLog, PointLogEnd, Shard, SweepOptions, SweepResult,
     WarmStart, run, run_logged, run_on, run_on_logged,
 };
+pub use track::{Tracked, Tracker, Update};
 pub use vertices::UncertainBox;
 
 use grasp_model::SpecError;

@@ -78,12 +78,12 @@ impl ShardFile {
     }
 }
 
-/// The friction model of the nominal grasp of the spec `text`, as [`crate::run`] finds it.
-fn nominal_model(text: &str) -> Result<grasp_model::FrictionModel, UncertaintyError> {
+/// The nominal grasp of the spec `text`, as [`crate::run`] finds it.
+fn nominal_grasp(text: &str) -> Result<grasp_model::Grasp, UncertaintyError> {
     let bad = |e: &dyn std::fmt::Display| UncertaintyError::Merge(format!("the shards' spec: {e}"));
     let (spec, params) = grasp_model::sweep::parse_sweep_spec(text).map_err(|e| bad(&e))?;
     let b = UncertainBox::new(&spec, params).map_err(|e| bad(&e))?;
-    Ok(b.nominal_grasp().map_err(|e| bad(&e))?.model)
+    b.nominal_grasp().map_err(|e| bad(&e))
 }
 
 /// Merges the `N` shard files of one sweep into the unsharded result; returns the spec text,
@@ -101,8 +101,8 @@ pub fn merge(files: Vec<ShardFile>) -> Result<(String, String, SweepResult), Unc
             files.len()
         ));
     }
-    // The shards' parts depend on the model (whole chains or single vertices).
-    let model = nominal_model(&first.spec)?;
+    // The shards' parts depend on the grasp (whole chains or single vertices).
+    let nominal = nominal_grasp(&first.spec)?;
     let mut seen = vec![false; count as usize];
     let same = |f: &ShardFile| {
         let mut a = f.result.options.clone();
@@ -139,7 +139,7 @@ pub fn merge(files: Vec<ShardFile>) -> Result<(String, String, SweepResult), Unc
             ));
         }
         let o = &f.result.options;
-        let expect = o.shard_vertices(f.result.vertices, model);
+        let expect = o.shard_vertices(f.result.vertices, &nominal);
         if f.result.vertex_range != expect || f.result.sample_range != shard.range(o.samples) {
             return bad(format!(
                 "file {}: shard {}/{count} covers vertices {:?} and samples {:?}, expected {:?} and {:?}",

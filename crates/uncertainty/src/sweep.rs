@@ -52,10 +52,11 @@ pub enum WarmStart {
 }
 
 impl WarmStart {
-    /// Whether solves of a grasp under `model` are warm started.
-    pub fn applies(self, model: grasp_model::FrictionModel) -> bool {
+    /// Whether solves of `grasp` are warm started (`Auto`: unless it is an LP, every contact
+    /// point-pyramid).
+    pub fn applies(self, grasp: &grasp_model::Grasp) -> bool {
         match self {
-            WarmStart::Auto => !model.is_lp(),
+            WarmStart::Auto => !grasp.is_lp(),
             WarmStart::On => true,
             WarmStart::Off => false,
         }
@@ -203,12 +204,12 @@ pub struct SweepOptions {
 }
 
 impl SweepOptions {
-    /// The vertices a shard's part is made of whole numbers of, for a sweep of a grasp under
-    /// `model`: a chunk when its solves are one warm-start chain ([`WarmStart::applies`]), so
-    /// that no chain is cut; one vertex when every vertex is solved cold and its answer
-    /// depends on no other.
-    pub fn shard_unit(&self, model: grasp_model::FrictionModel) -> u64 {
-        if self.warm_start.applies(model) {
+    /// The vertices a shard's part is made of whole numbers of, for a sweep of `grasp`: a
+    /// chunk when its solves are one warm-start chain ([`WarmStart::applies`]), so that no
+    /// chain is cut; one vertex when every vertex is solved cold and its answer depends on
+    /// no other.
+    pub fn shard_unit(&self, grasp: &grasp_model::Grasp) -> u64 {
+        if self.warm_start.applies(grasp) {
             self.chunk
         } else {
             1
@@ -216,9 +217,9 @@ impl SweepOptions {
     }
 
     /// The vertices `[start, end)` of `0..vertices` that the shard `self.shard` solves, for a
-    /// grasp under `model` ([`SweepOptions::shard_unit`]).
-    pub fn shard_vertices(&self, vertices: u64, model: grasp_model::FrictionModel) -> (u64, u64) {
-        self.shard.range_in_units(vertices, self.shard_unit(model))
+    /// sweep of `grasp` ([`SweepOptions::shard_unit`]).
+    pub fn shard_vertices(&self, vertices: u64, grasp: &grasp_model::Grasp) -> (u64, u64) {
+        self.shard.range_in_units(vertices, self.shard_unit(grasp))
     }
 }
 
@@ -613,12 +614,12 @@ pub fn run_logged(
     }
     let how = How {
         formulation: options.formulation.resolve(&nominal_grasp),
-        warm_start: options.warm_start.applies(nominal_grasp.model),
+        warm_start: options.warm_start.applies(&nominal_grasp),
         face: options.face,
         log,
     };
     let vertices = b.vertex_count();
-    let vertex_range = options.shard_vertices(vertices, nominal_grasp.model);
+    let vertex_range = options.shard_vertices(vertices, &nominal_grasp);
     let sample_range = options.shard.range(options.samples);
     let vertex = over_chunks(
         vertex_range.0,
