@@ -543,3 +543,57 @@ fn the_nominal_is_the_answer_of_solve() {
         }
     }
 }
+
+/// A mixed hand (a soft thumb, point fingers) with an uncertain thumb normal (two tilts) and
+/// an uncertain thumb force limit: the parameters as given, each contact's own number of
+/// components in the JSON and the CSV, and the vertices where the lower limit cannot carry
+/// the load reported infeasible with the limit named.
+#[test]
+fn a_mixed_hand_sweeps_tilted_normals_and_force_limits() {
+    let dir = temp_dir("bounds-mixed");
+    let text = example("mixed-hand.toml").replace(
+        "torsion  = 0.01                 # m (soft-linear: a length)",
+        "torsion  = 0.01\nmax_normal = 5.0",
+    ) + "\n[[uncertain]]\nparameter = \"contact.1.normal\"\nabsolute = 0.05\n\n\
+         [[uncertain]]\nparameter = \"contact.1.max_normal\"\ninterval = [1.95, 5.0]\n";
+    let spec = write(&dir, "mixed.toml", &text);
+    let out = grasp(&["bounds", &spec, "--format", "json"]);
+    let v = json_of(&out);
+    let params: Vec<&str> = v["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["parameter"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        params,
+        [
+            "contact.1.normal.t1",
+            "contact.1.normal.t2",
+            "contact.1.max_normal"
+        ]
+    );
+    assert_eq!(v["vertices"], 8);
+    let comps: Vec<usize> = v["contacts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["components"].as_array().unwrap().len())
+        .collect();
+    assert_eq!(comps, [4, 3, 3]);
+    // The thumb carries 1.962 at the nominal; tilted, it needs a little more than 1.95 at some
+    // vertices: those are infeasible (exit 1), the bounds over the others.
+    let infeasible = v["infeasible_vertices"].as_u64().unwrap();
+    assert!(infeasible > 0 && infeasible < 8, "{infeasible}");
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let first = v["infeasible"][0]["reason"].as_str().unwrap();
+    assert!(first.contains("max_normal = 1.95 of contact 1"), "{first}");
+    let thumb_hi = v["contacts"][0]["normal"]["upper"].as_f64().unwrap();
+    assert!(thumb_hi <= 5.0 + 1e-9);
+    let csv = stdout(&grasp(&["bounds", &spec, "--format", "csv"]));
+    assert_eq!(csv.lines().count(), 1 + 4 + 3 + 3, "{csv}");
+    assert!(
+        csv.lines().nth(4).unwrap().starts_with("thumb,torsion,"),
+        "{csv}"
+    );
+}

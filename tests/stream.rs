@@ -100,7 +100,10 @@ fn a_stream_reports_infeasible_steps_and_solves_an_lp_cold() {
     );
     let v = lines(&out);
     assert_eq!(v.len(), 2, "{}", stderr(&out));
-    assert!(v.iter().all(|x| x["start"] == "cold" && x["status"] == "optimal"));
+    assert!(
+        v.iter()
+            .all(|x| x["start"] == "cold" && x["status"] == "optimal")
+    );
     // One spec only, and not from standard input.
     let out = grasp(&[
         "solve",
