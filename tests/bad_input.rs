@@ -436,12 +436,15 @@ fn the_catalogue_lists_every_file_once() {
 
 #[test]
 fn unreadable_paths_exit_2() {
-    // A directory and a missing file: the message names the path and says why.
-    for (path, fragment) in [
-        ("tests/bad_specs", "cannot read"),
-        ("tests/bad_specs/no-such-file.toml", "cannot read"),
+    // A directory where one spec is read (`check`; `solve` reads a directory's *.toml
+    // files), a missing file, a directory without specs: the message names the path and
+    // says why.
+    for (command, path, fragment) in [
+        ("check", "tests/bad_specs", "cannot read"),
+        ("solve", "tests/bad_specs/no-such-file.toml", "cannot read"),
+        ("solve", "crates", "a directory without *.toml specs"),
     ] {
-        let out = grasp(&["solve", path]);
+        let out = grasp(&[command, path]);
         let msg = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{path}: {msg}");
         assert!(
