@@ -15,9 +15,10 @@ use uncertainty::{
 
 use crate::convert::{quoted, spec_error, to_toml};
 use crate::grasp::{PyGrasp, component_names, reshape2, spec_err};
+use crate::solution::padded;
 
-/// The default tolerance of `bounds`, the CLI's `grasp bounds` default (the solver's).
-pub(crate) const BOUNDS_TOL: f64 = 1e-9;
+/// The default tolerance of `bounds`, the CLI's `grasp bounds` default (src/main.rs).
+pub(crate) const BOUNDS_TOL: f64 = 1e-11;
 
 /// The result of grasp.bounds: per contact and component the lower and upper bound over the
 /// vertices of the uncertain box and the vertex attaining each, the objective's bounds,
@@ -47,21 +48,23 @@ pub struct PyBounds {
     bounds_over: String,
     /// Per parameter a dict: parameter, nominal, lower, upper, given_as.
     parameters: Py<PyList>,
-    /// The nominal answer: a dict with status, and objective, iterations and forces (m, k)
-    /// when optimal, or reason.
+    /// The nominal answer: a dict with status, and objective, iterations, forces (m, k),
+    /// forces_xyz (m, 3) and, when some contact is a soft finger, torsion_moments (m,) when
+    /// optimal, or reason.
     nominal: Py<PyDict>,
-    /// Least value per contact and component over the feasible vertices, (m, k); None when
-    /// no vertex is feasible.
+    /// Least value per contact and component over the feasible vertices, (m, k) (NaN for a
+    /// point contact's missing torsion in a hand of mixed models); None when no vertex is
+    /// feasible.
     lower: Py<PyAny>,
     /// Greatest value, (m, k), or None.
     upper: Py<PyAny>,
     /// The vertex attaining each lower bound (its number in the Gray-code sequence), (m, k)
-    /// int64, or None.
+    /// int64 (-1 for a point contact's missing torsion in a hand of mixed models), or None.
     lower_vertex: Py<PyAny>,
     /// The vertex attaining each upper bound, (m, k), or None.
     upper_vertex: Py<PyAny>,
     /// The lower bounds' vertices as sign strings (one sign per parameter, "-" lower end,
-    /// "+" upper end), m lists of k strings, or None.
+    /// "+" upper end), m lists of one string per component of the contact, or None.
     lower_signs: Py<PyAny>,
     /// The upper bounds' vertices as sign strings, or None.
     upper_signs: Py<PyAny>,
@@ -86,11 +89,14 @@ pub struct PyBounds {
     work: Py<PyDict>,
 }
 
-/// What the reading functions need: the box and the shape of a force row.
+/// What the reading functions need: the box and the shape of the force rows.
 struct Ctx<'a> {
     b: &'a UncertainBox,
     m: usize,
+    /// The most components of a contact (the columns of an array).
     k: usize,
+    /// Each contact's components in the stacked force vector.
+    ranges: Vec<std::ops::Range<usize>>,
 }
 
 impl Ctx<'_> {
@@ -109,8 +115,22 @@ impl Ctx<'_> {
         Ok(d)
     }
 
+    /// Stacked per-component values as an (m, k) array, NaN-padded.
     fn array(&self, py: Python<'_>, v: Vec<f64>) -> Py<PyAny> {
-        reshape2(py, v, self.m, self.k).into_any().unbind()
+        let rows = self.ranges.iter().map(|r| &v[r.clone()]);
+        reshape2(py, padded(rows, self.k), self.m, self.k)
+            .into_any()
+            .unbind()
+    }
+
+    /// The contact and component index of stacked component `j`.
+    fn contact_of(&self, j: usize) -> (usize, usize) {
+        let i = self
+            .ranges
+            .iter()
+            .position(|r| r.contains(&j))
+            .expect("a component of some contact");
+        (i, j - self.ranges[i].start)
     }
 
     /// lower, upper, lower_vertex, upper_vertex, lower_signs, upper_signs of a summary.
@@ -118,17 +138,26 @@ impl Ctx<'_> {
         let lo: Vec<f64> = s.components.iter().map(|i| i.lower.value).collect();
         let hi: Vec<f64> = s.components.iter().map(|i| i.upper.value).collect();
         let vertex = |f: &dyn Fn(&uncertainty::Interval) -> u64| -> PyResult<Py<PyAny>> {
-            let v: Vec<u64> = s.components.iter().map(f).collect();
+            let mut v: Vec<i64> = Vec::with_capacity(self.m * self.k);
+            for r in &self.ranges {
+                v.extend(s.components[r.clone()].iter().map(|i| f(i) as i64));
+                v.extend(std::iter::repeat_n(-1, self.k - r.len()));
+            }
             Ok(PyArray1::from_vec(py, v)
                 .reshape([self.m, self.k])?
                 .into_any()
                 .unbind())
         };
         let signs = |f: &dyn Fn(&uncertainty::Interval) -> u64| -> PyResult<Py<PyAny>> {
-            let rows: Vec<Vec<String>> = s
-                .components
-                .chunks(self.k)
-                .map(|row| row.iter().map(|i| self.signs(f(i))).collect())
+            let rows: Vec<Vec<String>> = self
+                .ranges
+                .iter()
+                .map(|r| {
+                    s.components[r.clone()]
+                        .iter()
+                        .map(|i| self.signs(f(i)))
+                        .collect()
+                })
                 .collect();
             Ok(PyList::new(py, rows)?.into_any().unbind())
         };
@@ -198,7 +227,7 @@ fn uncertainty_err(py: Python<'_>, label: Option<&str>, e: UncertaintyError) -> 
     }
 }
 
-/// bounds(grasp, uncertain=None, samples=0, seed=0, face=False, threads=None, tol=1e-9,
+/// bounds(grasp, uncertain=None, samples=0, seed=0, face=False, threads=None, tol=1e-11,
 /// formulation="auto", warm_start="auto", chunk=64, max_vertices=2**24, max_iter=None)
 /// -> Bounds
 ///
@@ -214,7 +243,7 @@ fn uncertainty_err(py: Python<'_>, label: Option<&str>, e: UncertaintyError) -> 
     tol=BOUNDS_TOL, formulation="auto", warm_start=None, chunk=uncertainty::sweep::DEFAULT_CHUNK,
     max_vertices=1 << 24, max_iter=None),
     text_signature = "(grasp, uncertain=None, samples=0, seed=0, face=False, threads=None, \
-    tol=1e-9, formulation='auto', warm_start='auto', chunk=64, max_vertices=16777216, \
+    tol=1e-11, formulation='auto', warm_start='auto', chunk=64, max_vertices=16777216, \
     max_iter=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn bounds(
@@ -286,16 +315,14 @@ pub(crate) fn bounds(
         b: &b,
         m: grasp_model.contacts.len(),
         k: grasp_model.components_per_contact(),
+        ranges: grasp_model.ranges(),
     };
     let t = &r.vertex;
 
     let parameters = PyList::empty(py);
-    for ((p, nominal), u) in b
-        .parameters()
-        .iter()
-        .zip(b.nominal_values())
-        .zip(&spec.uncertain)
-    {
+    for (p, nominal) in b.parameters().iter().zip(b.nominal_values()) {
+        // An entry may give more than one parameter (contact.N.normal: two tilts).
+        let u = &spec.uncertain[p.entry];
         let d = PyDict::new(py);
         d.set_item("parameter", p.parameter.to_string())?;
         d.set_item("nominal", nominal)?;
@@ -314,8 +341,25 @@ pub(crate) fn bounds(
             nominal.set_item("status", "optimal")?;
             nominal.set_item("objective", objective)?;
             nominal.set_item("iterations", iterations)?;
+            // The values within the zero threshold of 0 are 0 already (uncertainty::Nominal).
             let flat: Vec<f64> = forces.iter().flatten().copied().collect();
             nominal.set_item("forces", ctx.array(py, flat))?;
+            let xyz: Vec<f64> = grasp_model
+                .contacts
+                .iter()
+                .zip(forces)
+                .flat_map(|(c, f)| c.force_xyz(f))
+                .collect();
+            nominal.set_item("forces_xyz", reshape2(py, xyz, ctx.m, 3))?;
+            if grasp_model.has_soft() {
+                let t: Vec<f64> = grasp_model
+                    .contacts
+                    .iter()
+                    .zip(forces)
+                    .map(|(c, f)| c.torsion_moment(f).unwrap_or(f64::NAN))
+                    .collect();
+                nominal.set_item("torsion_moments", PyArray1::from_vec(py, t))?;
+            }
         }
         Nominal::Infeasible { reason } => {
             nominal.set_item("status", "infeasible")?;
@@ -389,8 +433,9 @@ pub(crate) fn bounds(
                 let x = PyDict::new(py);
                 match e.component {
                     Some(j) => {
-                        x.set_item("contact", &g.labels.contacts[j / ctx.k])?;
-                        x.set_item("component", component_names(ctx.k)[j % ctx.k])?;
+                        let (i, t) = ctx.contact_of(j);
+                        x.set_item("contact", &g.labels.contacts[i])?;
+                        x.set_item("component", component_names(ctx.k)[t])?;
                     }
                     None => {
                         x.set_item("contact", none())?;

@@ -595,6 +595,6 @@ pub(crate) fn solve(
     let st = crate::settings(tol, max_iter)?;
     let choice = crate::formulation(formulation)?;
     let g = grasp.get();
-    py.detach(|| PySolution::build(&g.grasp, &g.labels, choice.solve(&g.grasp, &st), None))
+    py.detach(|| PySolution::build(&g.grasp, &st, &g.labels, choice.solve(&g.grasp, &st), None))
         .map_err(|e| spec_err(py, None, None, &e))
 }

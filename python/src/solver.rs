@@ -109,6 +109,8 @@ pub struct PySolver {
     state: Mutex<State>,
     labels: Arc<Labels>,
     m: usize,
+    /// The interior-point settings (for the zero threshold of the answers).
+    settings: ipm::Settings,
 }
 
 impl PySolver {
@@ -171,6 +173,7 @@ impl PySolver {
             }),
             labels: g.labels.clone(),
             m: g.grasp.contacts.len(),
+            settings: st,
         })
     }
 
@@ -194,7 +197,7 @@ impl PySolver {
         py.detach(|| {
             let mut state = self.lock();
             let (outcome, start) = state.solve(&u);
-            PySolution::build(&state.grasp, &self.labels, outcome, start)
+            PySolution::build(&state.grasp, &self.settings, &self.labels, outcome, start)
         })
         .map_err(|e| spec_err(py, None, None, &e))
     }

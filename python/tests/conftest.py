@@ -9,6 +9,7 @@ import os
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -48,3 +49,10 @@ def cli_json(cli):
         return code, json.loads(out)
 
     return run
+
+
+def padded(rows, k=None):
+    """Per-contact rows of the CLI's JSON (3 or 4 values each) as an (m, k) array, NaN where a
+    row is shorter: the layout of the package's arrays for a hand of mixed models."""
+    k = k or max(len(r) for r in rows)
+    return np.array([list(r) + [np.nan] * (k - len(r)) for r in rows], dtype=float)

@@ -4,19 +4,19 @@ import numpy as np
 import pytest
 
 import grasp
-from conftest import EXAMPLES
+from conftest import EXAMPLES, padded
 
 
 def _components(ref, key="contacts"):
     rows = ref[key]
-    lower = np.array([[c["lower"] for c in r["components"]] for r in rows])
-    upper = np.array([[c["upper"] for c in r["components"]] for r in rows])
+    lower = padded([[c["lower"] for c in r["components"]] for r in rows])
+    upper = padded([[c["upper"] for c in r["components"]] for r in rows])
     if "signs" not in rows[0]["components"][0]["lower_at"]:
         return lower, upper  # sample bounds: attained at samples, not vertices
     lower_signs = [[c["lower_at"]["signs"] for c in r["components"]] for r in rows]
     upper_signs = [[c["upper_at"]["signs"] for c in r["components"]] for r in rows]
-    lower_vertex = np.array([[c["lower_at"]["vertex"] for c in r["components"]] for r in rows])
-    upper_vertex = np.array([[c["upper_at"]["vertex"] for c in r["components"]] for r in rows])
+    lower_vertex = np.nan_to_num(padded([[c["lower_at"]["vertex"] for c in r["components"]] for r in rows]), nan=-1)
+    upper_vertex = np.nan_to_num(padded([[c["upper_at"]["vertex"] for c in r["components"]] for r in rows]), nan=-1)
     return lower, upper, lower_signs, upper_signs, lower_vertex, upper_vertex
 
 
@@ -41,8 +41,14 @@ def _check_against(b, ref):
     assert b.parameters == ref["parameters"]
     assert b.nominal["status"] == ref["nominal"]["status"]
     assert b.nominal["objective"] == ref["nominal"]["objective"]
-    np.testing.assert_array_equal(
-        b.nominal["forces"], [c["force"] for c in ref["nominal"]["contacts"]])
+    contacts = ref["nominal"]["contacts"]
+    np.testing.assert_array_equal(b.nominal["forces"], padded([c["force"] for c in contacts]))
+    np.testing.assert_array_equal(b.nominal["forces_xyz"], [c["force_xyz"] for c in contacts])
+    if any("torsion_moment" in c for c in contacts):
+        np.testing.assert_array_equal(
+            b.nominal["torsion_moments"], [c.get("torsion_moment", np.nan) for c in contacts])
+    else:
+        assert "torsion_moments" not in b.nominal
     assert b.work == ref["work"]
 
 
@@ -54,18 +60,19 @@ def test_table_matches_the_cli(name, cli_json):
     b = grasp.bounds(grasp.Grasp.from_toml(path))
     assert b.status == "optimal"
     _check_against(b, ref)
+    assert grasp.BOUNDS_TOL == 1e-11
     assert b.lower.shape == (4, 4 if "4-" in name else 3)
     assert b.face_lower is None and b.samples is None
 
 
 def test_thesis_table_4_1_reference_values():
     b = grasp.bounds(grasp.Grasp.from_toml(EXAMPLES / "thesis-table-4-1.toml"))
-    # README: p* over the vertices [5.9217488, 6.9601565] at --++ and ++--; finger 1's
+    # README: p* over the vertices [5.9217488, 6.9601565] at --++ and +--+; finger 1's
     # normal force in [2.460874, 2.980078].
     assert b.objective["lower"] == pytest.approx(5.9217488, abs=1e-7)
     assert b.objective["upper"] == pytest.approx(6.9601565, abs=1e-7)
     assert b.objective["lower_at"]["signs"] == "--++"
-    assert b.objective["upper_at"]["signs"] == "++--"
+    assert b.objective["upper_at"]["signs"] == "+--+"
     assert b.lower[0, 0] == pytest.approx(2.460874, abs=1e-6)
     assert b.upper[0, 0] == pytest.approx(2.980078, abs=1e-6)
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import grasp
-from conftest import EXAMPLES
+from conftest import EXAMPLES, padded
 
 ALL_EXAMPLES = sorted(EXAMPLES.glob("*.toml"))
 
@@ -29,12 +29,19 @@ def test_every_example_matches_the_cli(path, cli_json):
         assert s.iterations == ref["iterations"]
         assert s.formulation == ref["formulation"]
         assert s.solver_status == ref["solver_status"]
-        forces = np.array([c["force"] for c in ref["contacts"]])
+        forces = padded([c["force"] for c in ref["contacts"]])
         np.testing.assert_array_equal(s.forces, forces)
         assert s.forces.shape == (g.num_contacts, g.components_per_contact)
+        np.testing.assert_array_equal(s.forces_xyz, [c["force_xyz"] for c in ref["contacts"]])
         assert s.residuals == ref["residuals"]
         assert s.contact_names == [c["name"] for c in ref["contacts"]]
-        assert s.to_dict() == ref
+        assert s.models == [c["model"] for c in ref["contacts"]]
+        assert s.zero_threshold == ref["zero_threshold"]
+        if "unresisted" in ref:
+            assert s.unresisted["description"] == ref["unresisted"]["description"]
+            np.testing.assert_array_equal(s.unresisted["directions"], ref["unresisted"]["directions"])
+        else:
+            assert s.unresisted is None
     elif ref["status"] == "infeasible":
         assert code == 1
         np.testing.assert_array_equal(s.wrench_direction, ref["wrench_direction"])
@@ -45,6 +52,9 @@ def test_every_example_matches_the_cli(path, cli_json):
         assert s.rank == ref["rank"]
         np.testing.assert_array_equal(s.unresisted_directions, ref["unresisted_directions"])
         np.testing.assert_array_equal(s.wrench_direction, ref["unresisted_directions"][0])
+        np.testing.assert_array_equal(s.load_outside, ref["load_outside"])
+    # Every field, of every status: the CLI's JSON.
+    assert s.to_dict() == ref
 
 
 def test_thesis_lp_optimum_and_its_reference_value():
