@@ -51,9 +51,13 @@ class Grasp:
         torsion: Union[float, _ArrayLike, None] = None,
         weights: Union[float, _ArrayLike, None] = None,
         names: Optional[Sequence[str]] = None,
+        models: Optional[Sequence[Optional[str]]] = None,
+        max_normal: Union[float, _ArrayLike, None] = None,
+        min_normal: Union[float, _ArrayLike, None] = None,
         margin: float = 0.0,
         name: Optional[str] = None,
         torsion_axis: Optional[Literal["inward", "outward"]] = None,
+        friction_law: Optional[Literal["thesis", "coulomb"]] = None,
         uncertain: Optional[Sequence[Mapping[str, Any]]] = None,
         defaults: Optional[Mapping[str, Any]] = None,
         contacts: Optional[Sequence[Mapping[str, Any]]] = None,
@@ -65,6 +69,16 @@ class Grasp:
     def name(self) -> str: ...
     @property
     def model(self) -> str: ...
+    @property
+    def models(self) -> List[str]: ...
+    @property
+    def friction_law(self) -> Literal["thesis", "coulomb"]: ...
+    @property
+    def max_normal(self) -> Optional[_FloatArray]: ...
+    @property
+    def min_normal(self) -> Optional[_FloatArray]: ...
+    @property
+    def warnings(self) -> List[str]: ...
     @property
     def num_contacts(self) -> int: ...
     def __len__(self) -> int: ...

@@ -71,16 +71,19 @@ pub(crate) fn spec_error_at(
 
 /// A grasp: contacts, friction model, external wrench and any uncertain parameters, as a
 /// grasp spec (docs/interface.md §1) gives them, validated as the grasp CLI validates a
-/// spec (bad input raises SpecError). Immutable; pickles as its TOML text.
+/// spec (bad input raises SpecError; the spec's warnings are UserWarnings and the warnings
+/// attribute). Immutable; pickles as its TOML text.
 ///
 /// Grasp.from_toml(path_or_text) reads a spec. Grasp(model, positions, normals, friction,
 /// wrench, ...) builds one from arrays: positions and normals of shape (m, 3), friction a
 /// float or (m,), wrench (6,) = [force; torque] (the external wrench on the object, the
 /// spec's [wrench]), tangents (m, 2, 3), torsion a float or (m,) (soft models), weights a
-/// float or (m,), names m strings; contacts a list of m dicts of further [[contact]] keys
-/// (any key of the spec, overriding the arrays), or, without positions and normals, the
-/// whole [[contact]] tables; uncertain a list of dicts like the [[uncertain]] tables;
-/// defaults a dict like [defaults].
+/// float or (m,), names m strings, models m model names (a contact's own friction model,
+/// None for the hand's), max_normal and min_normal a float or (m,) (limits on the normal
+/// forces, NaN for none; NaN in torsion: a point contact of a mixed hand); friction_law "thesis" or "coulomb"; contacts a list of m dicts of
+/// further [[contact]] keys (any key of the spec, overriding the arrays, e.g. tilt), or,
+/// without positions and normals, the whole [[contact]] tables; uncertain a list of dicts
+/// like the [[uncertain]] tables; defaults a dict like [defaults].
 //
 // Inside: the spec as `grasp_model::Spec` (the TOML schema), its resolved uncertain
 // intervals and the validated `grasp_model::Grasp` at the nominal values.
@@ -92,6 +95,8 @@ pub struct PyGrasp {
     pub(crate) labels: Arc<Labels>,
     /// The file it was read from, for messages.
     pub(crate) label: Option<String>,
+    /// The spec's warnings (`Spec::warnings`, those the CLI prints on stderr).
+    pub(crate) warnings: Vec<String>,
 }
 
 impl PyGrasp {
@@ -104,17 +109,61 @@ impl PyGrasp {
         base.uncertain.clear();
         let grasp = Grasp::from_spec(&base)?;
         let labels = Labels::of(&grasp);
+        let warnings = spec.warnings();
         Ok(PyGrasp {
             spec,
             params,
             grasp,
             labels,
             label,
+            warnings,
         })
+    }
+
+    /// Emits each of the spec's warnings as a Python `UserWarning`, prefixed with the file
+    /// name as the CLI prints them.
+    fn warn(&self, py: Python<'_>) -> PyResult<()> {
+        if self.warnings.is_empty() {
+            return Ok(());
+        }
+        let warn = py.import("warnings")?.getattr("warn")?;
+        for w in &self.warnings {
+            let message = match &self.label {
+                Some(l) => format!("{l}: {w}"),
+                None => w.clone(),
+            };
+            warn.call1((message, py.get_type::<pyo3::exceptions::PyUserWarning>(), 2))?;
+        }
+        Ok(())
     }
 
     fn m(&self) -> usize {
         self.grasp.contacts.len()
+    }
+
+    /// Contact `i`'s coefficient `v` (the model's) as the spec gives it: the square root of
+    /// a soft-elliptic contact's under the Coulomb law (`FrictionLaw::coefficient` squares
+    /// it), else `v`.
+    fn as_given(&self, i: usize, v: f64) -> f64 {
+        let law = self.grasp.friction_law;
+        if law.coefficient(self.grasp.contact_model(i), 2.0) == 4.0 {
+            v.sqrt()
+        } else {
+            v
+        }
+    }
+
+    /// A per-contact optional limit as an (m,) array, NaN where a contact has none; `None`
+    /// when no contact has one.
+    fn limits<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&grasp_model::Contact) -> Option<f64>,
+    ) -> Option<Bound<'py, PyArray1<f64>>> {
+        let v: Vec<Option<f64>> = self.grasp.contacts.iter().map(f).collect();
+        v.iter()
+            .any(Option::is_some)
+            .then(|| PyArray1::from_vec(py, v.iter().map(|x| x.unwrap_or(f64::NAN)).collect()))
     }
 
     fn rows<'py>(
@@ -146,17 +195,71 @@ fn put(table: &mut toml::Table, key: &str, value: Option<Value>) {
     }
 }
 
+/// The per-contact arrays of the constructor besides positions and normals.
+#[derive(Clone, Copy)]
+struct ContactArrays<'a, 'py> {
+    friction: Option<&'a Bound<'py, PyAny>>,
+    tangents: Option<&'a Bound<'py, PyAny>>,
+    torsion: Option<&'a Bound<'py, PyAny>>,
+    weights: Option<&'a Bound<'py, PyAny>>,
+    names: Option<&'a Bound<'py, PyAny>>,
+    models: Option<&'a Bound<'py, PyAny>>,
+    max_normal: Option<&'a Bound<'py, PyAny>>,
+    min_normal: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl<'a, 'py> ContactArrays<'a, 'py> {
+    /// The arrays given (not `None`), by argument name.
+    fn given(&self) -> Vec<(&'static str, &'a Bound<'py, PyAny>)> {
+        [
+            ("friction", self.friction),
+            ("tangents", self.tangents),
+            ("torsion", self.torsion),
+            ("weights", self.weights),
+            ("names", self.names),
+            ("models", self.models),
+            ("max_normal", self.max_normal),
+            ("min_normal", self.min_normal),
+        ]
+        .into_iter()
+        .filter_map(|(k, o)| o.filter(|o| !o.is_none()).map(|o| (k, o)))
+        .collect()
+    }
+}
+
+/// `m` strings (or `None`s, for no value) from `obj`, named `key` in errors.
+fn strings(obj: &Bound<'_, PyAny>, key: &str, m: usize) -> PyResult<Vec<Option<String>>> {
+    if obj.is_instance_of::<PyString>() {
+        return Err(spec_error(format!("{key}: a list of strings is expected")));
+    }
+    let v: Vec<Option<String>> = obj
+        .extract()
+        .map_err(|_| spec_error(format!("{key}: a list of strings is expected")))?;
+    if v.len() != m {
+        return Err(spec_error(format!(
+            "{key}: {} entries for {m} contacts",
+            v.len()
+        )));
+    }
+    Ok(v)
+}
+
 /// The `[[contact]]` tables of the constructor's arrays (`m` contacts).
-#[allow(clippy::too_many_arguments)]
 fn contact_tables(
     positions: &Bound<'_, PyAny>,
     normals: &Bound<'_, PyAny>,
-    friction: Option<&Bound<'_, PyAny>>,
-    tangents: Option<&Bound<'_, PyAny>>,
-    torsion: Option<&Bound<'_, PyAny>>,
-    weights: Option<&Bound<'_, PyAny>>,
-    names: Option<&Bound<'_, PyAny>>,
+    arrays: ContactArrays<'_, '_>,
 ) -> PyResult<Vec<toml::Table>> {
+    let ContactArrays {
+        friction,
+        tangents,
+        torsion,
+        weights,
+        names,
+        models,
+        max_normal,
+        min_normal,
+    } = arrays;
     let (p, dims) = float_array(positions, "positions", &[None, Some(3)])?;
     let m = dims[0];
     let (n, _) = float_array(normals, "normals", &[Some(m), Some(3)])?;
@@ -175,6 +278,8 @@ fn contact_tables(
     let mu = opt(friction, "friction")?;
     let mu_t = opt(torsion, "torsion")?;
     let w = opt(weights, "weights")?;
+    let max_n = opt(max_normal, "max_normal")?;
+    let min_n = opt(min_normal, "min_normal")?;
     let names: Option<Vec<String>> = match names {
         Some(o) if !o.is_none() => {
             let v: Vec<String> = o
@@ -189,6 +294,17 @@ fn contact_tables(
             Some(v)
         }
         _ => None,
+    };
+    let models = match models {
+        Some(o) if !o.is_none() => Some(strings(o, "models", m)?),
+        _ => None,
+    };
+    // NaN: no value for that contact (no limit; no torsion for a point contact).
+    let limit = |v: &Option<Vec<f64>>, i: usize| {
+        v.as_ref()
+            .map(|v| v[i])
+            .filter(|x| !x.is_nan())
+            .map(Value::Float)
     };
     let mut out = Vec::with_capacity(m);
     for i in 0..m {
@@ -211,8 +327,18 @@ fn contact_tables(
             }),
         );
         put(&mut c, "friction", mu.as_ref().map(|v| Value::Float(v[i])));
-        put(&mut c, "torsion", mu_t.as_ref().map(|v| Value::Float(v[i])));
+        put(&mut c, "torsion", limit(&mu_t, i));
         put(&mut c, "weight", w.as_ref().map(|v| Value::Float(v[i])));
+        put(
+            &mut c,
+            "model",
+            models
+                .as_ref()
+                .and_then(|v| v[i].clone())
+                .map(Value::String),
+        );
+        put(&mut c, "max_normal", limit(&max_n, i));
+        put(&mut c, "min_normal", limit(&min_n, i));
         out.push(c);
     }
     Ok(out)
@@ -280,8 +406,9 @@ impl PyGrasp {
     /// The grasp of the arrays and dicts (the class documentation).
     #[new]
     #[pyo3(signature = (model, positions=None, normals=None, friction=None, wrench=None, *,
-        tangents=None, torsion=None, weights=None, names=None, margin=0.0, name=None,
-        torsion_axis=None, uncertain=None, defaults=None, contacts=None))]
+        tangents=None, torsion=None, weights=None, names=None, models=None, max_normal=None,
+        min_normal=None, margin=0.0, name=None, torsion_axis=None, friction_law=None,
+        uncertain=None, defaults=None, contacts=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -294,9 +421,13 @@ impl PyGrasp {
         torsion: Option<&Bound<'_, PyAny>>,
         weights: Option<&Bound<'_, PyAny>>,
         names: Option<&Bound<'_, PyAny>>,
+        models: Option<&Bound<'_, PyAny>>,
+        max_normal: Option<&Bound<'_, PyAny>>,
+        min_normal: Option<&Bound<'_, PyAny>>,
         margin: f64,
         name: Option<&Bound<'_, PyAny>>,
         torsion_axis: Option<&Bound<'_, PyAny>>,
+        friction_law: Option<&Bound<'_, PyAny>>,
         uncertain: Option<&Bound<'_, PyAny>>,
         defaults: Option<&Bound<'_, PyAny>>,
         contacts: Option<&Bound<'_, PyAny>>,
@@ -304,20 +435,20 @@ impl PyGrasp {
         let positions = positions.filter(|o| !o.is_none());
         let normals = normals.filter(|o| !o.is_none());
         let extra = tables(contacts, "contacts")?;
+        let arrays = ContactArrays {
+            friction,
+            tangents,
+            torsion,
+            weights,
+            names,
+            models,
+            max_normal,
+            min_normal,
+        };
         let mut cs = match (positions, normals) {
-            (Some(p), Some(n)) => {
-                contact_tables(p, n, friction, tangents, torsion, weights, names)?
-            }
+            (Some(p), Some(n)) => contact_tables(p, n, arrays)?,
             (None, None) => {
-                let given = [
-                    ("friction", friction),
-                    ("tangents", tangents),
-                    ("torsion", torsion),
-                    ("weights", weights),
-                    ("names", names),
-                ];
-                if let Some((key, _)) = given.iter().find(|(_, o)| o.is_some_and(|o| !o.is_none()))
-                {
+                if let Some((key, _)) = arrays.given().first() {
                     return Err(spec_error(format!(
                         "{key} needs positions and normals (or give it in the contacts dicts)"
                     )));
@@ -364,6 +495,14 @@ impl PyGrasp {
                 .transpose()?
                 .flatten(),
         );
+        put(
+            &mut spec,
+            "friction_law",
+            friction_law
+                .map(|t| to_toml(t, "friction_law"))
+                .transpose()?
+                .flatten(),
+        );
         let mut w = toml::Table::new();
         if let Some(wr) = wrench.filter(|o| !o.is_none()) {
             let (v, _) = float_array(wr, "wrench", &[Some(6)])?;
@@ -392,7 +531,9 @@ impl PyGrasp {
         let spec: Spec = spec
             .try_into()
             .map_err(|e: toml::de::Error| spec_error(e.message().to_string()))?;
-        PyGrasp::from_spec(spec, None).map_err(|e| spec_err(py, None, None, &e))
+        let g = PyGrasp::from_spec(spec, None).map_err(|e| spec_err(py, None, None, &e))?;
+        g.warn(py)?;
+        Ok(g)
     }
 
     /// Grasp.from_toml(path_or_text): a grasp from a spec file (a path: os.PathLike, or a
@@ -404,8 +545,10 @@ impl PyGrasp {
         let (text, label) = read_source(source)?;
         let spec: Spec = toml::from_str(&text)
             .map_err(|e| spec_err(py, label.as_deref(), Some(&text), &ModelSpecError::Toml(e)))?;
-        PyGrasp::from_spec(spec, label.clone())
-            .map_err(|e| spec_err(py, label.as_deref(), None, &e))
+        let g = PyGrasp::from_spec(spec, label.clone())
+            .map_err(|e| spec_err(py, label.as_deref(), None, &e))?;
+        g.warn(py)?;
+        Ok(g)
     }
 
     /// The spec as TOML text (Grasp.from_toml of it gives an equal grasp).
@@ -421,10 +564,47 @@ impl PyGrasp {
         &self.grasp.name
     }
 
-    /// The friction model: "point-pyramid", "point-cone", "soft-linear" or "soft-elliptic".
+    /// The hand's friction model: "point-pyramid", "point-cone", "soft-linear" or
+    /// "soft-elliptic" (that of every contact without a model of its own).
     #[getter]
     fn model(&self) -> &'static str {
         self.grasp.model.as_str()
+    }
+
+    /// Each contact's friction model (the hand's unless the contact gives its own), m
+    /// strings.
+    #[getter]
+    fn models(&self) -> Vec<&'static str> {
+        (0..self.m())
+            .map(|i| self.grasp.contact_model(i).as_str())
+            .collect()
+    }
+
+    /// How friction and torsion of soft-elliptic contacts are read: "thesis" or "coulomb".
+    #[getter]
+    fn friction_law(&self) -> &'static str {
+        self.grasp.friction_law.as_str()
+    }
+
+    /// Upper limits on the normal forces, shape (m,), NaN for a contact without one; None
+    /// when no contact has one.
+    #[getter]
+    fn max_normal<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.limits(py, |c| c.max_normal)
+    }
+
+    /// Lower limits on the normal forces, shape (m,), NaN for a contact without one; None
+    /// when no contact has one.
+    #[getter]
+    fn min_normal<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.limits(py, |c| c.min_normal)
+    }
+
+    /// The spec's warnings (those `grasp solve` prints on stderr; each is also emitted as a
+    /// UserWarning when the grasp is made).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
     }
 
     /// The number of contacts m.
@@ -437,7 +617,8 @@ impl PyGrasp {
         self.m()
     }
 
-    /// Force components per contact k: 3 (point models) or 4 (soft fingers, torsion last).
+    /// Force components per contact k: 3 (point models) or 4 (some contact a soft finger,
+    /// torsion last; in a hand of mixed models a point contact's row has NaN there).
     #[getter]
     fn components_per_contact(&self) -> usize {
         self.grasp.components_per_contact()
@@ -487,19 +668,32 @@ impl PyGrasp {
             .expect("the length is m * 6")
     }
 
-    /// Friction coefficients mu, shape (m,).
+    /// Friction coefficients, shape (m,), as the spec gives them (with friction_law =
+    /// "coulomb" a soft-elliptic contact's Coulomb coefficient, whose square the model uses).
     #[getter]
     fn friction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let v: Vec<f64> = self.grasp.contacts.iter().map(|c| c.mu).collect();
+        let v: Vec<f64> = (0..self.m())
+            .map(|i| self.as_given(i, self.grasp.contacts[i].mu))
+            .collect();
         PyArray1::from_vec(py, v)
     }
 
-    /// Torsional coefficients mu_t, shape (m,), or None for the point models.
+    /// Torsional coefficients, shape (m,), as the spec gives them (as friction; NaN for a
+    /// point contact of a hand of mixed models), or None when no contact is a soft finger.
     #[getter]
     fn torsion<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        let v: Option<Vec<f64>> = self.grasp.contacts.iter().map(|c| c.mu_t).collect();
-        v.filter(|_| self.grasp.model.is_soft())
-            .map(|v| PyArray1::from_vec(py, v))
+        if !self.grasp.has_soft() {
+            return None;
+        }
+        let v: Vec<f64> = (0..self.m())
+            .map(|i| {
+                let c = &self.grasp.contacts[i];
+                c.mu_t
+                    .filter(|_| self.grasp.contact_model(i).is_soft())
+                    .map_or(f64::NAN, |t| self.as_given(i, t))
+            })
+            .collect();
+        Some(PyArray1::from_vec(py, v))
     }
 
     /// Objective weights, shape (m,).

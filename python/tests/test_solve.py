@@ -35,7 +35,7 @@ def test_every_example_matches_the_cli(path, cli_json):
         np.testing.assert_array_equal(s.forces_xyz, [c["force_xyz"] for c in ref["contacts"]])
         assert s.residuals == ref["residuals"]
         assert s.contact_names == [c["name"] for c in ref["contacts"]]
-        assert s.models == [c["model"] for c in ref["contacts"]]
+        assert s.models == [c["model"] for c in ref["contacts"]] == g.models
         assert s.zero_threshold == ref["zero_threshold"]
         if "unresisted" in ref:
             assert s.unresisted["description"] == ref["unresisted"]["description"]
@@ -131,6 +131,7 @@ def test_arrays_give_the_grasp_of_the_spec():
         names=ref.contact_names,
         name=ref.name,
         torsion_axis=ref.torsion_axis,
+        friction_law=ref.friction_law,
     )
     assert grasp.solve(g).to_dict() == grasp.solve(ref).to_dict()
     np.testing.assert_array_equal(g.tangents, ref.tangents)

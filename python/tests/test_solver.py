@@ -17,7 +17,9 @@ def _with(path, **arrays):
     g = grasp.Grasp.from_toml(path)
     kwargs = dict(model=g.model, positions=g.positions, normals=g.normals, friction=g.friction,
                   wrench=g.wrench, tangents=g.tangents, torsion=g.torsion, weights=g.weights,
-                  names=g.contact_names, name=g.name, torsion_axis=g.torsion_axis)
+                  names=g.contact_names, name=g.name, torsion_axis=g.torsion_axis,
+                  friction_law=g.friction_law, models=g.models, max_normal=g.max_normal,
+                  min_normal=g.min_normal)
     kwargs.update(arrays)
     if "normals" in arrays and "tangents" not in arrays:
         kwargs["tangents"] = None
