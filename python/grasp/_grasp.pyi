@@ -221,6 +221,7 @@ class Bounds:
     work: Dict[str, Any]
     @property
     def objective_bounds(self) -> Optional[Tuple[float, float]]: ...
+    def to_dict(self) -> Dict[str, Any]: ...
 
 def solve(
     grasp: Grasp,

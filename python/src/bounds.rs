@@ -23,91 +23,121 @@ pub(crate) const BOUNDS_TOL: f64 = 1e-11;
 /// The result of grasp.bounds: per contact and component the lower and upper bound over the
 /// vertices of the uncertain box and the vertex attaining each, the objective's bounds,
 /// counts of feasible, infeasible and unconverged vertices (the content of
-/// `grasp bounds --format json`).
-#[pyclass(name = "Bounds", module = "grasp", frozen, get_all)]
+/// `grasp bounds --format json`; to_dict() gives its fields).
+#[pyclass(name = "Bounds", module = "grasp", frozen)]
 pub struct PyBounds {
     /// "optimal" when every vertex, sample and the nominal values have a verified optimum;
     /// "infeasible" when the grasp cannot hold at some of them (the bounds are then over the
     /// feasible vertices); "not_converged" when the solver failed at some (never in a bound).
+    #[pyo3(get)]
     status: &'static str,
     /// The grasp's name.
+    #[pyo3(get)]
     name: String,
     /// The friction model.
+    #[pyo3(get)]
     model: &'static str,
     /// The number of uncertain parameters k.
+    #[pyo3(get)]
     num_parameters: usize,
     /// The vertices of the box, 2^k.
+    #[pyo3(get)]
     vertices: u64,
     /// Vertices with a verified optimum.
+    #[pyo3(get)]
     feasible_vertices: u64,
     /// Vertices where the grasp cannot hold.
+    #[pyo3(get)]
     infeasible_vertices: u64,
     /// Vertices where the solver gave no trustworthy answer.
+    #[pyo3(get)]
     unconverged_vertices: u64,
     /// In words: which vertices the bounds are over.
+    #[pyo3(get)]
     bounds_over: String,
     /// Per parameter a dict: parameter, nominal, lower, upper, given_as.
+    #[pyo3(get)]
     parameters: Py<PyList>,
     /// The nominal answer: a dict with status, and objective, iterations, forces (m, k),
     /// forces_xyz (m, 3) and, when some contact is a soft finger, torsion_moments (m,) when
     /// optimal, or reason.
+    #[pyo3(get)]
     nominal: Py<PyDict>,
     /// Least value per contact and component over the feasible vertices, (m, k) (NaN for a
     /// point contact's missing torsion in a hand of mixed models); None when no vertex is
     /// feasible.
+    #[pyo3(get)]
     lower: Py<PyAny>,
     /// Greatest value, (m, k), or None.
+    #[pyo3(get)]
     upper: Py<PyAny>,
     /// The vertex attaining each lower bound (its number in the Gray-code sequence), (m, k)
     /// int64 (-1 for a point contact's missing torsion in a hand of mixed models), or None.
+    #[pyo3(get)]
     lower_vertex: Py<PyAny>,
     /// The vertex attaining each upper bound, (m, k), or None.
+    #[pyo3(get)]
     upper_vertex: Py<PyAny>,
     /// The lower bounds' vertices as sign strings (one sign per parameter, "-" lower end,
     /// "+" upper end), m lists of one string per component of the contact, or None.
+    #[pyo3(get)]
     lower_signs: Py<PyAny>,
     /// The upper bounds' vertices as sign strings, or None.
+    #[pyo3(get)]
     upper_signs: Py<PyAny>,
     /// The objective's bounds: a dict with lower, upper, lower_at and upper_at (each a dict
     /// vertex, signs, values), or None.
+    #[pyo3(get)]
     objective: Py<PyAny>,
     /// The first (at most 32) infeasible vertices: dicts vertex, signs, values, reason.
+    #[pyo3(get)]
     infeasible: Py<PyList>,
     /// The first (at most 32) vertices where the solver failed.
+    #[pyo3(get)]
     unconverged: Py<PyList>,
     /// With face=True: per contact and component the least value over every vertex's
     /// optimal face, (m, k), or None.
+    #[pyo3(get)]
     face_lower: Py<PyAny>,
     /// With face=True: the greatest value over the optimal faces, (m, k), or None.
+    #[pyo3(get)]
     face_upper: Py<PyAny>,
     /// With samples > 0: a dict count, seed, optimal, infeasible, unconverged, lower and
     /// upper (m, k) over the samples, beyond_vertex_bounds (a list of dicts), widened_lower
     /// and widened_upper (m, k); None without samples.
+    #[pyo3(get)]
     samples: Py<PyAny>,
     /// Solver work: solves, iterations, warm_started, warm_redone_cold, face_iterations,
     /// chunk, warm_start.
+    #[pyo3(get)]
     work: Py<PyDict>,
+    /// The fields of `grasp bounds --format json` (`to_dict`).
+    report: Py<PyDict>,
 }
 
 /// What the reading functions need: the box and the shape of the force rows.
-struct Ctx<'a> {
-    b: &'a UncertainBox,
-    m: usize,
+pub(crate) struct Ctx<'a> {
+    pub(crate) b: &'a UncertainBox,
+    pub(crate) m: usize,
     /// The most components of a contact (the columns of an array).
-    k: usize,
+    pub(crate) k: usize,
     /// Each contact's components in the stacked force vector.
-    ranges: Vec<std::ops::Range<usize>>,
+    pub(crate) ranges: Vec<std::ops::Range<usize>>,
 }
 
 impl Ctx<'_> {
-    fn signs(&self, vertex: u64) -> String {
+    pub(crate) fn signs(&self, vertex: u64) -> String {
         let mask = gray(vertex);
         (0..self.b.k())
             .map(|j| if mask >> j & 1 == 1 { '+' } else { '-' })
             .collect()
     }
 
-    fn vertex_dict<'py>(&self, py: Python<'py>, e: &Extremum) -> PyResult<Bound<'py, PyDict>> {
+    pub(crate) fn vertex_dict<'py>(
+        &self,
+        py: Python<'py>,
+        e: &Extremum,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("vertex", e.point)?;
         d.set_item("signs", self.signs(e.point))?;
@@ -124,7 +154,7 @@ impl Ctx<'_> {
     }
 
     /// The contact and component index of stacked component `j`.
-    fn contact_of(&self, j: usize) -> (usize, usize) {
+    pub(crate) fn contact_of(&self, j: usize) -> (usize, usize) {
         let i = self
             .ranges
             .iter()
@@ -490,7 +520,19 @@ pub(crate) fn bounds(
             t.optimal, t.infeasible, t.failed
         )
     };
+    let parameters_list = parameters;
+    let report = crate::bounds_dict::Report {
+        ctx: &ctx,
+        grasp: grasp_model,
+        result: &r,
+        parameters: &parameters_list,
+        bounds_over: &bounds_over,
+    }
+    .dict(py)?
+    .unbind();
+    let parameters = parameters_list;
     Ok(PyBounds {
+        report,
         status: sweep_status(&r),
         name: grasp_model.name.clone(),
         model: grasp_model.model.as_str(),
@@ -527,6 +569,16 @@ impl PyBounds {
             self.vertices,
             self.feasible_vertices
         )
+    }
+
+    /// The fields of `grasp bounds --format json` as a dict (name, model, vertices,
+    /// feasible_vertices, infeasible_vertices, unconverged_vertices, bounds_over, parameters,
+    /// nominal, objective, contacts, infeasible, unconverged, work, and face and samples when
+    /// computed), a fresh copy on each call.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("copy")?
+            .getattr("deepcopy")?
+            .call1((self.report.bind(py),))
     }
 
     /// The objective's bounds as (lower, upper), or None when no vertex is feasible.

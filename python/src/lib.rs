@@ -11,6 +11,7 @@
 //! the result, not exceptions.
 
 mod bounds;
+mod bounds_dict;
 mod convert;
 mod grasp;
 mod solution;

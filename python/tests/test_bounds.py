@@ -50,6 +50,8 @@ def _check_against(b, ref):
     else:
         assert "torsion_moments" not in b.nominal
     assert b.work == ref["work"]
+    # Every field: the CLI's JSON.
+    assert b.to_dict() == ref
 
 
 @pytest.mark.parametrize("name", ["thesis-table-4-1.toml", "thesis-table-3-1.toml"])
@@ -162,3 +164,34 @@ def test_bad_uncertain_entries_raise_spec_error():
         grasp.bounds(g, uncertain=[{"parameter": "contact.1.friction", "interval": [0.5, 0.3]}])
     with pytest.raises(grasp.SpecError, match="a list of dicts"):
         grasp.bounds(g, uncertain=3)
+
+
+UNCERTAIN_EXAMPLES = sorted(p for p in EXAMPLES.glob("*.toml") if "[[uncertain]]" in p.read_text())
+
+
+@pytest.mark.parametrize("path", UNCERTAIN_EXAMPLES, ids=lambda p: p.name)
+def test_every_example_with_uncertain_entries_matches_the_cli(path, cli_json):
+    code, ref = cli_json("bounds", path)
+    b = grasp.bounds(grasp.Grasp.from_toml(path))
+    assert b.to_dict() == ref
+    assert (code == 0) == (b.status == "optimal")
+
+
+def test_infeasible_vertices_and_samples_match_the_cli(cli_json, tmp_path):
+    # Force limits that some vertices of the load's interval exceed (examples/force-limits.toml
+    # is infeasible at force z = -2.4).
+    text = (EXAMPLES / "force-limits.toml").read_text()
+    text += '\n[[uncertain]]\nparameter = "wrench.force.z"\ninterval = [-2.6, -1.8]\n'
+    text += '\n[[uncertain]]\nparameter = "contact.2.max_normal"\nabsolute = 0.2\n'
+    path = tmp_path / "limits.toml"
+    path.write_text(text)
+    code, ref = cli_json("bounds", path, "--samples", "20", "--seed", "5")
+    b = grasp.bounds(grasp.Grasp.from_toml(path), samples=20, seed=5)
+    assert b.status == "infeasible" and code != 0
+    assert 0 < b.infeasible_vertices < b.vertices
+    assert b.to_dict() == ref
+    assert [v["reason"] for v in b.infeasible] == [v["reason"] for v in ref["infeasible"]]
+    # to_dict() is a fresh copy each call.
+    d = b.to_dict()
+    d["parameters"].clear()
+    assert b.to_dict() == ref and b.parameters == ref["parameters"]

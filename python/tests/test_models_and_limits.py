@@ -84,6 +84,7 @@ def test_mixed_hand_bounds_match_the_cli(cli_json, tmp_path):
     np.testing.assert_array_equal(b.nominal["forces"], padded([c["force"] for c in nominal]))
     np.testing.assert_array_equal(b.nominal["forces_xyz"], [c["force_xyz"] for c in nominal])
     np.testing.assert_array_equal(b.nominal["torsion_moments"], [nominal[0]["torsion_moment"], np.nan, np.nan])
+    assert b.to_dict() == ref
 
 
 def test_parallel_jaw_pinch_is_solved_with_its_unresisted_torque(cli_json):
@@ -260,7 +261,7 @@ def test_tilt_and_the_new_uncertain_parameters_reach_bounds(cli_json, tmp_path):
     b = grasp.bounds(g)
     assert b.vertices == ref["vertices"] == 8
     assert b.parameters == ref["parameters"]
-    assert b.status == "optimal" or b.infeasible_vertices == ref["infeasible_vertices"]
+    assert b.to_dict() == ref
     if b.lower is not None:
         lower = padded([[c["lower"] for c in r["components"]] for r in ref["contacts"]])
         np.testing.assert_array_equal(b.lower, lower)
