@@ -711,7 +711,7 @@ fn linear_block_full(rows: &[LinearRow], ranges: &[std::ops::Range<usize>]) -> O
 }
 
 /// The full-space problem in `c` (module documentation): block 0 is the Zero block of
-/// equilibrium ([`equilibrium_problem`]); then the friction blocks in the order of
+/// equilibrium (`equilibrium_problem`); then the friction blocks in the order of
 /// [`Reduction::conic_problem`].
 pub fn full_space_problem(grasp: &Grasp, red: &Reduction) -> ConicProblem {
     let mut problem = equilibrium_problem(grasp, red);
