@@ -54,9 +54,9 @@ enum Answer {
     Infeasible {
         direction: [f64; 6],
         certificate_residual: f64,
-        /// The normal-force limits the proof uses: contact index and "min_normal" or
-        /// "max_normal".
-        binding_limits: Vec<(usize, &'static str)>,
+        /// The normal-force limits the proof uses: contact index, "min_normal" or
+        /// "max_normal", and the limit's value.
+        binding_limits: Vec<(usize, &'static str, Option<f64>)>,
     },
     RankDeficient {
         rank: usize,
@@ -187,12 +187,12 @@ impl PySolution {
                             .binding_limits
                             .iter()
                             .map(|&(i, kind)| {
-                                let name = match kind {
-                                    RowKind::MinNormal => "min_normal",
-                                    RowKind::MaxNormal => "max_normal",
-                                    RowKind::Pyramid => "pyramid",
-                                };
-                                (i, name)
+                                let c = &grasp.contacts[i];
+                                match kind {
+                                    RowKind::MaxNormal => (i, "max_normal", c.max_normal),
+                                    RowKind::MinNormal => (i, "min_normal", c.min_normal),
+                                    RowKind::Pyramid => (i, "pyramid", None),
+                                }
                             })
                             .collect(),
                     },
@@ -371,7 +371,9 @@ impl PySolution {
     #[getter]
     fn binding_limits(&self) -> Option<Vec<(usize, &'static str)>> {
         match &self.answer {
-            Answer::Infeasible { binding_limits, .. } => Some(binding_limits.clone()),
+            Answer::Infeasible { binding_limits, .. } => {
+                Some(binding_limits.iter().map(|&(i, k, _)| (i, k)).collect())
+            }
             _ => None,
         }
     }
@@ -514,7 +516,8 @@ impl PySolution {
     /// torsion_moment (soft fingers), normal, tangents}], residuals, solver_status,
     /// formulation, zero_threshold, torsion_axis (some contact soft), unresisted
     /// {description, directions} (rank W < 6); for an infeasible grasp reason,
-    /// wrench_direction, iterations, certificate_residual; for a rank-deficient one reason,
+    /// wrench_direction, iterations, certificate_residual, binding_limits [{contact, limit,
+    /// value}] (when some limit binds); for a rank-deficient one reason,
     /// rank, unresisted_directions, load_outside; when the solver failed reason,
     /// solver_status, iterations), numbers as floats.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -569,12 +572,23 @@ impl PySolution {
             Answer::Infeasible {
                 direction,
                 certificate_residual,
-                ..
+                binding_limits,
             } => {
                 d.set_item("reason", &self.reason)?;
                 d.set_item("wrench_direction", direction.to_vec())?;
                 d.set_item("iterations", self.iterations)?;
                 d.set_item("certificate_residual", certificate_residual)?;
+                if !binding_limits.is_empty() {
+                    let list = PyList::empty(py);
+                    for &(i, limit, value) in binding_limits {
+                        let e = PyDict::new(py);
+                        e.set_item("contact", &self.labels.contacts[i])?;
+                        e.set_item("limit", limit)?;
+                        e.set_item("value", value)?;
+                        list.append(e)?;
+                    }
+                    d.set_item("binding_limits", list)?;
+                }
             }
             Answer::RankDeficient {
                 rank,

@@ -170,6 +170,9 @@ def test_force_limits_make_a_grasp_infeasible_and_the_certificate_names_them(cli
     assert s.binding_limits == [(0, "max_normal"), (1, "max_normal"), (2, "min_normal"), (3, "min_normal")]
     for i, kind in s.binding_limits:
         assert f'{kind} = ' in s.reason and f'("finger {i + 1}")' in s.reason
+    assert [(d["contact"], d["limit"], d["value"]) for d in s.to_dict()["binding_limits"]] == [
+        ("finger 1", "max_normal", 3.0), ("finger 2", "max_normal", 1.0),
+        ("finger 3", "min_normal", 0.2), ("finger 4", "min_normal", 0.2)]
     # Without the limits the grasp holds: the certificate relies on them.
     free = grasp.solve(grasp.Grasp(g.model, positions=g.positions, normals=g.normals,
                                    friction=g.friction, wrench=g.wrench))
