@@ -15,93 +15,129 @@ use uncertainty::{
 
 use crate::convert::{quoted, spec_error, to_toml};
 use crate::grasp::{PyGrasp, component_names, reshape2, spec_err};
+use crate::solution::padded;
 
-/// The default tolerance of `bounds`, the CLI's `grasp bounds` default (the solver's).
-pub(crate) const BOUNDS_TOL: f64 = 1e-9;
+/// The default tolerance of `bounds`, the CLI's `grasp bounds` default (src/main.rs).
+pub(crate) const BOUNDS_TOL: f64 = 1e-11;
 
 /// The result of grasp.bounds: per contact and component the lower and upper bound over the
 /// vertices of the uncertain box and the vertex attaining each, the objective's bounds,
 /// counts of feasible, infeasible and unconverged vertices (the content of
-/// `grasp bounds --format json`).
-#[pyclass(name = "Bounds", module = "grasp", frozen, get_all)]
+/// `grasp bounds --format json`; to_dict() gives its fields).
+#[pyclass(name = "Bounds", module = "grasp", frozen)]
 pub struct PyBounds {
     /// "optimal" when every vertex, sample and the nominal values have a verified optimum;
     /// "infeasible" when the grasp cannot hold at some of them (the bounds are then over the
     /// feasible vertices); "not_converged" when the solver failed at some (never in a bound).
+    #[pyo3(get)]
     status: &'static str,
     /// The grasp's name.
+    #[pyo3(get)]
     name: String,
     /// The friction model.
+    #[pyo3(get)]
     model: &'static str,
     /// The number of uncertain parameters k.
+    #[pyo3(get)]
     num_parameters: usize,
     /// The vertices of the box, 2^k.
+    #[pyo3(get)]
     vertices: u64,
     /// Vertices with a verified optimum.
+    #[pyo3(get)]
     feasible_vertices: u64,
     /// Vertices where the grasp cannot hold.
+    #[pyo3(get)]
     infeasible_vertices: u64,
     /// Vertices where the solver gave no trustworthy answer.
+    #[pyo3(get)]
     unconverged_vertices: u64,
     /// In words: which vertices the bounds are over.
+    #[pyo3(get)]
     bounds_over: String,
     /// Per parameter a dict: parameter, nominal, lower, upper, given_as.
+    #[pyo3(get)]
     parameters: Py<PyList>,
-    /// The nominal answer: a dict with status, and objective, iterations and forces (m, k)
-    /// when optimal, or reason.
+    /// The nominal answer: a dict with status, and objective, iterations, forces (m, k),
+    /// forces_xyz (m, 3) and, when some contact is a soft finger, torsion_moments (m,) when
+    /// optimal, or reason.
+    #[pyo3(get)]
     nominal: Py<PyDict>,
-    /// Least value per contact and component over the feasible vertices, (m, k); None when
-    /// no vertex is feasible.
+    /// Least value per contact and component over the feasible vertices, (m, k) (NaN for a
+    /// point contact's missing torsion in a hand of mixed models); None when no vertex is
+    /// feasible.
+    #[pyo3(get)]
     lower: Py<PyAny>,
     /// Greatest value, (m, k), or None.
+    #[pyo3(get)]
     upper: Py<PyAny>,
     /// The vertex attaining each lower bound (its number in the Gray-code sequence), (m, k)
-    /// int64, or None.
+    /// int64 (-1 for a point contact's missing torsion in a hand of mixed models), or None.
+    #[pyo3(get)]
     lower_vertex: Py<PyAny>,
     /// The vertex attaining each upper bound, (m, k), or None.
+    #[pyo3(get)]
     upper_vertex: Py<PyAny>,
     /// The lower bounds' vertices as sign strings (one sign per parameter, "-" lower end,
-    /// "+" upper end), m lists of k strings, or None.
+    /// "+" upper end), m lists of one string per component of the contact, or None.
+    #[pyo3(get)]
     lower_signs: Py<PyAny>,
     /// The upper bounds' vertices as sign strings, or None.
+    #[pyo3(get)]
     upper_signs: Py<PyAny>,
     /// The objective's bounds: a dict with lower, upper, lower_at and upper_at (each a dict
     /// vertex, signs, values), or None.
+    #[pyo3(get)]
     objective: Py<PyAny>,
     /// The first (at most 32) infeasible vertices: dicts vertex, signs, values, reason.
+    #[pyo3(get)]
     infeasible: Py<PyList>,
     /// The first (at most 32) vertices where the solver failed.
+    #[pyo3(get)]
     unconverged: Py<PyList>,
     /// With face=True: per contact and component the least value over every vertex's
     /// optimal face, (m, k), or None.
+    #[pyo3(get)]
     face_lower: Py<PyAny>,
     /// With face=True: the greatest value over the optimal faces, (m, k), or None.
+    #[pyo3(get)]
     face_upper: Py<PyAny>,
     /// With samples > 0: a dict count, seed, optimal, infeasible, unconverged, lower and
     /// upper (m, k) over the samples, beyond_vertex_bounds (a list of dicts), widened_lower
     /// and widened_upper (m, k); None without samples.
+    #[pyo3(get)]
     samples: Py<PyAny>,
     /// Solver work: solves, iterations, warm_started, warm_redone_cold, face_iterations,
     /// chunk, warm_start.
+    #[pyo3(get)]
     work: Py<PyDict>,
+    /// The fields of `grasp bounds --format json` (`to_dict`).
+    report: Py<PyDict>,
 }
 
-/// What the reading functions need: the box and the shape of a force row.
-struct Ctx<'a> {
-    b: &'a UncertainBox,
-    m: usize,
-    k: usize,
+/// What the reading functions need: the box and the shape of the force rows.
+pub(crate) struct Ctx<'a> {
+    pub(crate) b: &'a UncertainBox,
+    pub(crate) m: usize,
+    /// The most components of a contact (the columns of an array).
+    pub(crate) k: usize,
+    /// Each contact's components in the stacked force vector.
+    pub(crate) ranges: Vec<std::ops::Range<usize>>,
 }
 
 impl Ctx<'_> {
-    fn signs(&self, vertex: u64) -> String {
+    pub(crate) fn signs(&self, vertex: u64) -> String {
         let mask = gray(vertex);
         (0..self.b.k())
             .map(|j| if mask >> j & 1 == 1 { '+' } else { '-' })
             .collect()
     }
 
-    fn vertex_dict<'py>(&self, py: Python<'py>, e: &Extremum) -> PyResult<Bound<'py, PyDict>> {
+    pub(crate) fn vertex_dict<'py>(
+        &self,
+        py: Python<'py>,
+        e: &Extremum,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("vertex", e.point)?;
         d.set_item("signs", self.signs(e.point))?;
@@ -109,8 +145,22 @@ impl Ctx<'_> {
         Ok(d)
     }
 
+    /// Stacked per-component values as an (m, k) array, NaN-padded.
     fn array(&self, py: Python<'_>, v: Vec<f64>) -> Py<PyAny> {
-        reshape2(py, v, self.m, self.k).into_any().unbind()
+        let rows = self.ranges.iter().map(|r| &v[r.clone()]);
+        reshape2(py, padded(rows, self.k), self.m, self.k)
+            .into_any()
+            .unbind()
+    }
+
+    /// The contact and component index of stacked component `j`.
+    pub(crate) fn contact_of(&self, j: usize) -> (usize, usize) {
+        let i = self
+            .ranges
+            .iter()
+            .position(|r| r.contains(&j))
+            .expect("a component of some contact");
+        (i, j - self.ranges[i].start)
     }
 
     /// lower, upper, lower_vertex, upper_vertex, lower_signs, upper_signs of a summary.
@@ -118,17 +168,26 @@ impl Ctx<'_> {
         let lo: Vec<f64> = s.components.iter().map(|i| i.lower.value).collect();
         let hi: Vec<f64> = s.components.iter().map(|i| i.upper.value).collect();
         let vertex = |f: &dyn Fn(&uncertainty::Interval) -> u64| -> PyResult<Py<PyAny>> {
-            let v: Vec<u64> = s.components.iter().map(f).collect();
+            let mut v: Vec<i64> = Vec::with_capacity(self.m * self.k);
+            for r in &self.ranges {
+                v.extend(s.components[r.clone()].iter().map(|i| f(i) as i64));
+                v.extend(std::iter::repeat_n(-1, self.k - r.len()));
+            }
             Ok(PyArray1::from_vec(py, v)
                 .reshape([self.m, self.k])?
                 .into_any()
                 .unbind())
         };
         let signs = |f: &dyn Fn(&uncertainty::Interval) -> u64| -> PyResult<Py<PyAny>> {
-            let rows: Vec<Vec<String>> = s
-                .components
-                .chunks(self.k)
-                .map(|row| row.iter().map(|i| self.signs(f(i))).collect())
+            let rows: Vec<Vec<String>> = self
+                .ranges
+                .iter()
+                .map(|r| {
+                    s.components[r.clone()]
+                        .iter()
+                        .map(|i| self.signs(f(i)))
+                        .collect()
+                })
                 .collect();
             Ok(PyList::new(py, rows)?.into_any().unbind())
         };
@@ -198,7 +257,7 @@ fn uncertainty_err(py: Python<'_>, label: Option<&str>, e: UncertaintyError) -> 
     }
 }
 
-/// bounds(grasp, uncertain=None, samples=0, seed=0, face=False, threads=None, tol=1e-9,
+/// bounds(grasp, uncertain=None, samples=0, seed=0, face=False, threads=None, tol=1e-11,
 /// formulation="auto", warm_start="auto", chunk=64, max_vertices=2**24, max_iter=None)
 /// -> Bounds
 ///
@@ -214,7 +273,7 @@ fn uncertainty_err(py: Python<'_>, label: Option<&str>, e: UncertaintyError) -> 
     tol=BOUNDS_TOL, formulation="auto", warm_start=None, chunk=uncertainty::sweep::DEFAULT_CHUNK,
     max_vertices=1 << 24, max_iter=None),
     text_signature = "(grasp, uncertain=None, samples=0, seed=0, face=False, threads=None, \
-    tol=1e-9, formulation='auto', warm_start='auto', chunk=64, max_vertices=16777216, \
+    tol=1e-11, formulation='auto', warm_start='auto', chunk=64, max_vertices=16777216, \
     max_iter=None)")]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn bounds(
@@ -286,16 +345,14 @@ pub(crate) fn bounds(
         b: &b,
         m: grasp_model.contacts.len(),
         k: grasp_model.components_per_contact(),
+        ranges: grasp_model.ranges(),
     };
     let t = &r.vertex;
 
     let parameters = PyList::empty(py);
-    for ((p, nominal), u) in b
-        .parameters()
-        .iter()
-        .zip(b.nominal_values())
-        .zip(&spec.uncertain)
-    {
+    for (p, nominal) in b.parameters().iter().zip(b.nominal_values()) {
+        // An entry may give more than one parameter (contact.N.normal: two tilts).
+        let u = &spec.uncertain[p.entry];
         let d = PyDict::new(py);
         d.set_item("parameter", p.parameter.to_string())?;
         d.set_item("nominal", nominal)?;
@@ -314,8 +371,25 @@ pub(crate) fn bounds(
             nominal.set_item("status", "optimal")?;
             nominal.set_item("objective", objective)?;
             nominal.set_item("iterations", iterations)?;
+            // The values within the zero threshold of 0 are 0 already (uncertainty::Nominal).
             let flat: Vec<f64> = forces.iter().flatten().copied().collect();
             nominal.set_item("forces", ctx.array(py, flat))?;
+            let xyz: Vec<f64> = grasp_model
+                .contacts
+                .iter()
+                .zip(forces)
+                .flat_map(|(c, f)| c.force_xyz(f))
+                .collect();
+            nominal.set_item("forces_xyz", reshape2(py, xyz, ctx.m, 3))?;
+            if grasp_model.has_soft() {
+                let t: Vec<f64> = grasp_model
+                    .contacts
+                    .iter()
+                    .zip(forces)
+                    .map(|(c, f)| c.torsion_moment(f).unwrap_or(f64::NAN))
+                    .collect();
+                nominal.set_item("torsion_moments", PyArray1::from_vec(py, t))?;
+            }
         }
         Nominal::Infeasible { reason } => {
             nominal.set_item("status", "infeasible")?;
@@ -389,8 +463,9 @@ pub(crate) fn bounds(
                 let x = PyDict::new(py);
                 match e.component {
                     Some(j) => {
-                        x.set_item("contact", &g.labels.contacts[j / ctx.k])?;
-                        x.set_item("component", component_names(ctx.k)[j % ctx.k])?;
+                        let (i, t) = ctx.contact_of(j);
+                        x.set_item("contact", &g.labels.contacts[i])?;
+                        x.set_item("component", component_names(ctx.k)[t])?;
                     }
                     None => {
                         x.set_item("contact", none())?;
@@ -445,7 +520,19 @@ pub(crate) fn bounds(
             t.optimal, t.infeasible, t.failed
         )
     };
+    let parameters_list = parameters;
+    let report = crate::bounds_dict::Report {
+        ctx: &ctx,
+        grasp: grasp_model,
+        result: &r,
+        parameters: &parameters_list,
+        bounds_over: &bounds_over,
+    }
+    .dict(py)?
+    .unbind();
+    let parameters = parameters_list;
     Ok(PyBounds {
+        report,
         status: sweep_status(&r),
         name: grasp_model.name.clone(),
         model: grasp_model.model.as_str(),
@@ -482,6 +569,16 @@ impl PyBounds {
             self.vertices,
             self.feasible_vertices
         )
+    }
+
+    /// The fields of `grasp bounds --format json` as a dict (name, model, vertices,
+    /// feasible_vertices, infeasible_vertices, unconverged_vertices, bounds_over, parameters,
+    /// nominal, objective, contacts, infeasible, unconverged, work, and face and samples when
+    /// computed), a fresh copy on each call.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("copy")?
+            .getattr("deepcopy")?
+            .call1((self.report.bind(py),))
     }
 
     /// The objective's bounds as (lower, upper), or None when no vertex is feasible.

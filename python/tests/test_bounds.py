@@ -4,19 +4,19 @@ import numpy as np
 import pytest
 
 import grasp
-from conftest import EXAMPLES
+from conftest import EXAMPLES, padded
 
 
 def _components(ref, key="contacts"):
     rows = ref[key]
-    lower = np.array([[c["lower"] for c in r["components"]] for r in rows])
-    upper = np.array([[c["upper"] for c in r["components"]] for r in rows])
+    lower = padded([[c["lower"] for c in r["components"]] for r in rows])
+    upper = padded([[c["upper"] for c in r["components"]] for r in rows])
     if "signs" not in rows[0]["components"][0]["lower_at"]:
         return lower, upper  # sample bounds: attained at samples, not vertices
     lower_signs = [[c["lower_at"]["signs"] for c in r["components"]] for r in rows]
     upper_signs = [[c["upper_at"]["signs"] for c in r["components"]] for r in rows]
-    lower_vertex = np.array([[c["lower_at"]["vertex"] for c in r["components"]] for r in rows])
-    upper_vertex = np.array([[c["upper_at"]["vertex"] for c in r["components"]] for r in rows])
+    lower_vertex = np.nan_to_num(padded([[c["lower_at"]["vertex"] for c in r["components"]] for r in rows]), nan=-1)
+    upper_vertex = np.nan_to_num(padded([[c["upper_at"]["vertex"] for c in r["components"]] for r in rows]), nan=-1)
     return lower, upper, lower_signs, upper_signs, lower_vertex, upper_vertex
 
 
@@ -41,9 +41,17 @@ def _check_against(b, ref):
     assert b.parameters == ref["parameters"]
     assert b.nominal["status"] == ref["nominal"]["status"]
     assert b.nominal["objective"] == ref["nominal"]["objective"]
-    np.testing.assert_array_equal(
-        b.nominal["forces"], [c["force"] for c in ref["nominal"]["contacts"]])
+    contacts = ref["nominal"]["contacts"]
+    np.testing.assert_array_equal(b.nominal["forces"], padded([c["force"] for c in contacts]))
+    np.testing.assert_array_equal(b.nominal["forces_xyz"], [c["force_xyz"] for c in contacts])
+    if any("torsion_moment" in c for c in contacts):
+        np.testing.assert_array_equal(
+            b.nominal["torsion_moments"], [c.get("torsion_moment", np.nan) for c in contacts])
+    else:
+        assert "torsion_moments" not in b.nominal
     assert b.work == ref["work"]
+    # Every field: the CLI's JSON.
+    assert b.to_dict() == ref
 
 
 @pytest.mark.parametrize("name", ["thesis-table-4-1.toml", "thesis-table-3-1.toml"])
@@ -54,18 +62,19 @@ def test_table_matches_the_cli(name, cli_json):
     b = grasp.bounds(grasp.Grasp.from_toml(path))
     assert b.status == "optimal"
     _check_against(b, ref)
+    assert grasp.BOUNDS_TOL == 1e-11
     assert b.lower.shape == (4, 4 if "4-" in name else 3)
     assert b.face_lower is None and b.samples is None
 
 
 def test_thesis_table_4_1_reference_values():
     b = grasp.bounds(grasp.Grasp.from_toml(EXAMPLES / "thesis-table-4-1.toml"))
-    # README: p* over the vertices [5.9217488, 6.9601565] at --++ and ++--; finger 1's
+    # README: p* over the vertices [5.9217488, 6.9601565] at --++ and +--+; finger 1's
     # normal force in [2.460874, 2.980078].
     assert b.objective["lower"] == pytest.approx(5.9217488, abs=1e-7)
     assert b.objective["upper"] == pytest.approx(6.9601565, abs=1e-7)
     assert b.objective["lower_at"]["signs"] == "--++"
-    assert b.objective["upper_at"]["signs"] == "++--"
+    assert b.objective["upper_at"]["signs"] == "+--+"
     assert b.lower[0, 0] == pytest.approx(2.460874, abs=1e-6)
     assert b.upper[0, 0] == pytest.approx(2.980078, abs=1e-6)
 
@@ -155,3 +164,34 @@ def test_bad_uncertain_entries_raise_spec_error():
         grasp.bounds(g, uncertain=[{"parameter": "contact.1.friction", "interval": [0.5, 0.3]}])
     with pytest.raises(grasp.SpecError, match="a list of dicts"):
         grasp.bounds(g, uncertain=3)
+
+
+UNCERTAIN_EXAMPLES = sorted(p for p in EXAMPLES.glob("*.toml") if "[[uncertain]]" in p.read_text())
+
+
+@pytest.mark.parametrize("path", UNCERTAIN_EXAMPLES, ids=lambda p: p.name)
+def test_every_example_with_uncertain_entries_matches_the_cli(path, cli_json):
+    code, ref = cli_json("bounds", path)
+    b = grasp.bounds(grasp.Grasp.from_toml(path))
+    assert b.to_dict() == ref
+    assert (code == 0) == (b.status == "optimal")
+
+
+def test_infeasible_vertices_and_samples_match_the_cli(cli_json, tmp_path):
+    # Force limits that some vertices of the load's interval exceed (examples/force-limits.toml
+    # is infeasible at force z = -2.4).
+    text = (EXAMPLES / "force-limits.toml").read_text()
+    text += '\n[[uncertain]]\nparameter = "wrench.force.z"\ninterval = [-2.6, -1.8]\n'
+    text += '\n[[uncertain]]\nparameter = "contact.2.max_normal"\nabsolute = 0.2\n'
+    path = tmp_path / "limits.toml"
+    path.write_text(text)
+    code, ref = cli_json("bounds", path, "--samples", "20", "--seed", "5")
+    b = grasp.bounds(grasp.Grasp.from_toml(path), samples=20, seed=5)
+    assert b.status == "infeasible" and code != 0
+    assert 0 < b.infeasible_vertices < b.vertices
+    assert b.to_dict() == ref
+    assert [v["reason"] for v in b.infeasible] == [v["reason"] for v in ref["infeasible"]]
+    # to_dict() is a fresh copy each call.
+    d = b.to_dict()
+    d["parameters"].clear()
+    assert b.to_dict() == ref and b.parameters == ref["parameters"]
