@@ -1,97 +1,39 @@
-//! `grasp.Solver`: one grasp solved again and again with new data (a control loop), in the
-//! storage of one `grasp_model::GraspSolver`, warm-started from the previous answer where the
-//! sweep warm-starts (`grasp_model::sweep::solve_chained`, the SDP models by default).
+//! `grasp.Solver`: one grasp solved again and again with new data (a control loop), through
+//! `uncertainty::Tracker` (the same as `grasp solve --stream`): one `grasp_model::GraspSolver`'s
+//! storage, warm-started from the previous answer where the sweep warm-starts (the SDP
+//! models by default).
 
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
 
-use grasp_model::model::default_tangents;
-use grasp_model::sweep::{ChainState, StartUsed, solve_chained};
-use grasp_model::{Grasp, GraspError, GraspOutcome, GraspSolver};
+use grasp_model::GraspOutcome;
+use grasp_model::sweep::StartUsed;
 use pyo3::prelude::*;
-use uncertainty::FormulationChoice;
+use uncertainty::{Tracker, Update};
 
 use crate::convert::{float_array, quoted};
 use crate::grasp::{GRASP_TOL, PyGrasp, spec_err};
 use crate::solution::{Labels, PySolution};
 
-/// What one solver keeps between solves.
-struct State {
-    grasp: Grasp,
-    solver: GraspSolver,
-    choice: FormulationChoice,
-    warm: bool,
-    chain: Option<ChainState>,
+/// How a tracked solve was started, as `Solution.start` names it.
+fn start_name(start: StartUsed) -> &'static str {
+    match start {
+        StartUsed::Cold => "cold",
+        StartUsed::Warm => "warm",
+        StartUsed::WarmDiscarded { .. } => "warm_discarded",
+    }
 }
 
-/// New data for the kept grasp, each `None` to keep the current values.
-#[derive(Default)]
-struct Update {
-    wrench: Option<Vec<f64>>,
-    positions: Option<Vec<f64>>,
-    normals: Option<Vec<f64>>,
-    tangents: Option<Vec<f64>>,
-}
-
-impl State {
-    /// Sets the new data and solves. Data that do not validate are not kept.
-    fn solve(&mut self, u: &Update) -> (Result<GraspOutcome, GraspError>, Option<&'static str>) {
-        let before = (u.positions.is_some() || u.normals.is_some() || u.tangents.is_some())
-            .then(|| self.grasp.clone());
-        let old_wrench = self.grasp.wrench;
-        if let Some(w) = &u.wrench {
-            self.grasp.wrench.copy_from_slice(w);
-        }
-        for (i, c) in self.grasp.contacts.iter_mut().enumerate() {
-            if let Some(p) = &u.positions {
-                c.position.copy_from_slice(&p[3 * i..3 * i + 3]);
-            }
-            if let Some(n) = &u.normals {
-                c.normal.copy_from_slice(&n[3 * i..3 * i + 3]);
-                (c.t1, c.t2) = default_tangents(c.normal);
-            }
-            if let Some(t) = &u.tangents {
-                c.t1.copy_from_slice(&t[6 * i..6 * i + 3]);
-                c.t2.copy_from_slice(&t[6 * i + 3..6 * i + 6]);
-            }
-        }
-        let (outcome, start) = self.run();
-        if let Err(GraspError::Spec(_)) = &outcome {
-            self.grasp.wrench = old_wrench;
-            if let Some(g) = before {
-                self.grasp = g;
-            }
-        }
-        (outcome, start)
-    }
-
-    /// One solve of the kept grasp: chained from the previous optimum when warm, else cold
-    /// (with `auto`'s fallback formulations).
-    fn run(&mut self) -> (Result<GraspOutcome, GraspError>, Option<&'static str>) {
-        if !self.warm {
-            return (self.solver.solve(&self.grasp), Some("cold"));
-        }
-        let formulation = self.choice.resolve(&self.grasp);
-        let r = solve_chained(
-            &mut self.solver,
-            &self.grasp,
-            formulation,
-            self.chain.as_ref(),
-        );
-        self.chain = r.next;
-        let start = match r.start {
-            StartUsed::Cold => "cold",
-            StartUsed::Warm => "warm",
-            StartUsed::WarmDiscarded { .. } => "warm_discarded",
-        };
-        match r.outcome {
-            // As grasp.solve with "auto": the other formulations when the first one fails.
-            Err(e) if e.is_solver_failure() && self.choice == FormulationChoice::Auto => {
-                (self.solver.solve(&self.grasp), Some("cold"))
-            }
-            outcome => (outcome, Some(start)),
-        }
-    }
+/// One tracked solve: the outcome and how it was started.
+fn solve(
+    t: &mut Tracker,
+    u: &Update,
+) -> (
+    Result<GraspOutcome, grasp_model::GraspError>,
+    Option<&'static str>,
+) {
+    let r = t.solve(u);
+    (r.outcome, Some(start_name(r.start)))
 }
 
 /// A solver set up once for a grasp and solved again with new data (a wrench, positions,
@@ -106,7 +48,7 @@ impl State {
 /// so every answer is verified as grasp.solve's. One Solver answers one call at a time.
 #[pyclass(name = "Solver", module = "grasp", frozen)]
 pub struct PySolver {
-    state: Mutex<State>,
+    state: Mutex<Tracker>,
     labels: Arc<Labels>,
     m: usize,
     /// The interior-point settings (for the zero threshold of the answers).
@@ -114,7 +56,7 @@ pub struct PySolver {
 }
 
 impl PySolver {
-    fn lock(&self) -> MutexGuard<'_, State> {
+    fn lock(&self) -> MutexGuard<'_, Tracker> {
         // A panic cannot leave the state half-changed in a way a later solve would trust:
         // every solve validates and recomputes everything.
         self.state.lock().unwrap_or_else(|p| p.into_inner())
@@ -134,11 +76,22 @@ impl PySolver {
                 .map(|o| float_array(o, name, shape).map(|(v, _)| v))
                 .transpose()
         };
+        let rows = |v: Option<Vec<f64>>| {
+            v.map(|v| {
+                v.chunks_exact(3)
+                    .map(|r| [r[0], r[1], r[2]])
+                    .collect::<Vec<[f64; 3]>>()
+            })
+        };
         Ok(Update {
-            wrench: read(wrench, "wrench", &[Some(6)])?,
-            positions: read(positions, "positions", &[Some(m), Some(3)])?,
-            normals: read(normals, "normals", &[Some(m), Some(3)])?,
-            tangents: read(tangents, "tangents", &[Some(m), Some(2), Some(3)])?,
+            wrench: read(wrench, "wrench", &[Some(6)])?.map(|w| std::array::from_fn(|k| w[k])),
+            positions: rows(read(positions, "positions", &[Some(m), Some(3)])?),
+            normals: rows(read(normals, "normals", &[Some(m), Some(3)])?),
+            tangents: read(tangents, "tangents", &[Some(m), Some(2), Some(3)])?.map(|t| {
+                t.chunks_exact(6)
+                    .map(|r| [[r[0], r[1], r[2]], [r[3], r[4], r[5]]])
+                    .collect()
+            }),
         })
     }
 }
@@ -164,13 +117,7 @@ impl PySolver {
         };
         let g = grasp.get();
         Ok(PySolver {
-            state: Mutex::new(State {
-                solver: choice.solver(&g.grasp, &st),
-                warm: warm.applies(&g.grasp),
-                grasp: g.grasp.clone(),
-                choice,
-                chain: None,
-            }),
+            state: Mutex::new(Tracker::new(g.grasp.clone(), &st, choice, warm)),
             labels: g.labels.clone(),
             m: g.grasp.contacts.len(),
             settings: st,
@@ -196,21 +143,21 @@ impl PySolver {
         let u = self.update(wrench, positions, normals, tangents)?;
         py.detach(|| {
             let mut state = self.lock();
-            let (outcome, start) = state.solve(&u);
-            PySolution::build(&state.grasp, &self.settings, &self.labels, outcome, start)
+            let (outcome, start) = solve(&mut state, &u);
+            PySolution::build(state.grasp(), &self.settings, &self.labels, outcome, start)
         })
         .map_err(|e| spec_err(py, None, None, &e))
     }
 
     /// Forgets the previous answer: the next solve starts cold.
     fn reset(&self, py: Python<'_>) {
-        py.detach(|| self.lock().chain = None);
+        py.detach(|| self.lock().reset());
     }
 
     /// The kept grasp's external wrench, shape (6,).
     #[getter]
     fn wrench<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        numpy::PyArray1::from_slice(py, &self.lock().grasp.wrench)
+        numpy::PyArray1::from_slice(py, &self.lock().grasp().wrench)
     }
 
     /// The number of contacts m.
@@ -222,7 +169,7 @@ impl PySolver {
     /// Whether solves start from the previous answer.
     #[getter]
     fn warm_start(&self) -> bool {
-        self.lock().warm
+        self.lock().warm()
     }
 
     /// _time_rust(repeats, wrench=None) -> list[float]
@@ -243,7 +190,7 @@ impl PySolver {
             (0..repeats)
                 .map(|_| {
                     let t = Instant::now();
-                    let r = state.solve(&u);
+                    let r = solve(&mut state, &u);
                     std::hint::black_box(&r);
                     t.elapsed().as_secs_f64()
                 })
@@ -255,9 +202,9 @@ impl PySolver {
         let s = self.lock();
         format!(
             "Solver(model={}, contacts={}, warm_start={})",
-            quoted(s.grasp.model.as_str()),
+            quoted(s.grasp().model.as_str()),
             self.m,
-            if s.warm { "True" } else { "False" }
+            if s.warm() { "True" } else { "False" }
         )
     }
 }
