@@ -633,3 +633,49 @@ fn check_prints_the_contact_frames() {
         "{text}"
     );
 }
+
+#[test]
+fn coulomb_coefficients_and_float32_normals_are_read_as_documented() {
+    // examples/box-soft-elliptic.toml reads friction = mu as the thesis' coefficient; the same
+    // spec with friction_law = "coulomb" and friction = sqrt(mu), torsion = sqrt(mu_t) is the
+    // same grasp (docs/interface.md §1, the table per model): the same p*.
+    let text = std::fs::read_to_string(root().join("examples/box-soft-elliptic.toml")).unwrap();
+    let spec = grasp_model::parse_spec(&text).unwrap();
+    let g = grasp_model::Grasp::from_spec(&spec).unwrap();
+    let mut coulomb = spec.clone();
+    coulomb.friction_law = Some(grasp_model::FrictionLaw::Coulomb);
+    for (c, gc) in coulomb.contacts.iter_mut().zip(&g.contacts) {
+        c.friction = Some(gc.mu.sqrt());
+        c.torsion = gc.mu_t.map(f64::sqrt);
+    }
+    let dir = tempdir("coulomb");
+    let objective = |spec: &grasp_model::Spec, name: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, spec.to_toml().unwrap()).unwrap();
+        let out = grasp(&["solve", path.to_str().unwrap(), "--format", "json"]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        (json_of(&out)["objective"].as_f64().unwrap(), stderr(&out))
+    };
+    let (p_thesis, _) = objective(&spec, "thesis.toml");
+    let (p_coulomb, warnings) = objective(&coulomb, "coulomb.toml");
+    assert!(
+        (p_thesis - p_coulomb).abs() <= 1e-9 * p_thesis,
+        "{p_thesis} vs {p_coulomb}"
+    );
+    assert!(!warnings.contains("friction_law"), "{warnings}");
+    // Normals as float32 gives them: accepted, normalised.
+    let text = std::fs::read_to_string(root().join("examples/three-finger.toml"))
+        .unwrap()
+        .replace(
+            "normal   = [0.8660254037844386, 0.5, 0.0]",
+            "normal   = [0.86602540, 0.50000000, 0.0]",
+        )
+        .replace(
+            "normal   = [0.0, -1.0, 0.0]",
+            "normal   = [0.0, -1.0000004, 0.0]",
+        );
+    let path = dir.join("float32.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = grasp(&["check", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}
