@@ -6,6 +6,9 @@
 //!     c = c0 + V_η φ,    c0 = −W⁺ f_ext = −V_6 S⁻¹ Uᵀ f_ext,    V_η = V[:, 6..n]
 //! ```
 //!
+//! and at `rank W = r < 6`, when the load lies in the range of `W` ([`RANGE_TOLERANCE`]), the
+//! same with `r` in place of 6 (docs/theory.md §6).
+//!
 //! and the problems in `φ` are, in `ipm`'s form `min q'x s.t. A x + s = b, s ∈ K`:
 //!
 //! * LP (3.10): `min (V_ηᵀ w)ᵀ φ  s.t.  −A V_η φ ≤ A c0` (one NonNeg block, `A` of (3.3));
@@ -19,7 +22,8 @@
 //! `W c = −f_ext` and the friction blocks with `c0 = 0`, `V_η = I`.
 //!
 //! If `rank W < 6` the left null space of `W` (the last columns of `U`) holds the motions of the
-//! object that no contact force opposes; [`GraspSvd::deficiency`] describes them in words.
+//! object that no contact force opposes; [`GraspSvd::deficiency`] describes them in words,
+//! [`GraspSvd::load_outside_range`] gives the load's component along them.
 
 use faer::{Mat, MatRef};
 use ipm::{Block, ConeKind, ConicProblem, Entry};
@@ -351,7 +355,7 @@ fn describe_rotations(grasp: &Grasp, rotations: &[[f64; 6]]) -> Vec<String> {
         .collect()
 }
 
-/// The reduction of docs/theory.md §5 for a grasp with `rank W = 6`.
+/// The reduction of docs/theory.md §5 (§6 at `rank W < 6` with a load in the range of `W`).
 #[derive(Clone, Debug)]
 pub struct Reduction {
     /// `W` and its SVD.
@@ -361,7 +365,8 @@ pub struct Reduction {
 }
 
 impl Reduction {
-    /// Forms `W`, its SVD, `c0` and `V_η`; [`GraspError::RankDeficient`] when `rank W < 6`.
+    /// Forms `W`, its SVD, `c0` and `V_η`; [`GraspError::RankDeficient`] when `rank W < 6` and
+    /// the load has a component outside the range of `W`.
     pub fn new(grasp: &Grasp) -> Result<Reduction, GraspError> {
         Self::with_svd(grasp, GraspSvd::new(grasp)?)
     }

@@ -1,6 +1,7 @@
 //! The facade the CLI calls: grasp → conic problem → `ipm::solve` → verified answer.
 //!
-//! 1. [`Reduction::new`] forms `W`, checks `rank W = 6` (docs/theory.md §6) and computes `c0`, `V_η`.
+//! 1. [`Reduction::new`] forms `W`, decides its rank (at `rank W < 6` the load must lie in its
+//!    range, docs/theory.md §6) and computes `c0`, `V_η`.
 //! 2. A load below unit size is scaled up to it ([`load_scale`]): the friction constraints are
 //!    cones, so `c*(f_ext / σ, ε / σ) = c*(f_ext, ε) / σ`, and the solver's stopping rules and
 //!    the checks below, absolute below unit size, become relative.
