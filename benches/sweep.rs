@@ -85,9 +85,18 @@ fn sweep(b: &UncertainBox, st: &ipm::Settings, warm: WarmStart, parallel: bool) 
 }
 
 /// Our cold solve of one vertex: (p*, c), or `None` when not optimal.
+/// Our answer at vertex `v` as the sweep reports it: values within the answer's zero
+/// threshold of 0 are 0 (docs/interface.md §3).
 fn ours_at(b: &UncertainBox, v: u64, st: &ipm::Settings) -> Option<(f64, Vec<f64>)> {
+    use grasp_model::forces::{snap, zero_threshold};
     match grasp_model::solve(&grasp_at(b, v), st) {
-        Ok(GraspOutcome::Optimal(s)) => Some((s.objective, s.c)),
+        Ok(GraspOutcome::Optimal(s)) => {
+            let zero = zero_threshold(&s, st);
+            Some((
+                snap(s.objective, zero),
+                s.c.iter().map(|&x| snap(x, zero)).collect(),
+            ))
+        }
         _ => None,
     }
 }
