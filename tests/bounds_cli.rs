@@ -597,3 +597,37 @@ fn a_mixed_hand_sweeps_tilted_normals_and_force_limits() {
         "{csv}"
     );
 }
+
+/// A parallel-jaw pinch in a sweep: each vertex follows the rule of `solve` (docs/theory.md
+/// §6). A heavier or lighter box through the jaw line is held at every vertex; a pad moved
+/// off the line through the centre of mass gives the load a torque about the jaw line, and
+/// those vertices have no solution, with the reason named.
+#[test]
+fn a_pinch_sweep_applies_the_rank_rule_at_every_vertex() {
+    let dir = temp_dir("bounds-pinch");
+    let text = example("parallel-jaw.toml")
+        + "\n[[uncertain]]\nparameter = \"wrench.force.z\"\nrelative = 0.2\n";
+    let spec = write(&dir, "held.toml", &text);
+    let out = grasp(&["bounds", &spec, "--format", "json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v = json_of(&out);
+    assert_eq!(v["feasible_vertices"], 2);
+    // p* = m g / mu at each end: 4.905 (1 ± 0.2) / 0.6.
+    let (lo, hi) = (
+        v["objective"]["lower"].as_f64().unwrap(),
+        v["objective"]["upper"].as_f64().unwrap(),
+    );
+    assert!((lo - 0.8 * 4.905 / 0.6).abs() < 1e-8 && (hi - 1.2 * 4.905 / 0.6).abs() < 1e-8);
+    let text = example("parallel-jaw.toml")
+        + "\n[[uncertain]]\nparameter = \"contact.1.position.x\"\nabsolute = 0.001\n";
+    let spec = write(&dir, "moved.toml", &text);
+    let out = grasp(&["bounds", &spec, "--format", "json"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let v = json_of(&out);
+    assert_eq!(v["infeasible_vertices"], 2);
+    let reason = v["infeasible"][0]["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("rank 5") && reason.contains("the external wrench has the component"),
+        "{reason}"
+    );
+}
