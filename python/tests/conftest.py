@@ -4,6 +4,7 @@ The CLI is $GRASP_BIN when set, else target/release/grasp of this workspace (bui
 `cargo build --release` when it is missing).
 """
 
+import functools
 import json
 import os
 import subprocess
@@ -17,6 +18,7 @@ EXAMPLES = ROOT / "examples"
 BAD_SPECS = ROOT / "tests" / "bad_specs"
 
 
+@functools.cache
 def _binary() -> Path:
     given = os.environ.get("GRASP_BIN")
     if given:
@@ -27,7 +29,7 @@ def _binary() -> Path:
     return path
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture
 def cli():
     """cli(*args) -> (exit status, stdout, stderr) of the grasp binary."""
     binary = _binary()
@@ -39,7 +41,7 @@ def cli():
     return run
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture
 def cli_json(cli):
     """cli_json(*args) -> (exit status, the parsed JSON it printed)."""
 
