@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use grasp_model::Grasp;
-use grasp_model::spec::{Parameter, Spec, UncertainSpec};
+use grasp_model::spec::{Parameter, Spec};
 use serde_json::{Value, json};
 use uncertainty::bounds::{Extremum, Interval, Note, Summary, Tally};
 use uncertainty::exceed::{Exceedance, SAMPLE_TOLERANCE, Side, exceedances, widened};
@@ -176,19 +176,6 @@ impl View<'_> {
     }
 }
 
-/// How an `[[uncertain]]` entry was given, e.g. `relative 0.1`.
-fn given_as(u: &UncertainSpec) -> String {
-    if let Some(s) = u.relative {
-        format!("relative {s}")
-    } else if let Some(d) = u.absolute {
-        format!("absolute {d}")
-    } else if let Some([lo, hi]) = u.interval {
-        format!("interval [{lo}, {hi}]")
-    } else {
-        String::new()
-    }
-}
-
 /// The short name of a contact's parameter (`x`, `mu`, ...) for the sigma column.
 fn short_name(p: Parameter) -> &'static str {
     match p {
@@ -315,7 +302,7 @@ pub fn table(v: &View) -> String {
             short(nominal),
             short(p.lower),
             short(p.upper),
-            given_as(&v.spec.uncertain[p.entry])
+            v.spec.uncertain[p.entry].given_as()
         );
     }
     if v.k() > 0 {
@@ -690,7 +677,7 @@ pub fn json(v: &View) -> String {
                     "nominal": nominal,
                     "lower": p.lower,
                     "upper": p.upper,
-                    "given_as": given_as(&v.spec.uncertain[p.entry]),
+                    "given_as": v.spec.uncertain[p.entry].given_as(),
                 })
             })
             .collect();
@@ -1132,7 +1119,7 @@ pub fn svg(v: &View) -> String {
         r#"<text x="{left}" y="{line_y}">uncertain parameters ({} vertices):</text>"#,
         r.vertices
     );
-    for (j, p) in params.iter().enumerate().take(LISTED) {
+    for p in params.iter().take(LISTED) {
         line_y += 16.0;
         let _ = writeln!(
             s,
@@ -1144,7 +1131,7 @@ pub fn svg(v: &View) -> String {
                 short(p.lower),
                 short(p.upper),
                 unit_of(&p.parameter.to_string(), v.grasp.model),
-                given_as(&v.spec.uncertain[j])
+                v.spec.uncertain[p.entry].given_as()
             ))
         );
     }

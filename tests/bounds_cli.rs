@@ -596,6 +596,14 @@ fn a_mixed_hand_sweeps_tilted_normals_and_force_limits() {
         csv.lines().nth(4).unwrap().starts_with("thumb,torsion,"),
         "{csv}"
     );
+    // The chart lists every parameter with the entry it comes from.
+    let svg = dir.join("mixed.svg");
+    grasp(&["bounds", &spec, "--plot", svg.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("contact.1.normal.t2 in") && text.contains("(interval [1.95, 5])"),
+        "{text}"
+    );
 }
 
 /// A parallel-jaw pinch in a sweep: each vertex follows the rule of `solve` (docs/theory.md

@@ -224,19 +224,6 @@ impl Ctx<'_> {
     }
 }
 
-/// How an `[[uncertain]]` entry was given, as the CLI's report says it.
-fn given_as(u: &UncertainSpec) -> String {
-    if let Some(s) = u.relative {
-        format!("relative {s}")
-    } else if let Some(d) = u.absolute {
-        format!("absolute {d}")
-    } else if let Some([lo, hi]) = u.interval {
-        format!("interval [{lo}, {hi}]")
-    } else {
-        String::new()
-    }
-}
-
 fn sweep_status(r: &SweepResult) -> &'static str {
     if r.vertex.failed > 0 || r.sample.failed > 0 || matches!(r.nominal, Nominal::Failed { .. }) {
         "not_converged"
@@ -358,7 +345,7 @@ pub(crate) fn bounds(
         d.set_item("nominal", nominal)?;
         d.set_item("lower", p.lower)?;
         d.set_item("upper", p.upper)?;
-        d.set_item("given_as", given_as(u))?;
+        d.set_item("given_as", u.given_as())?;
         parameters.append(d)?;
     }
     let nominal = PyDict::new(py);

@@ -223,6 +223,22 @@ pub struct UncertainSpec {
     pub interval: Option<[f64; 2]>,
 }
 
+impl UncertainSpec {
+    /// How the interval is given, as reports say it: `relative 0.1`, `absolute 0.01`,
+    /// `interval [lo, hi]` (empty when no form is given).
+    pub fn given_as(&self) -> String {
+        if let Some(s) = self.relative {
+            format!("relative {s}")
+        } else if let Some(d) = self.absolute {
+            format!("absolute {d}")
+        } else if let Some([lo, hi]) = self.interval {
+            format!("interval [{lo}, {hi}]")
+        } else {
+            String::new()
+        }
+    }
+}
+
 /// Arrays of an exact length. serde reads `[f64; 3]` as "the first three entries" and the TOML
 /// deserializer does not object to more, so `position = [1, 2, 3, 4]` would be cut to three
 /// without a word; these read the whole list and insist on its length (the error carries the
