@@ -685,10 +685,14 @@ fn equality_problem(grasp: &Grasp, E: MatRef<'_, f64>, e: Vec<f64>) -> ConicProb
     problem
 }
 
-/// The NonNeg block of the grasp's linear rows ([`linear_rows`]) in the full-space
-/// variables `c`: `s = A c − rhs ≥ 0`, i.e. `b = −rhs`, entries `−A`, column by column.
+/// The NonNeg block of linear rows (the grasp's, [`linear_rows`], or one contact's) in the
+/// full-space variables `c`: `s = A c − rhs ≥ 0`, i.e. `b = −rhs`, entries `−A`, column by
+/// column.
 /// `None` without linear rows.
-fn linear_block_full(rows: &[LinearRow], ranges: &[std::ops::Range<usize>]) -> Option<Block> {
+pub(crate) fn linear_block_full(
+    rows: &[LinearRow],
+    ranges: &[std::ops::Range<usize>],
+) -> Option<Block> {
     if rows.is_empty() {
         return None;
     }

@@ -23,7 +23,7 @@ use ipm::{Block, ConeKind, ConicProblem, Entry};
 
 use crate::friction::{ArrowLmi, contact_rows, lmi_blocks};
 use crate::model::Grasp;
-use crate::reduce::{Reduction, equilibrium_problem};
+use crate::reduce::{Reduction, equilibrium_problem, linear_block_full};
 
 /// `min wᵀc s.t. W c = −f_ext, (a(c) − ε, v(c)) ∈ SOC per arrow block` (module
 /// documentation), contact by contact: the contact's linear rows (pyramid, normal-force
@@ -35,32 +35,12 @@ pub fn structured_problem(grasp: &Grasp, red: &Reduction) -> ConicProblem {
     let lmis = lmi_blocks(grasp);
     let mut next_lmi = lmis.iter().peekable();
     for (i, range) in ranges.iter().enumerate() {
-        let off = range.start;
-        // `coef · c_i ≥ rhs` is `s = −rhs − (−coef) c_i ∈ R₊`.
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        for (r, row) in contact_rows(grasp, i).enumerate() {
-            for (t, &v) in row.coef.iter().enumerate() {
-                if v != 0.0 {
-                    a.push(Entry {
-                        row: r,
-                        col: 0,
-                        var: off + t,
-                        val: -v,
-                    });
-                }
-            }
-            b.push(0.0 - row.rhs); // +0 for a row without a right-hand side
-        }
-        if !b.is_empty() {
-            problem.blocks.push(Block {
-                kind: ConeKind::NonNeg,
-                dim: b.len(),
-                b,
-                a,
-            });
-        }
+        let rows: Vec<_> = contact_rows(grasp, i).collect();
+        problem.blocks.extend(linear_block_full(&rows, &ranges));
         while let Some((_, lmi)) = next_lmi.next_if(|(j, _)| *j == i) {
-            problem.blocks.push(soc_block(lmi, off, grasp.margin));
+            problem
+                .blocks
+                .push(soc_block(lmi, range.start, grasp.margin));
         }
     }
     problem
