@@ -83,6 +83,10 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// `‖v‖∞` (0 for an empty slice; NaN if any entry is NaN).
 #[inline]
+pub(crate) fn norm2(v: &[f64]) -> f64 {
+    dot(v, v).sqrt()
+}
+
 pub(crate) fn norm_inf(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| {
         let a = x.abs();

@@ -427,8 +427,11 @@ struct Work {
     /// `Aᵀz` and `A x + s` at the current point (for the infeasibility test).
     atz: Vec<f64>,
     ax_s: Vec<f64>,
-    /// The constant system's solution `(x1, z1)` and `A x1`; the second system's `(x2, z2)`.
+    /// The constant system's solution `(x1, z1)` and `A x1`; the second system's `(x2, z2)`;
+    /// `z1`, `z2` scaled (`WΔz`) on cone blocks. `bt`: `W^{-T} b` on cone blocks, `b` on
+    /// zero blocks.
     ax1: Vec<f64>,
+    bt: Vec<f64>,
     x1: Vec<f64>,
     z1: Vec<f64>,
     x2: Vec<f64>,
@@ -440,7 +443,6 @@ struct Work {
     ds: Vec<f64>,
     wl: Vec<f64>,
     tmp: Vec<f64>,
-    tmp2: Vec<f64>,
     /// Scaled directions `W^{-T}Δs`, `WΔz`.
     s_t: Vec<f64>,
     z_t: Vec<f64>,
@@ -459,6 +461,7 @@ impl Work {
             atz: vec![0.0; n],
             ax_s: z(),
             ax1: z(),
+            bt: z(),
             x1: vec![0.0; n],
             z1: z(),
             x2: vec![0.0; n],
@@ -469,7 +472,6 @@ impl Work {
             ds: z(),
             wl: z(),
             tmp: z(),
-            tmp2: z(),
             s_t: z(),
             z_t: z(),
             dir: Point::zeros(n, len),
@@ -623,34 +625,50 @@ impl Ipm<'_> {
     ///   λ ∘ (W Δz + W^{-T} Δs) = −d_s,   κ Δτ + τ Δκ = −d_κ.
     /// ```
     fn newton(&mut self, p: &Point, dtau: f64, dkappa: f64, affine: bool) {
-        // r_z = −d_z + Wᵀ(λ \ d_s), r_x = −d_x.
+        // r_x = −d_x and r_z = −d_z + Wᵀ(λ \ d_s), passed scaled (Newton::solve):
+        // W^{-T} r_z = λ \ d_s − W^{-T} d_z on cone blocks, −d_z on zero blocks.
         {
             let w = &mut *self.w;
             let data = self.data;
             for (r, c) in blockwise(data, self.cones) {
+                if c.is_zero() {
+                    for (t, d) in w.wl[r.clone()].iter_mut().zip(&w.srz[r]) {
+                        *t = -d;
+                    }
+                    continue;
+                }
                 c.lambda_div(&w.ds[r.clone()], &mut w.tmp[r.clone()]);
-                c.w_t(&w.tmp[r.clone()], &mut w.wl[r]);
-            }
-            for ((t, r), l) in w.tmp2.iter_mut().zip(&w.srz).zip(&w.wl) {
-                *t = -r + l;
+                c.w_inv_t(&w.srz[r.clone()], &mut w.wl[r.clone()]);
+                for (l, v) in w.wl[r.clone()].iter_mut().zip(&w.tmp[r.clone()]) {
+                    *l = v - *l;
+                }
             }
             w.srx.iter_mut().for_each(|r| *r = -*r);
             self.newton
-                .solve(data, self.cones, &w.srx, &w.tmp2, &mut w.x2, &mut w.z2);
+                .solve(data, self.cones, &w.srx, &w.wl, &mut w.x2, &mut w.z2);
             w.srx.iter_mut().for_each(|r| *r = -*r);
         }
         let w = &mut *self.w;
         let (q, b) = (&self.data.q, &self.data.b);
-        let num = -dtau + dkappa / p.tau - dot(q, &w.x2) - dot(b, &w.z2);
-        let den = dot(q, &w.x1) + dot(b, &w.z1) - p.kappa / p.tau;
+        // b'Δz = (W^{-T} b)'(W Δz): `w.bt` holds W^{-T} b on cone blocks, b on zero blocks.
+        let num = -dtau + dkappa / p.tau - dot(q, &w.x2) - dot(&w.bt, &w.z2);
+        let den = dot(q, &w.x1) + dot(&w.bt, &w.z1) - p.kappa / p.tau;
         let t = num / den;
         let out = if affine { &mut w.aff } else { &mut w.dir };
         out.tau = t;
         for ((o, x2), x1) in out.x.iter_mut().zip(&w.x2).zip(&w.x1) {
             *o = x2 + t * x1;
         }
-        for ((o, z2), z1) in out.z.iter_mut().zip(&w.z2).zip(&w.z1) {
+        // W Δz into `w.z_t` on cone blocks (for the step and the corrector), Δz into `out.z`
+        for ((o, z2), z1) in w.z_t.iter_mut().zip(&w.z2).zip(&w.z1) {
             *o = z2 + t * z1;
+        }
+        for (r, c) in blockwise(self.data, self.cones) {
+            if c.is_zero() {
+                out.z[r.clone()].copy_from_slice(&w.z_t[r]);
+            } else {
+                c.w_inv(&w.z_t[r.clone()], &mut out.z[r]);
+            }
         }
         // Δs from the primal equation, Δs = −d_z − AΔx + bΔτ, rather than from the
         // complementarity row (equal in exact arithmetic): the primal residual then shrinks
@@ -666,8 +684,8 @@ impl Ipm<'_> {
         out.kappa = -(dkappa + p.kappa * t) / p.tau;
     }
 
-    /// Scaled directions `W^{-T}Δs`, `WΔz` (into `w.s_t`, `w.z_t`) and the largest step
-    /// keeping the point interior.
+    /// The scaled direction `W^{-T}Δs` (into `w.s_t`; `WΔz` is in `w.z_t` from
+    /// [`Ipm::newton`]) and the largest step keeping the point interior.
     fn max_step(&mut self, p: &Point, affine: bool) -> f64 {
         let w = &mut *self.w;
         let dir = if affine { &w.aff } else { &w.dir };
@@ -677,7 +695,6 @@ impl Ipm<'_> {
                 continue;
             }
             c.w_inv_t(&dir.s[r.clone()], &mut w.s_t[r.clone()]);
-            c.w(&dir.z[r.clone()], &mut w.z_t[r.clone()]);
             a = a
                 .min(c.max_step(&w.s_t[r.clone()]))
                 .min(c.max_step(&w.z_t[r]));
@@ -807,14 +824,15 @@ impl Ipm<'_> {
             // Constant system K [x1; z1] = [−q; b].
             {
                 let w = &mut *self.w;
-                self.newton.solve(
-                    self.data,
-                    self.cones,
-                    &w.mq,
-                    &self.data.b,
-                    &mut w.x1,
-                    &mut w.z1,
-                );
+                for (r, c) in blockwise(self.data, self.cones) {
+                    if c.is_zero() {
+                        w.bt[r.clone()].copy_from_slice(&self.data.b[r]);
+                    } else {
+                        c.w_inv_t(&self.data.b[r.clone()], &mut w.bt[r]);
+                    }
+                }
+                self.newton
+                    .solve(self.data, self.cones, &w.mq, &w.bt, &mut w.x1, &mut w.z1);
                 w.ax1.copy_from_slice(self.newton.a_dx());
             }
             let mu = m.mu;

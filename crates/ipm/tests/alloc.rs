@@ -1,6 +1,6 @@
 //! The interior-point loop allocates nothing: every buffer is allocated when the `Solver` is
 //! set up. A counting global allocator compares two solves of the same problem by one
-//! solver, stopped by the iteration limit after 3 and after 6 iterations: both take the same
+//! solver, stopped by the iteration limit after 3 and after 4 iterations: both take the same
 //! path in and out of the loop, so any allocation inside the loop would make the counts
 //! differ; and a solve of a set-up solver allocates only its answer.
 
@@ -139,15 +139,15 @@ fn no_allocation_inside_the_iterations() {
             ipm::KktMethod::Auto
         };
         let (a3, s3) = allocations_for(&p, 3, kkt);
-        // 6, not more: the LP's iterates reach its optimum exactly at 8, its steps being
+        // 4, not more: the LPs reach their optima exactly at 5 and 6, their steps being
         // nearly full at the end (solver.rs, `step_fraction`)
-        let (a6, s6) = allocations_for(&p, 6, kkt);
+        let (a4, s4) = allocations_for(&p, 4, kkt);
         // both runs end by the iteration limit (tolerances unreachable), through the same exit
         assert_eq!(s3, Status::MaxIterations, "{name}");
-        assert_eq!(s3, s6, "{name}: same exit path");
+        assert_eq!(s3, s4, "{name}: same exit path");
         assert_eq!(
-            a3, a6,
-            "{name}: {a3} allocations after 3 iterations, {a6} after 6"
+            a3, a4,
+            "{name}: {a3} allocations after 3 iterations, {a4} after 4"
         );
         // per run of the loop the starting point, the best point's copy and the `Solution`
         // (two runs when the structured system gives no answer): a few dozen at most

@@ -298,12 +298,17 @@ fn sdplib_qap5() {
 }
 
 /// hinf1 is ill-posed (optima.tsv: "published value has 5 digits only"): neither the primal
-/// nor the dual has a strictly feasible point, τ and κ go to zero together and no solver in
-/// double precision reaches 1e-9. Ours stops at a gap of about 1e-7 relative and says so with
-/// `AlmostOptimal` (reduced tolerance 1e-6), never `Optimal`.
+/// nor the dual has a strictly feasible point, and τ and κ go to zero together. The run
+/// reaches the default 1e-9 (the refined Newton directions stay accurate while the scaling
+/// degenerates) or ends `AlmostOptimal` at the reduced tolerance; either way with the
+/// published objective and a primal-feasible point.
 #[test]
 fn sdplib_hinf1() {
-    check_solved("hinf1", &Settings::default(), &[Status::AlmostOptimal]);
+    check_solved(
+        "hinf1",
+        &Settings::default(),
+        &[Status::Optimal, Status::AlmostOptimal],
+    );
 }
 
 /// control1 has no strictly feasible dual point (optima.tsv); optimal at the default 1e-9.

@@ -56,16 +56,10 @@ pub(crate) trait Cone {
     fn lambda_sq(&self, out: &mut [f64]);
     /// `out = λ \ u`, the inverse of the Jordan product with `λ`.
     fn lambda_div(&self, u: &[f64], out: &mut [f64]);
-    /// `out = W u`.
-    fn w(&mut self, u: &[f64], out: &mut [f64]);
-    /// `out = Wᵀ u`.
-    fn w_t(&mut self, u: &[f64], out: &mut [f64]);
     /// `out = W^{-T} u`.
     fn w_inv_t(&mut self, u: &[f64], out: &mut [f64]);
-    /// `out = H u = WᵀW u` (0 on the zero cone: its rows are equalities).
-    fn h(&mut self, u: &[f64], out: &mut [f64]);
-    /// `out = H^{-1} u` (0 on the zero cone).
-    fn h_inv(&mut self, u: &[f64], out: &mut [f64]);
+    /// `out = W^{-1} u`.
+    fn w_inv(&mut self, u: &[f64], out: &mut [f64]);
     /// The largest `α` with `λ + α δ` in the cone, for a scaled direction `δ` (`∞` if none
     /// binds; 0 when it cannot be computed).
     fn max_step(&mut self, delta: &[f64]) -> f64;
@@ -142,20 +136,11 @@ impl Cone for AnyCone {
     fn lambda_div(&self, u: &[f64], out: &mut [f64]) {
         dispatch!(self, c => c.lambda_div(u, out))
     }
-    fn w(&mut self, u: &[f64], out: &mut [f64]) {
-        dispatch!(self, c => c.w(u, out))
-    }
-    fn w_t(&mut self, u: &[f64], out: &mut [f64]) {
-        dispatch!(self, c => c.w_t(u, out))
-    }
     fn w_inv_t(&mut self, u: &[f64], out: &mut [f64]) {
         dispatch!(self, c => c.w_inv_t(u, out))
     }
-    fn h(&mut self, u: &[f64], out: &mut [f64]) {
-        dispatch!(self, c => c.h(u, out))
-    }
-    fn h_inv(&mut self, u: &[f64], out: &mut [f64]) {
-        dispatch!(self, c => c.h_inv(u, out))
+    fn w_inv(&mut self, u: &[f64], out: &mut [f64]) {
+        dispatch!(self, c => c.w_inv(u, out))
     }
     fn max_step(&mut self, delta: &[f64]) -> f64 {
         dispatch!(self, c => c.max_step(delta))

@@ -63,28 +63,13 @@ impl Cone for NonNegCone {
             *o = u / l;
         }
     }
-    fn w(&mut self, u: &[f64], out: &mut [f64]) {
-        for ((o, u), w) in out.iter_mut().zip(u).zip(&self.w) {
-            *o = u * w;
-        }
-    }
-    fn w_t(&mut self, u: &[f64], out: &mut [f64]) {
-        self.w(u, out);
-    }
     fn w_inv_t(&mut self, u: &[f64], out: &mut [f64]) {
         for ((o, u), w) in out.iter_mut().zip(u).zip(&self.w) {
             *o = u / w;
         }
     }
-    fn h(&mut self, u: &[f64], out: &mut [f64]) {
-        for ((o, u), w) in out.iter_mut().zip(u).zip(&self.w) {
-            *o = u * w * w;
-        }
-    }
-    fn h_inv(&mut self, u: &[f64], out: &mut [f64]) {
-        for ((o, u), h) in out.iter_mut().zip(u).zip(&self.hinv) {
-            *o = u * h;
-        }
+    fn w_inv(&mut self, u: &[f64], out: &mut [f64]) {
+        self.w_inv_t(u, out);
     }
     fn max_step(&mut self, delta: &[f64]) -> f64 {
         let mut a = f64::INFINITY;

@@ -3,9 +3,10 @@
 //!
 //! NT scaling: `s = L_s L_sᵀ`, `z = L_z L_zᵀ`, `L_zᵀ L_s = U Λ Vᵀ` (SVD); `r = L_s V Λ^{-1/2}`,
 //! `r^{-1} = Λ^{-1/2} Uᵀ L_zᵀ`; `W(u) = rᵀ u r`, `Wᵀ(u) = r u rᵀ`, `W^{-T}(u) = r^{-1} u r^{-T}`,
-//! `λ = diag(Λ)`. Then `H = WᵀW: u ↦ G u G` with
+//! `W^{-1}(u) = r^{-T} u r^{-1}`, `λ = diag(Λ)`. Then `H = WᵀW: u ↦ G u G` with
 //! `G = r rᵀ` the scaling point (`G z G = s`), and `H^{-1}: u ↦ Q u Q` with
-//! `Q = G^{-1} = L_z U Λ^{-1} Uᵀ L_zᵀ`. The Jordan product is `(uv + vu)/2`; in the scaled
+//! `Q = G^{-1} = L_z U Λ^{-1} Uᵀ L_zᵀ`, which the Schur complement uses; the Newton system
+//! applies `W^{-T}` and `W^{-1}` (docs/ipm.md §4). The Jordan product is `(uv + vu)/2`; in the scaled
 //! space `λ` is diagonal, so `λ \ u` is `u_ij · 2/(λ_i + λ_j)`.
 //!
 //! The Schur complement's entries are `M_ij = ⟨A_i, Q A_j Q⟩`. For a sparse `A_j` (fewer than
@@ -27,10 +28,9 @@ use faer::{Accum, Side};
 pub(crate) struct PsdCone {
     d: usize,
     lambda: Vec<f64>,
-    /// `r`, `r^{-1}`, `G = r rᵀ`, `Q = G^{-1}`, column-major `d × d`.
+    /// `r`, `r^{-1}`, `Q = G^{-1} = r^{-T} r^{-1}`, column-major `d × d`.
     r: Vec<f64>,
     rinv: Vec<f64>,
-    g: Vec<f64>,
     q: Vec<f64>,
     /// Scratch: `L_s`, `L_z`, `V`, `U` (`4 d²`), and two more `d × d`.
     work: Vec<f64>,
@@ -113,7 +113,6 @@ impl PsdCone {
             lambda: vec![1.0; d],
             r: m(),
             rinv: m(),
-            g: m(),
             q: m(),
             work: vec![0.0; 4 * d * d],
             t1: m(),
@@ -168,7 +167,7 @@ impl PsdCone {
         true
     }
 
-    /// From `L_s, L_z, V, U, λ` in `work`: `r`, `r^{-1}`, `G`, `Q`.
+    /// From `L_s, L_z, V, U, λ` in `work`: `r`, `r^{-1}`, `Q`.
     fn finish(&mut self) -> bool {
         let (d, n2) = (self.d, self.d * self.d);
         if self.lambda.iter().any(|&l| !l.is_finite() || l <= 0.0) {
@@ -193,10 +192,8 @@ impl PsdCone {
                 self.rinv[i + j * d] = v[j + i * d];
             }
         }
-        // G = r rᵀ, Q = r^{-T} r^{-1} = V Vᵀ
-        mul(&self.r, &self.r, &mut self.g, d, false, true);
+        // Q = r^{-T} r^{-1} = V Vᵀ
         mul(v, v, &mut self.q, d, false, true);
-        symmetrise(&mut self.g, d);
         symmetrise(&mut self.q, d);
         true
     }
@@ -206,7 +203,7 @@ impl Cone for PsdCone {
     fn set_identity(&mut self) {
         let d = self.d;
         self.lambda.fill(1.0);
-        for m in [&mut self.r, &mut self.rinv, &mut self.g, &mut self.q] {
+        for m in [&mut self.r, &mut self.rinv, &mut self.q] {
             m.fill(0.0);
             for i in 0..d {
                 m[i + i * d] = 1.0;
@@ -243,20 +240,11 @@ impl Cone for PsdCone {
             }
         }
     }
-    fn w(&mut self, u: &[f64], out: &mut [f64]) {
-        congruence(&self.r, u, out, &mut self.t1, self.d, true);
-    }
-    fn w_t(&mut self, u: &[f64], out: &mut [f64]) {
-        congruence(&self.r, u, out, &mut self.t1, self.d, false);
-    }
     fn w_inv_t(&mut self, u: &[f64], out: &mut [f64]) {
         congruence(&self.rinv, u, out, &mut self.t1, self.d, false);
     }
-    fn h(&mut self, u: &[f64], out: &mut [f64]) {
-        congruence(&self.g, u, out, &mut self.t1, self.d, false);
-    }
-    fn h_inv(&mut self, u: &[f64], out: &mut [f64]) {
-        congruence(&self.q, u, out, &mut self.t1, self.d, false);
+    fn w_inv(&mut self, u: &[f64], out: &mut [f64]) {
+        congruence(&self.rinv, u, out, &mut self.t1, self.d, true);
     }
     /// `1 / max(0, −λ_min(Λ^{-1/2} δ Λ^{-1/2}))`.
     fn max_step(&mut self, delta: &[f64]) -> f64 {

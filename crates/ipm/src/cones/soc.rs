@@ -4,9 +4,9 @@
 //! With `J = diag(1, −I)` and `‖u‖_J = sqrt(u₀² − ‖u₁‖²)`: `s̄ = s/‖s‖_J`, `z̄ = z/‖z‖_J`,
 //! `γ = sqrt((1 + s̄ᵀz̄)/2)`, the scaling point `w̄ = (s̄ + J z̄)/(2γ)` and
 //! `η = sqrt(‖s‖_J/‖z‖_J)`; `W = η [[w̄₀, w̄₁ᵀ], [w̄₁, I + w̄₁w̄₁ᵀ/(1 + w̄₀)]]` (symmetric),
-//! `W^{-1} = J W J / η²`, `H = W²`, `λ = W z`. `H` and `H^{-1}` are applied as two products
-//! with the factored `W`: an explicit `H` loses the small eigenvalue's direction near the
-//! boundary. The Jordan product is `u ∘ v = (uᵀv, u₀v₁ + v₀u₁)`.
+//! `W^{-1} = J W J / η²`, `H = W²`, `λ = W z`. The Newton system applies `W^{-1}` and
+//! `W^{-T}` (equal, `W` being symmetric), never `H` itself: an explicit `H` loses the small
+//! eigenvalue's direction near the boundary. The Jordan product is `u ∘ v = (uᵀv, u₀v₁ + v₀u₁)`.
 
 use super::{BlockA, Cone};
 
@@ -162,26 +162,11 @@ impl Cone for SocCone {
             out[i] = (u[i] - x0 * l[i]) / l[0];
         }
     }
-    fn w(&mut self, u: &[f64], out: &mut [f64]) {
-        self.apply(u, out, false);
-    }
-    fn w_t(&mut self, u: &[f64], out: &mut [f64]) {
-        self.apply(u, out, false);
-    }
     fn w_inv_t(&mut self, u: &[f64], out: &mut [f64]) {
         self.apply(u, out, true);
     }
-    fn h(&mut self, u: &[f64], out: &mut [f64]) {
-        let mut t = std::mem::take(&mut self.tmp);
-        self.apply(u, &mut t, false);
-        self.apply(&t, out, false);
-        self.tmp = t;
-    }
-    fn h_inv(&mut self, u: &[f64], out: &mut [f64]) {
-        let mut t = std::mem::take(&mut self.tmp);
-        self.apply(u, &mut t, true);
-        self.apply(&t, out, true);
-        self.tmp = t;
+    fn w_inv(&mut self, u: &[f64], out: &mut [f64]) {
+        self.apply(u, out, true);
     }
     fn max_step(&mut self, delta: &[f64]) -> f64 {
         max_step(&self.lambda, delta)

@@ -26,19 +26,10 @@ impl Cone for ZeroCone {
     fn lambda_div(&self, _u: &[f64], out: &mut [f64]) {
         out.fill(0.0);
     }
-    fn w(&mut self, _u: &[f64], out: &mut [f64]) {
-        out.fill(0.0);
-    }
-    fn w_t(&mut self, _u: &[f64], out: &mut [f64]) {
-        out.fill(0.0);
-    }
     fn w_inv_t(&mut self, _u: &[f64], out: &mut [f64]) {
         out.fill(0.0);
     }
-    fn h(&mut self, _u: &[f64], out: &mut [f64]) {
-        out.fill(0.0);
-    }
-    fn h_inv(&mut self, _u: &[f64], out: &mut [f64]) {
+    fn w_inv(&mut self, _u: &[f64], out: &mut [f64]) {
         out.fill(0.0);
     }
     fn max_step(&mut self, _delta: &[f64]) -> f64 {

@@ -32,9 +32,9 @@ pub(crate) mod dense;
 pub(crate) mod structured;
 
 use crate::NewtonSystem;
-use crate::cones::{AnyCone, Cone, blockwise};
+use crate::cones::{AnyCone, Cone};
 use crate::data::Data;
-use crate::linalg::norm_inf;
+use crate::linalg::{dot, norm2};
 use crate::problem::ConeKind;
 
 /// Which factorisation of the saddle system to use.
@@ -58,6 +58,8 @@ pub(crate) const AUTO_STRUCTURED: usize = 32;
 /// becomes `±DELTA`.
 pub(crate) const EPS: f64 = 1e-13;
 pub(crate) const DELTA: f64 = 1e-7;
+/// Restarts of the refinement's GMRES, each of at most `Settings::refine_steps` iterations.
+const GMRES_CYCLES: usize = 3;
 
 /// A factorisation of the saddle system at the cones' current scalings.
 pub(crate) trait Saddle {
@@ -96,18 +98,24 @@ pub(crate) struct Newton {
     refine: bool,
     /// Pivots the last factorisation replaced.
     pub regularised_pivots: usize,
-    // buffers: the reduced right-hand side, `H^{-1} r_z`, `Aᵀ(·)`, `A Δx`
+    // buffers: the saddle right-hand side (the answer on exit), `W^{-1}(·)` and `W^{-T}(·)`
+    // on the cone rows, `Aᵀ(·)`, `A Δx`
     rhs: Vec<f64>,
     t: Vec<f64>,
     at: Vec<f64>,
     adx: Vec<f64>,
-    // refinement: `A Δx` summed over the corrections, residuals, corrections, `H Δz`
-    adx_sum: Vec<f64>,
-    ex: Vec<f64>,
-    ez: Vec<f64>,
-    cx: Vec<f64>,
-    cz: Vec<f64>,
-    hz: Vec<f64>,
+    // refinement (GMRES): the Krylov basis `V` (`steps + 1` vectors of the saddle order),
+    // the preconditioned vectors `Z = P V` with their images `A Z` and `W^{-T} A Z`, the
+    // Hessenberg matrix column by column, the Givens rotations, the rotated residual and
+    // the previous cycle's `(x, AΔx, WΔz)`
+    v: Vec<f64>,
+    zv: Vec<f64>,
+    av: Vec<f64>,
+    uv: Vec<f64>,
+    hess: Vec<f64>,
+    rot: Vec<(f64, f64)>,
+    g: Vec<f64>,
+    back: Vec<f64>,
 }
 
 impl Newton {
@@ -136,12 +144,14 @@ impl Newton {
             t: z(),
             at: vec![0.0; n],
             adx: z(),
-            adx_sum: z(),
-            ex: vec![0.0; n],
-            ez: z(),
-            cx: vec![0.0; n],
-            cz: z(),
-            hz: z(),
+            v: vec![0.0; (refine_steps + 1) * dim],
+            zv: vec![0.0; refine_steps * dim],
+            av: vec![0.0; refine_steps * len],
+            uv: vec![0.0; refine_steps * len],
+            hess: vec![0.0; (refine_steps + 1) * refine_steps],
+            rot: vec![(1.0, 0.0); refine_steps],
+            g: vec![0.0; refine_steps + 1],
+            back: vec![0.0; dim + 2 * len],
         }
     }
 
@@ -166,56 +176,52 @@ impl Newton {
         self.regularised_pivots
     }
 
-    /// `A Δx` of the last [`Newton::solve`], its refinement steps included.
+    /// `A Δx` of the last [`Newton::solve`].
     pub fn a_dx(&self) -> &[f64] {
-        &self.adx_sum
+        &self.adx
     }
 
-    /// One solve through the saddle system, no refinement; `A Δx` into `self.adx`.
+    /// `K v` for the unregularised saddle matrix `K = [M A_eqᵀ; A_eq 0]`, with
+    /// `M = Aᵀ W^{-1} W^{-T} A` applied through the cones (never through the factor); `A v`
+    /// into `av` and `W^{-T} A v` (cone rows) into `uv` on the way.
     #[allow(clippy::too_many_arguments)]
-    fn solve_reduced(
+    fn apply_k(
         &mut self,
         data: &Data,
         cones: &mut [AnyCone],
-        rx: &[f64],
-        rz: &[f64],
-        dx: &mut [f64],
-        dz: &mut [f64],
+        v: &[f64],
+        out: &mut [f64],
+        av: &mut [f64],
+        uv: &mut [f64],
     ) {
         let n = self.n;
-        // t = H^{-1} r_z on cone blocks, 0 on zero-cone blocks.
-        for (r, c) in blockwise(data, cones) {
-            c.h_inv(&rz[r.clone()], &mut self.t[r]);
-        }
-        data.at_mul(&self.t, &mut self.at);
-        for i in 0..n {
-            self.rhs[i] = rx[i] + self.at[i];
-        }
-        for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
-            let (e, r) = (n + blk.eq_off, blk.off);
-            self.rhs[e..e + blk.dim].copy_from_slice(&rz[r..r + blk.dim]);
-        }
-        self.system.saddle().solve(&mut self.rhs);
-        dx.copy_from_slice(&self.rhs[..n]);
-        data.a_mul(dx, &mut self.adx);
+        data.a_mul(&v[..n], av);
         for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
             let r = blk.off..blk.off + blk.len();
             if blk.kind == ConeKind::Zero {
                 let e = n + blk.eq_off;
-                dz[r].copy_from_slice(&self.rhs[e..e + blk.dim]);
+                self.t[r.clone()].copy_from_slice(&v[e..e + blk.dim]);
+                out[e..e + blk.dim].copy_from_slice(&av[r]);
             } else {
-                c.h_inv(&self.adx[r.clone()], &mut dz[r.clone()]);
-                for k in r {
-                    dz[k] -= self.t[k];
-                }
+                c.w_inv_t(&av[r.clone()], &mut uv[r.clone()]);
+                c.w_inv(&uv[r.clone()], &mut self.t[r]);
             }
         }
+        data.at_mul(&self.t, &mut out[..n]);
     }
 
-    /// Solves `[0 Aᵀ; A −H][Δx; Δz] = [r_x; r_z]`, refined against the full system while
-    /// refinement is on: each step solves for the residual's correction, and stops at
-    /// rounding level or when a step no longer halves the residual. `A Δx` is kept up to
-    /// date through the corrections (`A(Δx + c) = AΔx + A c`), for [`Newton::a_dx`].
+    /// Solves `[0 Aᵀ; A −H][Δx; Δz] = [r_x; r_z]` in the scaled variables of the cone
+    /// blocks: `rz` holds `r̃_z = W^{-T} r_z` on cone blocks (and `r_z` on zero blocks), and
+    /// `dz` receives `WΔz` on cone blocks (`Δz` on zero blocks). This is the system
+    /// `[0 Ãᵀ; Ã −I]` with `Ã = W^{-T}A`. The caller forms `r̃_z` from the terms it has
+    /// (`r̃_z = λ \ d_s − W^{-T} d_z` for a direction) and uses `WΔz` as it is (the step
+    /// length, the corrector): near the end of an SDP, `W` has a condition number of 10⁸ and
+    /// more, and a round trip `W(W^{-1} u)` or `W^{-T}(Wᵀ u)` loses that many digits.
+    ///
+    /// The cone rows are eliminated, `WΔz = W^{-T}AΔx − r̃_z`, and the saddle system
+    /// `K [Δx; Δz_eq] = [r_x + Aᵀ W^{-1} r̃_z; r_eq]` is solved with the regularised factor
+    /// `P ≈ K^{-1}`; while refinement is on, [`Newton::gmres`] then improves the answer
+    /// against the unregularised `K`.
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
@@ -226,53 +232,210 @@ impl Newton {
         dx: &mut [f64],
         dz: &mut [f64],
     ) {
-        self.solve_reduced(data, cones, rx, rz, dx, dz);
-        self.adx_sum.copy_from_slice(&self.adx);
-        let steps = if self.refine { self.steps } else { 0 };
-        let scale = 1.0 + norm_inf(rx).max(norm_inf(rz));
+        let n = self.n;
+        // rhs = [r_x + Aᵀ W^{-1} r̃_z; r_eq]
+        for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
+            let r = blk.off..blk.off + blk.len();
+            c.w_inv(&rz[r.clone()], &mut self.t[r]);
+        }
+        data.at_mul(&self.t, &mut self.at);
+        let mut tol = 1.0 + norm2(rx);
+        for i in 0..n {
+            self.rhs[i] = rx[i] + self.at[i];
+        }
+        for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+            let (e, r) = (n + blk.eq_off, blk.off);
+            self.rhs[e..e + blk.dim].copy_from_slice(&rz[r..r + blk.dim]);
+            tol += norm2(&rz[r..r + blk.dim]);
+        }
+        self.system.saddle().solve(&mut self.rhs);
+        // A Δx, and W Δz = W^{-T} A Δx − r̃_z on the cone rows
+        data.a_mul(&self.rhs[..n], &mut self.adx);
+        for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
+            let r = blk.off..blk.off + blk.len();
+            if blk.kind != ConeKind::Zero {
+                c.w_inv_t(&self.adx[r.clone()], &mut dz[r.clone()]);
+                dz[r.clone()]
+                    .iter_mut()
+                    .zip(&rz[r])
+                    .for_each(|(d, b)| *d -= b);
+            }
+        }
+        if self.refine && self.steps > 0 {
+            self.gmres(data, cones, rx, rz, dz, 1e-14 * tol);
+        }
+        dx.copy_from_slice(&self.rhs[..n]);
+        for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+            let e = n + blk.eq_off;
+            dz[blk.off..blk.off + blk.dim].copy_from_slice(&self.rhs[e..e + blk.dim]);
+        }
+    }
+
+    /// The residual `[r_x − AᵀΔz; r_eq − A_eqΔx]` of `x = self.rhs` into `out`, from the
+    /// `WΔz` (`dz`, cone rows) and `AΔx` (`self.adx`) that go with it; returns its 2-norm.
+    fn residual(
+        &mut self,
+        data: &Data,
+        cones: &mut [AnyCone],
+        rx: &[f64],
+        rz: &[f64],
+        dz: &[f64],
+        out: &mut [f64],
+    ) -> f64 {
+        let n = self.n;
+        for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
+            let r = blk.off..blk.off + blk.len();
+            if blk.kind == ConeKind::Zero {
+                let e = n + blk.eq_off;
+                self.t[r.clone()].copy_from_slice(&self.rhs[e..e + blk.dim]);
+                let rows = out[e..e + blk.dim].iter_mut().zip(&rz[r.clone()]);
+                rows.zip(&self.adx[r]).for_each(|((o, b), a)| *o = b - a);
+            } else {
+                c.w_inv(&dz[r.clone()], &mut self.t[r]);
+            }
+        }
+        data.at_mul(&self.t, &mut self.at);
+        let rows = out[..n].iter_mut().zip(rx).zip(&self.at);
+        rows.for_each(|((o, b), a)| *o = b - a);
+        norm2(out)
+    }
+
+    /// Restarted GMRES (Saad & Schultz 1986) on `K x = rhs` from the factor's answer
+    /// `x = self.rhs`, right preconditioned by the factor `P`: cycles of at most `steps`
+    /// iterations (`Settings::refine_steps`), each from the true residual, stopping when
+    /// the residual is at rounding level (`tol`) or when two iterations have not halved it,
+    /// and at most [`GMRES_CYCLES`] cycles while each reduces it (a cycle that does not is
+    /// taken back). Stationary refinement (`x += P r`) needs `P K` within 1 of the identity;
+    /// near the end of an SDP the factor of `M` (condition number 10¹⁶ and more) misses a
+    /// few of its eigenvalues by more than that, and GMRES still converges, in about as many
+    /// iterations as there are such eigenvalues (SDPT3 uses a Krylov method for the same
+    /// reason; docs/ipm.md §4).
+    ///
+    /// `x`, `AΔx` (`self.adx`) and `WΔz` (`dz`) are updated together, each by the images of
+    /// the Krylov vectors that [`Newton::apply_k`] forms: `WΔz` is not recomputed from the
+    /// final `Δx` as `W^{-T}AΔx − r̃_z`, which would put the rounding of the large `AΔx`
+    /// back into the dual rows that GMRES has just made exact (SDPLIB gpp250-1 then stops
+    /// at a dual residual of 1.5·10⁻⁸).
+    #[allow(clippy::too_many_arguments)]
+    fn gmres(
+        &mut self,
+        data: &Data,
+        cones: &mut [AnyCone],
+        rx: &[f64],
+        rz: &[f64],
+        dz: &mut [f64],
+        tol: f64,
+    ) {
+        let (dim, len, steps) = (self.rhs.len(), data.len, self.steps);
+        let h = |i: usize, j: usize| i + j * (steps + 1);
+        let mut v = std::mem::take(&mut self.v);
+        let (mut zv, mut av, mut uv) = (
+            std::mem::take(&mut self.zv),
+            std::mem::take(&mut self.av),
+            std::mem::take(&mut self.uv),
+        );
         let mut last = f64::INFINITY;
-        let undo = |v: &mut [f64], c: &[f64]| v.iter_mut().zip(c).for_each(|(v, c)| *v -= c);
-        for _ in 0..steps {
-            // e_x = r_x − AᵀΔz,  e_z = r_z − (AΔx − HΔz)
-            data.at_mul(dz, &mut self.ex);
-            for (e, r) in self.ex.iter_mut().zip(rx) {
-                *e = r - *e;
-            }
-            for (r, c) in blockwise(data, cones) {
-                c.h(&dz[r.clone()], &mut self.hz[r]);
-            }
-            let it = self.ez.iter_mut().zip(rz).zip(&self.adx_sum).zip(&self.hz);
-            for (((e, r), adx), hz) in it {
-                *e = r - (adx - hz);
-            }
-            let e = norm_inf(&self.ex).max(norm_inf(&self.ez));
-            if e.is_nan() || e >= last {
-                // The last correction made the residual larger (or NaN): undo it.
+        for _ in 0..GMRES_CYCLES {
+            let beta = self.residual(data, cones, rx, rz, dz, &mut v[..dim]);
+            if !beta.is_finite() || beta >= last {
+                // the last cycle made the residual larger: take it back
                 if last.is_finite() {
-                    undo(dx, &self.cx);
-                    undo(dz, &self.cz);
-                    undo(&mut self.adx_sum, &self.adx);
+                    self.rhs.copy_from_slice(&self.back[..dim]);
+                    self.adx.copy_from_slice(&self.back[dim..dim + len]);
+                    dz.copy_from_slice(&self.back[dim + len..]);
                 }
                 break;
             }
-            if e >= 0.5 * last || e <= 1e-14 * scale {
+            if beta <= tol {
                 break;
             }
-            last = e;
-            let (ex, ez) = (std::mem::take(&mut self.ex), std::mem::take(&mut self.ez));
-            let (mut cx, mut cz) = (std::mem::take(&mut self.cx), std::mem::take(&mut self.cz));
-            self.solve_reduced(data, cones, &ex, &ez, &mut cx, &mut cz);
-            (self.ex, self.ez) = (ex, ez);
-            for (d, c) in dx.iter_mut().zip(&cx) {
-                *d += c;
+            last = beta;
+            self.back[..dim].copy_from_slice(&self.rhs);
+            self.back[dim..dim + len].copy_from_slice(&self.adx);
+            self.back[dim + len..].copy_from_slice(dz);
+            v[..dim].iter_mut().for_each(|x| *x /= beta);
+            self.g.fill(0.0);
+            self.g[0] = beta;
+            // the residual one and two iterations back
+            let (mut back1, mut back2) = (beta, f64::INFINITY);
+            let mut done = 0;
+            for j in 0..steps {
+                // z_j = P v_j,  w = K z_j
+                let (vj, rest) = v[j * dim..].split_at_mut(dim);
+                let zj = &mut zv[j * dim..(j + 1) * dim];
+                zj.copy_from_slice(vj);
+                self.system.saddle().solve(zj);
+                let (aj, uj) = (
+                    &mut av[j * len..(j + 1) * len],
+                    &mut uv[j * len..(j + 1) * len],
+                );
+                self.apply_k(data, cones, zj, &mut rest[..dim], aj, uj);
+                // modified Gram-Schmidt against v_0..v_j
+                let (head, tail) = v.split_at_mut((j + 1) * dim);
+                let w = &mut tail[..dim];
+                for i in 0..=j {
+                    let vi = &head[i * dim..(i + 1) * dim];
+                    let hij = dot(vi, w);
+                    w.iter_mut().zip(vi).for_each(|(w, v)| *w -= hij * v);
+                    self.hess[h(i, j)] = hij;
+                }
+                let hn = norm2(w);
+                self.hess[h(j + 1, j)] = hn;
+                if hn > 0.0 {
+                    w.iter_mut().for_each(|x| *x /= hn);
+                }
+                // the previous rotations on column j, then a new one to zero h(j+1, j)
+                for i in 0..j {
+                    let (c, s) = self.rot[i];
+                    let (a, b) = (self.hess[h(i, j)], self.hess[h(i + 1, j)]);
+                    self.hess[h(i, j)] = c * a + s * b;
+                    self.hess[h(i + 1, j)] = -s * a + c * b;
+                }
+                let (a, b) = (self.hess[h(j, j)], self.hess[h(j + 1, j)]);
+                let d = a.hypot(b);
+                if !(d > 0.0 && d.is_finite()) {
+                    break;
+                }
+                let (c, s) = (a / d, b / d);
+                self.rot[j] = (c, s);
+                self.hess[h(j, j)] = d;
+                self.hess[h(j + 1, j)] = 0.0;
+                self.g[j + 1] = -s * self.g[j];
+                self.g[j] *= c;
+                let rho = self.g[j + 1].abs();
+                done = j + 1;
+                if rho <= tol || hn == 0.0 || rho > 0.5 * back2 {
+                    break;
+                }
+                (back2, back1) = (back1, rho);
             }
-            for (d, c) in dz.iter_mut().zip(&cz) {
-                *d += c;
+            // y = H^{-1} g (upper triangular, in place in g); x, AΔx, WΔz += images · y
+            let y = &mut self.g;
+            for i in (0..done).rev() {
+                let t = y[i]
+                    - (i + 1..done)
+                        .map(|k| self.hess[h(i, k)] * y[k])
+                        .sum::<f64>();
+                y[i] = t / self.hess[h(i, i)];
             }
-            (self.cx, self.cz) = (cx, cz);
-            for (sum, a) in self.adx_sum.iter_mut().zip(&self.adx) {
-                *sum += a;
+            if done == 0 || !y[..done].iter().all(|v| v.is_finite()) {
+                break;
+            }
+            for (k, &yk) in y[..done].iter().enumerate() {
+                let zk = &zv[k * dim..(k + 1) * dim];
+                self.rhs.iter_mut().zip(zk).for_each(|(x, z)| *x += yk * z);
+                let ak = &av[k * len..(k + 1) * len];
+                self.adx.iter_mut().zip(ak).for_each(|(x, a)| *x += yk * a);
+                for blk in data.blocks.iter().filter(|b| b.kind != ConeKind::Zero) {
+                    let r = blk.off..blk.off + blk.len();
+                    dz[r.clone()]
+                        .iter_mut()
+                        .zip(&uv[k * len..][r])
+                        .for_each(|(x, u)| *x += yk * u);
+                }
             }
         }
+        self.v = v;
+        (self.zv, self.av, self.uv) = (zv, av, uv);
     }
 }
