@@ -41,10 +41,32 @@ impl SocCone {
     fn apply(&self, u: &[f64], out: &mut [f64], inverse: bool) {
         apply_w(&self.w, self.eta, u, out, inverse);
     }
+
+    /// `H u = W (W u)` (`inverse`: `H^{-1} u`), through a stack buffer up to order 4.
+    fn apply_twice(&mut self, u: &[f64], out: &mut [f64], inverse: bool) {
+        let mut small = [0.0; 4];
+        let d = self.w.len();
+        let t = if d <= 4 { &mut small[..d] } else { &mut self.tmp[..] };
+        apply_w(&self.w, self.eta, u, t, inverse);
+        apply_w(&self.w, self.eta, t, out, inverse);
+    }
 }
 
+/// `W u` or `W^{-1} u` for the scaling point `w` and `η` ([`SocCone::apply`]). A grasp
+/// contact's cone has order 3 or 4: the order as a constant lets the compiler unroll the
+/// loops and drop the bounds checks (the same operations, so the same bits).
 fn apply_w(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {
+    match w.len() {
+        3 => apply_w_body(&w[..3], eta, &u[..3], &mut out[..3], inverse),
+        4 => apply_w_body(&w[..4], eta, &u[..4], &mut out[..4], inverse),
+        _ => apply_w_body(w, eta, u, out, inverse),
+    }
+}
+
+#[inline(always)]
+fn apply_w_body(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {
     let d = w.len();
+    let (u, out) = (&u[..d], &mut out[..d]);
     let w1u1: f64 = (1..d).map(|i| w[i] * u[i]).sum();
     let (sign, f) = if inverse {
         (-1.0, 1.0 / eta)
@@ -70,7 +92,18 @@ pub(crate) fn jnorm(u: &[f64]) -> f64 {
 /// root of `‖x + αy‖_J² = a α² + b α + c` (`a = ‖y‖_J²`, `b = 2 xᵀJy`, `c = ‖x‖_J²`), if the
 /// first component stays positive.
 pub(crate) fn max_step(x: &[f64], y: &[f64]) -> f64 {
+    // orders 3 and 4 as constants, as in `apply_w`
+    match x.len() {
+        3 => max_step_body(&x[..3], &y[..3]),
+        4 => max_step_body(&x[..4], &y[..4]),
+        _ => max_step_body(x, y),
+    }
+}
+
+#[inline(always)]
+fn max_step_body(x: &[f64], y: &[f64]) -> f64 {
     let d = x.len();
+    let y = &y[..d];
     if y.iter().any(|v| v.is_nan()) {
         return 0.0;
     }
@@ -172,16 +205,10 @@ impl Cone for SocCone {
         self.apply(u, out, true);
     }
     fn h(&mut self, u: &[f64], out: &mut [f64]) {
-        let mut t = std::mem::take(&mut self.tmp);
-        self.apply(u, &mut t, false);
-        self.apply(&t, out, false);
-        self.tmp = t;
+        self.apply_twice(u, out, false);
     }
     fn h_inv(&mut self, u: &[f64], out: &mut [f64]) {
-        let mut t = std::mem::take(&mut self.tmp);
-        self.apply(u, &mut t, true);
-        self.apply(&t, out, true);
-        self.tmp = t;
+        self.apply_twice(u, out, true);
     }
     fn max_step(&mut self, delta: &[f64]) -> f64 {
         max_step(&self.lambda, delta)
@@ -195,26 +222,43 @@ impl Cone for SocCone {
     }
     /// `(W^{-1} A_k)ᵀ (W^{-1} A_k)`, column by column (`W^{-1} = W^{-T}`: `W` is symmetric).
     fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64)) {
-        let d = self.w.len();
+        // orders 3 and 4 as constants, as in `apply_w`
+        match self.w.len() {
+            3 => self.add_schur_body(a, put, 3),
+            4 => self.add_schur_body(a, put, 4),
+            d => self.add_schur_body(a, put, d),
+        }
+    }
+}
+
+impl SocCone {
+    /// [`Cone::add_schur`] for order `d`: the columns `W^{-1} a_j`, then their inner
+    /// products, each computed once and put at both `(i, j)` and `(j, i)`.
+    #[inline(always)]
+    fn add_schur_body(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64), d: usize) {
         let cols = a.cols();
         let nc = cols.len();
         let mut b = std::mem::take(&mut self.cols);
         b.resize(nc * d, 0.0);
-        let mut t = std::mem::take(&mut self.tmp);
-        for (c, col) in cols.clone().enumerate() {
+        let t = &mut self.tmp[..d];
+        for (col, bc) in cols.clone().zip(b.chunks_exact_mut(d)) {
             t.fill(0.0);
             for &(row, _, v) in col.entries {
                 t[row] += v;
             }
-            apply_w(&self.w, self.eta, &t, &mut b[c * d..(c + 1) * d], true);
+            apply_w(&self.w, self.eta, t, bc, true);
         }
         for (ci, coli) in cols.clone().enumerate() {
-            for (cj, colj) in cols.clone().enumerate() {
-                let m: f64 = (0..d).map(|k| b[ci * d + k] * b[cj * d + k]).sum();
+            let bi = &b[ci * d..(ci + 1) * d];
+            for (cj, colj) in cols.clone().enumerate().take(ci + 1) {
+                let bj = &b[cj * d..(cj + 1) * d];
+                let m: f64 = (0..d).map(|k| bi[k] * bj[k]).sum();
                 put(coli.var, colj.var, m);
+                if cj != ci {
+                    put(colj.var, coli.var, m);
+                }
             }
         }
-        self.tmp = t;
         self.cols = b;
     }
 }
