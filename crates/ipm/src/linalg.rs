@@ -81,13 +81,29 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
-/// `‖v‖∞` (0 for an empty slice; NaN if any entry is NaN).
+/// `‖v‖∞` (0 for an empty slice; NaN if any entry is NaN), in four running maxima and a
+/// NaN flag (which the compiler vectorises; a NaN-propagating fold is a branch per entry).
 #[inline]
 pub(crate) fn norm_inf(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |m, x| {
+    let (mut acc, mut nan) = ([0.0f64; 4], false);
+    let chunks = v.chunks_exact(4);
+    for &x in chunks.remainder() {
         let a = x.abs();
-        if a > m || a.is_nan() { a } else { m }
-    })
+        acc[0] = if a > acc[0] { a } else { acc[0] };
+        nan |= a.is_nan();
+    }
+    for c in chunks {
+        for k in 0..4 {
+            let a = c[k].abs();
+            acc[k] = if a > acc[k] { a } else { acc[k] };
+            nan |= a.is_nan();
+        }
+    }
+    if nan {
+        f64::NAN
+    } else {
+        acc[0].max(acc[1]).max(acc[2].max(acc[3]))
+    }
 }
 
 /// Cholesky `a = L Lᵀ` in place (lower triangle; the strict upper triangle is zeroed).

@@ -46,7 +46,8 @@ pub(crate) struct StructuredSaddle {
     /// Ruiz scaling of the variables (`R`) and of the equality rows (`D`).
     js: Vec<f64>,
     ss: Vec<f64>,
-    /// Equality rows, dense `m_eq × n` (row-major), and their scaled copy `Ẽ = D E R`.
+    /// Equality rows, dense `m_eq × n` (row-major), when the data do not hold them so
+    /// (`Data::eq_dense`), and their scaled copy `Ẽ = D E R`.
     e: Vec<f64>,
     es: Vec<f64>,
     /// `Y = M̃^{-1} Ẽᵀ`, `n × m_eq` (column `i` at `i n`), and the factor of `Ẽ Y + δI`.
@@ -83,12 +84,16 @@ impl StructuredSaddle {
         })
     }
 
-    /// `y ← M̃^{-1} y` with the per-group factors.
-    fn solve_m(groups: &[Group], mg: &[f64], y: &mut [f64], u: &mut [f64]) {
+    /// `y ← M̃^{-1} y` with the per-group factors (`contiguous`: also the contiguous
+    /// groups, else only the others).
+    fn solve_m(groups: &[Group], mg: &[f64], y: &mut [f64], u: &mut [f64], contiguous: bool) {
         for g in groups {
             let k = g.vars.len();
             let f = &mg[g.off..g.off + k * k];
             if g.contiguous {
+                if !contiguous {
+                    continue;
+                }
                 let first = g.vars[0];
                 linalg::ldlt_solve(f, k, &mut y[first..first + k]);
                 continue;
@@ -106,11 +111,11 @@ impl StructuredSaddle {
 
     /// Ruiz equilibration of the implicit saddle matrix `[M Eᵀ; E 0]`: variables scaled by
     /// `js`, equality rows by `ss`, towards unit row max-norms.
-    fn equilibrate(&mut self) {
+    fn equilibrate(&mut self, e: &[f64]) {
         let (n, m_eq) = (self.n, self.m_eq);
         self.js.fill(1.0);
         self.ss.fill(1.0);
-        self.es.copy_from_slice(&self.e);
+        self.es.copy_from_slice(e);
         let factor = |r: f64| {
             if r > 0.0 && r.is_finite() {
                 1.0 / r.sqrt()
@@ -152,15 +157,23 @@ impl StructuredSaddle {
 impl Saddle for StructuredSaddle {
     fn factor(&mut self, data: &Data, cones: &mut [AnyCone], static_reg: f64) -> usize {
         let (n, m_eq) = (self.n, self.m_eq);
-        // E from the data as they are now (a `Solver` may have been updated)
-        self.e.fill(0.0);
-        for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
-            for (i, row) in data.rows(blk).enumerate() {
-                for &(v, val) in row {
-                    self.e[(blk.eq_off + i) * n + v] += val;
+        // E from the data as they are now (a `Solver` may have been updated): their dense
+        // equality rows, else assembled from the sparse rows.
+        let mut e = std::mem::take(&mut self.e);
+        let e_now: &[f64] = match &data.eq_dense {
+            Some((_, dense)) => dense,
+            None => {
+                e.fill(0.0);
+                for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+                    for (i, row) in data.rows(blk).enumerate() {
+                        for &(v, val) in row {
+                            e[(blk.eq_off + i) * n + v] += val;
+                        }
+                    }
                 }
+                &e
             }
-        }
+        };
         self.mg.fill(0.0);
         {
             let (groups, local, mg) = (&self.groups, &self.local, &mut self.mg);
@@ -182,7 +195,8 @@ impl Saddle for StructuredSaddle {
             let k = g.vars.len();
             linalg::symmetrise(&mut self.mg[g.off..g.off + k * k], k);
         }
-        self.equilibrate();
+        self.equilibrate(e_now);
+        self.e = e;
         let mut count = 0;
         for g in &self.groups {
             let k = g.vars.len();
@@ -192,16 +206,30 @@ impl Saddle for StructuredSaddle {
             }
             count += linalg::ldlt(m, k, |_| 1.0, EPS, DELTA);
         }
-        // Y = M̃^{-1} Ẽᵀ, then the Schur complement Ẽ Y (+ δ I).
-        for i in 0..m_eq {
-            let y = &mut self.y[i * n..(i + 1) * n];
-            y.copy_from_slice(&self.es[i * n..(i + 1) * n]);
-            Self::solve_m(&self.groups, &self.mg, y, &mut self.u);
+        // Y = M̃^{-1} Ẽᵀ, group by group (a contiguous group's columns solved in place),
+        // then the Schur complement Ẽ Y (+ δ I), symmetric: each entry computed once.
+        self.y.copy_from_slice(&self.es);
+        for g in &self.groups {
+            if !g.contiguous {
+                continue;
+            }
+            let (k, first) = (g.vars.len(), g.vars[0]);
+            let f = &self.mg[g.off..g.off + k * k];
+            for y in self.y.chunks_exact_mut(n) {
+                linalg::ldlt_solve(f, k, &mut y[first..first + k]);
+            }
+        }
+        if self.groups.iter().any(|g| !g.contiguous) {
+            for y in self.y.chunks_exact_mut(n) {
+                Self::solve_m(&self.groups, &self.mg, y, &mut self.u, false);
+            }
         }
         for j in 0..m_eq {
-            for i in 0..m_eq {
+            for i in j..m_eq {
                 let e = &self.es[i * n..(i + 1) * n];
-                self.sch[i + j * m_eq] = dot(e, &self.y[j * n..(j + 1) * n]);
+                let v = dot(e, &self.y[j * n..(j + 1) * n]);
+                self.sch[i + j * m_eq] = v;
+                self.sch[j + i * m_eq] = v;
             }
             self.sch[j + j * m_eq] += static_reg;
         }
@@ -216,7 +244,7 @@ impl Saddle for StructuredSaddle {
         for (xk, j) in x.iter_mut().zip(&self.js) {
             *xk *= j;
         }
-        Self::solve_m(&self.groups, &self.mg, x, &mut self.u);
+        Self::solve_m(&self.groups, &self.mg, x, &mut self.u, true);
         for i in 0..m_eq {
             y[i] = dot(&self.es[i * n..(i + 1) * n], x) - y[i] * self.ss[i];
         }
