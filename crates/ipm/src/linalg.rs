@@ -268,6 +268,18 @@ pub fn svd_jacobi(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) -> 
     if b.len() < n * n || v.len() < n * n || sigma.len() < n {
         return false;
     }
+    // The grasp matrix' 6 × 6 and the friction LMIs' 3 × 3 and 4 × 4: the order as a
+    // constant lets the compiler unroll and drop the bounds checks (the same bits).
+    match n {
+        3 => svd_jacobi_body(&mut b[..9], &mut v[..9], &mut sigma[..3], 3),
+        4 => svd_jacobi_body(&mut b[..16], &mut v[..16], &mut sigma[..4], 4),
+        6 => svd_jacobi_body(&mut b[..36], &mut v[..36], &mut sigma[..6], 6),
+        _ => svd_jacobi_body(b, v, sigma, n),
+    }
+}
+
+#[inline(always)]
+fn svd_jacobi_body(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) -> bool {
     let (b, v, sigma) = (&mut b[..n * n], &mut v[..n * n], &mut sigma[..n]);
     v.fill(0.0);
     for i in 0..n {
@@ -341,8 +353,24 @@ pub fn wide_svd(
     sigma: &mut [f64; 6],
     v: &mut [f64],
 ) -> bool {
+    // Four point or soft-finger contacts (the thesis' grasps): the order as a constant, as
+    // in `svd_jacobi`.
+    match n {
+        12 => wide_svd_body(wt, 12, u, sigma, v),
+        16 => wide_svd_body(wt, 16, u, sigma, v),
+        _ => wide_svd_body(wt, n, u, sigma, v),
+    }
+}
+
+#[inline(always)]
+fn wide_svd_body(
+    a: &mut [f64],
+    n: usize,
+    u: &mut [f64; 36],
+    sigma: &mut [f64; 6],
+    v: &mut [f64],
+) -> bool {
     const K: usize = 6;
-    let a = wt;
     let cols = v.len() / n.max(1);
     if n < K || a.len() != n * K || v.len() != n * cols || cols < K {
         return false;

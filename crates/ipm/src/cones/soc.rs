@@ -46,7 +46,11 @@ impl SocCone {
     fn apply_twice(&mut self, u: &[f64], out: &mut [f64], inverse: bool) {
         let mut small = [0.0; 4];
         let d = self.w.len();
-        let t = if d <= 4 { &mut small[..d] } else { &mut self.tmp[..] };
+        let t = if d <= 4 {
+            &mut small[..d]
+        } else {
+            &mut self.tmp[..]
+        };
         apply_w(&self.w, self.eta, u, t, inverse);
         apply_w(&self.w, self.eta, t, out, inverse);
     }
