@@ -81,29 +81,32 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
-/// `‖v‖∞` (0 for an empty slice; NaN if any entry is NaN), in four running maxima and a
-/// NaN flag (which the compiler vectorises; a NaN-propagating fold is a branch per entry).
+/// `‖v‖∞` (0 for an empty slice; NaN if any entry is NaN), in four running maxima and four
+/// sums of `x − x` (0, or NaN at a NaN or an infinity), which the compiler vectorises; only
+/// a NaN sum takes the fold that propagates NaN, to tell a NaN from an infinity.
 #[inline]
 pub(crate) fn norm_inf(v: &[f64]) -> f64 {
-    let (mut acc, mut nan) = ([0.0f64; 4], false);
+    let (mut acc, mut chk) = ([0.0f64; 4], [0.0f64; 4]);
     let chunks = v.chunks_exact(4);
-    for &x in chunks.remainder() {
+    for (k, &x) in chunks.remainder().iter().enumerate() {
         let a = x.abs();
-        acc[0] = if a > acc[0] { a } else { acc[0] };
-        nan |= a.is_nan();
+        acc[k] = if a > acc[k] { a } else { acc[k] };
+        chk[k] += x - x;
     }
     for c in chunks {
         for k in 0..4 {
             let a = c[k].abs();
             acc[k] = if a > acc[k] { a } else { acc[k] };
-            nan |= a.is_nan();
+            chk[k] += c[k] - c[k];
         }
     }
-    if nan {
-        f64::NAN
-    } else {
-        acc[0].max(acc[1]).max(acc[2].max(acc[3]))
+    if (chk[0] + chk[1] + chk[2] + chk[3]).is_nan() {
+        return v.iter().fold(0.0f64, |m, x| {
+            let a = x.abs();
+            if a > m || a.is_nan() { a } else { m }
+        });
     }
+    acc[0].max(acc[1]).max(acc[2].max(acc[3]))
 }
 
 /// Cholesky `a = L Lᵀ` in place (lower triangle; the strict upper triangle is zeroed).
