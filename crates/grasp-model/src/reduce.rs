@@ -605,17 +605,21 @@ impl Reduction {
             }
             None => (Vec::new(), Vec::new()),
         };
-        let rows = || (0..grasp.contacts.len()).flat_map(|i| contact_rows(grasp, i));
-        b.extend(rows().map(|row| {
-            let c0 = &self.c0[ranges[row.contact].start..];
+        // the rows once, with their contact's first component
+        let rows: Vec<(usize, LinearRow)> = (0..grasp.contacts.len())
+            .flat_map(|i| contact_rows(grasp, i))
+            .map(|row| (ranges[row.contact].start, row))
+            .collect();
+        b.extend(rows.iter().map(|(start, row)| {
+            let c0 = &self.c0[*start..];
             (0..3).map(|t| row.coef[t] * c0[t]).sum::<f64>() - row.rhs
         }));
         let dim = b.len();
         a.reserve(dim * k);
         for j in 0..k {
             let col = self.V_eta_col(j);
-            for (r, row) in rows().enumerate() {
-                let v = &col[ranges[row.contact].start..];
+            for (r, (start, row)) in rows.iter().enumerate() {
+                let v = &col[*start..];
                 let g = (0..3).map(|t| row.coef[t] * v[t]).sum::<f64>();
                 if g != 0.0 {
                     a.push(Entry {
