@@ -101,12 +101,17 @@ pub(crate) fn norm_inf(v: &[f64]) -> f64 {
         }
     }
     if (chk[0] + chk[1] + chk[2] + chk[3]).is_nan() {
-        return v.iter().fold(0.0f64, |m, x| {
-            let a = x.abs();
-            if a > m || a.is_nan() { a } else { m }
-        });
+        return norm_inf_fold(v);
     }
     acc[0].max(acc[1]).max(acc[2].max(acc[3]))
+}
+
+#[cold]
+fn norm_inf_fold(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| {
+        let a = x.abs();
+        if a > m || a.is_nan() { a } else { m }
+    })
 }
 
 /// Cholesky `a = L Lᵀ` in place (lower triangle; the strict upper triangle is zeroed).

@@ -39,8 +39,9 @@ pub(crate) struct StructuredSaddle {
     n: usize,
     m_eq: usize,
     groups: Vec<Group>,
-    /// `var → (group, local index)`.
-    local: Vec<(usize, usize)>,
+    /// Per variable `v` (local index `a` in a group of `k` at offset `off`): `(off + a, a k)`,
+    /// so that `M_vw` sits at `mg[at[v].0 + at[w].1]` for `v`, `w` in one group.
+    at: Vec<(usize, usize)>,
     /// Per-group factors, concatenated.
     mg: Vec<f64>,
     /// Ruiz scaling of the variables (`R`) and of the equality rows (`D`).
@@ -61,7 +62,7 @@ impl StructuredSaddle {
     /// groups (and, unless `forced`, no group holds more than half of them).
     pub fn new(data: &Data, forced: bool) -> Option<StructuredSaddle> {
         let (n, m_eq) = (data.n, data.m_eq);
-        let (groups, local) = find_groups(data)?;
+        let (groups, at) = find_groups(data)?;
         let kmax = groups.iter().map(|g| g.vars.len()).max().unwrap_or(0);
         if !forced && 2 * kmax > n {
             return None;
@@ -72,7 +73,7 @@ impl StructuredSaddle {
             n,
             m_eq,
             groups,
-            local,
+            at,
             mg: vec![0.0; size],
             js: vec![1.0; n],
             ss: vec![1.0; m_eq],
@@ -176,7 +177,7 @@ impl Saddle for StructuredSaddle {
         };
         self.mg.fill(0.0);
         {
-            let (groups, local, mg) = (&self.groups, &self.local, &mut self.mg);
+            let (at, mg) = (&self.at, &mut self.mg);
             for (info, c) in data.blocks.iter().zip(cones.iter_mut()) {
                 let a = BlockA {
                     data,
@@ -185,9 +186,7 @@ impl Saddle for StructuredSaddle {
                     n,
                 };
                 c.add_schur(&a, &mut |i, j, v| {
-                    let ((g, a), (_, b)) = (local[i], local[j]);
-                    let k = groups[g].vars.len();
-                    mg[groups[g].off + a + b * k] += v;
+                    mg[at[i].0 + at[j].1] += v;
                 });
             }
         }
@@ -263,11 +262,11 @@ impl Saddle for StructuredSaddle {
     }
 }
 
-/// The groups, and per variable its `(group, local index)`.
+/// The groups, and per variable its `(off + a, a k)` (`StructuredSaddle::at`).
 type Grouping = (Vec<Group>, Vec<(usize, usize)>);
 
 /// Groups of variables connected through cone blocks (union-find), and per variable its
-/// `(group, local index)`: if every variable is in some cone block and there are at least
+/// `(off + a, a k)`: if every variable is in some cone block and there are at least
 /// two groups.
 fn find_groups(data: &Data) -> Option<Grouping> {
     let n = data.n;
@@ -302,7 +301,7 @@ fn find_groups(data: &Data) -> Option<Grouping> {
     }
     let mut id = vec![usize::MAX; n];
     let mut groups: Vec<Group> = Vec::new();
-    let mut local = vec![(0, 0); n];
+    let mut local = vec![(0, 0); n]; // (group, local index)
     for v in 0..n {
         let r = root(&mut parent, v);
         if id[r] == usize::MAX {
@@ -326,5 +325,9 @@ fn find_groups(data: &Data) -> Option<Grouping> {
         off += g.vars.len().pow(2);
         g.contiguous = g.vars.windows(2).all(|w| w[1] == w[0] + 1);
     }
-    Some((groups, local))
+    let at = local
+        .iter()
+        .map(|&(g, a)| (groups[g].off + a, a * groups[g].vars.len()));
+    let at = at.collect();
+    Some((groups, at))
 }
