@@ -82,7 +82,7 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// `‖v‖∞` (0 for an empty slice; NaN if any entry is NaN), in four running maxima and four
-/// sums of `x − x` (0, or NaN at a NaN or an infinity), which the compiler vectorises; only
+/// sums of `0 · x` (0, or NaN at a NaN or an infinity), which the compiler vectorises; only
 /// a NaN sum takes the fold that propagates NaN, to tell a NaN from an infinity.
 #[inline]
 pub(crate) fn norm_inf(v: &[f64]) -> f64 {
@@ -91,13 +91,13 @@ pub(crate) fn norm_inf(v: &[f64]) -> f64 {
     for (k, &x) in chunks.remainder().iter().enumerate() {
         let a = x.abs();
         acc[k] = if a > acc[k] { a } else { acc[k] };
-        chk[k] += x - x;
+        chk[k] += 0.0 * x;
     }
     for c in chunks {
         for k in 0..4 {
             let a = c[k].abs();
             acc[k] = if a > acc[k] { a } else { acc[k] };
-            chk[k] += c[k] - c[k];
+            chk[k] += 0.0 * c[k];
         }
     }
     if (chk[0] + chk[1] + chk[2] + chk[3]).is_nan() {
