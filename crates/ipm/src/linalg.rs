@@ -81,13 +81,37 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
-/// `‖v‖∞` (0 for an empty slice; NaN if any entry is NaN).
+/// `‖v‖∞` (0 for an empty slice; NaN if any entry is NaN), in four running maxima and four
+/// sums of `0 · x` (0, or NaN at a NaN or an infinity), which the compiler vectorises; only
+/// a NaN sum takes the fold that propagates NaN, to tell a NaN from an infinity.
 #[inline]
 pub(crate) fn norm2(v: &[f64]) -> f64 {
     dot(v, v).sqrt()
 }
 
 pub(crate) fn norm_inf(v: &[f64]) -> f64 {
+    let (mut acc, mut chk) = ([0.0f64; 4], [0.0f64; 4]);
+    let chunks = v.chunks_exact(4);
+    for (k, &x) in chunks.remainder().iter().enumerate() {
+        let a = x.abs();
+        acc[k] = if a > acc[k] { a } else { acc[k] };
+        chk[k] += 0.0 * x;
+    }
+    for c in chunks {
+        for k in 0..4 {
+            let a = c[k].abs();
+            acc[k] = if a > acc[k] { a } else { acc[k] };
+            chk[k] += 0.0 * c[k];
+        }
+    }
+    if (chk[0] + chk[1] + chk[2] + chk[3]).is_nan() {
+        return norm_inf_fold(v);
+    }
+    acc[0].max(acc[1]).max(acc[2].max(acc[3]))
+}
+
+#[cold]
+fn norm_inf_fold(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| {
         let a = x.abs();
         if a > m || a.is_nan() { a } else { m }
@@ -256,6 +280,18 @@ pub fn svd_jacobi(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) -> 
     if b.len() < n * n || v.len() < n * n || sigma.len() < n {
         return false;
     }
+    // The grasp matrix' 6 × 6 and the friction LMIs' 3 × 3 and 4 × 4: the order as a
+    // constant lets the compiler unroll and drop the bounds checks (the same bits).
+    match n {
+        3 => svd_jacobi_body(&mut b[..9], &mut v[..9], &mut sigma[..3], 3),
+        4 => svd_jacobi_body(&mut b[..16], &mut v[..16], &mut sigma[..4], 4),
+        6 => svd_jacobi_body(&mut b[..36], &mut v[..36], &mut sigma[..6], 6),
+        _ => svd_jacobi_body(b, v, sigma, n),
+    }
+}
+
+#[inline(always)]
+fn svd_jacobi_body(b: &mut [f64], v: &mut [f64], sigma: &mut [f64], n: usize) -> bool {
     let (b, v, sigma) = (&mut b[..n * n], &mut v[..n * n], &mut sigma[..n]);
     v.fill(0.0);
     for i in 0..n {
@@ -329,8 +365,24 @@ pub fn wide_svd(
     sigma: &mut [f64; 6],
     v: &mut [f64],
 ) -> bool {
+    // Four point or soft-finger contacts (the thesis' grasps): the order as a constant, as
+    // in `svd_jacobi`.
+    match n {
+        12 => wide_svd_body(wt, 12, u, sigma, v),
+        16 => wide_svd_body(wt, 16, u, sigma, v),
+        _ => wide_svd_body(wt, n, u, sigma, v),
+    }
+}
+
+#[inline(always)]
+fn wide_svd_body(
+    a: &mut [f64],
+    n: usize,
+    u: &mut [f64; 36],
+    sigma: &mut [f64; 6],
+    v: &mut [f64],
+) -> bool {
     const K: usize = 6;
-    let a = wt;
     let cols = v.len() / n.max(1);
     if n < K || a.len() != n * K || v.len() != n * cols || cols < K {
         return false;

@@ -39,14 +39,16 @@ pub(crate) struct StructuredSaddle {
     n: usize,
     m_eq: usize,
     groups: Vec<Group>,
-    /// `var → (group, local index)`.
-    local: Vec<(usize, usize)>,
+    /// Per variable `v` (local index `a` in a group of `k` at offset `off`): `(off + a, a k)`,
+    /// so that `M_vw` sits at `mg[at[v].0 + at[w].1]` for `v`, `w` in one group.
+    at: Vec<(usize, usize)>,
     /// Per-group factors, concatenated.
     mg: Vec<f64>,
     /// Ruiz scaling of the variables (`R`) and of the equality rows (`D`).
     js: Vec<f64>,
     ss: Vec<f64>,
-    /// Equality rows, dense `m_eq × n` (row-major), and their scaled copy `Ẽ = D E R`.
+    /// Equality rows, dense `m_eq × n` (row-major), when the data do not hold them so
+    /// (`Data::eq_dense`), and their scaled copy `Ẽ = D E R`.
     e: Vec<f64>,
     es: Vec<f64>,
     /// `Y = M̃^{-1} Ẽᵀ`, `n × m_eq` (column `i` at `i n`), and the factor of `Ẽ Y + δI`.
@@ -60,7 +62,7 @@ impl StructuredSaddle {
     /// groups (and, unless `forced`, no group holds more than half of them).
     pub fn new(data: &Data, forced: bool) -> Option<StructuredSaddle> {
         let (n, m_eq) = (data.n, data.m_eq);
-        let (groups, local) = find_groups(data)?;
+        let (groups, at) = find_groups(data)?;
         let kmax = groups.iter().map(|g| g.vars.len()).max().unwrap_or(0);
         if !forced && 2 * kmax > n {
             return None;
@@ -71,7 +73,7 @@ impl StructuredSaddle {
             n,
             m_eq,
             groups,
-            local,
+            at,
             mg: vec![0.0; size],
             js: vec![1.0; n],
             ss: vec![1.0; m_eq],
@@ -83,12 +85,16 @@ impl StructuredSaddle {
         })
     }
 
-    /// `y ← M̃^{-1} y` with the per-group factors.
-    fn solve_m(groups: &[Group], mg: &[f64], y: &mut [f64], u: &mut [f64]) {
+    /// `y ← M̃^{-1} y` with the per-group factors (`contiguous`: also the contiguous
+    /// groups, else only the others).
+    fn solve_m(groups: &[Group], mg: &[f64], y: &mut [f64], u: &mut [f64], contiguous: bool) {
         for g in groups {
             let k = g.vars.len();
             let f = &mg[g.off..g.off + k * k];
             if g.contiguous {
+                if !contiguous {
+                    continue;
+                }
                 let first = g.vars[0];
                 linalg::ldlt_solve(f, k, &mut y[first..first + k]);
                 continue;
@@ -106,11 +112,11 @@ impl StructuredSaddle {
 
     /// Ruiz equilibration of the implicit saddle matrix `[M Eᵀ; E 0]`: variables scaled by
     /// `js`, equality rows by `ss`, towards unit row max-norms.
-    fn equilibrate(&mut self) {
+    fn equilibrate(&mut self, e: &[f64]) {
         let (n, m_eq) = (self.n, self.m_eq);
         self.js.fill(1.0);
         self.ss.fill(1.0);
-        self.es.copy_from_slice(&self.e);
+        self.es.copy_from_slice(e);
         let factor = |r: f64| {
             if r > 0.0 && r.is_finite() {
                 1.0 / r.sqrt()
@@ -152,18 +158,26 @@ impl StructuredSaddle {
 impl Saddle for StructuredSaddle {
     fn factor(&mut self, data: &Data, cones: &mut [AnyCone], static_reg: f64) -> usize {
         let (n, m_eq) = (self.n, self.m_eq);
-        // E from the data as they are now (a `Solver` may have been updated)
-        self.e.fill(0.0);
-        for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
-            for (i, row) in data.rows(blk).enumerate() {
-                for &(v, val) in row {
-                    self.e[(blk.eq_off + i) * n + v] += val;
+        // E from the data as they are now (a `Solver` may have been updated): their dense
+        // equality rows, else assembled from the sparse rows.
+        let mut e = std::mem::take(&mut self.e);
+        let e_now: &[f64] = match &data.eq_dense {
+            Some((_, dense)) => dense,
+            None => {
+                e.fill(0.0);
+                for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+                    for (i, row) in data.rows(blk).enumerate() {
+                        for &(v, val) in row {
+                            e[(blk.eq_off + i) * n + v] += val;
+                        }
+                    }
                 }
+                &e
             }
-        }
+        };
         self.mg.fill(0.0);
         {
-            let (groups, local, mg) = (&self.groups, &self.local, &mut self.mg);
+            let (at, mg) = (&self.at, &mut self.mg);
             for (info, c) in data.blocks.iter().zip(cones.iter_mut()) {
                 let a = BlockA {
                     data,
@@ -172,9 +186,7 @@ impl Saddle for StructuredSaddle {
                     n,
                 };
                 c.add_schur(&a, &mut |i, j, v| {
-                    let ((g, a), (_, b)) = (local[i], local[j]);
-                    let k = groups[g].vars.len();
-                    mg[groups[g].off + a + b * k] += v;
+                    mg[at[i].0 + at[j].1] += v;
                 });
             }
         }
@@ -182,7 +194,8 @@ impl Saddle for StructuredSaddle {
             let k = g.vars.len();
             linalg::symmetrise(&mut self.mg[g.off..g.off + k * k], k);
         }
-        self.equilibrate();
+        self.equilibrate(e_now);
+        self.e = e;
         let mut count = 0;
         for g in &self.groups {
             let k = g.vars.len();
@@ -192,16 +205,30 @@ impl Saddle for StructuredSaddle {
             }
             count += linalg::ldlt(m, k, |_| 1.0, EPS, DELTA);
         }
-        // Y = M̃^{-1} Ẽᵀ, then the Schur complement Ẽ Y (+ δ I).
-        for i in 0..m_eq {
-            let y = &mut self.y[i * n..(i + 1) * n];
-            y.copy_from_slice(&self.es[i * n..(i + 1) * n]);
-            Self::solve_m(&self.groups, &self.mg, y, &mut self.u);
+        // Y = M̃^{-1} Ẽᵀ, group by group (a contiguous group's columns solved in place),
+        // then the Schur complement Ẽ Y (+ δ I), symmetric: each entry computed once.
+        self.y.copy_from_slice(&self.es);
+        for g in &self.groups {
+            if !g.contiguous {
+                continue;
+            }
+            let (k, first) = (g.vars.len(), g.vars[0]);
+            let f = &self.mg[g.off..g.off + k * k];
+            for y in self.y.chunks_exact_mut(n) {
+                linalg::ldlt_solve(f, k, &mut y[first..first + k]);
+            }
+        }
+        if self.groups.iter().any(|g| !g.contiguous) {
+            for y in self.y.chunks_exact_mut(n) {
+                Self::solve_m(&self.groups, &self.mg, y, &mut self.u, false);
+            }
         }
         for j in 0..m_eq {
-            for i in 0..m_eq {
+            for i in j..m_eq {
                 let e = &self.es[i * n..(i + 1) * n];
-                self.sch[i + j * m_eq] = dot(e, &self.y[j * n..(j + 1) * n]);
+                let v = dot(e, &self.y[j * n..(j + 1) * n]);
+                self.sch[i + j * m_eq] = v;
+                self.sch[j + i * m_eq] = v;
             }
             self.sch[j + j * m_eq] += static_reg;
         }
@@ -216,7 +243,7 @@ impl Saddle for StructuredSaddle {
         for (xk, j) in x.iter_mut().zip(&self.js) {
             *xk *= j;
         }
-        Self::solve_m(&self.groups, &self.mg, x, &mut self.u);
+        Self::solve_m(&self.groups, &self.mg, x, &mut self.u, true);
         for i in 0..m_eq {
             y[i] = dot(&self.es[i * n..(i + 1) * n], x) - y[i] * self.ss[i];
         }
@@ -235,11 +262,11 @@ impl Saddle for StructuredSaddle {
     }
 }
 
-/// The groups, and per variable its `(group, local index)`.
+/// The groups, and per variable its `(off + a, a k)` (`StructuredSaddle::at`).
 type Grouping = (Vec<Group>, Vec<(usize, usize)>);
 
 /// Groups of variables connected through cone blocks (union-find), and per variable its
-/// `(group, local index)`: if every variable is in some cone block and there are at least
+/// `(off + a, a k)`: if every variable is in some cone block and there are at least
 /// two groups.
 fn find_groups(data: &Data) -> Option<Grouping> {
     let n = data.n;
@@ -274,7 +301,7 @@ fn find_groups(data: &Data) -> Option<Grouping> {
     }
     let mut id = vec![usize::MAX; n];
     let mut groups: Vec<Group> = Vec::new();
-    let mut local = vec![(0, 0); n];
+    let mut local = vec![(0, 0); n]; // (group, local index)
     for v in 0..n {
         let r = root(&mut parent, v);
         if id[r] == usize::MAX {
@@ -298,5 +325,9 @@ fn find_groups(data: &Data) -> Option<Grouping> {
         off += g.vars.len().pow(2);
         g.contiguous = g.vars.windows(2).all(|w| w[1] == w[0] + 1);
     }
-    Some((groups, local))
+    let at = local
+        .iter()
+        .map(|&(g, a)| (groups[g].off + a, a * groups[g].vars.len()));
+    let at = at.collect();
+    Some((groups, at))
 }
