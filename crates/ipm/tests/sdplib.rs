@@ -328,26 +328,13 @@ fn conic_tol() -> Settings {
     }
 }
 
-/// The instances of the families that once failed (arch, control, gpp, hinf, qap, truss),
-/// solved to their published digits at `grasp sdp`'s tolerance.
+/// One instance of each family that ends short of its digits without an accurate Newton
+/// system (arch, control, gpp, hinf, qap, truss: docs/ipm.md §4), solved to its published
+/// digits at `grasp sdp`'s tolerance. qap7 has no interior, as hinf1.
 #[test]
-fn sdplib_control3_gpp124_1_hinf4_truss5_optimal() {
-    for name in ["control3", "gpp124-1", "hinf4", "truss5"] {
+fn sdplib_arch2_control3_gpp124_1_hinf4_qap7_truss5_optimal() {
+    for name in ["arch2", "control3", "gpp124-1", "hinf4", "qap7", "truss5"] {
         check_solved(name, &conic_tol(), &[Status::Optimal]);
-    }
-}
-
-/// arch2 and qap7 end short of 1e-8 (the dual residual stops at 3e-7 on arch2; qap7 has no
-/// interior, as hinf1): the best point is returned with its objective, right to the published
-/// digits, and the status says whether the tolerance was met.
-#[test]
-fn sdplib_arch2_qap7_best_point_is_right_and_labelled() {
-    for name in ["arch2", "qap7"] {
-        check_solved(
-            name,
-            &conic_tol(),
-            &[Status::Optimal, Status::AlmostOptimal],
-        );
     }
 }
 
