@@ -465,6 +465,9 @@ pub fn status_words(status: ipm::Status) -> &'static str {
         ipm::Status::PrimalInfeasible => "primal infeasible: no point satisfies the constraints",
         ipm::Status::DualInfeasible => "dual infeasible: the objective is unbounded below",
         ipm::Status::AlmostOptimal => "almost optimal: only the reduced tolerance was reached",
+        ipm::Status::AlmostPrimalInfeasible => {
+            "almost primal infeasible: a certificate only to the reduced tolerance"
+        }
         ipm::Status::MaxIterations => "iteration limit reached",
         ipm::Status::Stalled => "progress stalled",
         ipm::Status::NumericalError => "numerical error",
@@ -482,7 +485,9 @@ pub fn conic(file: &Path, sol: &ipm::Solution, objective: f64, json: bool) -> St
     );
     let infeasible = matches!(
         sol.status,
-        ipm::Status::PrimalInfeasible | ipm::Status::DualInfeasible
+        ipm::Status::PrimalInfeasible
+            | ipm::Status::DualInfeasible
+            | ipm::Status::AlmostPrimalInfeasible
     );
     let point = answer || (!infeasible && !sol.s.is_empty());
     let num = |shown: bool, v: f64| {

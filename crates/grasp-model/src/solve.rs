@@ -14,6 +14,8 @@
 //!      [`GraspError::NotConverged`];
 //!    * `PrimalInfeasible`: the certificate becomes a wrench direction
 //!      ([`crate::certificate`]) and must verify, else [`GraspError::Unverified`];
+//!    * `AlmostPrimalInfeasible` (a certificate to the reduced tolerance only): accepted when
+//!      it passes the same verification, else [`GraspError::NotConverged`];
 //!    * anything else: [`GraspError::NotConverged`].
 //! 5. A scaled answer is scaled back (forces, objective, the certificate's bounds) and its
 //!    residuals are computed, and checked once more, for the grasp as given.
@@ -250,7 +252,10 @@ impl GraspSolver {
         let outcome = self.prepare(grasp, &mut red, sigma, formulation).map(|p| {
             let solution = p.solver.solve();
             let structured_infeasible = formulation == Formulation::Structured
-                && solution.status == Status::PrimalInfeasible;
+                && matches!(
+                    solution.status,
+                    Status::PrimalInfeasible | Status::AlmostPrimalInfeasible
+                );
             let outcome = interpret(p.unit, &red, formulation, &solution, p.settings);
             (structured_infeasible, outcome)
         });
@@ -516,7 +521,11 @@ pub fn interpret(
                     info.iterations
                 ))
             }),
-        Status::PrimalInfeasible => {
+        // A certificate at reduced accuracy (a grasp infeasible by less than the rounding of
+        // `A'z`): accepted only when it verifies as a certificate to the solver's tolerance
+        // does; otherwise it did not converge.
+        Status::PrimalInfeasible | Status::AlmostPrimalInfeasible => {
+            let almost = solution.status == Status::AlmostPrimalInfeasible;
             let flat;
             let cones = match formulation {
                 Formulation::Reduced => &solution.z[..],
@@ -537,7 +546,17 @@ pub fn interpret(
                     ));
                 }
             };
-            let mut cert = interpret_certificate(grasp, red, cones).map_err(unverified)?;
+            let mut cert = interpret_certificate(grasp, red, cones).map_err(|why| {
+                if almost {
+                    not_converged(format!(
+                        "the solver found an infeasibility certificate only to its reduced \
+                         accuracy after {} iterations, and it fails verification: {why}",
+                        info.iterations
+                    ))
+                } else {
+                    unverified(why)
+                }
+            })?;
             cert.iterations = info.iterations;
             cert.info = info;
             Ok(GraspOutcome::Infeasible(cert))

@@ -128,3 +128,29 @@ fn every_case_has_an_answer() {
         none.join("\n")
     );
 }
+
+/// Seed 3's case 693 (74 soft-linear contacts, 10⁻⁶ outside the friction boundary; Clarabel's
+/// largest margin −2.3·10⁻¹⁰): no iterate meets a certificate to 10⁻⁸, the rounding of `A'z`
+/// allows no better, and the solver reports the best one at its reduced tolerance
+/// (`ipm::Status::AlmostPrimalInfeasible`). It is an answer because it verifies: the grasp is
+/// infeasible, with the wrench it cannot resist.
+#[test]
+fn a_grasp_infeasible_by_less_than_rounding_gets_a_verified_certificate() {
+    let case = common::boundary::group(3, 693 / common::boundary::CASES_PER_GROUP)
+        .into_iter()
+        .find(|c| c.index == 693)
+        .expect("case 693 of seed 3");
+    assert_eq!(case.grasp.contacts.len(), 74);
+    let record = run_case(&case, &cli_settings());
+    assert_eq!(
+        record.outcome,
+        Outcome::Infeasible,
+        "{}",
+        record_line(&case, &record)
+    );
+    assert!(
+        !record.verdict.is_wrong(),
+        "{}",
+        record_line(&case, &record)
+    );
+}

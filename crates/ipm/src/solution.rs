@@ -15,6 +15,12 @@ pub enum Status {
     /// reduced tolerance `Settings::tol_reduced`: usable with care, not an optimum to
     /// `tol_feas`/`tol_gap_rel` (ill-posed problems such as SDPLIB hinf1 end here).
     AlmostOptimal,
+    /// No convergence and no point at the reduced tolerance, but an iterate held a primal
+    /// infeasibility certificate to the reduced tolerance: `b'z < 0` with
+    /// `‖A'z‖∞ ≤ tol_reduced · (−b'z)`; [`Solution::z`] holds it, scaled to `b'z = −1`. A
+    /// problem infeasible by less than the rounding of `A'z` allows (a grasp 10⁻¹⁰ outside
+    /// its friction cones) ends here; the caller verifies the certificate if it must.
+    AlmostPrimalInfeasible,
     /// The iteration limit was reached before any of the above.
     MaxIterations,
     /// Progress stopped (step lengths collapsed) before convergence.
@@ -31,6 +37,7 @@ impl Status {
             Status::PrimalInfeasible => "primal_infeasible",
             Status::DualInfeasible => "dual_infeasible",
             Status::AlmostOptimal => "almost_optimal",
+            Status::AlmostPrimalInfeasible => "almost_primal_infeasible",
             Status::MaxIterations => "max_iterations",
             Status::Stalled => "stalled",
             Status::NumericalError => "numerical_error",

@@ -449,6 +449,7 @@ struct Work {
     dir: Point,
     aff: Point,
     best: Point,
+    cert: Point,
 }
 
 impl Work {
@@ -477,6 +478,7 @@ impl Work {
             dir: Point::zeros(n, len),
             aff: Point::zeros(n, len),
             best: Point::zeros(n, len),
+            cert: Point::zeros(n, len),
         }
     }
 }
@@ -756,6 +758,8 @@ impl Ipm<'_> {
         let (mut have_best, mut best_merit) = (false, f64::INFINITY);
         let mut best_data_ok = false;
         let mut best_info = Info::default();
+        // the best primal infeasibility certificate seen: ‖A'z‖∞ / (−b'z)
+        let (mut best_cert, mut cert_info) = (f64::INFINITY, Info::default());
         let (mut last_step, mut last_sigma) = (f64::NAN, f64::NAN);
         let mut mu0 = f64::INFINITY;
         // an LP: the cone blocks are orthants (each of degree its dimension)
@@ -801,6 +805,12 @@ impl Ipm<'_> {
             }
             if let Some(status) = self.infeasibility(&p) {
                 return self.finish(Some(p), status, info);
+            }
+            let bz = dot(&self.data.b, &p.z);
+            if bz < 0.0 && norm_inf(&self.w.atz) < best_cert * -bz {
+                best_cert = norm_inf(&self.w.atz) / -bz;
+                self.w.cert.copy_from(&p);
+                cert_info = info.clone();
             }
             if iter == st.max_iter {
                 break;
@@ -898,7 +908,15 @@ impl Ipm<'_> {
             }
         }
         // Not converged: the best point seen, `AlmostOptimal` if it meets the reduced
-        // tolerance.
+        // tolerance; otherwise the best certificate, `AlmostPrimalInfeasible` if it does.
+        let almost = have_best && best_data_ok && best_merit <= st.tol_reduced;
+        if !almost && best_cert <= st.tol_reduced {
+            let mut out = cert_info;
+            out.iterations = info.iterations;
+            out.regularised_factorisations = info.regularised_factorisations;
+            let cert = self.w.cert.clone();
+            return self.finish(Some(cert), Status::AlmostPrimalInfeasible, out);
+        }
         if !have_best {
             return self.finish(None, status, info);
         }
@@ -906,7 +924,7 @@ impl Ipm<'_> {
         let mut out = best_info;
         out.iterations = info.iterations;
         out.regularised_factorisations = info.regularised_factorisations;
-        let status = if best_data_ok && best_merit <= st.tol_reduced {
+        let status = if almost {
             Status::AlmostOptimal
         } else {
             status
@@ -966,7 +984,7 @@ impl Ipm<'_> {
         };
         let scale = |v: &mut Vec<f64>, f: f64| v.iter_mut().for_each(|a| *a *= f);
         match status {
-            Status::PrimalInfeasible => {
+            Status::PrimalInfeasible | Status::AlmostPrimalInfeasible => {
                 let f = -1.0 / dot(&data.b, &p.z);
                 scale(&mut p.z, f);
                 p.x.fill(f64::NAN);
