@@ -1174,7 +1174,7 @@ impl fmt::Display for Summary<'_> {
         let no = self.no_answers();
         writeln!(
             f,
-            "no answer (did not converge or unverified): {no} of {n} cases  <- the fix drives this to 0"
+            "no answer (did not converge or unverified): {no} of {n} cases"
         )?;
         let unverified = self
             .records

@@ -98,9 +98,10 @@ pub(crate) struct Newton {
     refine: bool,
     /// Pivots the last factorisation replaced.
     pub regularised_pivots: usize,
-    // buffers: the saddle right-hand side (the answer on exit), `W^{-1}(·)` and `W^{-T}(·)`
-    // on the cone rows, `Aᵀ(·)`, `A Δx`
+    // buffers: the saddle right-hand side (the answer on exit) and its copy, `W^{-1}(·)` and
+    // `W^{-T}(·)` on the cone rows, `Aᵀ(·)`, `A Δx`
     rhs: Vec<f64>,
+    rhs0: Vec<f64>,
     t: Vec<f64>,
     at: Vec<f64>,
     adx: Vec<f64>,
@@ -141,6 +142,7 @@ impl Newton {
             refine: true,
             regularised_pivots: 0,
             rhs: vec![0.0; dim],
+            rhs0: vec![0.0; dim],
             t: z(),
             at: vec![0.0; n],
             adx: z(),
@@ -248,7 +250,19 @@ impl Newton {
             self.rhs[e..e + blk.dim].copy_from_slice(&rz[r..r + blk.dim]);
             tol += norm2(&rz[r..r + blk.dim]);
         }
+        self.rhs0.copy_from_slice(&self.rhs);
         self.system.saddle().solve(&mut self.rhs);
+        // A factor whose dynamic regularisation let its entries overflow (SDPLIB ss30 at a
+        // relative gap of 3e-10: 73 of 132 pivots replaced, the solve NaN) is made again with
+        // a static regularisation 1000 times larger, up to 1e-4; refinement then solves
+        // against the unregularised system.
+        let mut reg = self.static_reg;
+        while !self.rhs.iter().all(|v| v.is_finite()) && reg < 1e-4 {
+            reg *= 1e3;
+            self.regularised_pivots = self.system.saddle().factor(data, cones, reg);
+            self.rhs.copy_from_slice(&self.rhs0);
+            self.system.saddle().solve(&mut self.rhs);
+        }
         // A Δx, and W Δz = W^{-T} A Δx − r̃_z on the cone rows
         data.a_mul(&self.rhs[..n], &mut self.adx);
         for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
