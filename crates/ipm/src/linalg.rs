@@ -81,15 +81,20 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
-/// `‖v‖∞` (0 for an empty slice; NaN if any entry is NaN), in four running maxima and four
-/// sums of `0 · x` (0, or NaN at a NaN or an infinity), which the compiler vectorises; only
-/// a NaN sum takes the fold that propagates NaN, to tell a NaN from an infinity.
 #[inline]
 pub(crate) fn norm2(v: &[f64]) -> f64 {
     dot(v, v).sqrt()
 }
 
+/// `‖v‖∞` (0 for an empty slice; NaN if any entry is NaN), in four running maxima and four
+/// sums of `0 · x` (0, or NaN at a NaN or an infinity), which the compiler vectorises; only
+/// a NaN sum takes the fold that propagates NaN, to tell a NaN from an infinity. Slices
+/// shorter than 8 (a contact's rows of its cone block) take the fold directly: the lanes'
+/// set-up and reduction cost more than its few comparisons.
 pub(crate) fn norm_inf(v: &[f64]) -> f64 {
+    if v.len() < 8 {
+        return norm_inf_fold(v);
+    }
     let (mut acc, mut chk) = ([0.0f64; 4], [0.0f64; 4]);
     let chunks = v.chunks_exact(4);
     for (k, &x) in chunks.remainder().iter().enumerate() {
@@ -105,12 +110,17 @@ pub(crate) fn norm_inf(v: &[f64]) -> f64 {
         }
     }
     if (chk[0] + chk[1] + chk[2] + chk[3]).is_nan() {
-        return norm_inf_fold(v);
+        return norm_inf_nan(v);
     }
     acc[0].max(acc[1]).max(acc[2].max(acc[3]))
 }
 
 #[cold]
+fn norm_inf_nan(v: &[f64]) -> f64 {
+    norm_inf_fold(v)
+}
+
+#[inline]
 fn norm_inf_fold(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| {
         let a = x.abs();
@@ -206,6 +216,23 @@ pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
         4 => ldlt_solve_body(&f[..16], 4, &mut x[..4]),
         6 => ldlt_solve_body(&f[..36], 6, &mut x[..6]),
         _ => ldlt_solve_body(f, n, x),
+    }
+}
+
+/// [`ldlt_solve`] for the right-hand sides `x[c · stride + first..][..n]`, one for every
+/// whole `stride` of `x` (one group's rows of the columns of `Y = M^{-1}Eᵀ`): the order's
+/// dispatch once for all of them.
+pub(crate) fn ldlt_solve_cols(f: &[f64], n: usize, x: &mut [f64], stride: usize, first: usize) {
+    #[inline(always)]
+    fn each(f: &[f64], n: usize, x: &mut [f64], stride: usize, first: usize) {
+        for col in x.chunks_exact_mut(stride) {
+            ldlt_solve_body(f, n, &mut col[first..first + n]);
+        }
+    }
+    match n {
+        3 => each(&f[..9], 3, x, stride, first),
+        4 => each(&f[..16], 4, x, stride, first),
+        _ => each(f, n, x, stride, first),
     }
 }
 

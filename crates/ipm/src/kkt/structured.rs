@@ -111,9 +111,11 @@ impl StructuredSaddle {
     }
 
     /// Ruiz equilibration of the implicit saddle matrix `[M Eᵀ; E 0]`: variables scaled by
-    /// `js`, equality rows by `ss`, towards unit row max-norms.
+    /// `js`, equality rows by `ss`, towards unit row max-norms. Each pass takes every
+    /// variable's row max-norm (its row of `M`, then its column of `E`, the rows of `E` read
+    /// contiguously), scales all variables at once, then the equality rows.
     fn equilibrate(&mut self, e: &[f64]) {
-        let (n, m_eq) = (self.n, self.m_eq);
+        let n = self.n;
         self.js.fill(1.0);
         self.ss.fill(1.0);
         self.es.copy_from_slice(e);
@@ -124,32 +126,42 @@ impl StructuredSaddle {
                 1.0
             }
         };
+        let f = &mut self.u[..n];
         for _ in 0..RUIZ_PASSES {
             for g in &self.groups {
                 let k = g.vars.len();
+                let m = &self.mg[g.off..g.off + k * k];
+                for (a, &v) in g.vars.iter().enumerate() {
+                    f[v] = norm_inf(&m[a * k..(a + 1) * k]);
+                }
+            }
+            // a NaN norm of `M` stays NaN (its factor 1); `E` is finite
+            for row in self.es.chunks_exact(n) {
+                for (r, &x) in f.iter_mut().zip(row) {
+                    let a = x.abs();
+                    *r = if a > *r { a } else { *r };
+                }
+            }
+            for (r, j) in f.iter_mut().zip(&mut self.js) {
+                *r = factor(*r);
+                *j *= *r;
+            }
+            for g in &self.groups {
+                let k = g.vars.len();
                 let m = &mut self.mg[g.off..g.off + k * k];
-                for a in 0..k {
-                    let v = g.vars[a];
-                    let mut r = norm_inf(&m[a * k..(a + 1) * k]);
-                    for i in 0..m_eq {
-                        r = r.max(self.es[i * n + v].abs());
-                    }
-                    let f = factor(r);
-                    self.js[v] *= f;
-                    for b in 0..k {
-                        m[a + b * k] *= f;
-                        m[b + a * k] *= f;
-                    }
-                    for i in 0..m_eq {
-                        self.es[i * n + v] *= f;
+                for (col, &w) in m.chunks_exact_mut(k).zip(&g.vars) {
+                    for (x, &v) in col.iter_mut().zip(&g.vars) {
+                        *x *= f[v] * f[w];
                     }
                 }
             }
-            for i in 0..m_eq {
-                let row = &mut self.es[i * n..(i + 1) * n];
-                let f = factor(norm_inf(row));
-                self.ss[i] *= f;
-                row.iter_mut().for_each(|x| *x *= f);
+            for (row, s) in self.es.chunks_exact_mut(n).zip(&mut self.ss) {
+                for (x, &fv) in row.iter_mut().zip(f.iter()) {
+                    *x *= fv;
+                }
+                let fr = factor(norm_inf(row));
+                *s *= fr;
+                row.iter_mut().for_each(|x| *x *= fr);
             }
         }
     }
@@ -214,9 +226,7 @@ impl Saddle for StructuredSaddle {
             }
             let (k, first) = (g.vars.len(), g.vars[0]);
             let f = &self.mg[g.off..g.off + k * k];
-            for y in self.y.chunks_exact_mut(n) {
-                linalg::ldlt_solve(f, k, &mut y[first..first + k]);
-            }
+            linalg::ldlt_solve_cols(f, k, &mut self.y, n, first);
         }
         if self.groups.iter().any(|g| !g.contiguous) {
             for y in self.y.chunks_exact_mut(n) {
