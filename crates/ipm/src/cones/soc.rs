@@ -17,9 +17,11 @@ pub(crate) struct SocCone {
     lambda: Vec<f64>,
     /// `‖λ‖_J² = ‖s‖_J ‖z‖_J`, from `s` and `z`.
     det: f64,
-    /// Scratch of the block's order; the columns `W^{-1} a_j` for the Schur complement.
+    /// Scratch of the block's order; the columns `W^{-1} a_j` for the Schur complement
+    /// and their variables.
     tmp: Vec<f64>,
     cols: Vec<f64>,
+    vars: Vec<usize>,
 }
 
 impl SocCone {
@@ -31,6 +33,7 @@ impl SocCone {
             det: 1.0,
             tmp: vec![0.0; dim],
             cols: Vec::new(),
+            vars: Vec::new(),
         };
         c.set_identity();
         c
@@ -220,27 +223,26 @@ impl SocCone {
     fn add_schur_body(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64), d: usize) {
         let cols = a.cols();
         let nc = cols.len();
-        let mut b = std::mem::take(&mut self.cols);
+        let (b, vars) = (&mut self.cols, &mut self.vars);
         b.resize(nc * d, 0.0);
+        vars.clear();
         let t = &mut self.tmp[..d];
-        for (col, bc) in cols.clone().zip(b.chunks_exact_mut(d)) {
+        for (col, bc) in cols.zip(b.chunks_exact_mut(d)) {
             t.fill(0.0);
             for &(row, _, v) in col.entries {
                 t[row] += v;
             }
-            apply_w(&self.w, self.eta, t, bc, true);
+            apply_w_body(&self.w[..d], self.eta, t, bc, true);
+            vars.push(col.var);
         }
-        for (ci, coli) in cols.clone().enumerate() {
-            let bi = &b[ci * d..(ci + 1) * d];
-            for (cj, colj) in cols.clone().enumerate().take(ci + 1) {
-                let bj = &b[cj * d..(cj + 1) * d];
+        for (ci, (bi, &vi)) in b.chunks_exact(d).zip(vars.iter()).enumerate() {
+            for (cj, (bj, &vj)) in b.chunks_exact(d).zip(vars.iter()).enumerate().take(ci + 1) {
                 let m: f64 = (0..d).map(|k| bi[k] * bj[k]).sum();
-                put(coli.var, colj.var, m);
+                put(vi, vj, m);
                 if cj != ci {
-                    put(colj.var, coli.var, m);
+                    put(vj, vi, m);
                 }
             }
         }
-        self.cols = b;
     }
 }
