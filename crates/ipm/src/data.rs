@@ -30,6 +30,8 @@ pub(crate) struct Column<'a> {
 pub(crate) struct BlockInfo {
     pub kind: ConeKind,
     pub dim: usize,
+    /// The number of entries of the block's `A` in the problem.
+    nnz: usize,
     /// Offset of the block in the flat `s`/`z` space.
     pub off: usize,
     /// Zero blocks: offset of the block's rows among all equality rows.
@@ -69,7 +71,8 @@ pub(crate) struct Data {
     col_nz: Vec<(usize, usize, f64)>,
     /// `A` as a dense column-major `len × n` matrix (a PSD entry at both of its positions),
     /// when that is small and at least half full (the thesis' reduced LP: 20 × 6, full):
-    /// the products are then contiguous loops the compiler vectorises.
+    /// the products are then contiguous loops the compiler vectorises, and `single` and
+    /// `entries` are empty.
     pub dense: Option<Vec<f64>>,
     /// Otherwise, the equality rows (Zero blocks) as a dense row-major `rows × n` matrix
     /// with their flat positions, when at least half full (the grasp matrix `W` of the
@@ -87,8 +90,46 @@ pub(crate) struct Data {
     /// Barrier degree ν: the orders of the NonNeg and PSD blocks and 1 per SOC block.
     pub degree: usize,
     /// Scratch of [`Data::fill`]: one block's entries, sorted, and a row map.
-    sorted: Vec<((usize, usize, usize), f64)>,
+    sorted: Vec<((usize, usize, usize), f64, usize)>,
     row_of: Vec<usize>,
+    /// For [`Data::refill`], when no block repeats a position: each problem entry's
+    /// `(var, col, row)` and whether it is nonzero, and the places its value is stored, as
+    /// `(entry, slot)`; during [`Data::fill`], each of `entries`' problem entry.
+    keys: Vec<((usize, usize, usize), bool)>,
+    slots: Vec<(usize, Slot)>,
+    entry_src: Vec<usize>,
+    refillable: bool,
+    vals: Vec<f64>,
+}
+
+/// A place of one value of `A` in [`Data`].
+#[derive(Clone, Copy, Debug)]
+enum Slot {
+    Row(usize),
+    Col(usize),
+    Single(usize),
+    Entry(usize),
+    /// In `dense` or `eq_dense`, summed.
+    Dense(usize),
+    EqDense(usize),
+}
+
+/// `v.retain` on `entries` and `src` in step, `keep` seeing each entry and its source.
+fn retain_with(
+    entries: &mut Vec<FlatEntry>,
+    src: &mut Vec<usize>,
+    mut keep: impl FnMut(&FlatEntry, usize) -> bool,
+) {
+    let mut w = 0;
+    for r in 0..entries.len() {
+        let (e, k) = (entries[r], src[r]);
+        if keep(&e, k) {
+            (entries[w], src[w]) = (e, k);
+            w += 1;
+        }
+    }
+    entries.truncate(w);
+    src.truncate(w);
 }
 
 impl Data {
@@ -130,15 +171,25 @@ impl Data {
         self.col_nz.clear();
         self.entries.clear();
         self.single.clear();
+        self.keys.clear();
+        self.slots.clear();
+        self.entry_src.clear();
+        self.refillable = true;
         let (mut off, mut m_eq, mut degree) = (0, 0, 0);
         for blk in &p.blocks {
             let d = blk.dim;
+            let k0 = self.keys.len();
             // Sorted by (var, col, row) with repeated positions summed, so the flat entries
-            // are unique (the grasp problems and `push_lmi` already come in this order).
+            // are unique (the grasp problems and `push_lmi` already come in this order),
+            // each with its place in the block's entries.
             let sorted = &mut self.sorted;
             sorted.clear();
-            sorted.extend(blk.a.iter().map(|e| ((e.var, e.col, e.row), e.val)));
+            let indexed = blk.a.iter().enumerate();
+            sorted.extend(indexed.map(|(t, e)| ((e.var, e.col, e.row), e.val, t)));
+            self.keys
+                .extend(sorted.iter().map(|&(key, val, _)| (key, val != 0.0)));
             if !sorted.is_sorted_by(|a, b| a.0 < b.0) {
+                let len = sorted.len();
                 sorted.sort_by_key(|e| e.0);
                 sorted.dedup_by(|later, kept| {
                     let same = later.0 == kept.0;
@@ -147,6 +198,8 @@ impl Data {
                     }
                     same
                 });
+                // summed entries have no one place in the problem
+                self.refillable &= sorted.len() == len;
             }
             let (rows0, cols0) = (self.row_ptr.len() - 1, self.col_var.len());
             // a new column of `var` unless the last one is `var`'s
@@ -162,7 +215,7 @@ impl Data {
                     // running sums, then the entries at their rows' cursors.
                     let first = self.row_ptr.len() - 1;
                     self.row_ptr.resize(first + 1 + d, 0);
-                    for &((_, _, row), val) in sorted.iter() {
+                    for &((_, _, row), val, _) in sorted.iter() {
                         self.row_ptr[first + 1 + row] += usize::from(val != 0.0);
                     }
                     for r in first..first + d {
@@ -172,9 +225,11 @@ impl Data {
                     let cursor = &mut self.row_of;
                     cursor.clear();
                     cursor.extend_from_slice(&self.row_ptr[first..first + d]);
-                    for &((var, _, row), val) in sorted.iter() {
+                    for &((var, _, row), val, t) in sorted.iter() {
                         if val != 0.0 {
                             self.row_nz[cursor[row]] = (var, val);
+                            self.slots.push((k0 + t, Slot::Row(cursor[row])));
+                            self.entry_src.push(k0 + t);
                             cursor[row] += 1;
                             self.entries.push(FlatEntry {
                                 i: off + row,
@@ -186,8 +241,9 @@ impl Data {
                     }
                     // SOC blocks are scaled as a whole: their columns too.
                     if blk.kind == ConeKind::Soc {
-                        for &((var, _, row), val) in sorted.iter() {
+                        for &((var, _, row), val, t) in sorted.iter() {
                             if val != 0.0 {
+                                self.slots.push((k0 + t, Slot::Col(self.col_nz.len())));
                                 push_col(&mut self.col_var, &mut self.col_ptr, var);
                                 self.col_nz.push((row, 0, val));
                                 *self.col_ptr.last_mut().expect("nonempty") += 1;
@@ -196,10 +252,12 @@ impl Data {
                     }
                 }
                 ConeKind::Psd => {
-                    for &((var, c, r), val) in sorted.iter() {
+                    for &((var, c, r), val, t) in sorted.iter() {
                         if val == 0.0 {
                             continue;
                         }
+                        self.slots.push((k0 + t, Slot::Col(self.col_nz.len())));
+                        self.entry_src.push(k0 + t);
                         push_col(&mut self.col_var, &mut self.col_ptr, var);
                         self.col_nz.push((r, c, val));
                         *self.col_ptr.last_mut().expect("nonempty") += 1;
@@ -215,6 +273,7 @@ impl Data {
             let info = BlockInfo {
                 kind: blk.kind,
                 dim: d,
+                nnz: blk.a.len(),
                 off,
                 eq_off: m_eq,
                 rows: rows0..self.row_ptr.len() - 1,
@@ -241,12 +300,16 @@ impl Data {
             let a = dense.get_or_insert_with(Vec::new);
             a.clear();
             a.resize(cells, 0.0);
-            for e in &self.entries {
+            for (e, &k) in self.entries.iter().zip(&self.entry_src) {
                 a[e.i + e.var * off] += e.val;
+                self.slots.push((k, Slot::Dense(e.i + e.var * off)));
                 if e.j != e.i {
                     a[e.j + e.var * off] += e.val;
+                    self.slots.push((k, Slot::Dense(e.j + e.var * off)));
                 }
             }
+            self.entries.clear();
+            self.entry_src.clear();
             self.dense = dense;
         } else if m_eq > 0 {
             let row_of = &mut self.row_of;
@@ -268,10 +331,12 @@ impl Data {
                 rows.extend(zero.flat_map(|b| b.off..b.off + b.dim));
                 e_mat.clear();
                 e_mat.resize(m_eq * p.n, 0.0);
-                self.entries.retain(|e| {
+                let slots = &mut self.slots;
+                retain_with(&mut self.entries, &mut self.entry_src, |e, k| {
                     let r = row_of[e.i];
                     if r != usize::MAX {
                         e_mat[r * p.n + e.var] += e.val;
+                        slots.push((k, Slot::EqDense(r * p.n + e.var)));
                     }
                     r == usize::MAX
                 });
@@ -280,15 +345,65 @@ impl Data {
         }
         let fits = off <= u32::MAX as usize && p.n <= u32::MAX as usize;
         if fits {
-            let single = &mut self.single;
-            self.entries.retain(|e| {
+            let (single, slots) = (&mut self.single, &mut self.slots);
+            retain_with(&mut self.entries, &mut self.entry_src, |e, k| {
                 let one = e.i == e.j;
                 if one {
+                    slots.push((k, Slot::Single(single.len())));
                     single.push((e.i as u32, e.var as u32, e.val));
                 }
                 !one
             });
         }
+        let rest = self.entry_src.iter().enumerate();
+        self.slots.extend(rest.map(|(r, &k)| (k, Slot::Entry(r))));
+    }
+
+    /// [`Data::fill`] for a problem with the shape and sparsity pattern (the entries'
+    /// positions in order, the same ones zero) of the one `self` was filled with: the values
+    /// written in place, in a pass over the entries. False, and `self` unchanged, if `p`
+    /// differs (or the last fill summed repeated positions).
+    pub fn refill(&mut self, p: &ConicProblem) -> bool {
+        let mut keys = self.keys.iter();
+        let same = self.refillable
+            && p.n == self.n
+            && p.blocks.len() == self.blocks.len()
+            && p.blocks.iter().zip(&self.blocks).all(|(blk, info)| {
+                (blk.kind, blk.dim, blk.a.len()) == (info.kind, info.dim, info.nnz)
+                    && (blk.a.iter())
+                        .all(|e| keys.next() == Some(&((e.var, e.col, e.row), e.val != 0.0)))
+            });
+        if !same {
+            return false;
+        }
+        self.q.copy_from_slice(&p.q);
+        self.b.clear();
+        self.vals.clear();
+        for blk in &p.blocks {
+            self.b.extend_from_slice(&blk.b);
+            self.vals.extend(blk.a.iter().map(|e| e.val));
+        }
+        // dense matrices at least half full: zeroed whole, then the entries summed
+        let dense = self.dense.as_deref_mut().unwrap_or_default();
+        let eq = self
+            .eq_dense
+            .as_mut()
+            .map(|e| &mut e.1[..])
+            .unwrap_or_default();
+        dense.fill(0.0);
+        eq.fill(0.0);
+        for &(k, slot) in &self.slots {
+            let v = self.vals[k];
+            match slot {
+                Slot::Row(i) => self.row_nz[i].1 = v,
+                Slot::Col(i) => self.col_nz[i].2 = v,
+                Slot::Single(i) => self.single[i].2 = v,
+                Slot::Entry(i) => self.entries[i].val = v,
+                Slot::Dense(i) => dense[i] += v,
+                Slot::EqDense(i) => eq[i] += v,
+            }
+        }
+        true
     }
 
     /// Whether `other` has this one's shape: the variables and blocks.
@@ -387,5 +502,89 @@ pub(crate) fn dense_mul_t(a: &[f64], len: usize, z: &[f64], out: &mut [f64]) {
     let z = &z[..len];
     for (o, col) in out.iter_mut().zip(a.chunks_exact(len)) {
         *o = dot(col, z);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Equality rows (dense), orthant rows with `nz` nonzeros each, an SOC block and an LMI
+    /// in `n` variables; `t` changes every value, `zero` sets one coefficient to 0.
+    fn problem(n: usize, nz: usize, t: f64, zero: bool) -> ConicProblem {
+        let v = |i: usize, j: usize| 1.0 + ((i * 7 + j * 3) % 11) as f64 / 5.0 + t;
+        let mut p = ConicProblem::new((0..n).map(|j| v(0, j)).collect());
+        let eq: Vec<Vec<f64>> = (0..2).map(|i| (0..n).map(|j| v(i, j)).collect()).collect();
+        p.push_equalities(&eq, &[1.0 + t, 2.0]);
+        let rows: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| if (j + n - i) % n < nz { v(i, j) } else { 0.0 })
+                    .collect()
+            })
+            .collect();
+        p.push_inequalities(&rows, &vec![1.0 + t; n]);
+        let mut soc: Vec<Vec<f64>> = (0..3)
+            .map(|i| (0..n).map(|j| v(i + 2, j)).collect())
+            .collect();
+        if zero {
+            soc[1][0] = 0.0;
+        }
+        p.push_soc(&soc, &[3.0 + t, 0.0, 0.0]);
+        let lmi: Vec<Vec<f64>> = (0..n)
+            .map(|j| vec![v(j, 0), 0.3 + t, 0.3 + t, v(j, 1)])
+            .collect();
+        p.push_lmi(2, &[2.0, 0.0, 0.0, 2.0], &lmi);
+        p
+    }
+
+    fn products(d: &Data) -> Vec<f64> {
+        let x: Vec<f64> = (0..d.n).map(|j| 1.0 / (1.0 + j as f64)).collect();
+        let z: Vec<f64> = (0..d.len).map(|i| (i as f64).sin()).collect();
+        let (mut ax, mut az) = (vec![0.0; d.len], vec![0.0; d.n]);
+        d.a_mul(&x, &mut ax);
+        d.at_mul(&z, &mut az);
+        let rows = d
+            .blocks
+            .iter()
+            .flat_map(|b| d.rows(b).flatten().map(|e| e.1));
+        let cols = d
+            .blocks
+            .iter()
+            .flat_map(|b| d.cols(b).flat_map(|c| c.entries.iter().map(|e| e.2)));
+        let vecs = ax
+            .into_iter()
+            .chain(az)
+            .chain(d.q.iter().copied())
+            .chain(d.b.iter().copied());
+        vecs.chain(rows.collect::<Vec<_>>())
+            .chain(cols.collect::<Vec<_>>())
+            .collect()
+    }
+
+    /// A refilled `Data` holds what a new one for the problem holds, with `A` dense or with
+    /// its equality rows dense; a changed pattern is refused.
+    #[test]
+    fn a_refill_matches_a_fill() {
+        for (n, nz) in [(4, 2), (60, 2)] {
+            let mut d = Data::new(&problem(n, nz, 0.0, false));
+            assert_eq!(d.dense.is_some(), n == 4);
+            let second = problem(n, nz, 0.5, false);
+            assert!(d.refill(&second));
+            let (got, want) = (products(&d), products(&Data::new(&second)));
+            assert_eq!(got.len(), want.len());
+            for (g, w) in got.iter().zip(&want) {
+                assert!(
+                    (g - w).abs() <= 1e-12 * (1.0 + w.abs()),
+                    "n = {n}: {g} vs {w}"
+                );
+            }
+            assert!(!d.refill(&problem(n, nz, 0.5, true)), "n = {n}: a new zero");
+            assert!(
+                !d.refill(&problem(n, nz + 1, 0.5, false)),
+                "n = {n}: more entries"
+            );
+            assert!(d.same_pattern(&Data::new(&second)));
+        }
     }
 }

@@ -196,6 +196,9 @@ impl Solver {
     /// of `A` nothing is allocated; with another the Newton system is set up anew.
     pub fn update(&mut self, problem: &ConicProblem) -> Result<(), SolveError> {
         problem.validate()?;
+        if self.data.refill(problem) {
+            return Ok(());
+        }
         self.spare.fill(problem);
         if !self.spare.same_shape(&self.data) {
             return Err(SolveError::Update(
