@@ -806,12 +806,12 @@ impl Ipm<'_> {
             if m.converged(st) {
                 return self.finish(Some(p), Status::Optimal, info);
             }
-            if let Some(status) = self.infeasibility(&p) {
+            let cert = self.primal_certificate(&p);
+            if let Some(status) = self.infeasibility(&p, cert) {
                 return self.finish(Some(p), status, info);
             }
-            let bz = dot(&self.data.b, &p.z);
-            if bz < 0.0 && norm_inf(&self.w.atz) < best_cert * -bz {
-                best_cert = norm_inf(&self.w.atz) / -bz;
+            if cert < best_cert {
+                best_cert = cert;
                 self.w.cert.copy_from(&p);
                 cert_info = info.clone();
             }
@@ -950,17 +950,29 @@ impl Ipm<'_> {
 
     /// A certificate of infeasibility at `p`: `b'z < 0` with `‖A'z‖ ≤ tol·(−b'z)` (primal
     /// infeasible), or `q'x < 0` with `‖A x + s‖ ≤ tol·(−q'x)` (dual infeasible); from the
-    /// products [`Ipm::measures`] formed at this point.
-    fn infeasibility(&self, p: &Point) -> Option<Status> {
-        let (bz, qx) = (dot(&self.data.b, &p.z), dot(&self.data.q, &p.x));
+    /// products [`Ipm::measures`] formed at this point (`primal_certificate` is
+    /// [`Ipm::primal_certificate`] at `p`).
+    fn infeasibility(&self, p: &Point, primal_certificate: f64) -> Option<Status> {
+        let qx = dot(&self.data.q, &p.x);
         let tol = self.st.tol_infeas;
-        if bz < 0.0 && norm_inf(&self.w.atz) <= tol * -bz {
+        if primal_certificate <= tol {
             return Some(Status::PrimalInfeasible);
         }
         if qx < 0.0 && norm_inf(&self.w.ax_s) <= tol * -qx {
             return Some(Status::DualInfeasible);
         }
         None
+    }
+
+    /// `‖A'z‖∞ / (−b'z)` at `p` when `b'z < 0` (a primal infeasibility certificate's
+    /// quality, from the `A'z` [`Ipm::measures`] formed), `∞` otherwise.
+    fn primal_certificate(&self, p: &Point) -> f64 {
+        let bz = dot(&self.data.b, &p.z);
+        if bz < 0.0 {
+            norm_inf(&self.w.atz) / -bz
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// The answer at `p` for `status`: `(x, s, z)/τ`, or the normalised certificate
