@@ -119,23 +119,13 @@ impl StructuredSaddle {
         self.js.fill(1.0);
         self.ss.fill(1.0);
         self.es.copy_from_slice(e);
-        let factor = |r: f64| {
-            if r > 0.0 && r.is_finite() {
-                1.0 / r.sqrt()
-            } else {
-                1.0
-            }
-        };
         let f = &mut self.u[..n];
         for _ in 0..RUIZ_PASSES {
+            // a variable's row of `M` is its column (`M` is symmetric); a NaN stays NaN
+            // (its factor 1); `E` is finite
             for g in &self.groups {
-                let k = g.vars.len();
-                let m = &self.mg[g.off..g.off + k * k];
-                for (a, &v) in g.vars.iter().enumerate() {
-                    f[v] = norm_inf(&m[a * k..(a + 1) * k]);
-                }
+                group_pass(&mut self.mg[g.off..], &g.vars, f, false);
             }
-            // a NaN norm of `M` stays NaN (its factor 1); `E` is finite
             for row in self.es.chunks_exact(n) {
                 for (r, &x) in f.iter_mut().zip(row) {
                     let a = x.abs();
@@ -143,27 +133,62 @@ impl StructuredSaddle {
                 }
             }
             for (r, j) in f.iter_mut().zip(&mut self.js) {
-                *r = factor(*r);
+                *r = ruiz_factor(*r);
                 *j *= *r;
             }
             for g in &self.groups {
-                let k = g.vars.len();
-                let m = &mut self.mg[g.off..g.off + k * k];
-                for (col, &w) in m.chunks_exact_mut(k).zip(&g.vars) {
-                    for (x, &v) in col.iter_mut().zip(&g.vars) {
-                        *x *= f[v] * f[w];
-                    }
-                }
+                group_pass(&mut self.mg[g.off..], &g.vars, f, true);
             }
             for (row, s) in self.es.chunks_exact_mut(n).zip(&mut self.ss) {
-                for (x, &fv) in row.iter_mut().zip(f.iter()) {
-                    *x *= fv;
-                }
-                let fr = factor(norm_inf(row));
+                row.iter_mut().zip(f.iter()).for_each(|(x, fv)| *x *= fv);
+                let fr = ruiz_factor(norm_inf(row));
                 *s *= fr;
                 row.iter_mut().for_each(|x| *x *= fr);
             }
         }
+    }
+}
+
+/// One group's part of a Ruiz pass on its block `M_g` (the first `k²` entries of `m`, `k`
+/// the number of its variables `vars`): `f[v]` = the max-norm of `v`'s row (`scale`:
+/// false; NaN kept), or `M_g ← F M_g F` with the factors `f[v]` (`scale`: true). Groups of
+/// 3 and 4 variables (a contact's forces) with the order as a constant, as in `linalg::ldlt`.
+fn group_pass(m: &mut [f64], vars: &[usize], f: &mut [f64], scale: bool) {
+    #[inline(always)]
+    fn body(m: &mut [f64], vars: &[usize], f: &mut [f64], scale: bool) {
+        let k = vars.len();
+        let m = &mut m[..k * k];
+        for b in 0..k {
+            let fb = f[vars[b]];
+            let mut r = 0.0f64;
+            for a in 0..k {
+                let x = &mut m[a + b * k];
+                if scale {
+                    *x *= f[vars[a]] * fb;
+                } else {
+                    let v = x.abs();
+                    r = if v > r || v.is_nan() { v } else { r };
+                }
+            }
+            if !scale {
+                f[vars[b]] = r;
+            }
+        }
+    }
+    match vars.len() {
+        3 => body(m, &vars[..3], f, scale),
+        4 => body(m, &vars[..4], f, scale),
+        _ => body(m, vars, f, scale),
+    }
+}
+
+/// Ruiz' factor `1/sqrt(r)` for a row max-norm `r`, 1 when `r` is 0, infinite or NaN.
+#[inline(always)]
+fn ruiz_factor(r: f64) -> f64 {
+    if r > 0.0 && r <= f64::MAX {
+        1.0 / r.sqrt()
+    } else {
+        1.0
     }
 }
 
