@@ -41,7 +41,7 @@ use grasp_model::{
 };
 
 use super::clarabel_ref;
-use super::{box_point, rel, spec_of, sphere_point};
+use super::{box_point, spec_of, sphere_point};
 
 /// The relative distances from the boundary.
 pub const DISTANCES: [f64; 5] = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6];
@@ -58,7 +58,8 @@ const INFEASIBLE_PER_GROUP: usize = 2;
 /// [`OBJECTIVE_TOL`].
 pub const REFERENCE_TOLS: [f64; 3] = [1e-10, 1e-9, 1e-8];
 
-/// Objective errors `|p − p_ref| / max(1, |p_ref|)` above this are wrong answers (above
+/// Objective errors `(|p − p_ref| − slack)⁺ / max(1, |p_ref|)` (`slack`: the reference's
+/// own uncertainty, [`Case::reference_slack`]) above this are wrong answers (above
 /// [`REDUCED_OBJECTIVE_FACTOR`] times the solver's reduced tolerance for an answer reported at
 /// reduced accuracy).
 pub const OBJECTIVE_TOL: f64 = 1e-7;
@@ -282,6 +283,9 @@ pub struct Case {
     /// Clarabel's `p*` when it solved the grasp to full accuracy at one of
     /// [`REFERENCE_TOLS`] (not for infeasible and rank-deficient cases).
     pub reference: Option<f64>,
+    /// The reference's own uncertainty, `clarabel_ref::RefAnswer::objective_slack` (0
+    /// without a reference): an objective error within it is not counted.
+    pub reference_slack: f64,
 }
 
 /// The largest extra margin of a grasp and the size of the forces attaining it.
@@ -682,11 +686,12 @@ fn classify(grasp: &Grasp) -> (Expected, f64, f64) {
     }
 }
 
-/// Clarabel's `p*` at the first of [`REFERENCE_TOLS`] it reaches full accuracy with.
-fn reference(grasp: &Grasp) -> Option<f64> {
+/// Clarabel's `p*` at the first of [`REFERENCE_TOLS`] it reaches full accuracy with, and
+/// how far from the true optimum its residuals let it be.
+fn reference(grasp: &Grasp) -> Option<(f64, f64)> {
     REFERENCE_TOLS.iter().find_map(|&tol| {
         let ans = clarabel_ref::solve(grasp, tol);
-        ans.solved().then_some(ans.objective)
+        ans.solved().then_some((ans.objective, ans.objective_slack))
     })
 }
 
@@ -736,6 +741,10 @@ pub fn group(seed: u64, group: usize) -> Vec<Case> {
                 Expected::Feasible | Expected::Ambiguous => reference(&grasp),
                 _ => None,
             };
+            let (reference, reference_slack) = match reference {
+                Some((p, slack)) => (Some(p), slack),
+                None => (None, 0.0),
+            };
             Case {
                 index: first + k,
                 group,
@@ -748,6 +757,7 @@ pub fn group(seed: u64, group: usize) -> Vec<Case> {
                 delta,
                 force,
                 reference,
+                reference_slack,
             }
         })
         .collect();
@@ -767,6 +777,7 @@ pub fn group(seed: u64, group: usize) -> Vec<Case> {
         delta: f64::NAN,
         force: f64::NAN,
         reference: None,
+        reference_slack: 0.0,
     });
     debug_assert_eq!(cases.len(), CASES_PER_GROUP);
     cases
@@ -921,10 +932,12 @@ pub fn run_case(case: &Case, settings: &ipm::Settings) -> Record {
         }
         Err(e) => (Outcome::Error(e.to_string()), 0),
     };
+    // the error beyond what the reference's own residuals allow
+    let error = |o: f64, p: f64| ((o - p).abs() - case.reference_slack).max(0.0) / p.abs().max(1.0);
     let objective_error = match (&outcome, case.reference) {
-        (Outcome::Optimal { objective, .. }, Some(p)) => Some(rel(*objective, p)),
+        (Outcome::Optimal { objective, .. }, Some(p)) => Some(error(*objective, p)),
         (Outcome::NoAnswer { objective, .. }, Some(p)) if objective.is_finite() => {
-            Some(rel(*objective, p))
+            Some(error(*objective, p))
         }
         _ => None,
     };

@@ -38,6 +38,12 @@ pub struct RefAnswer {
     pub objective: f64,
     /// Absolute duality gap.
     pub gap_abs: f64,
+    /// How far `objective` may be from the optimum of the problem as posed: `|z'r| + gap`,
+    /// with `r = b − A c − s` the residual of Clarabel's point. That point is optimal (to
+    /// the gap) for the data `b − r`, and `−z` is the optimum's sensitivity to `b`: on a grasp
+    /// whose `p*` moves by 10⁷ per unit of load, a residual within Clarabel's tolerance
+    /// moves it by more than the corpus' objective tolerance.
+    pub objective_slack: f64,
     /// Iterations.
     pub iterations: u32,
 }
@@ -182,6 +188,7 @@ impl Rows {
 
     fn solve(self, q: &[f64], tol: f64) -> RefAnswer {
         let n = q.len();
+        let (I, J, V) = (self.I.clone(), self.J.clone(), self.V.clone());
         let A = CscMatrix::new_from_triplets(self.b.len(), n, self.I, self.J, self.V);
         let P = CscMatrix::<f64>::zeros((n, n));
         let settings = DefaultSettings::<f64> {
@@ -197,12 +204,18 @@ impl Rows {
             DefaultSolver::new(&P, q, &A, &self.b, &self.cones, settings).expect("clarabel setup");
         solver.solve();
         let s = &solver.solution;
+        let mut r: Vec<f64> = self.b.iter().zip(&s.s).map(|(b, s)| b - s).collect();
+        for ((&i, &j), &v) in I.iter().zip(&J).zip(&V) {
+            r[i] -= v * s.x[j];
+        }
+        let zr: f64 = s.z.iter().zip(&r).map(|(z, r)| z * r).sum();
         RefAnswer {
             status: s.status,
             c: s.x.clone(),
             z: s.z.clone(),
             objective: s.obj_val,
             gap_abs: (s.obj_val - s.obj_val_dual).abs(),
+            objective_slack: zr.abs() + (s.obj_val - s.obj_val_dual).abs(),
             iterations: s.iterations,
         }
     }
