@@ -317,8 +317,9 @@ impl Newton {
     /// Restarted GMRES (Saad & Schultz 1986) on `K x = rhs` from the factor's answer
     /// `x = self.rhs`, right preconditioned by the factor `P`: cycles of at most `steps`
     /// iterations (`Settings::refine_steps`), each from the true residual, stopping when
-    /// the residual is at rounding level (`tol`) or when two iterations have not halved it,
-    /// and at most [`GMRES_CYCLES`] cycles while each reduces it (a cycle that does not is
+    /// the residual is at rounding level (`tol`) or when three iterations have not halved it
+    /// (SDPLIB hinf3's residual stays level for two, then falls to `tol`; stopped after two,
+    /// its run stalls at a relative gap of 2·10⁻⁶), and at most [`GMRES_CYCLES`] cycles while each reduces it (a cycle that does not is
     /// taken back). Stationary refinement (`x += P r`) needs `P K` within 1 of the identity;
     /// near the end of an SDP the factor of `M` (condition number 10¹⁶ and more) misses a
     /// few of its eigenvalues by more than that, and GMRES still converges, in about as many
@@ -370,8 +371,8 @@ impl Newton {
             v[..dim].iter_mut().for_each(|x| *x /= beta);
             self.g.fill(0.0);
             self.g[0] = beta;
-            // the residual one and two iterations back
-            let (mut back1, mut back2) = (beta, f64::INFINITY);
+            // the residual one, two and three iterations back
+            let (mut back1, mut back2, mut back3) = (beta, f64::INFINITY, f64::INFINITY);
             let mut done = 0;
             for j in 0..steps {
                 // z_j = P v_j,  w = K z_j
@@ -418,10 +419,10 @@ impl Newton {
                 self.g[j] *= c;
                 let rho = self.g[j + 1].abs();
                 done = j + 1;
-                if rho <= tol || hn == 0.0 || rho > 0.5 * back2 {
+                if rho <= tol || hn == 0.0 || rho > 0.5 * back3 {
                     break;
                 }
-                (back2, back1) = (back1, rho);
+                (back3, back2, back1) = (back2, back1, rho);
             }
             // y = H^{-1} g (upper triangular, in place in g); x, AΔx, WΔz += images · y
             let y = &mut self.g;
