@@ -337,6 +337,20 @@ impl Point {
         }
     }
 
+    /// `self += alpha · dir`.
+    fn step(&mut self, dir: &Point, alpha: f64) {
+        let pairs = self
+            .x
+            .iter_mut()
+            .zip(&dir.x)
+            .chain(self.s.iter_mut().zip(&dir.s));
+        for (v, d) in pairs.chain(self.z.iter_mut().zip(&dir.z)) {
+            *v += alpha * d;
+        }
+        self.tau += alpha * dir.tau;
+        self.kappa += alpha * dir.kappa;
+    }
+
     fn copy_from(&mut self, from: &Point) {
         self.x.copy_from_slice(&from.x);
         self.s.copy_from_slice(&from.s);
@@ -757,7 +771,7 @@ impl Ipm<'_> {
                 "sigma"
             );
         }
-        let mut small_steps = 0;
+        let (mut small_steps, mut backtracks) = (0, 0);
         let (mut have_best, mut best_merit) = (false, f64::INFINITY);
         let mut best_data_ok = false;
         let mut best_info = Info::default();
@@ -822,9 +836,19 @@ impl Ipm<'_> {
                 .blocks()
                 .all(|(r, c)| c.update(&p.s[r.clone()], &p.z[r]))
             {
+                // `s` or `z` not positive definite in rounding (a condition number near
+                // 1/ε: SDPLIB hinf*, whose `x̄` grows without bound): the point half the
+                // last step back, up to three times in a row.
+                if backtracks < 3 && last_step.is_finite() {
+                    backtracks += 1;
+                    last_step *= 0.5;
+                    p.step(&self.w.dir, -last_step);
+                    continue;
+                }
                 status = Status::NumericalError;
                 break;
             }
+            backtracks = 0;
             let regularised = self.newton.factor(self.data, self.cones) > 0;
             if regularised {
                 info.regularised_factorisations += 1;
@@ -890,17 +914,7 @@ impl Ipm<'_> {
                 status = Status::NumericalError;
                 break;
             }
-            for (x, d) in p.x.iter_mut().zip(&dir.x) {
-                *x += alpha * d;
-            }
-            for (s, d) in p.s.iter_mut().zip(&dir.s) {
-                *s += alpha * d;
-            }
-            for (z, d) in p.z.iter_mut().zip(&dir.z) {
-                *z += alpha * d;
-            }
-            p.tau += alpha * dir.tau;
-            p.kappa += alpha * dir.kappa;
+            p.step(dir, alpha);
             info.step = (alpha, alpha);
             last_step = alpha;
             last_sigma = sigma;
