@@ -10,8 +10,8 @@
 //! space `λ` is diagonal, so `λ \ u` is `u_ij · 2/(λ_i + λ_j)`.
 //!
 //! The Schur complement's entries are `M_ij = ⟨A_i, Q A_j Q⟩`, each pair once. For sparse `A_i`
-//! and `A_j` (fewer than `d` entries) when all of `A` has at most `d²` entries, `M_ij` comes
-//! from the entries of `Q`, `(Q A_j Q)_ab = Σ v (Q_ak Q_bl + Q_al Q_bk)` over `A_j`'s entries, at
+//! and `A_j` (fewer than `d` entries) when the sparse `A_k` have at most `d²` entries together,
+//! `M_ij` comes from the entries of `Q`, `(Q A_j Q)_ab = Σ v (Q_ak Q_bl + Q_al Q_bk)` over `A_j`'s entries, at
 //! a cost of `nnz(A_i) nnz(A_j)`; otherwise `T = Q A_j Q` is formed for the other `A_j`, by
 //! rank-one and rank-two updates when `A_j` is sparse, by two dense products when not, and
 //! gives `M_ij = ⟨A_i, T⟩` for the sparse `A_i` and those before it.
@@ -331,7 +331,7 @@ impl Cone for PsdCone {
         let d = self.d;
         let q = &self.q;
         let (t, aj, qa) = (&mut self.t1, &mut self.t2, &mut self.work[..d * d]);
-        let nnz: usize = a.cols().map(|c| c.entries.len()).sum();
+        let nnz: usize = a.cols().map(|c| c.entries.len()).filter(|&n| n < d).sum();
         let sparse = |n: usize| n < d && nnz <= d * d;
         // Each pair once (M is symmetric), from the side whose T = Q A_j Q is formed if any.
         let mut both = |i: usize, j: usize, m: f64| {
