@@ -122,10 +122,10 @@ fn lanczos_min(t: &[f64], d: usize, basis: &mut [f64]) -> Option<f64> {
             w.iter_mut().zip(qi).for_each(|(w, q)| *w -= h * q);
             alpha += if i == k { h } else { 0.0 };
         }
-        let beta = linalg::norm2(w);
+        let (beta, e_t) = (linalg::norm2(w), 1e-12 * alpha.abs());
         w.iter_mut().for_each(|x| *x /= beta);
         ab.extend([alpha, beta]);
-        if (k + 1) % 5 == 0 || k + 1 == kmax || !(beta > 1e-12 * alpha.abs()) {
+        if (k + 1) % 5 == 0 || k + 1 == kmax || beta <= e_t {
             let off = |i: usize, j: usize| ab[2 * i.min(j) + 1] * f64::from(i.abs_diff(j) == 1);
             let n = k + 1;
             let tk = Mat::from_fn(n, n, |i, j| if i == j { ab[2 * i] } else { off(i, j) });
@@ -133,7 +133,7 @@ fn lanczos_min(t: &[f64], d: usize, basis: &mut [f64]) -> Option<f64> {
             let theta = e.S().column_vector()[0];
             let res = beta * e.U()[(k, 0)].abs();
             bound = theta - res - 1e-6 * theta.abs().max(1.0);
-            if res <= 1e-7 * theta.abs().max(1.0) || !(beta > 1e-12 * alpha.abs()) {
+            if res <= 1e-7 * theta.abs().max(1.0) || beta <= e_t {
                 break;
             }
         }
