@@ -25,7 +25,9 @@ use crate::kkt::{KktMethod, Newton};
 use crate::linalg::{dot, norm_inf};
 use crate::settings::Variant;
 use crate::solution::Attempt;
-use crate::{ConicProblem, Info, ProblemError, Settings, SettingsError, Solution, Status};
+use crate::{
+    ConeKind, ConicProblem, Info, ProblemError, Settings, SettingsError, Solution, Status,
+};
 
 /// Why a solve could not start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -519,11 +521,7 @@ impl Ipm<'_> {
 
     /// Sets the entries of zero-cone rows to 0.
     fn clear_eq(data: &Data, v: &mut [f64]) {
-        for b in data
-            .blocks
-            .iter()
-            .filter(|b| b.kind == crate::ConeKind::Zero)
-        {
+        for b in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
             v[b.off..b.off + b.dim].fill(0.0);
         }
     }
@@ -757,18 +755,7 @@ impl Ipm<'_> {
                 self.newton.method().as_str()
             );
             eprintln!(
-                "{:>4} {:>14} {:>14} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7}",
-                "iter",
-                "pcost",
-                "dcost",
-                "gap",
-                "pres",
-                "dres",
-                "tau",
-                "kappa",
-                "mu",
-                "step",
-                "sigma"
+                "iter          pcost          dcost       gap      pres      dres       tau     kappa        mu    step   sigma"
             );
         }
         let (mut small_steps, mut backtracks) = (0, 0);
@@ -787,19 +774,17 @@ impl Ipm<'_> {
             let m = self.measures(&p);
             m.record(iter, &mut info);
             if st.verbose {
+                let (scale, offset) = self.log_objective;
                 eprintln!(
-                    "{:>4} {:>14.7e} {:>14.7e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>7.4} {:>7.4}",
-                    iter,
-                    self.log_objective.0 * m.pobj + self.log_objective.1,
-                    self.log_objective.0 * m.dobj + self.log_objective.1,
+                    "{iter:>4} {:>14.7e} {:>14.7e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {last_step:>7.4} {last_sigma:>7.4}",
+                    scale * m.pobj + offset,
+                    scale * m.dobj + offset,
                     m.gap_abs,
                     m.pres,
                     m.dres,
                     p.tau,
                     p.kappa,
                     m.mu,
-                    last_step,
-                    last_sigma
                 );
             }
             if !m.finite() {
