@@ -316,15 +316,15 @@ impl Newton {
 
     /// Restarted GMRES (Saad & Schultz 1986) on `K x = rhs` from the factor's answer
     /// `x = self.rhs`, right preconditioned by the factor `P`: cycles of at most `steps`
-    /// iterations (`Settings::refine_steps`), each from the true residual, stopping when
-    /// the residual is at rounding level (`tol`) or when three iterations have not halved it
-    /// (SDPLIB hinf3's residual stays level for two, then falls to `tol`; stopped after two,
-    /// its run stalls at a relative gap of 2·10⁻⁶), and at most [`GMRES_CYCLES`] cycles while each reduces it (a cycle that does not is
-    /// taken back). Stationary refinement (`x += P r`) needs `P K` within 1 of the identity;
-    /// near the end of an SDP the factor of `M` (condition number 10¹⁶ and more) misses a
-    /// few of its eigenvalues by more than that, and GMRES still converges, in about as many
-    /// iterations as there are such eigenvalues (SDPT3 uses a Krylov method for the same
-    /// reason; docs/ipm.md §4).
+    /// iterations (`Settings::refine_steps`), each from the true residual, stopping when the
+    /// residual is at rounding level (`tol`) or when three iterations have not halved it
+    /// (SDPLIB hinf3's stays level for two, then falls to `tol`; stopped after two, its run
+    /// stalls at a relative gap of 2·10⁻⁶), and at most [`GMRES_CYCLES`] cycles while each
+    /// reduces it (a cycle that does not is taken back). Stationary refinement (`x += P r`)
+    /// needs `P K` within 1 of the identity; near the end of an SDP the factor of `M`
+    /// (condition number 10¹⁶ and more) misses a few of its eigenvalues by more than that,
+    /// and GMRES still converges, in about as many iterations as there are such eigenvalues
+    /// (SDPT3 uses a Krylov method for the same reason; docs/ipm.md §4).
     ///
     /// `x`, `AΔx` (`self.adx`) and `WΔz` (`dz`) are updated together, each by the images of
     /// the Krylov vectors that [`Newton::apply_k`] forms: `WΔz` is not recomputed from the
