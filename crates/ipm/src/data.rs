@@ -30,6 +30,10 @@ pub(crate) struct Column<'a> {
 pub(crate) struct BlockInfo {
     pub kind: ConeKind,
     pub dim: usize,
+    /// The number of cones of order `dim` (1 except in an SOC batch of [`Data::runs`]).
+    pub count: usize,
+    /// The first of the problem's blocks in a [`Data::runs`] block.
+    pub first: usize,
     /// The number of entries of the block's `A` in the problem.
     nnz: usize,
     /// Offset of the block in the flat `s`/`z` space.
@@ -46,7 +50,7 @@ impl BlockInfo {
     pub fn len(&self) -> usize {
         match self.kind {
             ConeKind::Psd => self.dim * self.dim,
-            _ => self.dim,
+            _ => self.dim * self.count,
         }
     }
 }
@@ -60,6 +64,11 @@ pub(crate) struct Data {
     pub q: Vec<f64>,
     pub b: Vec<f64>,
     pub blocks: Vec<BlockInfo>,
+    /// The blocks the iteration works with: consecutive NonNeg blocks merged into one, as
+    /// consecutive Zero blocks, and consecutive SOC blocks of one order as one batch of
+    /// `count` cones (a grasp has a small cone per contact: one call per batch instead of
+    /// one per cone); empty blocks left out.
+    pub runs: Vec<BlockInfo>,
     /// The sparse rows of the vector blocks, block after block: row `r` is
     /// `row_nz[row_ptr[r]..row_ptr[r + 1]]`, `(var, value)`.
     row_ptr: Vec<usize>,
@@ -273,6 +282,8 @@ impl Data {
             let info = BlockInfo {
                 kind: blk.kind,
                 dim: d,
+                count: 1,
+                first: self.blocks.len(),
                 nnz: blk.a.len(),
                 off,
                 eq_off: m_eq,
@@ -288,6 +299,22 @@ impl Data {
             self.blocks.push(info);
         }
         (self.len, self.m_eq, self.degree) = (off, m_eq, degree);
+        self.runs.clear();
+        for b in self.blocks.iter().filter(|b| b.len() > 0) {
+            if let Some(r) = self.runs.last_mut().filter(|r| r.kind == b.kind) {
+                let (soc, psd) = (b.kind == ConeKind::Soc, b.kind == ConeKind::Psd);
+                if !psd && (!soc || r.dim == b.dim) {
+                    if soc {
+                        r.count += 1
+                    } else {
+                        r.dim += b.dim
+                    }
+                    (r.rows.end, r.cols.end, r.nnz) = (b.rows.end, b.cols.end, r.nnz + b.nnz);
+                    continue;
+                }
+            }
+            self.runs.push(b.clone());
+        }
         let positions: usize = self
             .entries
             .iter()

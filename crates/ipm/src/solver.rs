@@ -112,11 +112,7 @@ impl Solver {
         problem.validate()?;
         settings.validate()?;
         let data = Data::new(problem);
-        let cones = data
-            .blocks
-            .iter()
-            .map(|b| AnyCone::new(b.kind, b.dim))
-            .collect();
+        let cones = data.runs.iter().map(AnyCone::new).collect();
         let newton = Newton::new(
             &data,
             settings.kkt,
@@ -521,7 +517,7 @@ impl Ipm<'_> {
 
     /// Sets the entries of zero-cone rows to 0.
     fn clear_eq(data: &Data, v: &mut [f64]) {
-        for b in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+        for b in data.runs.iter().filter(|b| b.kind == ConeKind::Zero) {
             v[b.off..b.off + b.dim].fill(0.0);
         }
     }
@@ -859,7 +855,7 @@ impl Ipm<'_> {
             }
             let mu = m.mu;
             // d_s = λ ∘ λ per block.
-            for (b, c) in self.data.blocks.iter().zip(self.cones.iter()) {
+            for (b, c) in self.data.runs.iter().zip(self.cones.iter()) {
                 c.lambda_sq(&mut self.w.ds[b.off..b.off + b.len()]);
             }
             let sigma = match st.variant {

@@ -75,7 +75,7 @@ pub(crate) fn blockwise<'a>(
     data: &'a crate::data::Data,
     cones: &'a mut [AnyCone],
 ) -> impl Iterator<Item = (std::ops::Range<usize>, &'a mut AnyCone)> {
-    data.blocks
+    data.runs
         .iter()
         .map(|b| b.off..b.off + b.len())
         .zip(cones.iter_mut())
@@ -90,13 +90,13 @@ pub(crate) enum AnyCone {
 }
 
 impl AnyCone {
-    /// The cone of `kind` and order `dim`, scaled by `W = I`.
-    pub fn new(kind: ConeKind, dim: usize) -> AnyCone {
-        match kind {
-            ConeKind::Zero => AnyCone::Zero(zero::ZeroCone::new(dim)),
-            ConeKind::NonNeg => AnyCone::NonNeg(nonneg::NonNegCone::new(dim)),
-            ConeKind::Soc => AnyCone::Soc(soc::SocCone::new(dim)),
-            ConeKind::Psd => AnyCone::Psd(psd::PsdCone::new(dim)),
+    /// The cone of block `b` (of [`Data::runs`]), scaled by `W = I`.
+    pub fn new(b: &BlockInfo) -> AnyCone {
+        match b.kind {
+            ConeKind::Zero => AnyCone::Zero(zero::ZeroCone::new(b.dim)),
+            ConeKind::NonNeg => AnyCone::NonNeg(nonneg::NonNegCone::new(b.dim)),
+            ConeKind::Soc => AnyCone::Soc(soc::SocCone::new(b.dim, b.count)),
+            ConeKind::Psd => AnyCone::Psd(psd::PsdCone::new(b.dim)),
         }
     }
 

@@ -10,28 +10,51 @@
 
 use super::{BlockA, Cone};
 
+/// A batch of `count` second-order cones of order `d` on consecutive rows (a grasp's
+/// friction cones, one per contact): each cone's `d` entries after the previous cone's.
 pub(crate) struct SocCone {
-    /// The scaling point `w̄`, `η`, `λ`.
+    d: usize,
+    /// Per cone: the scaling point `w̄` and `λ` (`d` entries each), `η` and
+    /// `‖λ‖_J² = ‖s‖_J ‖z‖_J`.
     w: Vec<f64>,
-    eta: f64,
     lambda: Vec<f64>,
-    /// `‖λ‖_J² = ‖s‖_J ‖z‖_J`, from `s` and `z`.
-    det: f64,
-    /// Scratch of the block's order; the columns `W^{-1} a_j` for the Schur complement
-    /// and their variables.
+    eta: Vec<f64>,
+    det: Vec<f64>,
+    /// Scratch of order `d`; the columns `W^{-1} a_j` for the Schur complement and their
+    /// variables.
     tmp: Vec<f64>,
     cols: Vec<f64>,
     vars: Vec<usize>,
 }
 
+/// `$body` with `$d` the cones' order, a constant for orders 3 and 4 (a grasp contact's
+/// cones): the compiler unrolls the loops over a cone's entries and drops their bounds
+/// checks (the same operations, so the same bits).
+macro_rules! with_order {
+    ($order:expr, $d:ident => $body:expr) => {
+        match $order {
+            3 => {
+                let $d = 3;
+                $body
+            }
+            4 => {
+                let $d = 4;
+                $body
+            }
+            $d => $body,
+        }
+    };
+}
+
 impl SocCone {
-    pub fn new(dim: usize) -> Self {
+    pub fn new(d: usize, count: usize) -> Self {
         let mut c = SocCone {
-            w: vec![0.0; dim],
-            eta: 1.0,
-            lambda: vec![0.0; dim],
-            det: 1.0,
-            tmp: vec![0.0; dim],
+            d,
+            w: vec![0.0; d * count],
+            lambda: vec![0.0; d * count],
+            eta: vec![1.0; count],
+            det: vec![1.0; count],
+            tmp: vec![0.0; d],
             cols: Vec::new(),
             vars: Vec::new(),
         };
@@ -39,36 +62,27 @@ impl SocCone {
         c
     }
 
-    /// `out = W u` (`inverse`: `W^{-1} u`), with `W` written out:
-    /// `(W u)₀ = η (w̄₀ u₀ ± w̄₁ᵀu₁)`, `(W u)₁ = η (u₁ + (±u₀ + w̄₁ᵀu₁ / (1 + w̄₀)) w̄₁)`.
-    fn apply(&self, u: &[f64], out: &mut [f64], inverse: bool) {
-        apply_w(&self.w, self.eta, u, out, inverse);
+    /// `out = W^{-1} u` (`= W^{-T} u`, `W` being symmetric), cone by cone.
+    fn apply_inv(&self, u: &[f64], out: &mut [f64]) {
+        with_order!(self.d, d => {
+            let per = self.w.chunks_exact(d).zip(&self.eta);
+            for ((w, &eta), (u, o)) in per.zip(u.chunks_exact(d).zip(out.chunks_exact_mut(d))) {
+                apply_w_inv(w, eta, u, o);
+            }
+        })
     }
 }
 
-/// `W u` or `W^{-1} u` for the scaling point `w` and `η` ([`SocCone::apply`]). A grasp
-/// contact's cone has order 3 or 4: the order as a constant lets the compiler unroll the
-/// loops and drop the bounds checks (the same operations, so the same bits).
-fn apply_w(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {
-    match w.len() {
-        3 => apply_w_body(&w[..3], eta, &u[..3], &mut out[..3], inverse),
-        4 => apply_w_body(&w[..4], eta, &u[..4], &mut out[..4], inverse),
-        _ => apply_w_body(w, eta, u, out, inverse),
-    }
-}
-
+/// `out = W^{-1} u` for one cone with scaling point `w` and `η`, with `W^{-1}` written out:
+/// `(W^{-1} u)₀ = (w̄₀ u₀ − w̄₁ᵀu₁)/η`, `(W^{-1} u)₁ = (u₁ + (−u₀ + w̄₁ᵀu₁ / (1 + w̄₀)) w̄₁)/η`.
 #[inline(always)]
-fn apply_w_body(w: &[f64], eta: f64, u: &[f64], out: &mut [f64], inverse: bool) {
+fn apply_w_inv(w: &[f64], eta: f64, u: &[f64], out: &mut [f64]) {
     let d = w.len();
     let (u, out) = (&u[..d], &mut out[..d]);
     let w1u1: f64 = (1..d).map(|i| w[i] * u[i]).sum();
-    let (sign, f) = if inverse {
-        (-1.0, 1.0 / eta)
-    } else {
-        (1.0, eta)
-    };
-    out[0] = f * (w[0] * u[0] + sign * w1u1);
-    let c = sign * u[0] + w1u1 / (1.0 + w[0]);
+    let f = 1.0 / eta;
+    out[0] = f * (w[0] * u[0] - w1u1);
+    let c = -u[0] + w1u1 / (1.0 + w[0]);
     for i in 1..d {
         out[i] = f * (u[i] + c * w[i]);
     }
@@ -85,17 +99,8 @@ pub(crate) fn jnorm(u: &[f64]) -> f64 {
 /// The largest `α` with `x + α y` in the cone for `x` in its interior: the smallest positive
 /// root of `‖x + αy‖_J² = a α² + b α + c` (`a = ‖y‖_J²`, `b = 2 xᵀJy`, `c = ‖x‖_J²`), if the
 /// first component stays positive.
-pub(crate) fn max_step(x: &[f64], y: &[f64]) -> f64 {
-    // orders 3 and 4 as constants, as in `apply_w`
-    match x.len() {
-        3 => max_step_body(&x[..3], &y[..3]),
-        4 => max_step_body(&x[..4], &y[..4]),
-        _ => max_step_body(x, y),
-    }
-}
-
 #[inline(always)]
-fn max_step_body(x: &[f64], y: &[f64]) -> f64 {
+fn max_step(x: &[f64], y: &[f64]) -> f64 {
     let d = x.len();
     let y = &y[..d];
     if y.iter().any(|v| v.is_nan()) {
@@ -131,118 +136,155 @@ impl Cone for SocCone {
     fn set_identity(&mut self) {
         self.w.fill(0.0);
         self.lambda.fill(0.0);
-        self.eta = 1.0;
-        self.det = 1.0;
-        if let (Some(w), Some(l)) = (self.w.first_mut(), self.lambda.first_mut()) {
-            *w = 1.0;
-            *l = 1.0;
+        self.eta.fill(1.0);
+        self.det.fill(1.0);
+        for k in (0..self.w.len()).step_by(self.d.max(1)) {
+            (self.w[k], self.lambda[k]) = (1.0, 1.0);
         }
     }
     fn update(&mut self, s: &[f64], z: &[f64]) -> bool {
-        let d = self.w.len();
-        let (ns, nz) = (jnorm(s), jnorm(z));
-        if !(ns > 0.0 && nz > 0.0 && s[0] > 0.0 && z[0] > 0.0) {
-            return false;
-        }
-        let dot_sz: f64 = (0..d).map(|i| s[i] * z[i]).sum::<f64>() / (ns * nz);
-        let gamma = ((1.0 + dot_sz) / 2.0).sqrt();
-        self.w[0] = (s[0] / ns + z[0] / nz) / (2.0 * gamma);
-        for i in 1..d {
-            self.w[i] = (s[i] / ns - z[i] / nz) / (2.0 * gamma);
-        }
-        self.eta = (ns / nz).sqrt();
-        if !(self.eta.is_finite() && self.w.iter().all(|v| v.is_finite())) {
-            return false;
-        }
-        // λ = W z from the normalised points rather than by the product (CVXOPT's
-        // `compute_scaling`): λ̄ = (γ, ((γ + z̄₀) s̄₁ + (γ + s̄₀) z̄₁) / (s̄₀ + z̄₀ + 2γ)),
-        // λ = sqrt(‖s‖_J ‖z‖_J) λ̄. Near the boundary the product cancels in `λ₁`.
-        let (s0, z0) = (s[0] / ns, z[0] / nz);
-        let scale = (ns * nz).sqrt();
-        let dd = s0 + z0 + 2.0 * gamma;
-        self.lambda[0] = scale * gamma;
-        for i in 1..d {
-            self.lambda[i] = scale * ((gamma + z0) * s[i] / ns + (gamma + s0) * z[i] / nz) / dd;
-        }
-        self.det = ns * nz;
-        self.lambda.iter().all(|v| v.is_finite())
+        with_order!(self.d, d => {
+            let pts = s.chunks_exact(d).zip(z.chunks_exact(d));
+            let scal = self.w.chunks_exact_mut(d).zip(self.lambda.chunks_exact_mut(d));
+            let per = scal.zip(self.eta.iter_mut().zip(&mut self.det));
+            let mut ok = true;
+            for ((s, z), ((w, l), (eta, det))) in pts.zip(per) {
+                ok &= update_one(s, z, w, l, eta, det);
+            }
+            ok
+        })
     }
     fn add_e(&self, v: &mut [f64], t: f64) {
-        v[0] += t;
+        for k in (0..v.len()).step_by(self.d.max(1)) {
+            v[k] += t;
+        }
     }
     fn min_eig(&mut self, v: &[f64]) -> f64 {
-        v[0] - v[1..].iter().map(|x| x * x).sum::<f64>().sqrt()
+        let eig = |u: &[f64]| u[0] - u[1..].iter().map(|x| x * x).sum::<f64>().sqrt();
+        v.chunks_exact(self.d.max(1))
+            .map(eig)
+            .fold(
+                f64::INFINITY,
+                |m, e| if e < m || e.is_nan() { e } else { m },
+            )
     }
     fn lambda_sq(&self, out: &mut [f64]) {
-        let l = &self.lambda;
-        out[0] = l.iter().map(|x| x * x).sum();
-        for i in 1..l.len() {
-            out[i] = 2.0 * l[0] * l[i];
-        }
+        with_order!(self.d, d => {
+            for (l, o) in self.lambda.chunks_exact(d).zip(out.chunks_exact_mut(d)) {
+                o[0] = l.iter().map(|x| x * x).sum();
+                for i in 1..d {
+                    o[i] = 2.0 * l[0] * l[i];
+                }
+            }
+        })
     }
     fn lambda_div(&self, u: &[f64], out: &mut [f64]) {
-        let (l, d) = (&self.lambda, self.lambda.len());
-        let l1u1: f64 = (1..d).map(|i| l[i] * u[i]).sum();
-        let x0 = (l[0] * u[0] - l1u1) / self.det;
-        out[0] = x0;
-        for i in 1..d {
-            out[i] = (u[i] - x0 * l[i]) / l[0];
-        }
+        with_order!(self.d, d => {
+            let per = self.lambda.chunks_exact(d).zip(&self.det);
+            for ((l, det), (u, o)) in per.zip(u.chunks_exact(d).zip(out.chunks_exact_mut(d))) {
+                let l1u1: f64 = (1..d).map(|i| l[i] * u[i]).sum();
+                let x0 = (l[0] * u[0] - l1u1) / det;
+                o[0] = x0;
+                for i in 1..d {
+                    o[i] = (u[i] - x0 * l[i]) / l[0];
+                }
+            }
+        })
     }
     fn w_inv_t(&mut self, u: &[f64], out: &mut [f64]) {
-        self.apply(u, out, true);
+        self.apply_inv(u, out);
     }
     fn w_inv(&mut self, u: &[f64], out: &mut [f64]) {
-        self.apply(u, out, true);
+        self.apply_inv(u, out);
     }
     fn max_step(&mut self, delta: &[f64]) -> f64 {
-        max_step(&self.lambda, delta)
+        with_order!(self.d, d => {
+            let per = self.lambda.chunks_exact(d).zip(delta.chunks_exact(d));
+            per.map(|(l, y)| max_step(l, y)).fold(f64::INFINITY, f64::min)
+        })
     }
     fn jordan(&mut self, u: &[f64], v: &[f64], out: &mut [f64]) {
-        let d = u.len();
-        out[0] = (0..d).map(|i| u[i] * v[i]).sum();
-        for i in 1..d {
-            out[i] = u[0] * v[i] + v[0] * u[i];
-        }
+        with_order!(self.d, d => {
+            for ((u, v), o) in u.chunks_exact(d).zip(v.chunks_exact(d)).zip(out.chunks_exact_mut(d)) {
+                o[0] = (0..d).map(|i| u[i] * v[i]).sum();
+                for i in 1..d {
+                    o[i] = u[0] * v[i] + v[0] * u[i];
+                }
+            }
+        })
     }
-    /// `(W^{-1} A_k)ᵀ (W^{-1} A_k)`, column by column (`W^{-1} = W^{-T}`: `W` is symmetric).
+    /// `(W^{-1} A_k)ᵀ (W^{-1} A_k)` per cone `k` of the batch (the problem's blocks from
+    /// `first`), column by column: the columns `W^{-1} a_j`, then their inner products,
+    /// each computed once and put at both `(i, j)` and `(j, i)`.
     fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64)) {
-        // orders 3 and 4 as constants, as in `apply_w`
-        match self.w.len() {
-            3 => self.add_schur_body(a, put, 3),
-            4 => self.add_schur_body(a, put, 4),
-            d => self.add_schur_body(a, put, d),
-        }
+        let blocks = &a.data.blocks[a.info.first..a.info.first + self.eta.len()];
+        with_order!(self.d, d => {
+            let per = self.w.chunks_exact(d).zip(&self.eta);
+            for (blk, (w, &eta)) in blocks.iter().zip(per) {
+                let cols = a.data.cols(blk);
+                let (b, vars) = (&mut self.cols, &mut self.vars);
+                b.resize(cols.len() * d, 0.0);
+                vars.clear();
+                let t = &mut self.tmp[..d];
+                for (col, bc) in cols.zip(b.chunks_exact_mut(d)) {
+                    t.fill(0.0);
+                    for &(row, _, v) in col.entries {
+                        t[row] += v;
+                    }
+                    apply_w_inv(w, eta, t, bc);
+                    vars.push(col.var);
+                }
+                for (ci, (bi, &vi)) in b.chunks_exact(d).zip(vars.iter()).enumerate() {
+                    let before = b.chunks_exact(d).zip(vars.iter()).take(ci + 1);
+                    for (cj, (bj, &vj)) in before.enumerate() {
+                        let m: f64 = (0..d).map(|k| bi[k] * bj[k]).sum();
+                        put(vi, vj, m);
+                        if cj != ci {
+                            put(vj, vi, m);
+                        }
+                    }
+                }
+            }
+        })
     }
 }
 
-impl SocCone {
-    /// [`Cone::add_schur`] for order `d`: the columns `W^{-1} a_j`, then their inner
-    /// products, each computed once and put at both `(i, j)` and `(j, i)`.
-    #[inline(always)]
-    fn add_schur_body(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64), d: usize) {
-        let cols = a.cols();
-        let nc = cols.len();
-        let (b, vars) = (&mut self.cols, &mut self.vars);
-        b.resize(nc * d, 0.0);
-        vars.clear();
-        let t = &mut self.tmp[..d];
-        for (col, bc) in cols.zip(b.chunks_exact_mut(d)) {
-            t.fill(0.0);
-            for &(row, _, v) in col.entries {
-                t[row] += v;
-            }
-            apply_w_body(&self.w[..d], self.eta, t, bc, true);
-            vars.push(col.var);
-        }
-        for (ci, (bi, &vi)) in b.chunks_exact(d).zip(vars.iter()).enumerate() {
-            for (cj, (bj, &vj)) in b.chunks_exact(d).zip(vars.iter()).enumerate().take(ci + 1) {
-                let m: f64 = (0..d).map(|k| bi[k] * bj[k]).sum();
-                put(vi, vj, m);
-                if cj != ci {
-                    put(vj, vi, m);
-                }
-            }
-        }
+/// The NT scaling of one cone at `(s, z)` into `w`, `λ`, `η` and `det`; false if either
+/// point is not in the interior.
+#[inline(always)]
+fn update_one(
+    s: &[f64],
+    z: &[f64],
+    w: &mut [f64],
+    lambda: &mut [f64],
+    eta: &mut f64,
+    det: &mut f64,
+) -> bool {
+    let d = w.len();
+    let (ns, nz) = (jnorm(s), jnorm(z));
+    if !(ns > 0.0 && nz > 0.0 && s[0] > 0.0 && z[0] > 0.0) {
+        return false;
     }
+    let dot_sz: f64 = (0..d).map(|i| s[i] * z[i]).sum::<f64>() / (ns * nz);
+    let gamma = ((1.0 + dot_sz) / 2.0).sqrt();
+    w[0] = (s[0] / ns + z[0] / nz) / (2.0 * gamma);
+    for i in 1..d {
+        w[i] = (s[i] / ns - z[i] / nz) / (2.0 * gamma);
+    }
+    *eta = (ns / nz).sqrt();
+    if !(eta.is_finite() && w.iter().all(|v| v.is_finite())) {
+        return false;
+    }
+    // λ = W z from the normalised points rather than by the product (CVXOPT's
+    // `compute_scaling`): λ̄ = (γ, ((γ + z̄₀) s̄₁ + (γ + s̄₀) z̄₁) / (s̄₀ + z̄₀ + 2γ)),
+    // λ = sqrt(‖s‖_J ‖z‖_J) λ̄. Near the boundary the product cancels in `λ₁`.
+    let (s0, z0) = (s[0] / ns, z[0] / nz);
+    let scale = (ns * nz).sqrt();
+    let dd = s0 + z0 + 2.0 * gamma;
+    lambda[0] = scale * gamma;
+    for i in 1..d {
+        lambda[i] = scale * ((gamma + z0) * s[i] / ns + (gamma + s0) * z[i] / nz) / dd;
+    }
+    *det = ns * nz;
+    lambda.iter().all(|v| v.is_finite())
 }

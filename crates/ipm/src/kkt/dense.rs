@@ -64,7 +64,7 @@ impl Saddle for DenseSaddle {
         let (n, dim) = (self.n, self.dim);
         let k = &mut self.k;
         k.fill(0.0);
-        for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+        for blk in data.runs.iter().filter(|b| b.kind == ConeKind::Zero) {
             for (i, row) in data.rows(blk).enumerate() {
                 let r = n + blk.eq_off + i;
                 for &(var, val) in row {
@@ -74,7 +74,7 @@ impl Saddle for DenseSaddle {
             }
         }
         let dense = data.dense.as_deref().map(|a| (a, data.len));
-        for (info, c) in data.blocks.iter().zip(cones.iter_mut()) {
+        for (info, c) in data.runs.iter().zip(cones.iter_mut()) {
             let a = BlockA {
                 data,
                 info,

@@ -198,7 +198,7 @@ impl Newton {
     ) {
         let n = self.n;
         data.a_mul(&v[..n], av);
-        for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
+        for (blk, c) in data.runs.iter().zip(cones.iter_mut()) {
             let r = blk.off..blk.off + blk.len();
             if blk.kind == ConeKind::Zero {
                 let e = n + blk.eq_off;
@@ -236,7 +236,7 @@ impl Newton {
     ) {
         let n = self.n;
         // rhs = [r_x + Aᵀ W^{-1} r̃_z; r_eq]
-        for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
+        for (blk, c) in data.runs.iter().zip(cones.iter_mut()) {
             let r = blk.off..blk.off + blk.len();
             c.w_inv(&rz[r.clone()], &mut self.t[r]);
         }
@@ -245,7 +245,7 @@ impl Newton {
         for i in 0..n {
             self.rhs[i] = rx[i] + self.at[i];
         }
-        for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+        for blk in data.runs.iter().filter(|b| b.kind == ConeKind::Zero) {
             let (e, r) = (n + blk.eq_off, blk.off);
             self.rhs[e..e + blk.dim].copy_from_slice(&rz[r..r + blk.dim]);
             tol += norm2(&rz[r..r + blk.dim]);
@@ -265,7 +265,7 @@ impl Newton {
         }
         // A Δx, and W Δz = W^{-T} A Δx − r̃_z on the cone rows
         data.a_mul(&self.rhs[..n], &mut self.adx);
-        for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
+        for (blk, c) in data.runs.iter().zip(cones.iter_mut()) {
             let r = blk.off..blk.off + blk.len();
             if blk.kind != ConeKind::Zero {
                 c.w_inv_t(&self.adx[r.clone()], &mut dz[r.clone()]);
@@ -279,7 +279,7 @@ impl Newton {
             self.gmres(data, cones, rx, rz, dz, 1e-14 * tol);
         }
         dx.copy_from_slice(&self.rhs[..n]);
-        for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+        for blk in data.runs.iter().filter(|b| b.kind == ConeKind::Zero) {
             let e = n + blk.eq_off;
             dz[blk.off..blk.off + blk.dim].copy_from_slice(&self.rhs[e..e + blk.dim]);
         }
@@ -297,7 +297,7 @@ impl Newton {
         out: &mut [f64],
     ) -> f64 {
         let n = self.n;
-        for (blk, c) in data.blocks.iter().zip(cones.iter_mut()) {
+        for (blk, c) in data.runs.iter().zip(cones.iter_mut()) {
             let r = blk.off..blk.off + blk.len();
             if blk.kind == ConeKind::Zero {
                 let e = n + blk.eq_off;
@@ -441,7 +441,7 @@ impl Newton {
                 self.rhs.iter_mut().zip(zk).for_each(|(x, z)| *x += yk * z);
                 let ak = &av[k * len..(k + 1) * len];
                 self.adx.iter_mut().zip(ak).for_each(|(x, a)| *x += yk * a);
-                for blk in data.blocks.iter().filter(|b| b.kind != ConeKind::Zero) {
+                for blk in data.runs.iter().filter(|b| b.kind != ConeKind::Zero) {
                     let r = blk.off..blk.off + blk.len();
                     dz[r.clone()]
                         .iter_mut()

@@ -202,7 +202,7 @@ impl Saddle for StructuredSaddle {
             Some((_, dense)) => dense,
             None => {
                 e.fill(0.0);
-                for blk in data.blocks.iter().filter(|b| b.kind == ConeKind::Zero) {
+                for blk in data.runs.iter().filter(|b| b.kind == ConeKind::Zero) {
                     for (i, row) in data.rows(blk).enumerate() {
                         for &(v, val) in row {
                             e[(blk.eq_off + i) * n + v] += val;
@@ -215,7 +215,7 @@ impl Saddle for StructuredSaddle {
         self.mg.fill(0.0);
         {
             let (at, mg) = (&self.at, &mut self.mg);
-            for (info, c) in data.blocks.iter().zip(cones.iter_mut()) {
+            for (info, c) in data.runs.iter().zip(cones.iter_mut()) {
                 let a = BlockA {
                     data,
                     info,
