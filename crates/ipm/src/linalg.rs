@@ -48,11 +48,15 @@ pub(crate) fn matmul_nt(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
     }
 }
 
-/// `v ← (v + vᵀ)/2` for an `n × n` matrix.
-pub(crate) fn symmetrise(v: &mut [f64], n: usize) {
+/// `v ← (v + vᵀ)/2` for an `n × n` matrix (`lower`: the lower triangle mirrored).
+pub(crate) fn symmetrise(v: &mut [f64], n: usize, lower: bool) {
     for c in 0..n {
         for r in 0..c {
-            let m = 0.5 * (v[r + c * n] + v[c + r * n]);
+            let m = if lower {
+                v[c + r * n]
+            } else {
+                0.5 * (v[r + c * n] + v[c + r * n])
+            };
             v[r + c * n] = m;
             v[c + r * n] = m;
         }

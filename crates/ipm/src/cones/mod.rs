@@ -66,7 +66,8 @@ pub(crate) trait Cone {
     /// `out = u ∘ v`, the Jordan product.
     fn jordan(&mut self, u: &[f64], v: &[f64], out: &mut [f64]);
     /// `put(i, j, ·)` the entries of `A_kᵀ H_k^{-1} A_k`, the block's part of the Schur
-    /// complement `M`, both triangles (nothing on the zero cone).
+    /// complement `M`: each pair of variables once, as `(i, j)` or `(j, i)` (`M` is
+    /// symmetric; nothing on the zero cone).
     fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64));
 }
 

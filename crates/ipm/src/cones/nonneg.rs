@@ -99,19 +99,15 @@ impl Cone for NonNegCone {
                         *t = v * h;
                     }
                     for q in p..a.n {
-                        let m = dot(col(q), &self.t);
-                        put(q, p, m);
-                        if q != p {
-                            put(p, q, m);
-                        }
+                        put(q, p, dot(col(q), &self.t));
                     }
                 }
             }
             None => {
                 for (row, h) in a.rows().zip(&self.hinv) {
-                    for &(p, ap) in row {
+                    for (t, &(p, ap)) in row.iter().enumerate() {
                         let f = h * ap;
-                        for &(q, aq) in row {
+                        for &(q, aq) in &row[..=t] {
                             put(p, q, f * aq);
                         }
                     }

@@ -62,7 +62,7 @@ fn mul(a: &[f64], b: &[f64], c: &mut [f64], d: usize, ta: bool, tb: bool, sym: b
             (false, true) => linalg::matmul_nt(a, b, c, d),
         }
         if sym {
-            symmetrise(c, d);
+            symmetrise(c, d, false);
         }
         return;
     }
@@ -310,7 +310,7 @@ impl Cone for PsdCone {
                 t[r + c * d] = delta[r + c * d] / (l[r] * l[c]).sqrt();
             }
         }
-        symmetrise(t, d);
+        symmetrise(t, d, false);
         let big = d > SMALL && t.iter().all(|x| x.is_finite());
         let e = big.then(|| lanczos_min(t, d, &mut self.work));
         let e = e.flatten().unwrap_or_else(|| min_eig(t, d, &mut self.t1));
@@ -325,7 +325,7 @@ impl Cone for PsdCone {
     /// `(uv + vu)/2 = (uv + (uv)ᵀ)/2` for the symmetric `u`, `v`.
     fn jordan(&mut self, u: &[f64], v: &[f64], out: &mut [f64]) {
         mul(u, v, out, self.d, false, false, false);
-        symmetrise(out, self.d);
+        symmetrise(out, self.d, false);
     }
     fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64)) {
         let d = self.d;
@@ -334,12 +334,6 @@ impl Cone for PsdCone {
         let nnz: usize = a.cols().map(|c| c.entries.len()).filter(|&n| n < d).sum();
         let sparse = |n: usize| n < d && nnz <= d * d;
         // Each pair once (M is symmetric), from the side whose T = Q A_j Q is formed if any.
-        let mut both = |i: usize, j: usize, m: f64| {
-            put(i, j, m);
-            if i != j {
-                put(j, i, m);
-            }
-        };
         for (jj, cj) in a.cols().enumerate() {
             if sparse(cj.entries.len()) {
                 // Two sparse A_i, A_j: ⟨A_i, Q A_j Q⟩ from the entries of Q (SDPA's formula
@@ -359,7 +353,7 @@ impl Cone for PsdCone {
                         }
                         m += if ia == ib { w * t_ab } else { 2.0 * w * t_ab };
                     }
-                    both(ci.var, cj.var, m);
+                    put(ci.var, cj.var, m);
                 }
                 continue;
             }
@@ -409,7 +403,7 @@ impl Cone for PsdCone {
                         v * (t[k + l * d] + t[l + k * d])
                     };
                 }
-                both(ci.var, cj.var, m);
+                put(ci.var, cj.var, m);
             }
         }
     }

@@ -214,8 +214,7 @@ impl Cone for SocCone {
         })
     }
     /// `(W^{-1} A_k)ᵀ (W^{-1} A_k)` per cone `k` of the batch (the problem's blocks from
-    /// `first`), column by column: the columns `W^{-1} a_j`, then their inner products,
-    /// each computed once and put at both `(i, j)` and `(j, i)`.
+    /// `first`), column by column: the columns `W^{-1} a_j`, then their inner products.
     fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64)) {
         let blocks = &a.data.blocks[a.info.first..a.info.first + self.eta.len()];
         with_order!(self.d, d => {
@@ -236,12 +235,8 @@ impl Cone for SocCone {
                 }
                 for (ci, (bi, &vi)) in b.chunks_exact(d).zip(vars.iter()).enumerate() {
                     let before = b.chunks_exact(d).zip(vars.iter()).take(ci + 1);
-                    for (cj, (bj, &vj)) in before.enumerate() {
-                        let m: f64 = (0..d).map(|k| bi[k] * bj[k]).sum();
-                        put(vi, vj, m);
-                        if cj != ci {
-                            put(vj, vi, m);
-                        }
+                    for (bj, &vj) in before {
+                        put(vi, vj, (0..d).map(|k| bi[k] * bj[k]).sum());
                     }
                 }
             }

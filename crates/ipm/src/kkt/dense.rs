@@ -69,7 +69,6 @@ impl Saddle for DenseSaddle {
                 let r = n + blk.eq_off + i;
                 for &(var, val) in row {
                     k[r + var * dim] += val;
-                    k[var + r * dim] += val;
                 }
             }
         }
@@ -81,9 +80,9 @@ impl Saddle for DenseSaddle {
                 dense,
                 n,
             };
-            c.add_schur(&a, &mut |i, j, v| k[i + j * dim] += v);
+            c.add_schur(&a, &mut |i, j, v| k[i.max(j) + i.min(j) * dim] += v);
         }
-        linalg::symmetrise(k, dim);
+        linalg::symmetrise(k, dim, true);
         if n == dim && (0..dim).all(|i| k[i + i * dim] > 0.0) {
             // No equality rows and a positive diagonal: `M` is positive semidefinite, so
             // `|M_ij| ≤ sqrt(M_ii M_jj)` and the diagonal scaling `S = diag(M)^{-1/2}` gives

@@ -222,14 +222,13 @@ impl Saddle for StructuredSaddle {
                     dense: None,
                     n,
                 };
-                c.add_schur(&a, &mut |i, j, v| {
-                    mg[at[i].0 + at[j].1] += v;
-                });
+                // the lower triangle (a group's variables are in increasing order)
+                c.add_schur(&a, &mut |i, j, v| mg[at[i.max(j)].0 + at[i.min(j)].1] += v);
             }
         }
         for g in &self.groups {
             let k = g.vars.len();
-            linalg::symmetrise(&mut self.mg[g.off..g.off + k * k], k);
+            linalg::symmetrise(&mut self.mg[g.off..g.off + k * k], k, true);
         }
         self.equilibrate(e_now);
         self.e = e;
