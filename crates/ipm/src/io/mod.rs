@@ -4,6 +4,15 @@
 //! problem as a [`ReadError`] naming the 1-based line. Each format's `to_conic` maps the
 //! parsed problem onto [`crate::ConicProblem`]; the module docs of [`sdpa`] and [`mps`] give
 //! the sign conventions.
+
+/// `fail!(line, "text {x}")` returns `Err(ReadError::new(line, format!("text {x}")))` from
+/// the enclosing function.
+macro_rules! fail {
+    ($line:expr, $($msg:tt)+) => {
+        return Err($crate::io::ReadError::new($line, format!($($msg)+)))
+    };
+}
+
 pub mod mps;
 pub mod sdpa;
 

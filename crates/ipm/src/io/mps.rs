@@ -161,12 +161,7 @@ fn num(tok: &str, what: &str, line: usize) -> Result<f64, ReadError> {
 /// A bound value: `±inf`/`±infinity` or any magnitude `≥ 1e30` is infinite.
 fn bound_value(tok: &str, line: usize) -> Result<f64, ReadError> {
     let v = match tok.parse::<f64>() {
-        Ok(v) if v.is_nan() => {
-            return Err(ReadError::new(
-                line,
-                format!("bound value: non-finite number '{tok}'"),
-            ));
-        }
+        Ok(v) if v.is_nan() => fail!(line, "bound value: non-finite number '{tok}'"),
         Ok(v) => v,
         Err(_) => num(tok, "bound value", line)?,
     };
@@ -196,13 +191,14 @@ impl Parser {
 
     fn rows_line(&mut self, toks: &[&str], line: usize) -> Result<(), ReadError> {
         let [kind, name] = toks else {
-            return Err(ReadError::new(
+            fail!(
                 line,
-                format!("ROWS: expected 'type name', found {} fields", toks.len()),
-            ));
+                "ROWS: expected 'type name', found {} fields",
+                toks.len()
+            );
         };
         if self.row_index.contains_key(*name) {
-            return Err(ReadError::new(line, format!("duplicate row '{name}'")));
+            fail!(line, "duplicate row '{name}'");
         }
         let r = match kind.to_ascii_uppercase().as_str() {
             "N" if !self.has_objective => {
@@ -225,12 +221,7 @@ impl Parser {
                 });
                 RowRef::Constraint(self.p.rows.len() - 1)
             }
-            _ => {
-                return Err(ReadError::new(
-                    line,
-                    format!("unknown row type '{kind}' (expected N, E, L or G)"),
-                ));
-            }
+            _ => fail!(line, "unknown row type '{kind}' (expected N, E, L or G)"),
         };
         self.row_index.insert(name.to_string(), r);
         Ok(())
@@ -241,23 +232,19 @@ impl Parser {
             match toks[2].to_ascii_uppercase().as_str() {
                 "'INTORG'" => self.integer_marker = true,
                 "'INTEND'" => self.integer_marker = false,
-                other => {
-                    return Err(ReadError::new(
-                        line,
-                        format!("unknown marker {other} (expected 'INTORG' or 'INTEND')"),
-                    ));
-                }
+                other => fail!(
+                    line,
+                    "unknown marker {other} (expected 'INTORG' or 'INTEND')"
+                ),
             }
             return Ok(());
         }
         if toks.len() != 3 && toks.len() != 5 {
-            return Err(ReadError::new(
+            fail!(
                 line,
-                format!(
-                    "COLUMNS: expected 'column row value [row value]', found {} fields",
-                    toks.len()
-                ),
-            ));
+                "COLUMNS: expected 'column row value [row value]', found {} fields",
+                toks.len()
+            );
         }
         let name = toks[0];
         let j = match self.col_index.get(name) {
@@ -289,12 +276,10 @@ impl Parser {
             )?;
             // Repeats on free rows are harmless (the row is dropped).
             if let (Some(prev), false) = (self.seen_coef.insert((j, r), line), r == RowRef::Free) {
-                return Err(ReadError::new(
+                fail!(
                     line,
-                    format!(
-                        "duplicate entry for column '{name}' in row '{row}' (first on line {prev})"
-                    ),
-                ));
+                    "duplicate entry for column '{name}' in row '{row}' (first on line {prev})"
+                );
             }
             let Some(col) = self.p.columns.get_mut(j) else {
                 continue;
@@ -317,10 +302,10 @@ impl Parser {
         match toks.len() {
             3 | 5 => Ok((Some(toks[0]), &toks[1..])),
             2 | 4 => Ok((None, toks)),
-            n => Err(ReadError::new(
+            n => fail!(
                 line,
-                format!("{section}: expected '[set] row value [row value]', found {n} fields"),
-            )),
+                "{section}: expected '[set] row value [row value]', found {n} fields"
+            ),
         }
     }
 
@@ -346,10 +331,7 @@ impl Parser {
             let r = self.row(row, line)?;
             let v = num(val, &format!("RHS of row '{row}'"), line)?;
             if let (Some(prev), false) = (self.seen_rhs.insert(r, line), r == RowRef::Free) {
-                return Err(ReadError::new(
-                    line,
-                    format!("duplicate RHS for row '{row}' (first on line {prev})"),
-                ));
+                fail!(line, "duplicate RHS for row '{row}' (first on line {prev})");
             }
             match r {
                 RowRef::Objective => self.p.offset = -v,
@@ -374,16 +356,13 @@ impl Parser {
             let r = self.row(row, line)?;
             let v = num(val, &format!("range of row '{row}'"), line)?;
             let RowRef::Constraint(i) = r else {
-                return Err(ReadError::new(
-                    line,
-                    format!("RANGES entry on objective or free row '{row}'"),
-                ));
+                fail!(line, "RANGES entry on objective or free row '{row}'");
             };
             if let Some(prev) = self.seen_range.insert(i, line) {
-                return Err(ReadError::new(
+                fail!(
                     line,
-                    format!("duplicate range for row '{row}' (first on line {prev})"),
-                ));
+                    "duplicate range for row '{row}' (first on line {prev})"
+                );
             }
             if let Some(row) = self.p.rows.get_mut(i) {
                 row.range = Some(v);
@@ -405,39 +384,26 @@ impl Parser {
                 // a column name.
                 toks.len() == 4 || (toks.len() == 3 && !self.col_index.contains_key(toks[2]))
             }
-            "SC" => {
-                return Err(ReadError::new(
-                    line,
-                    "semi-continuous bound type 'SC' is not supported",
-                ));
-            }
-            _ => {
-                return Err(ReadError::new(
-                    line,
-                    format!(
-                        "unknown bound type '{}' (expected UP, LO, FX, FR, MI, PL, BV, LI or UI)",
-                        toks[0]
-                    ),
-                ));
-            }
+            "SC" => fail!(line, "semi-continuous bound type 'SC' is not supported"),
+            _ => fail!(
+                line,
+                "unknown bound type '{}' (expected UP, LO, FX, FR, MI, PL, BV, LI or UI)",
+                toks[0]
+            ),
         };
         let (set, col, val) = match (with_value, toks.len()) {
             (true, 4) => (Some(toks[1]), toks[2], Some(toks[3])),
             (true, 3) => (None, toks[1], Some(toks[2])),
             (false, 3) => (Some(toks[1]), toks[2], None),
             (false, 2) => (None, toks[1], None),
-            (true, n) => {
-                return Err(ReadError::new(
-                    line,
-                    format!("BOUNDS: expected '{kind} [set] column value', found {n} fields"),
-                ));
-            }
-            (false, n) => {
-                return Err(ReadError::new(
-                    line,
-                    format!("BOUNDS: expected '{kind} [set] column', found {n} fields"),
-                ));
-            }
+            (true, n) => fail!(
+                line,
+                "BOUNDS: expected '{kind} [set] column value', found {n} fields"
+            ),
+            (false, n) => fail!(
+                line,
+                "BOUNDS: expected '{kind} [set] column', found {n} fields"
+            ),
         };
         if !Self::use_set(&mut self.bound_set, set) {
             return Ok(());
@@ -465,10 +431,7 @@ impl Parser {
             }
             "FX" => {
                 if !v0.is_finite() {
-                    return Err(ReadError::new(
-                        line,
-                        format!("FX bound on column '{col}' must be finite"),
-                    ));
+                    fail!(line, "FX bound on column '{col}' must be finite");
                 }
                 c.lower = v0;
                 c.upper = v0;
@@ -482,10 +445,10 @@ impl Parser {
             "BV" => {
                 if v.is_some_and(|x| x != 1.0 && x != 0.0) {
                     // Some writers put 1 (or 0) after BV; anything else is suspicious.
-                    return Err(ReadError::new(
+                    fail!(
                         line,
-                        format!("BV bound on column '{col}' with value other than 0 or 1"),
-                    ));
+                        "BV bound on column '{col}' with value other than 0 or 1"
+                    );
                 }
                 c.lower = 0.0;
                 c.upper = 1.0;
@@ -540,21 +503,12 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
                     break;
                 }
                 "SOS" | "QUADOBJ" | "QMATRIX" | "QSECTION" | "CSECTION" | "INDICATORS"
-                | "OBJSENCE" => {
-                    return Err(ReadError::new(
-                        line,
-                        format!("unsupported section '{first}'"),
-                    ));
-                }
-                _ => {
-                    return Err(ReadError::new(
-                        line,
-                        format!(
-                            "unknown section '{first}' (section names start in column 1; data \
-                             lines must be indented)"
-                        ),
-                    ));
-                }
+                | "OBJSENCE" => fail!(line, "unsupported section '{first}'"),
+                _ => fail!(
+                    line,
+                    "unknown section '{first}' (section names start in column 1; data \
+                     lines must be indented)"
+                ),
             };
             let key_static: &str = match next {
                 Section::Name => "NAME",
@@ -567,10 +521,10 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
                 Section::None => "",
             };
             if let Some(&(_, prev)) = seen_sections.iter().find(|(s, _)| *s == key_static) {
-                return Err(ReadError::new(
+                fail!(
                     line,
-                    format!("section {key_static} appears twice (first on line {prev})"),
-                ));
+                    "section {key_static} appears twice (first on line {prev})"
+                );
             }
             let last_order = match section {
                 Section::None => -1,
@@ -583,16 +537,14 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
                 Section::Bounds => 6,
             };
             if order <= last_order {
-                return Err(ReadError::new(
+                fail!(
                     line,
-                    format!("section {key_static} out of order (after {:?})", section),
-                ));
+                    "section {key_static} out of order (after {:?})",
+                    section
+                );
             }
             if order > 2 && !seen_sections.iter().any(|(s, _)| *s == "ROWS") {
-                return Err(ReadError::new(
-                    line,
-                    format!("section {key_static} before ROWS"),
-                ));
+                fail!(line, "section {key_static} before ROWS");
             }
             seen_sections.push((key_static, line));
             section = next;
@@ -611,10 +563,7 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
                 | Section::Ranges
                 | Section::Bounds => {
                     if toks.len() > 1 {
-                        return Err(ReadError::new(
-                            line,
-                            format!("unexpected text after section name {key_static}"),
-                        ));
+                        fail!(line, "unexpected text after section name {key_static}");
                     }
                 }
                 Section::None => {}
@@ -623,21 +572,18 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
         }
         match section {
             Section::None | Section::Name => {
-                return Err(ReadError::new(
-                    line,
-                    "data line outside any section (expected ROWS first)",
-                ));
+                fail!(line, "data line outside any section (expected ROWS first)")
             }
             Section::ObjSense => {
                 if toks.len() != 1 {
-                    return Err(ReadError::new(line, "OBJSENSE: expected MIN or MAX"));
+                    fail!(line, "OBJSENSE: expected MIN or MAX");
                 }
                 objsense(first, line)?;
             }
             Section::Rows => ps.rows_line(&toks, line)?,
             Section::Columns => {
                 if !ps.has_objective {
-                    return Err(ReadError::new(line, "no objective (N) row in ROWS"));
+                    fail!(line, "no objective (N) row in ROWS");
                 }
                 ps.columns_line(&toks, line)?
             }
@@ -647,13 +593,10 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
         }
     }
     if !ended {
-        return Err(ReadError::new(
-            last_line,
-            "missing ENDATA (truncated file?)",
-        ));
+        fail!(last_line, "missing ENDATA (truncated file?)");
     }
     if !ps.has_objective {
-        return Err(ReadError::new(last_line, "no objective (N) row in ROWS"));
+        fail!(last_line, "no objective (N) row in ROWS");
     }
     Ok(ps.p)
 }
@@ -661,14 +604,10 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
 fn objsense(sense: &str, line: usize) -> Result<(), ReadError> {
     match sense.to_ascii_uppercase().as_str() {
         "MIN" | "MINIMIZE" | "MINIMISE" => Ok(()),
-        "MAX" | "MAXIMIZE" | "MAXIMISE" => Err(ReadError::new(
-            line,
-            "OBJSENSE MAX is not supported (give a minimisation)",
-        )),
-        _ => Err(ReadError::new(
-            line,
-            format!("OBJSENSE: unknown sense '{sense}'"),
-        )),
+        "MAX" | "MAXIMIZE" | "MAXIMISE" => {
+            fail!(line, "OBJSENSE MAX is not supported (give a minimisation)")
+        }
+        _ => fail!(line, "OBJSENSE: unknown sense '{sense}'"),
     }
 }
 

@@ -158,55 +158,43 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
 
     // m
     let Some((line, toks)) = lines.next_data_skipping_comments() else {
-        return Err(ReadError::new(
+        fail!(
             lines.last,
-            "missing number of constraint matrices m (no data in file)",
-        ));
+            "missing number of constraint matrices m (no data in file)"
+        );
     };
     let m = match toks.first().and_then(|t| header_int(t)) {
         Some(v) if v >= 1 => v,
-        Some(v) => {
-            return Err(ReadError::new(
-                line,
-                format!("invalid number of constraint matrices m = {v}: must be at least 1"),
-            ));
-        }
-        None => {
-            return Err(ReadError::new(
-                line,
-                format!(
-                    "invalid number of constraint matrices m: '{}' is not an integer",
-                    toks.first().copied().unwrap_or("")
-                ),
-            ));
-        }
+        Some(v) => fail!(
+            line,
+            "invalid number of constraint matrices m = {v}: must be at least 1"
+        ),
+        None => fail!(
+            line,
+            "invalid number of constraint matrices m: '{}' is not an integer",
+            toks.first().copied().unwrap_or("")
+        ),
     };
     let m = usize::try_from(m).map_err(|_| ReadError::new(line, "m is too large"))?;
 
     // nblocks
     let Some((line, toks)) = lines.next_tokens() else {
-        return Err(ReadError::new(
+        fail!(
             lines.last,
-            "file ends before the number of blocks (truncated header)",
-        ));
+            "file ends before the number of blocks (truncated header)"
+        );
     };
     let nblocks = match toks.first().and_then(|t| header_int(t)) {
         Some(v) if v >= 1 => v,
-        Some(v) => {
-            return Err(ReadError::new(
-                line,
-                format!("invalid number of blocks nblocks = {v}: must be at least 1"),
-            ));
-        }
-        None => {
-            return Err(ReadError::new(
-                line,
-                format!(
-                    "invalid number of blocks: '{}' is not an integer",
-                    toks.first().copied().unwrap_or("")
-                ),
-            ));
-        }
+        Some(v) => fail!(
+            line,
+            "invalid number of blocks nblocks = {v}: must be at least 1"
+        ),
+        None => fail!(
+            line,
+            "invalid number of blocks: '{}' is not an integer",
+            toks.first().copied().unwrap_or("")
+        ),
     };
     let nblocks =
         usize::try_from(nblocks).map_err(|_| ReadError::new(line, "nblocks is too large"))?;
@@ -216,40 +204,34 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
     let mut entries: u64 = 0;
     while block_sizes.len() < nblocks {
         let Some((line, toks)) = lines.next_tokens() else {
-            return Err(ReadError::new(
+            fail!(
                 lines.last,
-                format!(
-                    "file ends in the block structure: expected {nblocks} block sizes, found {} \
-                     (truncated file)",
-                    block_sizes.len()
-                ),
-            ));
+                "file ends in the block structure: expected {nblocks} block sizes, found {} \
+                 (truncated file)",
+                block_sizes.len()
+            );
         };
         for tok in toks {
             if block_sizes.len() == nblocks {
                 break; // trailing text
             }
             let Some(s) = header_int(tok) else {
-                return Err(ReadError::new(
+                fail!(
                     line,
-                    format!(
-                        "invalid block size '{tok}': expected {nblocks} integer block sizes, \
-                         found {}",
-                        block_sizes.len()
-                    ),
-                ));
+                    "invalid block size '{tok}': expected {nblocks} integer block sizes, \
+                     found {}",
+                    block_sizes.len()
+                );
             };
             if s == 0 {
-                return Err(ReadError::new(
+                fail!(
                     line,
-                    format!("invalid block size 0 for block {}", block_sizes.len() + 1),
-                ));
+                    "invalid block size 0 for block {}",
+                    block_sizes.len() + 1
+                );
             }
             if !(-MAX_BLOCK_SIZE..=MAX_BLOCK_SIZE).contains(&s) {
-                return Err(ReadError::new(
-                    line,
-                    format!("block size {s} is too large (limit {MAX_BLOCK_SIZE})"),
-                ));
+                fail!(line, "block size {s} is too large (limit {MAX_BLOCK_SIZE})");
             }
             block_sizes.push(s);
             // Checked per block, so the running total stays far from overflowing.
@@ -259,14 +241,12 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
                 s.unsigned_abs()
             };
             if entries > MAX_MATRIX_ENTRIES {
-                return Err(ReadError::new(
+                fail!(
                     line,
-                    format!(
-                        "blocks 1..={} have {entries} matrix entries in all, more than the \
-                         limit {MAX_MATRIX_ENTRIES} (2^26)",
-                        block_sizes.len()
-                    ),
-                ));
+                    "blocks 1..={} have {entries} matrix entries in all, more than the \
+                     limit {MAX_MATRIX_ENTRIES} (2^26)",
+                    block_sizes.len()
+                );
             }
         }
     }
@@ -275,14 +255,12 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
     let mut c: Vec<f64> = Vec::new();
     while c.len() < m {
         let Some((line, toks)) = lines.next_tokens() else {
-            return Err(ReadError::new(
+            fail!(
                 lines.last,
-                format!(
-                    "file ends in the objective vector: expected {m} numbers, found {} \
-                     (truncated file)",
-                    c.len()
-                ),
-            ));
+                "file ends in the objective vector: expected {m} numbers, found {} \
+                 (truncated file)",
+                c.len()
+            );
         };
         for tok in toks {
             if c.len() == m {
@@ -299,18 +277,16 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
     let mut entries = Vec::new();
     while let Some((line, toks)) = lines.next_tokens() {
         if toks.len() != 5 {
-            return Err(ReadError::new(
+            fail!(
                 line,
-                format!(
-                    "expected 5 fields (matrix block row column value), found {}{}",
-                    toks.len(),
-                    if toks.len() < 5 {
-                        " (truncated entry)"
-                    } else {
-                        ""
-                    }
-                ),
-            ));
+                "expected 5 fields (matrix block row column value), found {}{}",
+                toks.len(),
+                if toks.len() < 5 {
+                    " (truncated entry)"
+                } else {
+                    ""
+                }
+            );
         }
         let mat = index(toks[0], "matrix index", line)?;
         let blk = index(toks[1], "block index", line)?;
@@ -318,32 +294,26 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
         let j = index(toks[3], "column index", line)?;
         let val = parse_real(toks[4]).map_err(|e| ReadError::new(line, format!("value: {e}")))?;
         if mat < 0 || mat as u64 > m as u64 {
-            return Err(ReadError::new(
-                line,
-                format!("matrix index {mat} out of range 0..={m}"),
-            ));
+            fail!(line, "matrix index {mat} out of range 0..={m}");
         }
         if blk < 1 || blk as u64 > nblocks as u64 {
-            return Err(ReadError::new(
-                line,
-                format!("block index {blk} out of range 1..={nblocks}"),
-            ));
+            fail!(line, "block index {blk} out of range 1..={nblocks}");
         }
         let size = block_sizes[(blk - 1) as usize];
         let order = size.abs();
         for (what, v) in [("row", i), ("column", j)] {
             if v < 1 || v > order {
-                return Err(ReadError::new(
+                fail!(
                     line,
-                    format!("{what} index {v} out of range 1..={order} for block {blk}"),
-                ));
+                    "{what} index {v} out of range 1..={order} for block {blk}"
+                );
             }
         }
         if size < 0 && i != j {
-            return Err(ReadError::new(
+            fail!(
                 line,
-                format!("off-diagonal entry ({i}, {j}) in diagonal block {blk}"),
-            ));
+                "off-diagonal entry ({i}, {j}) in diagonal block {blk}"
+            );
         }
         let (i, j) = if i <= j { (i, j) } else { (j, i) };
         entries.push(SdpaEntry {
