@@ -120,7 +120,8 @@ pub fn read_mps(path: &Path) -> Result<MpsProblem, ReadError> {
     parse_mps(&super::read_text(path)?)
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The sections in the order they must appear (`None` is before the first header).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 enum Section {
     None,
     Name,
@@ -139,6 +140,7 @@ enum RowRef {
     Constraint(usize),
 }
 
+#[derive(Default)]
 struct Parser {
     p: MpsProblem,
     row_index: HashMap<String, RowRef>,
@@ -462,21 +464,9 @@ impl Parser {
 
 /// Parses free MPS text; see the module documentation for what is accepted.
 pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
-    let mut ps = Parser {
-        p: MpsProblem::default(),
-        row_index: HashMap::new(),
-        col_index: HashMap::new(),
-        has_objective: false,
-        integer_marker: false,
-        seen_coef: HashMap::new(),
-        seen_rhs: HashMap::new(),
-        seen_range: HashMap::new(),
-        rhs_set: None,
-        range_set: None,
-        bound_set: None,
-    };
+    let mut ps = Parser::default();
     let mut section = Section::None;
-    let mut seen_sections: Vec<(&str, usize)> = Vec::new();
+    let mut seen_sections: Vec<(Section, usize)> = Vec::new();
     let mut ended = false;
     let mut last_line = 1;
     for (k, raw) in text.lines().enumerate() {
@@ -490,14 +480,14 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
         let header = !raw.starts_with(|c: char| c.is_whitespace());
         if header {
             let key = first.to_ascii_uppercase();
-            let (next, order) = match key.as_str() {
-                "NAME" => (Section::Name, 0),
-                "OBJSENSE" => (Section::ObjSense, 1),
-                "ROWS" => (Section::Rows, 2),
-                "COLUMNS" => (Section::Columns, 3),
-                "RHS" => (Section::Rhs, 4),
-                "RANGES" => (Section::Ranges, 5),
-                "BOUNDS" => (Section::Bounds, 6),
+            let next = match key.as_str() {
+                "NAME" => Section::Name,
+                "OBJSENSE" => Section::ObjSense,
+                "ROWS" => Section::Rows,
+                "COLUMNS" => Section::Columns,
+                "RHS" => Section::Rhs,
+                "RANGES" => Section::Ranges,
+                "BOUNDS" => Section::Bounds,
                 "ENDATA" => {
                     ended = true;
                     break;
@@ -506,67 +496,33 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
                 | "OBJSENCE" => fail!(line, "unsupported section '{first}'"),
                 _ => fail!(
                     line,
-                    "unknown section '{first}' (section names start in column 1; data \
-                     lines must be indented)"
+                    "unknown section '{first}' (section names start in column 1; data lines \
+                     must be indented)"
                 ),
             };
-            let key_static: &str = match next {
-                Section::Name => "NAME",
-                Section::ObjSense => "OBJSENSE",
-                Section::Rows => "ROWS",
-                Section::Columns => "COLUMNS",
-                Section::Rhs => "RHS",
-                Section::Ranges => "RANGES",
-                Section::Bounds => "BOUNDS",
-                Section::None => "",
-            };
-            if let Some(&(_, prev)) = seen_sections.iter().find(|(s, _)| *s == key_static) {
-                fail!(
-                    line,
-                    "section {key_static} appears twice (first on line {prev})"
-                );
+            // Here `key` is one of the section names matched above.
+            if let Some(&(_, prev)) = seen_sections.iter().find(|(s, _)| *s == next) {
+                fail!(line, "section {key} appears twice (first on line {prev})");
             }
-            let last_order = match section {
-                Section::None => -1,
-                Section::Name => 0,
-                Section::ObjSense => 1,
-                Section::Rows => 2,
-                Section::Columns => 3,
-                Section::Rhs => 4,
-                Section::Ranges => 5,
-                Section::Bounds => 6,
-            };
-            if order <= last_order {
-                fail!(
-                    line,
-                    "section {key_static} out of order (after {:?})",
-                    section
-                );
+            if next <= section {
+                fail!(line, "section {key} out of order (after {section:?})");
             }
-            if order > 2 && !seen_sections.iter().any(|(s, _)| *s == "ROWS") {
-                fail!(line, "section {key_static} before ROWS");
+            // Sections only move forward, so ROWS has been seen exactly when `section` is
+            // ROWS or later.
+            if next > Section::Rows && section < Section::Rows {
+                fail!(line, "section {key} before ROWS");
             }
-            seen_sections.push((key_static, line));
+            seen_sections.push((next, line));
             section = next;
             match next {
-                Section::Name => {
-                    ps.p.name = toks.get(1).map(|s| s.to_string()).unwrap_or_default();
-                }
+                Section::Name => ps.p.name = toks.get(1).map(|s| s.to_string()).unwrap_or_default(),
                 Section::ObjSense => {
                     if let Some(sense) = toks.get(1) {
                         objsense(sense, line)?;
                     }
                 }
-                Section::Rows
-                | Section::Columns
-                | Section::Rhs
-                | Section::Ranges
-                | Section::Bounds => {
-                    if toks.len() > 1 {
-                        fail!(line, "unexpected text after section name {key_static}");
-                    }
-                }
-                Section::None => {}
+                _ if toks.len() > 1 => fail!(line, "unexpected text after section name {key}"),
+                _ => {}
             }
             continue;
         }
