@@ -102,27 +102,12 @@ impl<'a> Lines<'a> {
         }
     }
 
-    /// Next non-blank line: (1-based number, tokens).
-    fn next_tokens(&mut self) -> Option<(usize, Vec<&'a str>)> {
+    /// Next non-blank line: (1-based number, tokens). With `skip_comments`, comment lines
+    /// (first non-blank character `"` or `*`) are skipped too.
+    fn next_tokens(&mut self, skip_comments: bool) -> Option<(usize, Vec<&'a str>)> {
         for (k, line) in self.inner.by_ref() {
             self.last = k + 1;
-            let toks: Vec<&str> = line
-                .split(|c: char| c.is_whitespace() || "{}(),".contains(c))
-                .filter(|t| !t.is_empty())
-                .collect();
-            if !toks.is_empty() {
-                return Some((k + 1, toks));
-            }
-        }
-        None
-    }
-
-    /// Next non-blank line, skipping comment lines (first character `"` or `*`).
-    fn next_data_skipping_comments(&mut self) -> Option<(usize, Vec<&'a str>)> {
-        for (k, line) in self.inner.by_ref() {
-            self.last = k + 1;
-            let t = line.trim_start();
-            if t.starts_with('"') || t.starts_with('*') {
+            if skip_comments && line.trim_start().starts_with(['"', '*']) {
                 continue;
             }
             let toks: Vec<&str> = line
@@ -157,7 +142,7 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
     let mut lines = Lines::new(text);
 
     // m
-    let Some((line, toks)) = lines.next_data_skipping_comments() else {
+    let Some((line, toks)) = lines.next_tokens(true) else {
         fail!(
             lines.last,
             "missing number of constraint matrices m (no data in file)"
@@ -178,7 +163,7 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
     let m = usize::try_from(m).map_err(|_| ReadError::new(line, "m is too large"))?;
 
     // nblocks
-    let Some((line, toks)) = lines.next_tokens() else {
+    let Some((line, toks)) = lines.next_tokens(false) else {
         fail!(
             lines.last,
             "file ends before the number of blocks (truncated header)"
@@ -203,7 +188,7 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
     let mut block_sizes: Vec<i64> = Vec::new();
     let mut entries: u64 = 0;
     while block_sizes.len() < nblocks {
-        let Some((line, toks)) = lines.next_tokens() else {
+        let Some((line, toks)) = lines.next_tokens(false) else {
             fail!(
                 lines.last,
                 "file ends in the block structure: expected {nblocks} block sizes, found {} \
@@ -254,7 +239,7 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
     // c
     let mut c: Vec<f64> = Vec::new();
     while c.len() < m {
-        let Some((line, toks)) = lines.next_tokens() else {
+        let Some((line, toks)) = lines.next_tokens(false) else {
             fail!(
                 lines.last,
                 "file ends in the objective vector: expected {m} numbers, found {} \
@@ -275,17 +260,17 @@ pub fn parse_sdpa(text: &str) -> Result<SdpaProblem, ReadError> {
 
     // entries
     let mut entries = Vec::new();
-    while let Some((line, toks)) = lines.next_tokens() {
+    while let Some((line, toks)) = lines.next_tokens(false) {
         if toks.len() != 5 {
+            let hint = if toks.len() < 5 {
+                " (truncated entry)"
+            } else {
+                ""
+            };
             fail!(
                 line,
-                "expected 5 fields (matrix block row column value), found {}{}",
-                toks.len(),
-                if toks.len() < 5 {
-                    " (truncated entry)"
-                } else {
-                    ""
-                }
+                "expected 5 fields (matrix block row column value), found {}{hint}",
+                toks.len()
             );
         }
         let mat = index(toks[0], "matrix index", line)?;
