@@ -612,6 +612,13 @@ impl MpsProblem {
                 nb.push(-lo);
             }
         }
+        // An entry of a vector block (column 0).
+        let entry = |row, var, val| Entry {
+            row,
+            col: 0,
+            var,
+            val,
+        };
         let mut za: Vec<Entry> = Vec::new();
         let mut na: Vec<Entry> = Vec::new();
         for (j, col) in self.columns.iter().enumerate() {
@@ -620,58 +627,28 @@ impl MpsProblem {
                     continue;
                 }
                 if let Some(&Some(r)) = zero_row.get(i) {
-                    za.push(Entry {
-                        row: r,
-                        col: 0,
-                        var: j,
-                        val: v,
-                    });
+                    za.push(entry(r, j, v));
                 }
                 if let Some(&Some(r)) = up_row.get(i) {
-                    na.push(Entry {
-                        row: r,
-                        col: 0,
-                        var: j,
-                        val: v,
-                    });
+                    na.push(entry(r, j, v));
                 }
                 if let Some(&Some(r)) = lo_row.get(i) {
-                    na.push(Entry {
-                        row: r,
-                        col: 0,
-                        var: j,
-                        val: -v,
-                    });
+                    na.push(entry(r, j, -v));
                 }
             }
         }
         for (j, col) in self.columns.iter().enumerate() {
             if col.lower == col.upper && col.lower.is_finite() {
-                za.push(Entry {
-                    row: zb.len(),
-                    col: 0,
-                    var: j,
-                    val: 1.0,
-                });
+                za.push(entry(zb.len(), j, 1.0));
                 zb.push(col.lower);
                 continue;
             }
             if col.lower.is_finite() {
-                na.push(Entry {
-                    row: nb.len(),
-                    col: 0,
-                    var: j,
-                    val: -1.0,
-                });
+                na.push(entry(nb.len(), j, -1.0));
                 nb.push(-col.lower);
             }
             if col.upper.is_finite() {
-                na.push(Entry {
-                    row: nb.len(),
-                    col: 0,
-                    var: j,
-                    val: 1.0,
-                });
+                na.push(entry(nb.len(), j, 1.0));
                 nb.push(col.upper);
             }
         }

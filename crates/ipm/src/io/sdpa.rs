@@ -334,20 +334,16 @@ impl SdpaProblem {
             .iter()
             .map(|&s| {
                 let dim = s.unsigned_abs() as usize;
-                if s < 0 {
-                    Block {
-                        kind: ConeKind::NonNeg,
-                        dim,
-                        b: vec![0.0; dim],
-                        a: Vec::new(),
-                    }
+                let (kind, len) = if s < 0 {
+                    (ConeKind::NonNeg, dim)
                 } else {
-                    Block {
-                        kind: ConeKind::Psd,
-                        dim,
-                        b: vec![0.0; dim * dim],
-                        a: Vec::new(),
-                    }
+                    (ConeKind::Psd, dim * dim)
+                };
+                Block {
+                    kind,
+                    dim,
+                    b: vec![0.0; len],
+                    a: Vec::new(),
                 }
             })
             .collect();
@@ -370,15 +366,9 @@ impl SdpaProblem {
                     }
                 }
                 (0, _) => blk.b[e.i] -= e.val,
-                (k, ConeKind::Psd) => blk.a.push(Entry {
+                (k, kind) => blk.a.push(Entry {
                     row: e.i,
-                    col: e.j,
-                    var: k - 1,
-                    val: -e.val,
-                }),
-                (k, _) => blk.a.push(Entry {
-                    row: e.i,
-                    col: 0,
+                    col: if kind == ConeKind::Psd { e.j } else { 0 },
                     var: k - 1,
                     val: -e.val,
                 }),
