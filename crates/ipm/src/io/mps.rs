@@ -120,7 +120,8 @@ pub fn read_mps(path: &Path) -> Result<MpsProblem, ReadError> {
     parse_mps(&super::read_text(path)?)
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The sections in the order they must appear (`None` is before the first header).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 enum Section {
     None,
     Name,
@@ -139,6 +140,7 @@ enum RowRef {
     Constraint(usize),
 }
 
+#[derive(Default)]
 struct Parser {
     p: MpsProblem,
     row_index: HashMap<String, RowRef>,
@@ -161,12 +163,7 @@ fn num(tok: &str, what: &str, line: usize) -> Result<f64, ReadError> {
 /// A bound value: `±inf`/`±infinity` or any magnitude `≥ 1e30` is infinite.
 fn bound_value(tok: &str, line: usize) -> Result<f64, ReadError> {
     let v = match tok.parse::<f64>() {
-        Ok(v) if v.is_nan() => {
-            return Err(ReadError::new(
-                line,
-                format!("bound value: non-finite number '{tok}'"),
-            ));
-        }
+        Ok(v) if v.is_nan() => fail!(line, "bound value: non-finite number '{tok}'"),
         Ok(v) => v,
         Err(_) => num(tok, "bound value", line)?,
     };
@@ -196,13 +193,14 @@ impl Parser {
 
     fn rows_line(&mut self, toks: &[&str], line: usize) -> Result<(), ReadError> {
         let [kind, name] = toks else {
-            return Err(ReadError::new(
+            fail!(
                 line,
-                format!("ROWS: expected 'type name', found {} fields", toks.len()),
-            ));
+                "ROWS: expected 'type name', found {} fields",
+                toks.len()
+            );
         };
         if self.row_index.contains_key(*name) {
-            return Err(ReadError::new(line, format!("duplicate row '{name}'")));
+            fail!(line, "duplicate row '{name}'");
         }
         let r = match kind.to_ascii_uppercase().as_str() {
             "N" if !self.has_objective => {
@@ -225,12 +223,7 @@ impl Parser {
                 });
                 RowRef::Constraint(self.p.rows.len() - 1)
             }
-            _ => {
-                return Err(ReadError::new(
-                    line,
-                    format!("unknown row type '{kind}' (expected N, E, L or G)"),
-                ));
-            }
+            _ => fail!(line, "unknown row type '{kind}' (expected N, E, L or G)"),
         };
         self.row_index.insert(name.to_string(), r);
         Ok(())
@@ -241,23 +234,19 @@ impl Parser {
             match toks[2].to_ascii_uppercase().as_str() {
                 "'INTORG'" => self.integer_marker = true,
                 "'INTEND'" => self.integer_marker = false,
-                other => {
-                    return Err(ReadError::new(
-                        line,
-                        format!("unknown marker {other} (expected 'INTORG' or 'INTEND')"),
-                    ));
-                }
+                other => fail!(
+                    line,
+                    "unknown marker {other} (expected 'INTORG' or 'INTEND')"
+                ),
             }
             return Ok(());
         }
         if toks.len() != 3 && toks.len() != 5 {
-            return Err(ReadError::new(
+            fail!(
                 line,
-                format!(
-                    "COLUMNS: expected 'column row value [row value]', found {} fields",
-                    toks.len()
-                ),
-            ));
+                "COLUMNS: expected 'column row value [row value]', found {} fields",
+                toks.len()
+            );
         }
         let name = toks[0];
         let j = match self.col_index.get(name) {
@@ -289,12 +278,10 @@ impl Parser {
             )?;
             // Repeats on free rows are harmless (the row is dropped).
             if let (Some(prev), false) = (self.seen_coef.insert((j, r), line), r == RowRef::Free) {
-                return Err(ReadError::new(
+                fail!(
                     line,
-                    format!(
-                        "duplicate entry for column '{name}' in row '{row}' (first on line {prev})"
-                    ),
-                ));
+                    "duplicate entry for column '{name}' in row '{row}' (first on line {prev})"
+                );
             }
             let Some(col) = self.p.columns.get_mut(j) else {
                 continue;
@@ -317,10 +304,10 @@ impl Parser {
         match toks.len() {
             3 | 5 => Ok((Some(toks[0]), &toks[1..])),
             2 | 4 => Ok((None, toks)),
-            n => Err(ReadError::new(
+            n => fail!(
                 line,
-                format!("{section}: expected '[set] row value [row value]', found {n} fields"),
-            )),
+                "{section}: expected '[set] row value [row value]', found {n} fields"
+            ),
         }
     }
 
@@ -346,10 +333,7 @@ impl Parser {
             let r = self.row(row, line)?;
             let v = num(val, &format!("RHS of row '{row}'"), line)?;
             if let (Some(prev), false) = (self.seen_rhs.insert(r, line), r == RowRef::Free) {
-                return Err(ReadError::new(
-                    line,
-                    format!("duplicate RHS for row '{row}' (first on line {prev})"),
-                ));
+                fail!(line, "duplicate RHS for row '{row}' (first on line {prev})");
             }
             match r {
                 RowRef::Objective => self.p.offset = -v,
@@ -374,16 +358,13 @@ impl Parser {
             let r = self.row(row, line)?;
             let v = num(val, &format!("range of row '{row}'"), line)?;
             let RowRef::Constraint(i) = r else {
-                return Err(ReadError::new(
-                    line,
-                    format!("RANGES entry on objective or free row '{row}'"),
-                ));
+                fail!(line, "RANGES entry on objective or free row '{row}'");
             };
             if let Some(prev) = self.seen_range.insert(i, line) {
-                return Err(ReadError::new(
+                fail!(
                     line,
-                    format!("duplicate range for row '{row}' (first on line {prev})"),
-                ));
+                    "duplicate range for row '{row}' (first on line {prev})"
+                );
             }
             if let Some(row) = self.p.rows.get_mut(i) {
                 row.range = Some(v);
@@ -405,39 +386,26 @@ impl Parser {
                 // a column name.
                 toks.len() == 4 || (toks.len() == 3 && !self.col_index.contains_key(toks[2]))
             }
-            "SC" => {
-                return Err(ReadError::new(
-                    line,
-                    "semi-continuous bound type 'SC' is not supported",
-                ));
-            }
-            _ => {
-                return Err(ReadError::new(
-                    line,
-                    format!(
-                        "unknown bound type '{}' (expected UP, LO, FX, FR, MI, PL, BV, LI or UI)",
-                        toks[0]
-                    ),
-                ));
-            }
+            "SC" => fail!(line, "semi-continuous bound type 'SC' is not supported"),
+            _ => fail!(
+                line,
+                "unknown bound type '{}' (expected UP, LO, FX, FR, MI, PL, BV, LI or UI)",
+                toks[0]
+            ),
         };
         let (set, col, val) = match (with_value, toks.len()) {
             (true, 4) => (Some(toks[1]), toks[2], Some(toks[3])),
             (true, 3) => (None, toks[1], Some(toks[2])),
             (false, 3) => (Some(toks[1]), toks[2], None),
             (false, 2) => (None, toks[1], None),
-            (true, n) => {
-                return Err(ReadError::new(
-                    line,
-                    format!("BOUNDS: expected '{kind} [set] column value', found {n} fields"),
-                ));
-            }
-            (false, n) => {
-                return Err(ReadError::new(
-                    line,
-                    format!("BOUNDS: expected '{kind} [set] column', found {n} fields"),
-                ));
-            }
+            (true, n) => fail!(
+                line,
+                "BOUNDS: expected '{kind} [set] column value', found {n} fields"
+            ),
+            (false, n) => fail!(
+                line,
+                "BOUNDS: expected '{kind} [set] column', found {n} fields"
+            ),
         };
         if !Self::use_set(&mut self.bound_set, set) {
             return Ok(());
@@ -465,10 +433,7 @@ impl Parser {
             }
             "FX" => {
                 if !v0.is_finite() {
-                    return Err(ReadError::new(
-                        line,
-                        format!("FX bound on column '{col}' must be finite"),
-                    ));
+                    fail!(line, "FX bound on column '{col}' must be finite");
                 }
                 c.lower = v0;
                 c.upper = v0;
@@ -482,10 +447,10 @@ impl Parser {
             "BV" => {
                 if v.is_some_and(|x| x != 1.0 && x != 0.0) {
                     // Some writers put 1 (or 0) after BV; anything else is suspicious.
-                    return Err(ReadError::new(
+                    fail!(
                         line,
-                        format!("BV bound on column '{col}' with value other than 0 or 1"),
-                    ));
+                        "BV bound on column '{col}' with value other than 0 or 1"
+                    );
                 }
                 c.lower = 0.0;
                 c.upper = 1.0;
@@ -499,21 +464,9 @@ impl Parser {
 
 /// Parses free MPS text; see the module documentation for what is accepted.
 pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
-    let mut ps = Parser {
-        p: MpsProblem::default(),
-        row_index: HashMap::new(),
-        col_index: HashMap::new(),
-        has_objective: false,
-        integer_marker: false,
-        seen_coef: HashMap::new(),
-        seen_rhs: HashMap::new(),
-        seen_range: HashMap::new(),
-        rhs_set: None,
-        range_set: None,
-        bound_set: None,
-    };
+    let mut ps = Parser::default();
     let mut section = Section::None;
-    let mut seen_sections: Vec<(&str, usize)> = Vec::new();
+    let mut seen_sections: Vec<(Section, usize)> = Vec::new();
     let mut ended = false;
     let mut last_line = 1;
     for (k, raw) in text.lines().enumerate() {
@@ -527,117 +480,66 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
         let header = !raw.starts_with(|c: char| c.is_whitespace());
         if header {
             let key = first.to_ascii_uppercase();
-            let (next, order) = match key.as_str() {
-                "NAME" => (Section::Name, 0),
-                "OBJSENSE" => (Section::ObjSense, 1),
-                "ROWS" => (Section::Rows, 2),
-                "COLUMNS" => (Section::Columns, 3),
-                "RHS" => (Section::Rhs, 4),
-                "RANGES" => (Section::Ranges, 5),
-                "BOUNDS" => (Section::Bounds, 6),
+            let next = match key.as_str() {
+                "NAME" => Section::Name,
+                "OBJSENSE" => Section::ObjSense,
+                "ROWS" => Section::Rows,
+                "COLUMNS" => Section::Columns,
+                "RHS" => Section::Rhs,
+                "RANGES" => Section::Ranges,
+                "BOUNDS" => Section::Bounds,
                 "ENDATA" => {
                     ended = true;
                     break;
                 }
                 "SOS" | "QUADOBJ" | "QMATRIX" | "QSECTION" | "CSECTION" | "INDICATORS"
-                | "OBJSENCE" => {
-                    return Err(ReadError::new(
-                        line,
-                        format!("unsupported section '{first}'"),
-                    ));
-                }
-                _ => {
-                    return Err(ReadError::new(
-                        line,
-                        format!(
-                            "unknown section '{first}' (section names start in column 1; data \
-                             lines must be indented)"
-                        ),
-                    ));
-                }
-            };
-            let key_static: &str = match next {
-                Section::Name => "NAME",
-                Section::ObjSense => "OBJSENSE",
-                Section::Rows => "ROWS",
-                Section::Columns => "COLUMNS",
-                Section::Rhs => "RHS",
-                Section::Ranges => "RANGES",
-                Section::Bounds => "BOUNDS",
-                Section::None => "",
-            };
-            if let Some(&(_, prev)) = seen_sections.iter().find(|(s, _)| *s == key_static) {
-                return Err(ReadError::new(
+                | "OBJSENCE" => fail!(line, "unsupported section '{first}'"),
+                _ => fail!(
                     line,
-                    format!("section {key_static} appears twice (first on line {prev})"),
-                ));
-            }
-            let last_order = match section {
-                Section::None => -1,
-                Section::Name => 0,
-                Section::ObjSense => 1,
-                Section::Rows => 2,
-                Section::Columns => 3,
-                Section::Rhs => 4,
-                Section::Ranges => 5,
-                Section::Bounds => 6,
+                    "unknown section '{first}' (section names start in column 1; data lines \
+                     must be indented)"
+                ),
             };
-            if order <= last_order {
-                return Err(ReadError::new(
-                    line,
-                    format!("section {key_static} out of order (after {:?})", section),
-                ));
+            // Here `key` is one of the section names matched above.
+            if let Some(&(_, prev)) = seen_sections.iter().find(|(s, _)| *s == next) {
+                fail!(line, "section {key} appears twice (first on line {prev})");
             }
-            if order > 2 && !seen_sections.iter().any(|(s, _)| *s == "ROWS") {
-                return Err(ReadError::new(
-                    line,
-                    format!("section {key_static} before ROWS"),
-                ));
+            if next <= section {
+                fail!(line, "section {key} out of order (after {section:?})");
             }
-            seen_sections.push((key_static, line));
+            // Sections only move forward, so ROWS has been seen exactly when `section` is
+            // ROWS or later.
+            if next > Section::Rows && section < Section::Rows {
+                fail!(line, "section {key} before ROWS");
+            }
+            seen_sections.push((next, line));
             section = next;
             match next {
-                Section::Name => {
-                    ps.p.name = toks.get(1).map(|s| s.to_string()).unwrap_or_default();
-                }
+                Section::Name => ps.p.name = toks.get(1).map(|s| s.to_string()).unwrap_or_default(),
                 Section::ObjSense => {
                     if let Some(sense) = toks.get(1) {
                         objsense(sense, line)?;
                     }
                 }
-                Section::Rows
-                | Section::Columns
-                | Section::Rhs
-                | Section::Ranges
-                | Section::Bounds => {
-                    if toks.len() > 1 {
-                        return Err(ReadError::new(
-                            line,
-                            format!("unexpected text after section name {key_static}"),
-                        ));
-                    }
-                }
-                Section::None => {}
+                _ if toks.len() > 1 => fail!(line, "unexpected text after section name {key}"),
+                _ => {}
             }
             continue;
         }
         match section {
             Section::None | Section::Name => {
-                return Err(ReadError::new(
-                    line,
-                    "data line outside any section (expected ROWS first)",
-                ));
+                fail!(line, "data line outside any section (expected ROWS first)")
             }
             Section::ObjSense => {
                 if toks.len() != 1 {
-                    return Err(ReadError::new(line, "OBJSENSE: expected MIN or MAX"));
+                    fail!(line, "OBJSENSE: expected MIN or MAX");
                 }
                 objsense(first, line)?;
             }
             Section::Rows => ps.rows_line(&toks, line)?,
             Section::Columns => {
                 if !ps.has_objective {
-                    return Err(ReadError::new(line, "no objective (N) row in ROWS"));
+                    fail!(line, "no objective (N) row in ROWS");
                 }
                 ps.columns_line(&toks, line)?
             }
@@ -647,13 +549,10 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
         }
     }
     if !ended {
-        return Err(ReadError::new(
-            last_line,
-            "missing ENDATA (truncated file?)",
-        ));
+        fail!(last_line, "missing ENDATA (truncated file?)");
     }
     if !ps.has_objective {
-        return Err(ReadError::new(last_line, "no objective (N) row in ROWS"));
+        fail!(last_line, "no objective (N) row in ROWS");
     }
     Ok(ps.p)
 }
@@ -661,14 +560,10 @@ pub fn parse_mps(text: &str) -> Result<MpsProblem, ReadError> {
 fn objsense(sense: &str, line: usize) -> Result<(), ReadError> {
     match sense.to_ascii_uppercase().as_str() {
         "MIN" | "MINIMIZE" | "MINIMISE" => Ok(()),
-        "MAX" | "MAXIMIZE" | "MAXIMISE" => Err(ReadError::new(
-            line,
-            "OBJSENSE MAX is not supported (give a minimisation)",
-        )),
-        _ => Err(ReadError::new(
-            line,
-            format!("OBJSENSE: unknown sense '{sense}'"),
-        )),
+        "MAX" | "MAXIMIZE" | "MAXIMISE" => {
+            fail!(line, "OBJSENSE MAX is not supported (give a minimisation)")
+        }
+        _ => fail!(line, "OBJSENSE: unknown sense '{sense}'"),
     }
 }
 
@@ -717,6 +612,13 @@ impl MpsProblem {
                 nb.push(-lo);
             }
         }
+        // An entry of a vector block (column 0).
+        let entry = |row, var, val| Entry {
+            row,
+            col: 0,
+            var,
+            val,
+        };
         let mut za: Vec<Entry> = Vec::new();
         let mut na: Vec<Entry> = Vec::new();
         for (j, col) in self.columns.iter().enumerate() {
@@ -725,58 +627,28 @@ impl MpsProblem {
                     continue;
                 }
                 if let Some(&Some(r)) = zero_row.get(i) {
-                    za.push(Entry {
-                        row: r,
-                        col: 0,
-                        var: j,
-                        val: v,
-                    });
+                    za.push(entry(r, j, v));
                 }
                 if let Some(&Some(r)) = up_row.get(i) {
-                    na.push(Entry {
-                        row: r,
-                        col: 0,
-                        var: j,
-                        val: v,
-                    });
+                    na.push(entry(r, j, v));
                 }
                 if let Some(&Some(r)) = lo_row.get(i) {
-                    na.push(Entry {
-                        row: r,
-                        col: 0,
-                        var: j,
-                        val: -v,
-                    });
+                    na.push(entry(r, j, -v));
                 }
             }
         }
         for (j, col) in self.columns.iter().enumerate() {
             if col.lower == col.upper && col.lower.is_finite() {
-                za.push(Entry {
-                    row: zb.len(),
-                    col: 0,
-                    var: j,
-                    val: 1.0,
-                });
+                za.push(entry(zb.len(), j, 1.0));
                 zb.push(col.lower);
                 continue;
             }
             if col.lower.is_finite() {
-                na.push(Entry {
-                    row: nb.len(),
-                    col: 0,
-                    var: j,
-                    val: -1.0,
-                });
+                na.push(entry(nb.len(), j, -1.0));
                 nb.push(-col.lower);
             }
             if col.upper.is_finite() {
-                na.push(Entry {
-                    row: nb.len(),
-                    col: 0,
-                    var: j,
-                    val: 1.0,
-                });
+                na.push(entry(nb.len(), j, 1.0));
                 nb.push(col.upper);
             }
         }
