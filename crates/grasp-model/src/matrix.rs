@@ -19,26 +19,44 @@ pub fn grasp_matrix(grasp: &Grasp) -> Mat<f64> {
 /// [`grasp_matrix`] into `W` (resized to `6 × n` if it is not).
 pub fn fill_grasp_matrix(grasp: &Grasp, W: &mut Mat<f64>) {
     let n = grasp.components();
-    if (W.nrows(), W.ncols()) == (6, n) {
-        W.fill(0.0);
-    } else {
+    if (W.nrows(), W.ncols()) != (6, n) {
         *W = Mat::<f64>::zeros(6, n);
     }
+    for_each_column(grasp, |j, col| W.col_as_slice_mut(j).copy_from_slice(&col));
+}
+
+/// True when `W` is the grasp matrix of `grasp` bit for bit (as [`fill_grasp_matrix`] would
+/// make it), without forming it.
+pub fn is_grasp_matrix(grasp: &Grasp, W: &Mat<f64>) -> bool {
+    if (W.nrows(), W.ncols()) != (6, grasp.components()) {
+        return false;
+    }
+    let mut same = true;
+    for_each_column(grasp, |j, col| {
+        same &= W
+            .col_as_slice(j)
+            .iter()
+            .zip(&col)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+    });
+    same
+}
+
+/// Calls `f(j, column j of W)` for every column of `W` in order (module documentation).
+fn for_each_column(grasp: &Grasp, mut f: impl FnMut(usize, [f64; 6])) {
     let s = grasp.torsion_axis.sign();
-    for (c, range) in grasp.contacts.iter().zip(grasp.ranges()) {
-        let off = range.start;
+    let mut off = 0;
+    for (i, c) in grasp.contacts.iter().enumerate() {
         for (j, d) in [c.normal, c.t1, c.t2].into_iter().enumerate() {
             let m = cross(c.position, d);
-            for r in 0..3 {
-                W[(r, off + j)] = d[r];
-                W[(r + 3, off + j)] = m[r];
-            }
+            f(off + j, [d[0], d[1], d[2], m[0], m[1], m[2]]);
         }
-        if range.len() == 4 {
-            for r in 0..3 {
-                W[(r + 3, off + 3)] = s * c.normal[r];
-            }
+        let k = grasp.contact_components(i);
+        if k == 4 {
+            let n = c.normal;
+            f(off + 3, [0.0, 0.0, 0.0, s * n[0], s * n[1], s * n[2]]);
         }
+        off += k;
     }
 }
 

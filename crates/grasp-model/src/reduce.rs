@@ -63,6 +63,9 @@ pub struct GraspSvd {
     pub rank: usize,
     /// The tolerance the rank was decided with.
     pub tolerance: f64,
+    /// Whether the full SVD was asked for ([`GraspSvd::new`]) rather than the thin one: with
+    /// `W` it determines every other field.
+    full: bool,
 }
 
 /// The SVD of the wide `6 × n` `W` (`n ≥ 6`) by [`ipm::wide_svd`] (its QR, then the Jacobi
@@ -139,19 +142,25 @@ impl GraspSvd {
         Self::compute_in(grasp, full, None)
     }
 
-    /// [`GraspSvd::compute`] in the storage of `spare` (an earlier `GraspSvd`) where it fits.
+    /// [`GraspSvd::compute`] in the storage of `spare` (an earlier `GraspSvd`) where it fits;
+    /// `spare` itself when it is the same kind of SVD of the same `W`, bit for bit (a grasp
+    /// whose load, limits, friction or weights changed, or the same grasp again).
     fn compute_in(
         grasp: &Grasp,
         full: bool,
         spare: Option<GraspSvd>,
     ) -> Result<GraspSvd, GraspError> {
         let (mut W, mut U, mut sigma, mut V) = match spare {
+            Some(s) if s.full == full && crate::matrix::is_grasp_matrix(grasp, &s.W) => {
+                return Ok(s);
+            }
             Some(s) => (s.W, s.U, s.sigma, s.V),
             None => (Mat::new(), Mat::new(), Vec::new(), Mat::new()),
         };
         crate::matrix::fill_grasp_matrix(grasp, &mut W);
         // With fewer than 6 force components the thin `U` has only `n` columns and the left
         // null space that [`GraspSvd::deficiency`] names would be missing.
+        let asked = full;
         let full = full || W.ncols() < 6;
         let err = |e| GraspError::LinearAlgebra(format!("SVD of W: {e:?}"));
         if wide_svd(&W, full, &mut U, &mut sigma, &mut V) {
@@ -164,6 +173,7 @@ impl GraspSvd {
                     sigma,
                     rank: 6,
                     tolerance,
+                    full: asked,
                 });
             }
         }
@@ -188,6 +198,7 @@ impl GraspSvd {
             sigma,
             rank,
             tolerance,
+            full: asked,
         })
     }
 
@@ -437,8 +448,14 @@ impl Reduction {
         for (k, yk) in y.iter_mut().enumerate().take(r) {
             *yk = -(0..6).map(|row| svd.U[(row, k)] * f[row]).sum::<f64>() / svd.sigma[k];
         }
+        // Σ_k V[i, k] y_k column by column, from −0 as `Iterator::sum`.
         c0.clear();
-        c0.extend((0..n).map(|i| (0..r).map(|k| svd.V[(i, k)] * y[k]).sum::<f64>()));
+        c0.resize(n, -0.0);
+        for (k, &yk) in y.iter().enumerate().take(r) {
+            for (c, v) in c0.iter_mut().zip(svd.V.col_as_slice(k)) {
+                *c += v * yk;
+            }
+        }
         Reduction { svd, c0 }
     }
 

@@ -172,9 +172,11 @@ struct Part {
 /// parameters, `grasp solve --repeat`. It keeps the storage of its last solve — `W` and its
 /// SVD, the scaled grasp and, per formulation, the conic problem and the [`ipm::Solver`] —
 /// and fills it again for the next grasp; grasps of one shape (model and number of
-/// contacts) then allocate little and set up no new Newton system. Only storage is kept:
-/// every value is computed again and every solve starts cold, so each answer is bit for bit
-/// that of [`solve`] (or [`solve_with`]) on the same grasp.
+/// contacts) then allocate little and set up no new Newton system. Besides storage only the
+/// SVD of `W` is kept, while `W` is bit for bit that of the last grasp (a control loop whose
+/// contacts stay put while the load changes); every other value is computed again and every
+/// solve starts cold, so each answer is bit for bit that of [`solve`] (or [`solve_with`]) on
+/// the same grasp.
 pub struct GraspSolver {
     settings: Settings,
     /// `None`: [`Formulation::auto`] with its fallbacks, as [`solve`].
@@ -278,7 +280,8 @@ impl GraspSolver {
         outcome
     }
 
-    /// `W`, its SVD and `c0` for `formulation`, in the storage of the last reduction.
+    /// `W`, its SVD and `c0` for `formulation`, in the storage of the last reduction (its SVD
+    /// kept when `W` is that of the last one).
     pub(crate) fn reduce(
         &mut self,
         grasp: &Grasp,

@@ -263,3 +263,60 @@ fn a_reused_grasp_solver_gives_a_fresh_solves_bits() {
         );
     }
 }
+
+#[test]
+fn a_reused_grasp_solver_follows_every_change_of_the_grasp() {
+    // `GraspSolver` keeps the SVD while `W` is unchanged and, for a grasp identical to the
+    // last one (bit for bit), the validation, the scaled copy and the solver's data: a run
+    // of one grasp changed a field at a time (the load, small enough to be scaled and not,
+    // friction, limits, weights, margin, a position, the sign of a zero) and repeated, in
+    // each formulation, each answer against a fresh `solve_with` on the same grasp.
+    let base = reference::box_grasp(grasp_model::FrictionModel::PointCone, EXAMPLE1_WRENCH, 0.0);
+    let mut grasps = vec![base.clone(), base.clone()];
+    let mut push = |change: &dyn Fn(&mut Grasp)| {
+        let mut g = grasps.last().expect("a grasp").clone();
+        change(&mut g);
+        grasps.push(g.clone());
+        grasps.push(g);
+    };
+    push(&|g| g.wrench[2] *= 0.5);
+    push(&|g| g.wrench = g.wrench.map(|f| f * 1e-3));
+    push(&|g| g.wrench = g.wrench.map(|f| f * 0.25));
+    push(&|g| g.contacts[1].mu = 0.3);
+    push(&|g| g.contacts[0].max_normal = Some(4.0));
+    push(&|g| g.contacts[2].min_normal = Some(1e-4));
+    push(&|g| g.contacts[3].weight = 2.0);
+    push(&|g| g.margin = 1e-4);
+    push(&|g| g.contacts[0].position[0] += 1e-3);
+    push(&|g| {
+        let p = &mut g.contacts[0].position;
+        let k = p.iter().position(|x| *x == 0.0).expect("a zero coordinate");
+        p[k] = -p[k];
+    });
+    push(&|g| g.wrench = EXAMPLE1_WRENCH);
+    let st = ipm::Settings::default();
+    for formulation in [
+        Formulation::Reduced,
+        Formulation::FullSpace,
+        Formulation::Structured,
+    ] {
+        let mut reused = grasp_model::GraspSolver::with_formulation(&st, formulation);
+        for (k, g) in grasps.iter().enumerate() {
+            let here = format!("{:?}", reused.solve(g));
+            let fresh = format!("{:?}", solve_with(g, &st, formulation));
+            assert_eq!(here, fresh, "{formulation:?}, grasp {k}");
+            assert!(
+                here.starts_with("Ok(Optimal"),
+                "{formulation:?}, grasp {k}: {here}"
+            );
+        }
+    }
+    let mut auto = grasp_model::GraspSolver::new(&st);
+    for (k, g) in grasps.iter().enumerate() {
+        assert_eq!(
+            format!("{:?}", auto.solve(g)),
+            format!("{:?}", solve(g, &st)),
+            "grasp {k}"
+        );
+    }
+}
