@@ -64,8 +64,8 @@ fn for_each_column(grasp: &Grasp, mut f: impl FnMut(usize, [f64; 6])) {
 pub fn contact_wrench(W: faer::MatRef<'_, f64>, c: &[f64]) -> [f64; 6] {
     let mut out = [0.0; 6];
     for (j, &cj) in c.iter().enumerate() {
-        for (r, o) in out.iter_mut().enumerate() {
-            *o += W[(r, j)] * cj;
+        for (o, w) in out.iter_mut().zip(W.col(j).iter()) {
+            *o += w * cj;
         }
     }
     out

@@ -526,20 +526,23 @@ impl Grasp {
 
     /// Every contact's range in `c` ([`Grasp::range`]), in contact order.
     pub fn ranges(&self) -> Vec<std::ops::Range<usize>> {
+        self.contact_ranges().collect()
+    }
+
+    /// [`Grasp::ranges`] one by one.
+    pub(crate) fn contact_ranges(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
         let mut off = 0;
-        (0..self.contacts.len())
-            .map(|i| {
-                let k = self.contact_components(i);
-                off += k;
-                off - k..off
-            })
-            .collect()
+        (0..self.contacts.len()).map(move |i| {
+            let k = self.contact_components(i);
+            off += k;
+            off - k..off
+        })
     }
 
     /// The objective vector `w` over `c`: `w_i` on each normal component, 0 elsewhere.
     pub fn objective_vector(&self) -> Vec<f64> {
         let mut w = vec![0.0; self.components()];
-        for (contact, r) in self.contacts.iter().zip(self.ranges()) {
+        for (contact, r) in self.contacts.iter().zip(self.contact_ranges()) {
             w[r.start] = contact.weight;
         }
         w
@@ -549,14 +552,14 @@ impl Grasp {
     pub fn objective(&self, c: &[f64]) -> f64 {
         self.contacts
             .iter()
-            .zip(self.ranges())
+            .zip(self.contact_ranges())
             .map(|(contact, r)| contact.weight * c[r.start])
             .sum()
     }
 
     /// Splits a stacked force vector into per-contact forces (model order, normal first).
     pub fn split_forces(&self, c: &[f64]) -> Vec<Vec<f64>> {
-        self.ranges().into_iter().map(|r| c[r].to_vec()).collect()
+        self.contact_ranges().map(|r| c[r].to_vec()).collect()
     }
 
     /// Checks every number against docs/theory.md §2–§3 and docs/interface.md §1: at least one contact,

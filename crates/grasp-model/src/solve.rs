@@ -399,16 +399,13 @@ pub(crate) fn divide_load<'g>(
     unit
 }
 
-/// The solver's summary with the numbers that carry the load's unit (objectives, gap, `μ`)
-/// multiplied by `sigma`; the relative measures stay those of the scaled problem.
-fn scale_info(info: &ipm::Info, sigma: f64) -> ipm::Info {
-    ipm::Info {
-        primal_objective: info.primal_objective * sigma,
-        dual_objective: info.dual_objective * sigma,
-        gap_abs: info.gap_abs * sigma,
-        mu: info.mu * sigma,
-        ..info.clone()
-    }
+/// Multiplies the numbers of the solver's summary that carry the load's unit (objectives,
+/// gap, `μ`) by `sigma`; the relative measures stay those of the scaled problem.
+fn scale_info(info: &mut ipm::Info, sigma: f64) {
+    info.primal_objective *= sigma;
+    info.dual_objective *= sigma;
+    info.gap_abs *= sigma;
+    info.mu *= sigma;
 }
 
 /// Undoes [`divide_load`] on an outcome of the scaled grasp (module documentation): forces,
@@ -430,7 +427,7 @@ pub(crate) fn scale_back(
         Ok(GraspOutcome::Optimal(mut sol)) => {
             // The answer's vectors reused: `c` and the forces times σ in place (the same
             // products as from a fresh `c`), the margins computed again for `grasp`.
-            sol.info = scale_info(&sol.info, sigma);
+            scale_info(&mut sol.info, sigma);
             sol.c.iter_mut().for_each(|x| *x *= sigma);
             let c = &sol.c;
             for (m, v) in sol.contact_margins.iter_mut().zip(margins(grasp, c)) {
@@ -452,7 +449,7 @@ pub(crate) fn scale_back(
         }
         Ok(GraspOutcome::Infeasible(cert)) => {
             let mut cert = cert.scaled_back(grasp, sigma);
-            cert.info = scale_info(&cert.info, sigma);
+            scale_info(&mut cert.info, sigma);
             Ok(GraspOutcome::Infeasible(cert))
         }
         Err(mut e) => {
@@ -460,7 +457,7 @@ pub(crate) fn scale_back(
             | GraspError::Unverified { reason, info, .. } = &mut e
             {
                 reason.push_str(&scaled_by());
-                **info = scale_info(info, sigma);
+                scale_info(info, sigma);
             }
             Err(e)
         }
@@ -498,7 +495,7 @@ pub fn interpret(
     solution: &Solution,
     settings: &Settings,
 ) -> Result<GraspOutcome, GraspError> {
-    let info = solution.info.clone();
+    let info = &solution.info;
     let unverified = |reason: String| GraspError::Unverified {
         status: solution.status,
         reason,
@@ -561,7 +558,7 @@ pub fn interpret(
                 }
             })?;
             cert.iterations = info.iterations;
-            cert.info = info;
+            cert.info = info.clone();
             Ok(GraspOutcome::Infeasible(cert))
         }
         Status::DualInfeasible => Err(not_converged(
