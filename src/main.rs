@@ -70,7 +70,8 @@ enum Command {
         #[command(flatten)]
         solver: SolverArgs,
         /// Solve N times in-process and report the median and minimum time of the whole solve
-        /// (model, reduction, interior-point method, back-map) in the output.
+        /// (model, reduction, interior-point method, back-map; one solver, which keeps the SVD
+        /// of the unchanged grasp matrix) in the output.
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=10_000_000))]
         repeat: Option<u32>,
         /// Which conic problem to solve: `auto` picks the faster; `reduced` is the thesis'
@@ -712,8 +713,9 @@ fn time_solves(
         ..st.clone()
     };
     let mut times = Vec::with_capacity(n as usize);
-    // One solver for all `n`: its storage is reused (as in a control loop), every value is
-    // computed again and every solve starts cold.
+    // One solver for all `n`: its storage is reused and the SVD of `W` kept (as in a control
+    // loop whose contacts stay put), every other value is computed again and every solve
+    // starts cold.
     let first = Grasp::from_spec(spec).map_err(|e| Failure::usage(e.to_string()))?;
     let mut solver = formulation.solver(&first, &quiet);
     for _ in 0..n {

@@ -63,7 +63,8 @@ pub fn cases() -> Vec<(String, Grasp)> {
 
 /// Our whole solve (formulation chosen automatically) by `solver`, returning p*. One
 /// [`grasp_model::GraspSolver`] per problem, as a control loop keeps one: its storage is
-/// reused, every value is computed again and every solve starts cold.
+/// reused and the SVD of `W` kept (the grasp does not move), every other value is computed
+/// again and every solve starts cold.
 pub fn ours(solver: &mut grasp_model::GraspSolver, grasp: &Grasp) -> f64 {
     match solver.solve(grasp).expect("our solve") {
         grasp_model::GraspOutcome::Optimal(s) => s.objective,

@@ -390,7 +390,8 @@ impl Reduction {
     }
 
     /// [`Reduction::new`] for the reduced formulation, [`Reduction::thin`] otherwise,
-    /// computed in the storage of `spare` (an earlier reduction) where it fits.
+    /// computed in the storage of `spare` (an earlier reduction) where it fits, with the SVD
+    /// of `spare` itself when it is of the same kind and `W` is unchanged, bit for bit.
     pub fn for_formulation(
         grasp: &Grasp,
         formulation: crate::solve::Formulation,
