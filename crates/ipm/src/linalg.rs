@@ -257,8 +257,7 @@ fn ldlt_solve_body(f: &[f64], n: usize, x: &mut [f64]) {
     }
     for j in (0..n).rev() {
         let col = &f[j * n + j + 1..(j + 1) * n];
-        let s: f64 = x[j + 1..].iter().zip(col).map(|(xi, l)| xi * l).sum();
-        x[j] -= s;
+        x[j] -= dot(&x[j + 1..], col);
     }
 }
 
