@@ -159,7 +159,8 @@ pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
 /// `sign(i)` or whose magnitude is below `eps` becomes `sign(i) · delta` (Clarabel's and
 /// QDLDL's rule for quasi-definite matrices). `L` (unit) is stored below the diagonal, `D`
 /// on it. Right-looking, column by column, so every inner loop runs over a contiguous
-/// column. Returns the number of replaced pivots.
+/// column. Returns the number of replaced pivots. Inlined, so that the orders known at compile time (a group's 3 or 4) unroll.
+#[inline(always)]
 pub(crate) fn ldlt(
     a: &mut [f64],
     n: usize,
@@ -167,17 +168,6 @@ pub(crate) fn ldlt(
     eps: f64,
     delta: f64,
 ) -> usize {
-    // The structured system factors one 3 × 3 or 4 × 4 block per contact and iteration: the
-    // order as a constant lets the compiler unroll these.
-    match n {
-        3 => ldlt_body(&mut a[..9], 3, sign, eps, delta),
-        4 => ldlt_body(&mut a[..16], 4, sign, eps, delta),
-        _ => ldlt_body(a, n, sign, eps, delta),
-    }
-}
-
-#[inline(always)]
-fn ldlt_body(a: &mut [f64], n: usize, sign: impl Fn(usize) -> f64, eps: f64, delta: f64) -> usize {
     let a = &mut a[..n * n];
     let mut count = 0;
     for j in 0..n {
@@ -209,30 +199,12 @@ fn ldlt_body(a: &mut [f64], n: usize, sign: impl Fn(usize) -> f64, eps: f64, del
     count
 }
 
-/// Solves `L D Lᵀ x = b` in place with the factor of [`ldlt`].
+/// Solves `L D Lᵀ x = b` in place with the factor of [`ldlt`] (inlined, as it is).
+#[inline(always)]
 pub(crate) fn ldlt_solve(f: &[f64], n: usize, x: &mut [f64]) {
     match n {
-        3 => ldlt_solve_body(&f[..9], 3, &mut x[..3]),
-        4 => ldlt_solve_body(&f[..16], 4, &mut x[..4]),
         6 => ldlt_solve_body(&f[..36], 6, &mut x[..6]),
         _ => ldlt_solve_body(f, n, x),
-    }
-}
-
-/// [`ldlt_solve`] for the right-hand sides `x[c · stride + first..][..n]`, one for every
-/// whole `stride` of `x` (one group's rows of the columns of `Y = M^{-1}Eᵀ`): the order's
-/// dispatch once for all of them.
-pub(crate) fn ldlt_solve_cols(f: &[f64], n: usize, x: &mut [f64], stride: usize, first: usize) {
-    #[inline(always)]
-    fn each(f: &[f64], n: usize, x: &mut [f64], stride: usize, first: usize) {
-        for col in x.chunks_exact_mut(stride) {
-            ldlt_solve_body(f, n, &mut col[first..first + n]);
-        }
-    }
-    match n {
-        3 => each(&f[..9], 3, x, stride, first),
-        4 => each(&f[..16], 4, x, stride, first),
-        _ => each(f, n, x, stride, first),
     }
 }
 

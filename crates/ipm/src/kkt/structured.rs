@@ -18,7 +18,7 @@
 use super::{DELTA, EPS, Saddle};
 use crate::cones::{AnyCone, BlockA, Cone};
 use crate::data::Data;
-use crate::linalg::{self, dot, norm_inf};
+use crate::linalg::{self, dot, ldlt, ldlt_solve};
 use crate::problem::ConeKind;
 
 /// Equilibration passes over the implicit saddle matrix: it rarely gets within 10 % of unit
@@ -29,10 +29,8 @@ const RUIZ_PASSES: usize = 2;
 /// A group of variables whose cone blocks touch no other variable.
 struct Group {
     vars: Vec<usize>,
-    /// Offset of the group's `k × k` factor in `mg`.
+    /// Offset of the group's `k × k` block of `M̃` (then its factor) in `mg`.
     off: usize,
-    /// The group's variables are consecutive, starting at `vars[0]`.
-    contiguous: bool,
 }
 
 pub(crate) struct StructuredSaddle {
@@ -42,18 +40,23 @@ pub(crate) struct StructuredSaddle {
     /// Per variable `v` (local index `a` in a group of `k` at offset `off`): `(off + a, a k)`,
     /// so that `M_vw` sits at `mg[at[v].0 + at[w].1]` for `v`, `w` in one group.
     at: Vec<(usize, usize)>,
-    /// Per-group factors, concatenated.
+    /// Per-group blocks, concatenated.
     mg: Vec<f64>,
-    /// Ruiz scaling of the variables (`R`) and of the equality rows (`D`).
+    /// Ruiz scaling of the variables (`R`) and of the equality rows (`D`), and `D₂`, the
+    /// rows' factors of the last pass: `Ẽ = D E R = D₂ E'` and `Y = M̃^{-1} Ẽᵀ = Z D₂` with
+    /// `Z = M̃^{-1} E'ᵀ` (`D₂` applied where `Ẽ` and `Y` are used, not to the arrays).
     js: Vec<f64>,
     ss: Vec<f64>,
+    d2: Vec<f64>,
     /// Equality rows, dense `m_eq × n` (row-major), when the data do not hold them so
-    /// (`Data::eq_dense`), and their scaled copy `Ẽ = D E R`.
+    /// (`Data::eq_dense`), `E'` (the same layout) and `Z` (column `i` at `i n`).
     e: Vec<f64>,
     es: Vec<f64>,
-    /// `Y = M̃^{-1} Ẽᵀ`, `n × m_eq` (column `i` at `i n`), and the factor of `Ẽ Y + δI`.
-    y: Vec<f64>,
+    z: Vec<f64>,
+    /// The factor of the Schur complement `Ẽ Y + δI = D₂ E' Z D₂ + δI`.
     sch: Vec<f64>,
+    /// Scratch: a Ruiz pass's factors of the variables, a group's values.
+    f: Vec<f64>,
     u: Vec<f64>,
 }
 
@@ -67,7 +70,7 @@ impl StructuredSaddle {
         if !forced && 2 * kmax > n {
             return None;
         }
-        let size: usize = groups.iter().map(|g| g.vars.len().pow(2)).sum();
+        let size = groups.iter().map(|g| g.vars.len().pow(2)).sum();
         let e = vec![0.0; m_eq * n];
         Some(StructuredSaddle {
             n,
@@ -77,108 +80,94 @@ impl StructuredSaddle {
             mg: vec![0.0; size],
             js: vec![1.0; n],
             ss: vec![1.0; m_eq],
+            d2: vec![1.0; m_eq],
             es: e.clone(),
+            z: e.clone(),
             e,
-            y: vec![0.0; n * m_eq],
             sch: vec![0.0; m_eq * m_eq],
-            u: vec![0.0; n.max(m_eq)],
+            f: vec![0.0; n],
+            u: vec![0.0; kmax],
         })
-    }
-
-    /// `y ← M̃^{-1} y` with the per-group factors (`contiguous`: also the contiguous
-    /// groups, else only the others).
-    fn solve_m(groups: &[Group], mg: &[f64], y: &mut [f64], u: &mut [f64], contiguous: bool) {
-        for g in groups {
-            let k = g.vars.len();
-            let f = &mg[g.off..g.off + k * k];
-            if g.contiguous {
-                if !contiguous {
-                    continue;
-                }
-                let first = g.vars[0];
-                linalg::ldlt_solve(f, k, &mut y[first..first + k]);
-                continue;
-            }
-            let u = &mut u[..k];
-            for (a, &v) in g.vars.iter().enumerate() {
-                u[a] = y[v];
-            }
-            linalg::ldlt_solve(f, k, u);
-            for (a, &v) in g.vars.iter().enumerate() {
-                y[v] = u[a];
-            }
-        }
-    }
-
-    /// Ruiz equilibration of the implicit saddle matrix `[M Eᵀ; E 0]`: variables scaled by
-    /// `js`, equality rows by `ss`, towards unit row max-norms. Each pass takes every
-    /// variable's row max-norm (its row of `M`, then its column of `E`, the rows of `E` read
-    /// contiguously), scales all variables at once, then the equality rows.
-    fn equilibrate(&mut self, e: &[f64]) {
-        let n = self.n;
-        self.js.fill(1.0);
-        self.ss.fill(1.0);
-        self.es.copy_from_slice(e);
-        let f = &mut self.u[..n];
-        for _ in 0..RUIZ_PASSES {
-            // a variable's row of `M` is its column (`M` is symmetric); a NaN stays NaN
-            // (its factor 1); `E` is finite
-            for g in &self.groups {
-                group_pass(&mut self.mg[g.off..], &g.vars, f, false);
-            }
-            for row in self.es.chunks_exact(n) {
-                for (r, &x) in f.iter_mut().zip(row) {
-                    let a = x.abs();
-                    *r = if a > *r { a } else { *r };
-                }
-            }
-            for (r, j) in f.iter_mut().zip(&mut self.js) {
-                *r = ruiz_factor(*r);
-                *j *= *r;
-            }
-            for g in &self.groups {
-                group_pass(&mut self.mg[g.off..], &g.vars, f, true);
-            }
-            for (row, s) in self.es.chunks_exact_mut(n).zip(&mut self.ss) {
-                row.iter_mut().zip(f.iter()).for_each(|(x, fv)| *x *= fv);
-                let fr = ruiz_factor(norm_inf(row));
-                *s *= fr;
-                row.iter_mut().for_each(|x| *x *= fr);
-            }
-        }
     }
 }
 
-/// One group's part of a Ruiz pass on its block `M_g` (the first `k²` entries of `m`, `k`
-/// the number of its variables `vars`): `f[v]` = the max-norm of `v`'s row (`scale`:
-/// false; NaN kept), or `M_g ← F M_g F` with the factors `f[v]` (`scale`: true). Groups of
-/// 3 and 4 variables (a contact's forces) with the order as a constant, as in `linalg::ldlt`.
-fn group_pass(m: &mut [f64], vars: &[usize], f: &mut [f64], scale: bool) {
+/// One group's step of the Ruiz passes on its block `m` (`k × k`, `k = vars.len()`), with
+/// the variables' factors `f` of the pass before (`first`: none; `M_g` is symmetrised
+/// instead): `M_g ← F M_g F`, then either `f` ← the max-norms of the columns of `M_g` (NaN
+/// kept) for the next pass, or (`last`: `δ`) `M_g + δI` factored, returning the number of
+/// regularised pivots. Groups of 3 and 4 variables (a contact's forces) with the order as
+/// a constant.
+fn group_step(
+    m: &mut [f64],
+    vars: &[usize],
+    f: &mut [f64],
+    first: bool,
+    last: Option<f64>,
+) -> usize {
     #[inline(always)]
-    fn body(m: &mut [f64], vars: &[usize], f: &mut [f64], scale: bool) {
-        let k = vars.len();
-        let m = &mut m[..k * k];
-        for b in 0..k {
-            let fb = f[vars[b]];
-            let mut r = 0.0f64;
-            for a in 0..k {
-                let x = &mut m[a + b * k];
-                if scale {
-                    *x *= f[vars[a]] * fb;
-                } else {
-                    let v = x.abs();
-                    r = if v > r || v.is_nan() { v } else { r };
-                }
+    fn body(
+        k: usize,
+        m: &mut [f64],
+        vars: &[usize],
+        f: &mut [f64],
+        first: bool,
+        last: Option<f64>,
+    ) -> usize {
+        let (vars, m) = (&vars[..k], &mut m[..k * k]);
+        if first {
+            linalg::symmetrise(m, k);
+        } else {
+            for (col, &vb) in m.chunks_exact_mut(k).zip(vars) {
+                let fb = f[vb];
+                col.iter_mut()
+                    .zip(vars)
+                    .for_each(|(x, &va)| *x *= f[va] * fb);
             }
-            if !scale {
-                f[vars[b]] = r;
+        }
+        if let Some(reg) = last {
+            for b in 0..k {
+                m[b + b * k] += reg;
             }
+            return ldlt(m, k, |_| 1.0, EPS, DELTA);
+        }
+        for (col, &v) in m.chunks_exact(k).zip(vars) {
+            f[v] = col.iter().fold(0.0f64, |r, x| {
+                let a = x.abs();
+                if a > r || a.is_nan() { a } else { r }
+            });
+        }
+        0
+    }
+    match vars.len() {
+        3 => body(3, m, vars, f, first, last),
+        4 => body(4, m, vars, f, first, last),
+        k => body(k, m, vars, f, first, last),
+    }
+}
+
+/// `x_g ← M̃_g^{-1} x_g` with a group's factor `m`, in every whole `stride` of `x` (one row
+/// of `Z` each, or one right-hand side), the group's entries at `vars` (`u`: scratch of
+/// their number). Orders 3 and 4 as constants.
+#[inline(always)]
+fn group_solve(m: &[f64], vars: &[usize], x: &mut [f64], stride: usize, u: &mut [f64]) {
+    #[inline(always)]
+    fn body(k: usize, m: &[f64], vars: &[usize], x: &mut [f64], stride: usize, u: &mut [f64]) {
+        let (vars, m, u, first) = (&vars[..k], &m[..k * k], &mut u[..k], vars[0]);
+        for x in x.chunks_exact_mut(stride) {
+            // `vars` ascend: consecutive when the last is `first + k − 1`
+            if vars[k - 1] == first + k - 1 {
+                ldlt_solve(m, k, &mut x[first..first + k]);
+                continue;
+            }
+            u.iter_mut().zip(vars).for_each(|(u, &v)| *u = x[v]);
+            ldlt_solve(m, k, u);
+            u.iter().zip(vars).for_each(|(u, &v)| x[v] = *u);
         }
     }
     match vars.len() {
-        3 => body(m, &vars[..3], f, scale),
-        4 => body(m, &vars[..4], f, scale),
-        _ => body(m, vars, f, scale),
+        3 => body(3, m, vars, x, stride, u),
+        4 => body(4, m, vars, x, stride, u),
+        k => body(k, m, vars, x, stride, u),
     }
 }
 
@@ -214,7 +203,7 @@ impl Saddle for StructuredSaddle {
         };
         self.mg.fill(0.0);
         {
-            let (at, mg) = (&self.at, &mut self.mg);
+            let (at, mg) = (&self.at[..], &mut self.mg[..]);
             for (info, c) in data.blocks.iter().zip(cones.iter_mut()) {
                 let a = BlockA {
                     data,
@@ -222,78 +211,91 @@ impl Saddle for StructuredSaddle {
                     dense: None,
                     n,
                 };
-                c.add_schur(&a, &mut |i, j, v| {
-                    mg[at[i].0 + at[j].1] += v;
-                });
+                let mg = &mut *mg;
+                c.add_schur(&a, &mut move |i, j, v| mg[at[i].0 + at[j].1] += v);
             }
         }
-        for g in &self.groups {
-            let k = g.vars.len();
-            linalg::symmetrise(&mut self.mg[g.off..g.off + k * k], k);
-        }
-        self.equilibrate(e_now);
+        // Ruiz equilibration of the implicit saddle matrix `[M Eᵀ; E 0]`: per pass, each
+        // variable's row max-norm (its column of `M_g`, then of `D_p es`, `D_p` the rows'
+        // factors of the pass before, the rows of `es` read contiguously), the variables'
+        // factors `F`, then `es ← D_p es F` and the rows' factors. Each group's scaling by a
+        // pass's factors is one step with its next max-norms, the last with its factor.
+        let (js, ss, d2, f) = (&mut self.js, &mut self.ss, &mut self.d2, &mut self.f);
+        let es = &mut self.es;
+        js.fill(1.0);
+        ss.fill(1.0);
+        d2.fill(1.0);
+        es.copy_from_slice(e_now);
         self.e = e;
         let mut count = 0;
+        for pass in 0..=RUIZ_PASSES {
+            let last = (pass == RUIZ_PASSES).then_some(static_reg);
+            for g in &self.groups {
+                count += group_step(&mut self.mg[g.off..], &g.vars, f, pass == 0, last);
+            }
+            if last.is_some() {
+                break;
+            }
+            // a NaN in `M` stays NaN (its factor 1); `E` is finite
+            for (row, &d) in es.chunks_exact(n).zip(d2.iter()) {
+                for (r, &x) in f.iter_mut().zip(row) {
+                    let a = (x * d).abs();
+                    *r = if a > *r { a } else { *r };
+                }
+            }
+            for (r, j) in f.iter_mut().zip(js.iter_mut()) {
+                *r = ruiz_factor(*r);
+                *j *= *r;
+            }
+            for ((row, s), d) in es.chunks_exact_mut(n).zip(ss.iter_mut()).zip(d2.iter_mut()) {
+                let dv = *d;
+                row.iter_mut()
+                    .zip(f.iter())
+                    .for_each(|(x, fv)| *x = *x * dv * fv);
+                *d = ruiz_factor(linalg::norm_inf(row));
+                *s *= *d;
+            }
+        }
+        // Z = M̃^{-1} E'ᵀ group by group, then S̃ = D₂ E' Z D₂ + δI, symmetric: each entry
+        // computed once.
+        self.z.copy_from_slice(es);
         for g in &self.groups {
-            let k = g.vars.len();
-            let m = &mut self.mg[g.off..g.off + k * k];
-            for b in 0..k {
-                m[b + b * k] += static_reg;
-            }
-            count += linalg::ldlt(m, k, |_| 1.0, EPS, DELTA);
+            group_solve(&self.mg[g.off..], &g.vars, &mut self.z, n, &mut self.u);
         }
-        // Y = M̃^{-1} Ẽᵀ, group by group (a contiguous group's columns solved in place),
-        // then the Schur complement Ẽ Y (+ δ I), symmetric: each entry computed once.
-        self.y.copy_from_slice(&self.es);
-        for g in &self.groups {
-            if !g.contiguous {
-                continue;
-            }
-            let (k, first) = (g.vars.len(), g.vars[0]);
-            let f = &self.mg[g.off..g.off + k * k];
-            linalg::ldlt_solve_cols(f, k, &mut self.y, n, first);
-        }
-        if self.groups.iter().any(|g| !g.contiguous) {
-            for y in self.y.chunks_exact_mut(n) {
-                Self::solve_m(&self.groups, &self.mg, y, &mut self.u, false);
-            }
-        }
+        let sch = &mut self.sch;
         for j in 0..m_eq {
             for i in j..m_eq {
-                let e = &self.es[i * n..(i + 1) * n];
-                let v = dot(e, &self.y[j * n..(j + 1) * n]);
-                self.sch[i + j * m_eq] = v;
-                self.sch[j + i * m_eq] = v;
+                let v = dot(&es[i * n..(i + 1) * n], &self.z[j * n..(j + 1) * n]);
+                let v = v * d2[i] * d2[j];
+                sch[i + j * m_eq] = v;
+                sch[j + i * m_eq] = v;
             }
-            self.sch[j + j * m_eq] += static_reg;
+            sch[j + j * m_eq] += static_reg;
         }
-        count + linalg::ldlt(&mut self.sch, m_eq, |_| 1.0, EPS, DELTA)
+        count + ldlt(sch, m_eq, |_| 1.0, EPS, DELTA)
     }
 
     fn solve(&mut self, v: &mut [f64]) {
         let (n, m_eq) = (self.n, self.m_eq);
-        // Scaled: ũ = M̃^{-1} R r1;  S̃ Δỹ = Ẽ ũ − D r2;  Δx̃ = ũ − Y Δỹ;
-        // then Δx = R Δx̃, Δy = D Δỹ.
+        // Scaled: ũ = M̃^{-1} R r1;  S̃ Δỹ = D₂ E' ũ − D r2;  Δx = R (ũ − Z D₂ Δỹ);
+        // Δy = D Δỹ.
         let (x, y) = v.split_at_mut(n);
-        for (xk, j) in x.iter_mut().zip(&self.js) {
-            *xk *= j;
+        x.iter_mut().zip(&self.js).for_each(|(xk, j)| *xk *= j);
+        for g in &self.groups {
+            group_solve(&self.mg[g.off..], &g.vars, x, n, &mut self.u);
         }
-        Self::solve_m(&self.groups, &self.mg, x, &mut self.u, true);
-        for i in 0..m_eq {
-            y[i] = dot(&self.es[i * n..(i + 1) * n], x) - y[i] * self.ss[i];
+        for (i, yi) in y[..m_eq].iter_mut().enumerate() {
+            let t = dot(&self.es[i * n..(i + 1) * n], x);
+            *yi = self.d2[i] * t - self.ss[i] * *yi;
         }
-        linalg::ldlt_solve(&self.sch, m_eq, &mut y[..m_eq]);
-        for i in 0..m_eq {
-            let yi = y[i];
-            let col = &self.y[i * n..(i + 1) * n];
-            for (xk, c) in x.iter_mut().zip(col) {
-                *xk -= c * yi;
-            }
-            y[i] *= self.ss[i];
+        ldlt_solve(&self.sch, m_eq, &mut y[..m_eq]);
+        for (i, yi) in y[..m_eq].iter_mut().enumerate() {
+            let w = self.d2[i] * *yi;
+            let col = &self.z[i * n..(i + 1) * n];
+            x.iter_mut().zip(col).for_each(|(xk, c)| *xk -= c * w);
+            *yi *= self.ss[i];
         }
-        for (xk, j) in x.iter_mut().zip(&self.js) {
-            *xk *= j;
-        }
+        x.iter_mut().zip(&self.js).for_each(|(xk, j)| *xk *= j);
     }
 }
 
@@ -344,7 +346,6 @@ fn find_groups(data: &Data) -> Option<Grouping> {
             groups.push(Group {
                 vars: Vec::new(),
                 off: 0,
-                contiguous: true,
             });
         }
         let g = id[r];
@@ -358,7 +359,6 @@ fn find_groups(data: &Data) -> Option<Grouping> {
     for g in &mut groups {
         g.off = off;
         off += g.vars.len().pow(2);
-        g.contiguous = g.vars.windows(2).all(|w| w[1] == w[0] + 1);
     }
     let at = local
         .iter()
