@@ -18,7 +18,7 @@
 use super::{DELTA, EPS, Saddle};
 use crate::cones::{AnyCone, BlockA, Cone};
 use crate::data::Data;
-use crate::linalg::{self, dot, ldlt, ldlt_solve};
+use crate::linalg::{dot, ldlt, ldlt_solve};
 use crate::problem::ConeKind;
 
 /// Equilibration passes over the implicit saddle matrix: it rarely gets within 10 % of unit
@@ -55,9 +55,10 @@ pub(crate) struct StructuredSaddle {
     z: Vec<f64>,
     /// The factor of the Schur complement `Ẽ Y + δI = D₂ E' Z D₂ + δI`.
     sch: Vec<f64>,
-    /// Scratch: a Ruiz pass's factors of the variables, a group's values.
+    /// Scratch: a Ruiz pass's factors of the variables, a group's values, the rows' values.
     f: Vec<f64>,
     u: Vec<f64>,
+    t: Vec<f64>,
 }
 
 impl StructuredSaddle {
@@ -87,41 +88,25 @@ impl StructuredSaddle {
             sch: vec![0.0; m_eq * m_eq],
             f: vec![0.0; n],
             u: vec![0.0; kmax],
+            t: vec![0.0; m_eq],
         })
     }
 }
 
 /// One group's step of the Ruiz passes on its block `m` (`k × k`, `k = vars.len()`), with
-/// the variables' factors `f` of the pass before (`first`: none; `M_g` is symmetrised
-/// instead): `M_g ← F M_g F`, then either `f` ← the max-norms of the columns of `M_g` (NaN
-/// kept) for the next pass, or (`last`: `δ`) `M_g + δI` factored, returning the number of
-/// regularised pivots. Groups of 3 and 4 variables (a contact's forces) with the order as
-/// a constant.
-fn group_step(
-    m: &mut [f64],
-    vars: &[usize],
-    f: &mut [f64],
-    first: bool,
-    last: Option<f64>,
-) -> usize {
+/// the variables' factors `f` of the pass before: `M_g ← F (M_g + M_gᵀ)/2 F` (symmetric
+/// after the first step, the mean exact), then either `f` ← the max-norms of the columns of
+/// `M_g` (NaN kept) for the next pass, or (`last`: `δ`) `M_g + δI` factored, returning the
+/// number of regularised pivots. Groups of 3 and 4 variables (a contact's forces) with the
+/// order as a constant.
+fn group_step(m: &mut [f64], vars: &[usize], f: &mut [f64], last: Option<f64>) -> usize {
     #[inline(always)]
-    fn body(
-        k: usize,
-        m: &mut [f64],
-        vars: &[usize],
-        f: &mut [f64],
-        first: bool,
-        last: Option<f64>,
-    ) -> usize {
+    fn body(k: usize, m: &mut [f64], vars: &[usize], f: &mut [f64], last: Option<f64>) -> usize {
         let (vars, m) = (&vars[..k], &mut m[..k * k]);
-        if first {
-            linalg::symmetrise(m, k);
-        } else {
-            for (col, &vb) in m.chunks_exact_mut(k).zip(vars) {
-                let fb = f[vb];
-                col.iter_mut()
-                    .zip(vars)
-                    .for_each(|(x, &va)| *x *= f[va] * fb);
+        for b in 0..k {
+            for a in b..k {
+                let v = 0.5 * (m[a + b * k] + m[b + a * k]) * (f[vars[a]] * f[vars[b]]);
+                (m[a + b * k], m[b + a * k]) = (v, v);
             }
         }
         if let Some(reg) = last {
@@ -139,9 +124,9 @@ fn group_step(
         0
     }
     match vars.len() {
-        3 => body(3, m, vars, f, first, last),
-        4 => body(4, m, vars, f, first, last),
-        k => body(k, m, vars, f, first, last),
+        3 => body(3, m, vars, f, last),
+        4 => body(4, m, vars, f, last),
+        k => body(k, m, vars, f, last),
     }
 }
 
@@ -168,6 +153,47 @@ fn group_solve(m: &[f64], vars: &[usize], x: &mut [f64], stride: usize, u: &mut 
         3 => body(3, m, vars, x, stride, u),
         4 => body(4, m, vars, x, stride, u),
         k => body(k, m, vars, x, stride, u),
+    }
+}
+
+/// `x ← x d F` (`f` the variables' factors, `d` the row's), returning the row's max-norm,
+/// in four lanes (the row is finite).
+fn scale_row(x: &mut [f64], f: &[f64], d: f64) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (head, tail) = x.split_at_mut(x.len() - x.len() % 4);
+    for (x, f) in head.chunks_exact_mut(4).zip(f.chunks_exact(4)) {
+        for k in 0..4 {
+            x[k] = x[k] * d * f[k];
+            acc[k] = if x[k].abs() > acc[k] {
+                x[k].abs()
+            } else {
+                acc[k]
+            };
+        }
+    }
+    for (k, (x, f)) in tail.iter_mut().zip(&f[head.len()..]).enumerate() {
+        *x = *x * d * f;
+        acc[k] = if x.abs() > acc[k] { x.abs() } else { acc[k] };
+    }
+    acc[0].max(acc[1]).max(acc[2].max(acc[3]))
+}
+
+/// `x −= Σ_i w_i z_i` for the rows `z_i` of `z` (`x.len()` each), in order, three rows per
+/// pass over `x`.
+fn sub_rows(x: &mut [f64], z: &[f64], w: &[f64]) {
+    let n = x.len();
+    for (z, w) in z.chunks(3 * n).zip(w.chunks(3)) {
+        if let &[wa, wb, wc] = w {
+            let (a, rest) = z.split_at(n);
+            let (b, c) = rest.split_at(n);
+            for ((x, a), (b, c)) in x.iter_mut().zip(a).zip(b.iter().zip(c)) {
+                *x = ((*x - a * wa) - b * wb) - c * wc;
+            }
+            continue;
+        }
+        for (z, &w) in z.chunks_exact(n).zip(w) {
+            x.iter_mut().zip(z).for_each(|(x, z)| *x -= z * w);
+        }
     }
 }
 
@@ -219,19 +245,20 @@ impl Saddle for StructuredSaddle {
         // variable's row max-norm (its column of `M_g`, then of `D_p es`, `D_p` the rows'
         // factors of the pass before, the rows of `es` read contiguously), the variables'
         // factors `F`, then `es ← D_p es F` and the rows' factors. Each group's scaling by a
-        // pass's factors is one step with its next max-norms, the last with its factor.
+        // pass's factors (1 before the first) is one step with its next max-norms, the last
+        // with its factor.
         let (js, ss, d2, f) = (&mut self.js, &mut self.ss, &mut self.d2, &mut self.f);
         let es = &mut self.es;
-        js.fill(1.0);
-        ss.fill(1.0);
-        d2.fill(1.0);
+        for v in [&mut js[..], &mut ss[..], &mut d2[..], &mut f[..]] {
+            v.fill(1.0);
+        }
         es.copy_from_slice(e_now);
         self.e = e;
         let mut count = 0;
         for pass in 0..=RUIZ_PASSES {
             let last = (pass == RUIZ_PASSES).then_some(static_reg);
             for g in &self.groups {
-                count += group_step(&mut self.mg[g.off..], &g.vars, f, pass == 0, last);
+                count += group_step(&mut self.mg[g.off..], &g.vars, f, last);
             }
             if last.is_some() {
                 break;
@@ -248,11 +275,7 @@ impl Saddle for StructuredSaddle {
                 *j *= *r;
             }
             for ((row, s), d) in es.chunks_exact_mut(n).zip(ss.iter_mut()).zip(d2.iter_mut()) {
-                let dv = *d;
-                row.iter_mut()
-                    .zip(f.iter())
-                    .for_each(|(x, fv)| *x = *x * dv * fv);
-                *d = ruiz_factor(linalg::norm_inf(row));
+                *d = ruiz_factor(scale_row(row, f, *d));
                 *s *= *d;
             }
         }
@@ -284,17 +307,19 @@ impl Saddle for StructuredSaddle {
         for g in &self.groups {
             group_solve(&self.mg[g.off..], &g.vars, x, n, &mut self.u);
         }
-        for (i, yi) in y[..m_eq].iter_mut().enumerate() {
-            let t = dot(&self.es[i * n..(i + 1) * n], x);
-            *yi = self.d2[i] * t - self.ss[i] * *yi;
+        let (y, t) = (&mut y[..m_eq], &mut self.t[..]);
+        t.iter_mut()
+            .zip(self.es.chunks_exact(n))
+            .for_each(|(t, e)| *t = dot(e, x));
+        for (((yi, ti), s), d) in y.iter_mut().zip(t.iter_mut()).zip(&self.ss).zip(&self.d2) {
+            *yi = d * *ti - s * *yi;
         }
-        ldlt_solve(&self.sch, m_eq, &mut y[..m_eq]);
-        for (i, yi) in y[..m_eq].iter_mut().enumerate() {
-            let w = self.d2[i] * *yi;
-            let col = &self.z[i * n..(i + 1) * n];
-            x.iter_mut().zip(col).for_each(|(xk, c)| *xk -= c * w);
-            *yi *= self.ss[i];
+        ldlt_solve(&self.sch, m_eq, y);
+        for (((yi, ti), s), d) in y.iter_mut().zip(t.iter_mut()).zip(&self.ss).zip(&self.d2) {
+            *ti = d * *yi;
+            *yi *= s;
         }
+        sub_rows(x, &self.z, t);
         x.iter_mut().zip(&self.js).for_each(|(xk, j)| *xk *= j);
     }
 }
