@@ -18,7 +18,7 @@
 use super::{DELTA, EPS, Saddle};
 use crate::cones::{AnyCone, BlockA, Cone};
 use crate::data::Data;
-use crate::linalg::{self, dot, norm_inf};
+use crate::linalg::{dot, ldlt, ldlt_solve};
 use crate::problem::ConeKind;
 
 /// Equilibration passes over the implicit saddle matrix: it rarely gets within 10 % of unit
@@ -29,10 +29,8 @@ const RUIZ_PASSES: usize = 2;
 /// A group of variables whose cone blocks touch no other variable.
 struct Group {
     vars: Vec<usize>,
-    /// Offset of the group's `k × k` factor in `mg`.
+    /// Offset of the group's `k × k` block of `M̃` (then its factor) in `mg`.
     off: usize,
-    /// The group's variables are consecutive, starting at `vars[0]`.
-    contiguous: bool,
 }
 
 pub(crate) struct StructuredSaddle {
@@ -42,19 +40,25 @@ pub(crate) struct StructuredSaddle {
     /// Per variable `v` (local index `a` in a group of `k` at offset `off`): `(off + a, a k)`,
     /// so that `M_vw` sits at `mg[at[v].0 + at[w].1]` for `v`, `w` in one group.
     at: Vec<(usize, usize)>,
-    /// Per-group factors, concatenated.
+    /// Per-group blocks, concatenated.
     mg: Vec<f64>,
-    /// Ruiz scaling of the variables (`R`) and of the equality rows (`D`).
+    /// Ruiz scaling of the variables (`R`) and of the equality rows (`D`), and `D₂`, the
+    /// rows' factors of the last pass: `Ẽ = D E R = D₂ E'` and `Y = M̃^{-1} Ẽᵀ = Z D₂` with
+    /// `Z = M̃^{-1} E'ᵀ` (`D₂` applied where `Ẽ` and `Y` are used, not to the arrays).
     js: Vec<f64>,
     ss: Vec<f64>,
+    d2: Vec<f64>,
     /// Equality rows, dense `m_eq × n` (row-major), when the data do not hold them so
-    /// (`Data::eq_dense`), and their scaled copy `Ẽ = D E R`.
+    /// (`Data::eq_dense`), `E'` (the same layout) and `Z` (column `i` at `i n`).
     e: Vec<f64>,
     es: Vec<f64>,
-    /// `Y = M̃^{-1} Ẽᵀ`, `n × m_eq` (column `i` at `i n`), and the factor of `Ẽ Y + δI`.
-    y: Vec<f64>,
+    z: Vec<f64>,
+    /// The factor of the Schur complement `Ẽ Y + δI = D₂ E' Z D₂ + δI`.
     sch: Vec<f64>,
+    /// Scratch: a Ruiz pass's factors of the variables, a group's values, the rows' values.
+    f: Vec<f64>,
     u: Vec<f64>,
+    t: Vec<f64>,
 }
 
 impl StructuredSaddle {
@@ -67,7 +71,7 @@ impl StructuredSaddle {
         if !forced && 2 * kmax > n {
             return None;
         }
-        let size: usize = groups.iter().map(|g| g.vars.len().pow(2)).sum();
+        let size = groups.iter().map(|g| g.vars.len().pow(2)).sum();
         let e = vec![0.0; m_eq * n];
         Some(StructuredSaddle {
             n,
@@ -77,108 +81,119 @@ impl StructuredSaddle {
             mg: vec![0.0; size],
             js: vec![1.0; n],
             ss: vec![1.0; m_eq],
+            d2: vec![1.0; m_eq],
             es: e.clone(),
+            z: e.clone(),
             e,
-            y: vec![0.0; n * m_eq],
             sch: vec![0.0; m_eq * m_eq],
-            u: vec![0.0; n.max(m_eq)],
+            f: vec![0.0; n],
+            u: vec![0.0; kmax],
+            t: vec![0.0; m_eq],
         })
-    }
-
-    /// `y ← M̃^{-1} y` with the per-group factors (`contiguous`: also the contiguous
-    /// groups, else only the others).
-    fn solve_m(groups: &[Group], mg: &[f64], y: &mut [f64], u: &mut [f64], contiguous: bool) {
-        for g in groups {
-            let k = g.vars.len();
-            let f = &mg[g.off..g.off + k * k];
-            if g.contiguous {
-                if !contiguous {
-                    continue;
-                }
-                let first = g.vars[0];
-                linalg::ldlt_solve(f, k, &mut y[first..first + k]);
-                continue;
-            }
-            let u = &mut u[..k];
-            for (a, &v) in g.vars.iter().enumerate() {
-                u[a] = y[v];
-            }
-            linalg::ldlt_solve(f, k, u);
-            for (a, &v) in g.vars.iter().enumerate() {
-                y[v] = u[a];
-            }
-        }
-    }
-
-    /// Ruiz equilibration of the implicit saddle matrix `[M Eᵀ; E 0]`: variables scaled by
-    /// `js`, equality rows by `ss`, towards unit row max-norms. Each pass takes every
-    /// variable's row max-norm (its row of `M`, then its column of `E`, the rows of `E` read
-    /// contiguously), scales all variables at once, then the equality rows.
-    fn equilibrate(&mut self, e: &[f64]) {
-        let n = self.n;
-        self.js.fill(1.0);
-        self.ss.fill(1.0);
-        self.es.copy_from_slice(e);
-        let f = &mut self.u[..n];
-        for _ in 0..RUIZ_PASSES {
-            // a variable's row of `M` is its column (`M` is symmetric); a NaN stays NaN
-            // (its factor 1); `E` is finite
-            for g in &self.groups {
-                group_pass(&mut self.mg[g.off..], &g.vars, f, false);
-            }
-            for row in self.es.chunks_exact(n) {
-                for (r, &x) in f.iter_mut().zip(row) {
-                    let a = x.abs();
-                    *r = if a > *r { a } else { *r };
-                }
-            }
-            for (r, j) in f.iter_mut().zip(&mut self.js) {
-                *r = ruiz_factor(*r);
-                *j *= *r;
-            }
-            for g in &self.groups {
-                group_pass(&mut self.mg[g.off..], &g.vars, f, true);
-            }
-            for (row, s) in self.es.chunks_exact_mut(n).zip(&mut self.ss) {
-                row.iter_mut().zip(f.iter()).for_each(|(x, fv)| *x *= fv);
-                let fr = ruiz_factor(norm_inf(row));
-                *s *= fr;
-                row.iter_mut().for_each(|x| *x *= fr);
-            }
-        }
     }
 }
 
-/// One group's part of a Ruiz pass on its block `M_g` (the first `k²` entries of `m`, `k`
-/// the number of its variables `vars`): `f[v]` = the max-norm of `v`'s row (`scale`:
-/// false; NaN kept), or `M_g ← F M_g F` with the factors `f[v]` (`scale`: true). Groups of
-/// 3 and 4 variables (a contact's forces) with the order as a constant, as in `linalg::ldlt`.
-fn group_pass(m: &mut [f64], vars: &[usize], f: &mut [f64], scale: bool) {
+/// One group's step of the Ruiz passes on its block `m` (`k × k`, `k = vars.len()`), with
+/// the variables' factors `f` of the pass before: `M_g ← F L F` with `L` the lower
+/// triangle mirrored (the cones put only the lower triangle), then either `f` ← the max-norms of the columns of
+/// `M_g` (NaN kept) for the next pass, or (`last`: `δ`) `M_g + δI` factored, returning the
+/// number of regularised pivots. Groups of 3 and 4 variables (a contact's forces) with the
+/// order as a constant.
+fn group_step(m: &mut [f64], vars: &[usize], f: &mut [f64], last: Option<f64>) -> usize {
     #[inline(always)]
-    fn body(m: &mut [f64], vars: &[usize], f: &mut [f64], scale: bool) {
-        let k = vars.len();
-        let m = &mut m[..k * k];
+    fn body(k: usize, m: &mut [f64], vars: &[usize], f: &mut [f64], last: Option<f64>) -> usize {
+        let (vars, m) = (&vars[..k], &mut m[..k * k]);
         for b in 0..k {
-            let fb = f[vars[b]];
-            let mut r = 0.0f64;
-            for a in 0..k {
-                let x = &mut m[a + b * k];
-                if scale {
-                    *x *= f[vars[a]] * fb;
-                } else {
-                    let v = x.abs();
-                    r = if v > r || v.is_nan() { v } else { r };
-                }
+            for a in b..k {
+                let v = m[a + b * k] * (f[vars[a]] * f[vars[b]]);
+                (m[a + b * k], m[b + a * k]) = (v, v);
             }
-            if !scale {
-                f[vars[b]] = r;
+        }
+        if let Some(reg) = last {
+            for b in 0..k {
+                m[b + b * k] += reg;
             }
+            return ldlt(m, k, |_| 1.0, EPS, DELTA);
+        }
+        for (col, &v) in m.chunks_exact(k).zip(vars) {
+            f[v] = col.iter().fold(0.0f64, |r, x| {
+                let a = x.abs();
+                if a > r || a.is_nan() { a } else { r }
+            });
+        }
+        0
+    }
+    match vars.len() {
+        3 => body(3, m, vars, f, last),
+        4 => body(4, m, vars, f, last),
+        k => body(k, m, vars, f, last),
+    }
+}
+
+/// `x_g ← M̃_g^{-1} x_g` with a group's factor `m`, in every whole `stride` of `x` (one row
+/// of `Z` each, or one right-hand side), the group's entries at `vars` (`u`: scratch of
+/// their number). Orders 3 and 4 as constants.
+#[inline(always)]
+fn group_solve(m: &[f64], vars: &[usize], x: &mut [f64], stride: usize, u: &mut [f64]) {
+    #[inline(always)]
+    fn body(k: usize, m: &[f64], vars: &[usize], x: &mut [f64], stride: usize, u: &mut [f64]) {
+        let (vars, m, u, first) = (&vars[..k], &m[..k * k], &mut u[..k], vars[0]);
+        for x in x.chunks_exact_mut(stride) {
+            // `vars` ascend: consecutive when the last is `first + k − 1`
+            if vars[k - 1] == first + k - 1 {
+                ldlt_solve(m, k, &mut x[first..first + k]);
+                continue;
+            }
+            u.iter_mut().zip(vars).for_each(|(u, &v)| *u = x[v]);
+            ldlt_solve(m, k, u);
+            u.iter().zip(vars).for_each(|(u, &v)| x[v] = *u);
         }
     }
     match vars.len() {
-        3 => body(m, &vars[..3], f, scale),
-        4 => body(m, &vars[..4], f, scale),
-        _ => body(m, vars, f, scale),
+        3 => body(3, m, vars, x, stride, u),
+        4 => body(4, m, vars, x, stride, u),
+        k => body(k, m, vars, x, stride, u),
+    }
+}
+
+/// `x ← x d F` (`f` the variables' factors, `d` the row's), returning the row's max-norm,
+/// in four lanes (the row is finite).
+fn scale_row(x: &mut [f64], f: &[f64], d: f64) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (head, tail) = x.split_at_mut(x.len() - x.len() % 4);
+    for (x, f) in head.chunks_exact_mut(4).zip(f.chunks_exact(4)) {
+        for k in 0..4 {
+            x[k] = x[k] * d * f[k];
+            acc[k] = if x[k].abs() > acc[k] {
+                x[k].abs()
+            } else {
+                acc[k]
+            };
+        }
+    }
+    for (k, (x, f)) in tail.iter_mut().zip(&f[head.len()..]).enumerate() {
+        *x = *x * d * f;
+        acc[k] = if x.abs() > acc[k] { x.abs() } else { acc[k] };
+    }
+    acc[0].max(acc[1]).max(acc[2].max(acc[3]))
+}
+
+/// `x −= Σ_i w_i z_i` for the rows `z_i` of `z` (`x.len()` each), in order, three rows per
+/// pass over `x`.
+fn sub_rows(x: &mut [f64], z: &[f64], w: &[f64]) {
+    let n = x.len();
+    for (z, w) in z.chunks(3 * n).zip(w.chunks(3)) {
+        if let &[wa, wb, wc] = w {
+            let (a, rest) = z.split_at(n);
+            let (b, c) = rest.split_at(n);
+            for ((x, a), (b, c)) in x.iter_mut().zip(a).zip(b.iter().zip(c)) {
+                *x = ((*x - a * wa) - b * wb) - c * wc;
+            }
+            continue;
+        }
+        for (z, &w) in z.chunks_exact(n).zip(w) {
+            x.iter_mut().zip(z).for_each(|(x, z)| *x -= z * w);
+        }
     }
 }
 
@@ -214,7 +229,7 @@ impl Saddle for StructuredSaddle {
         };
         self.mg.fill(0.0);
         {
-            let (at, mg) = (&self.at, &mut self.mg);
+            let (at, mg) = (&self.at[..], &mut self.mg[..]);
             for (info, c) in data.runs.iter().zip(cones.iter_mut()) {
                 let a = BlockA {
                     data,
@@ -223,76 +238,92 @@ impl Saddle for StructuredSaddle {
                     n,
                 };
                 // the lower triangle (a group's variables are in increasing order)
-                c.add_schur(&a, &mut |i, j, v| mg[at[i.max(j)].0 + at[i.min(j)].1] += v);
+                let mg = &mut *mg;
+                c.add_schur(&a, &mut move |i, j, v| {
+                    mg[at[i.max(j)].0 + at[i.min(j)].1] += v
+                });
             }
         }
-        for g in &self.groups {
-            let k = g.vars.len();
-            linalg::symmetrise(&mut self.mg[g.off..g.off + k * k], k, true);
+        // Ruiz equilibration of the implicit saddle matrix `[M Eᵀ; E 0]`: per pass, each
+        // variable's row max-norm (its column of `M_g`, then of `D_p es`, `D_p` the rows'
+        // factors of the pass before, the rows of `es` read contiguously), the variables'
+        // factors `F`, then `es ← D_p es F` and the rows' factors. Each group's scaling by a
+        // pass's factors (1 before the first) is one step with its next max-norms, the last
+        // with its factor.
+        let (js, ss, d2, f) = (&mut self.js, &mut self.ss, &mut self.d2, &mut self.f);
+        let es = &mut self.es;
+        for v in [&mut js[..], &mut ss[..], &mut d2[..], &mut f[..]] {
+            v.fill(1.0);
         }
-        self.equilibrate(e_now);
+        es.copy_from_slice(e_now);
         self.e = e;
         let mut count = 0;
+        for pass in 0..=RUIZ_PASSES {
+            let last = (pass == RUIZ_PASSES).then_some(static_reg);
+            for g in &self.groups {
+                count += group_step(&mut self.mg[g.off..], &g.vars, f, last);
+            }
+            if last.is_some() {
+                break;
+            }
+            // a NaN in `M` stays NaN (its factor 1); `E` is finite
+            for (row, &d) in es.chunks_exact(n).zip(d2.iter()) {
+                for (r, &x) in f.iter_mut().zip(row) {
+                    let a = (x * d).abs();
+                    *r = if a > *r { a } else { *r };
+                }
+            }
+            for (r, j) in f.iter_mut().zip(js.iter_mut()) {
+                *r = ruiz_factor(*r);
+                *j *= *r;
+            }
+            for ((row, s), d) in es.chunks_exact_mut(n).zip(ss.iter_mut()).zip(d2.iter_mut()) {
+                *d = ruiz_factor(scale_row(row, f, *d));
+                *s *= *d;
+            }
+        }
+        // Z = M̃^{-1} E'ᵀ group by group, then S̃ = D₂ E' Z D₂ + δI, symmetric: each entry
+        // computed once.
+        self.z.copy_from_slice(es);
         for g in &self.groups {
-            let k = g.vars.len();
-            let m = &mut self.mg[g.off..g.off + k * k];
-            for b in 0..k {
-                m[b + b * k] += static_reg;
-            }
-            count += linalg::ldlt(m, k, |_| 1.0, EPS, DELTA);
+            group_solve(&self.mg[g.off..], &g.vars, &mut self.z, n, &mut self.u);
         }
-        // Y = M̃^{-1} Ẽᵀ, group by group (a contiguous group's columns solved in place),
-        // then the Schur complement Ẽ Y (+ δ I), symmetric: each entry computed once.
-        self.y.copy_from_slice(&self.es);
-        for g in &self.groups {
-            if !g.contiguous {
-                continue;
-            }
-            let (k, first) = (g.vars.len(), g.vars[0]);
-            let f = &self.mg[g.off..g.off + k * k];
-            linalg::ldlt_solve_cols(f, k, &mut self.y, n, first);
-        }
-        if self.groups.iter().any(|g| !g.contiguous) {
-            for y in self.y.chunks_exact_mut(n) {
-                Self::solve_m(&self.groups, &self.mg, y, &mut self.u, false);
-            }
-        }
+        let sch = &mut self.sch;
         for j in 0..m_eq {
             for i in j..m_eq {
-                let e = &self.es[i * n..(i + 1) * n];
-                let v = dot(e, &self.y[j * n..(j + 1) * n]);
-                self.sch[i + j * m_eq] = v;
-                self.sch[j + i * m_eq] = v;
+                let v = dot(&es[i * n..(i + 1) * n], &self.z[j * n..(j + 1) * n]);
+                let v = v * d2[i] * d2[j];
+                sch[i + j * m_eq] = v;
+                sch[j + i * m_eq] = v;
             }
-            self.sch[j + j * m_eq] += static_reg;
+            sch[j + j * m_eq] += static_reg;
         }
-        count + linalg::ldlt(&mut self.sch, m_eq, |_| 1.0, EPS, DELTA)
+        count + ldlt(sch, m_eq, |_| 1.0, EPS, DELTA)
     }
 
     fn solve(&mut self, v: &mut [f64]) {
         let (n, m_eq) = (self.n, self.m_eq);
-        // Scaled: ũ = M̃^{-1} R r1;  S̃ Δỹ = Ẽ ũ − D r2;  Δx̃ = ũ − Y Δỹ;
-        // then Δx = R Δx̃, Δy = D Δỹ.
+        // Scaled: ũ = M̃^{-1} R r1;  S̃ Δỹ = D₂ E' ũ − D r2;  Δx = R (ũ − Z D₂ Δỹ);
+        // Δy = D Δỹ.
         let (x, y) = v.split_at_mut(n);
-        for (xk, j) in x.iter_mut().zip(&self.js) {
-            *xk *= j;
+        x.iter_mut().zip(&self.js).for_each(|(xk, j)| *xk *= j);
+        for g in &self.groups {
+            group_solve(&self.mg[g.off..], &g.vars, x, n, &mut self.u);
         }
-        Self::solve_m(&self.groups, &self.mg, x, &mut self.u, true);
-        for i in 0..m_eq {
-            y[i] = dot(&self.es[i * n..(i + 1) * n], x) - y[i] * self.ss[i];
+        let (y, t) = (&mut y[..m_eq], &mut self.t[..]);
+        t.iter_mut()
+            .zip(self.es.chunks_exact(n))
+            .for_each(|(t, e)| *t = dot(e, x));
+        for (((yi, ti), s), d) in y.iter_mut().zip(t.iter_mut()).zip(&self.ss).zip(&self.d2) {
+            *yi = d * *ti - s * *yi;
         }
-        linalg::ldlt_solve(&self.sch, m_eq, &mut y[..m_eq]);
-        for i in 0..m_eq {
-            let yi = y[i];
-            let col = &self.y[i * n..(i + 1) * n];
-            for (xk, c) in x.iter_mut().zip(col) {
-                *xk -= c * yi;
-            }
-            y[i] *= self.ss[i];
+        ldlt_solve(&self.sch, m_eq, y);
+        for (((yi, ti), s), d) in y.iter_mut().zip(t.iter_mut()).zip(&self.ss).zip(&self.d2) {
+            *ti = d * *yi;
+            *yi *= s;
         }
-        for (xk, j) in x.iter_mut().zip(&self.js) {
-            *xk *= j;
-        }
+        sub_rows(x, &self.z, t);
+        x.iter_mut().zip(&self.js).for_each(|(xk, j)| *xk *= j);
     }
 }
 
@@ -343,7 +374,6 @@ fn find_groups(data: &Data) -> Option<Grouping> {
             groups.push(Group {
                 vars: Vec::new(),
                 off: 0,
-                contiguous: true,
             });
         }
         let g = id[r];
@@ -357,7 +387,6 @@ fn find_groups(data: &Data) -> Option<Grouping> {
     for g in &mut groups {
         g.off = off;
         off += g.vars.len().pow(2);
-        g.contiguous = g.vars.windows(2).all(|w| w[1] == w[0] + 1);
     }
     let at = local
         .iter()
