@@ -41,6 +41,28 @@ impl<'a> BlockA<'a> {
     }
 }
 
+/// Where [`Cone::add_schur`] adds the entries of `M`, each pair of variables in the lower
+/// triangle: the dense saddle matrix (column-major, of the order given), or the structured
+/// system's group blocks (`M_vw` at `mg[at[v].0 + at[w].1]`, a group's variables in
+/// increasing order). A type rather than a closure: the entries of a grasp's cones are a
+/// few instructions each.
+pub(crate) enum Schur<'a> {
+    Dense(&'a mut [f64], usize),
+    Groups(&'a mut [f64], &'a [(usize, usize)]),
+}
+
+impl Schur<'_> {
+    /// `M_ij += v` (the pair's one entry: `M_ji` is the same).
+    #[inline(always)]
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        let (r, c) = (i.max(j), i.min(j));
+        match self {
+            Schur::Dense(k, dim) => k[r + c * *dim] += v,
+            Schur::Groups(mg, at) => mg[at[r].0 + at[c].1] += v,
+        }
+    }
+}
+
 /// The operations of one cone block at its current NT scaling.
 pub(crate) trait Cone {
     /// `W = I`, the scaling of the initial point's systems.
@@ -65,10 +87,9 @@ pub(crate) trait Cone {
     fn max_step(&mut self, delta: &[f64]) -> f64;
     /// `out = u ∘ v`, the Jordan product.
     fn jordan(&mut self, u: &[f64], v: &[f64], out: &mut [f64]);
-    /// `put(i, j, ·)` the entries of `A_kᵀ H_k^{-1} A_k`, the block's part of the Schur
-    /// complement `M`: each pair of variables once, as `(i, j)` or `(j, i)` (`M` is
-    /// symmetric; nothing on the zero cone).
-    fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64));
+    /// Adds the entries of `A_kᵀ H_k^{-1} A_k`, the block's part of the Schur complement
+    /// `M`, to `m`: each pair of variables once (`M` is symmetric; nothing on the zero cone).
+    fn add_schur(&mut self, a: &BlockA, m: &mut Schur);
 }
 
 /// Each block's range in the flat `s`/`z` space with its cone.
@@ -149,7 +170,7 @@ impl Cone for AnyCone {
     fn jordan(&mut self, u: &[f64], v: &[f64], out: &mut [f64]) {
         dispatch!(self, c => c.jordan(u, v, out))
     }
-    fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64)) {
-        dispatch!(self, c => c.add_schur(a, put))
+    fn add_schur(&mut self, a: &BlockA, m: &mut Schur) {
+        dispatch!(self, c => c.add_schur(a, m))
     }
 }

@@ -4,7 +4,7 @@
 //! Jordan product is the entrywise product. Its part of the Schur complement is
 //! `Σ_i a_i a_iᵀ / w_i²` over the block's rows `a_i`.
 
-use super::{BlockA, Cone};
+use super::{BlockA, Cone, Schur};
 use crate::linalg::dot;
 
 pub(crate) struct NonNegCone {
@@ -87,7 +87,7 @@ impl Cone for NonNegCone {
             *o = u * v;
         }
     }
-    fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64)) {
+    fn add_schur(&mut self, a: &BlockA, sink: &mut Schur) {
         let info = a.info;
         match a.dense {
             // Column by column: `t = h ∘ a_p`, then `M_qp += a_qᵀ t` — contiguous loops.
@@ -99,7 +99,7 @@ impl Cone for NonNegCone {
                         *t = v * h;
                     }
                     for q in p..a.n {
-                        put(q, p, dot(col(q), &self.t));
+                        sink.add(q, p, dot(col(q), &self.t));
                     }
                 }
             }
@@ -108,7 +108,7 @@ impl Cone for NonNegCone {
                     for (t, &(p, ap)) in row.iter().enumerate() {
                         let f = h * ap;
                         for &(q, aq) in &row[..=t] {
-                            put(p, q, f * aq);
+                            sink.add(p, q, f * aq);
                         }
                     }
                 }

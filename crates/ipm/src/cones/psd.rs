@@ -20,7 +20,7 @@
 //! eigenvalues) and never allocate; larger blocks go through faer, with the SVD from an
 //! eigendecomposition ([`PsdCone::update_faer`]) and the step length by [`lanczos_min`].
 
-use super::{BlockA, Cone};
+use super::{BlockA, Cone, Schur};
 use crate::linalg::{self, SMALL, symmetrise};
 use faer::linalg::matmul::triangular::{self as tri, BlockStructure as B};
 use faer::prelude::*;
@@ -327,7 +327,7 @@ impl Cone for PsdCone {
         mul(u, v, out, self.d, false, false, false);
         symmetrise(out, self.d, false);
     }
-    fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64)) {
+    fn add_schur(&mut self, a: &BlockA, sink: &mut Schur) {
         let d = self.d;
         let q = &self.q;
         let (t, aj, qa) = (&mut self.t1, &mut self.t2, &mut self.work[..d * d]);
@@ -353,7 +353,7 @@ impl Cone for PsdCone {
                         }
                         m += if ia == ib { w * t_ab } else { 2.0 * w * t_ab };
                     }
-                    put(ci.var, cj.var, m);
+                    sink.add(ci.var, cj.var, m);
                 }
                 continue;
             }
@@ -403,7 +403,7 @@ impl Cone for PsdCone {
                         v * (t[k + l * d] + t[l + k * d])
                     };
                 }
-                put(ci.var, cj.var, m);
+                sink.add(ci.var, cj.var, m);
             }
         }
     }

@@ -8,7 +8,7 @@
 //! `W^{-T}` (equal, `W` being symmetric), never `H` itself: an explicit `H` loses the small
 //! eigenvalue's direction near the boundary. The Jordan product is `u ∘ v = (uᵀv, u₀v₁ + v₀u₁)`.
 
-use super::{BlockA, Cone};
+use super::{BlockA, Cone, Schur};
 
 /// A batch of `count` second-order cones of order `d` on consecutive rows (a grasp's
 /// friction cones, one per contact): each cone's `d` entries after the previous cone's.
@@ -215,7 +215,7 @@ impl Cone for SocCone {
     }
     /// `(W^{-1} A_k)ᵀ (W^{-1} A_k)` per cone `k` of the batch (the problem's blocks from
     /// `first`), column by column: the columns `W^{-1} a_j`, then their inner products.
-    fn add_schur(&mut self, a: &BlockA, put: &mut dyn FnMut(usize, usize, f64)) {
+    fn add_schur(&mut self, a: &BlockA, sink: &mut Schur) {
         let blocks = &a.data.blocks[a.info.first..a.info.first + self.eta.len()];
         with_order!(self.d, d => {
             let per = self.w.chunks_exact(d).zip(&self.eta);
@@ -236,7 +236,7 @@ impl Cone for SocCone {
                 for (ci, (bi, &vi)) in b.chunks_exact(d).zip(vars.iter()).enumerate() {
                     let before = b.chunks_exact(d).zip(vars.iter()).take(ci + 1);
                     for (bj, &vj) in before {
-                        put(vi, vj, (0..d).map(|k| bi[k] * bj[k]).sum());
+                        sink.add(vi, vj, (0..d).map(|k| bi[k] * bj[k]).sum());
                     }
                 }
             }

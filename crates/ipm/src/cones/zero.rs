@@ -1,7 +1,7 @@
 //! The zero cone `{0}` of equality rows `A_k x = b_k`: `s_k = 0`, `z_k` free. It has no
 //! scaling; the Newton system keeps its rows as equality rows (docs/ipm.md §4).
 
-use super::{BlockA, Cone};
+use super::{BlockA, Cone, Schur};
 
 pub(crate) struct ZeroCone;
 
@@ -38,5 +38,5 @@ impl Cone for ZeroCone {
     fn jordan(&mut self, _u: &[f64], _v: &[f64], out: &mut [f64]) {
         out.fill(0.0);
     }
-    fn add_schur(&mut self, _a: &BlockA, _put: &mut dyn FnMut(usize, usize, f64)) {}
+    fn add_schur(&mut self, _a: &BlockA, _m: &mut Schur) {}
 }

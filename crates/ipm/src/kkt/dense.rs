@@ -10,7 +10,7 @@
 //! `linalg.rs`, larger ones through faer's blocked factorisation with preallocated scratch.
 
 use super::{DELTA, EPS, Saddle};
-use crate::cones::{AnyCone, BlockA, Cone};
+use crate::cones::{AnyCone, BlockA, Cone, Schur};
 use crate::data::Data;
 use crate::linalg;
 use crate::problem::ConeKind;
@@ -80,7 +80,7 @@ impl Saddle for DenseSaddle {
                 dense,
                 n,
             };
-            c.add_schur(&a, &mut |i, j, v| k[i.max(j) + i.min(j) * dim] += v);
+            c.add_schur(&a, &mut Schur::Dense(k, dim));
         }
         linalg::symmetrise(k, dim, true);
         if n == dim && (0..dim).all(|i| k[i + i * dim] > 0.0) {

@@ -16,7 +16,7 @@
 //! (cones at their boundary).
 
 use super::{DELTA, EPS, Saddle};
-use crate::cones::{AnyCone, BlockA, Cone};
+use crate::cones::{AnyCone, BlockA, Cone, Schur};
 use crate::data::Data;
 use crate::linalg::{dot, ldlt, ldlt_solve};
 use crate::problem::ConeKind;
@@ -237,11 +237,7 @@ impl Saddle for StructuredSaddle {
                     dense: None,
                     n,
                 };
-                // the lower triangle (a group's variables are in increasing order)
-                let mg = &mut *mg;
-                c.add_schur(&a, &mut move |i, j, v| {
-                    mg[at[i.max(j)].0 + at[i.min(j)].1] += v
-                });
+                c.add_schur(&a, &mut Schur::Groups(mg, at));
             }
         }
         // Ruiz equilibration of the implicit saddle matrix `[M Eᵀ; E 0]`: per pass, each
