@@ -48,6 +48,36 @@ pub(crate) fn matmul_nt(a: &[f64], b: &[f64], c: &mut [f64], n: usize) {
     }
 }
 
+/// `$body` with `$d` bound to the order `$order`, a constant for orders 3 and 4 (a grasp
+/// contact's cones and force groups): the compiler unrolls the loops over the order and
+/// drops their bounds checks (the same operations, so the same bits).
+macro_rules! with_order {
+    ($order:expr, $d:ident => $body:expr) => {
+        match $order {
+            3 => {
+                let $d = 3;
+                $body
+            }
+            4 => {
+                let $d = 4;
+                $body
+            }
+            $d => $body,
+        }
+    };
+}
+pub(crate) use with_order;
+
+/// Ruiz' factor `1/sqrt(r)` for a row max-norm `r`, 1 when `r` is 0, infinite or NaN.
+#[inline(always)]
+pub(crate) fn ruiz_factor(r: f64) -> f64 {
+    if r > 0.0 && r <= f64::MAX {
+        1.0 / r.sqrt()
+    } else {
+        1.0
+    }
+}
+
 /// `v ← (v + vᵀ)/2` for an `n × n` matrix (`lower`: the lower triangle mirrored).
 pub(crate) fn symmetrise(v: &mut [f64], n: usize, lower: bool) {
     for c in 0..n {
@@ -251,11 +281,7 @@ pub(crate) fn ruiz(
         let mut done = true;
         for j in 0..dim {
             let r = norm_inf(&K[j * dim..(j + 1) * dim]);
-            let fj = if r > 0.0 && r.is_finite() {
-                1.0 / r.sqrt()
-            } else {
-                1.0
-            };
+            let fj = ruiz_factor(r);
             if (fj - 1.0).abs() > tol {
                 done = false;
             }

@@ -9,6 +9,7 @@
 //! eigenvalue's direction near the boundary. The Jordan product is `u ∘ v = (uᵀv, u₀v₁ + v₀u₁)`.
 
 use super::{BlockA, Cone, Schur};
+use crate::linalg::with_order;
 
 /// A batch of `count` second-order cones of order `d` on consecutive rows (a grasp's
 /// friction cones, one per contact): each cone's `d` entries after the previous cone's.
@@ -25,25 +26,6 @@ pub(crate) struct SocCone {
     tmp: Vec<f64>,
     cols: Vec<f64>,
     vars: Vec<usize>,
-}
-
-/// `$body` with `$d` the cones' order, a constant for orders 3 and 4 (a grasp contact's
-/// cones): the compiler unrolls the loops over a cone's entries and drops their bounds
-/// checks (the same operations, so the same bits).
-macro_rules! with_order {
-    ($order:expr, $d:ident => $body:expr) => {
-        match $order {
-            3 => {
-                let $d = 3;
-                $body
-            }
-            4 => {
-                let $d = 4;
-                $body
-            }
-            $d => $body,
-        }
-    };
 }
 
 impl SocCone {

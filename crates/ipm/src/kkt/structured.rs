@@ -18,7 +18,7 @@
 use super::{DELTA, EPS, Saddle};
 use crate::cones::{AnyCone, BlockA, Cone, Schur};
 use crate::data::Data;
-use crate::linalg::{dot, ldlt, ldlt_solve};
+use crate::linalg::{dot, ldlt, ldlt_solve, ruiz_factor, with_order};
 use crate::problem::ConeKind;
 
 /// Equilibration passes over the implicit saddle matrix: it rarely gets within 10 % of unit
@@ -95,10 +95,10 @@ impl StructuredSaddle {
 
 /// One group's step of the Ruiz passes on its block `m` (`k × k`, `k = vars.len()`), with
 /// the variables' factors `f` of the pass before: `M_g ← F L F` with `L` the lower
-/// triangle mirrored (the cones put only the lower triangle), then either `f` ← the max-norms of the columns of
-/// `M_g` (NaN kept) for the next pass, or (`last`: `δ`) `M_g + δI` factored, returning the
-/// number of regularised pivots. Groups of 3 and 4 variables (a contact's forces) with the
-/// order as a constant.
+/// triangle mirrored (the cones put only the lower triangle), then either `f` ← the
+/// max-norms of the columns of `M_g` (NaN kept) for the next pass, or (`last`: `δ`)
+/// `M_g + δI` factored, returning the number of regularised pivots. Groups of 3 and 4
+/// variables (a contact's forces) with the order as a constant.
 fn group_step(m: &mut [f64], vars: &[usize], f: &mut [f64], last: Option<f64>) -> usize {
     #[inline(always)]
     fn body(k: usize, m: &mut [f64], vars: &[usize], f: &mut [f64], last: Option<f64>) -> usize {
@@ -123,11 +123,7 @@ fn group_step(m: &mut [f64], vars: &[usize], f: &mut [f64], last: Option<f64>) -
         }
         0
     }
-    match vars.len() {
-        3 => body(3, m, vars, f, last),
-        4 => body(4, m, vars, f, last),
-        k => body(k, m, vars, f, last),
-    }
+    with_order!(vars.len(), k => body(k, m, vars, f, last))
 }
 
 /// `x_g ← M̃_g^{-1} x_g` with a group's factor `m`, in every whole `stride` of `x` (one row
@@ -149,11 +145,7 @@ fn group_solve(m: &[f64], vars: &[usize], x: &mut [f64], stride: usize, u: &mut 
             u.iter().zip(vars).for_each(|(u, &v)| x[v] = *u);
         }
     }
-    match vars.len() {
-        3 => body(3, m, vars, x, stride, u),
-        4 => body(4, m, vars, x, stride, u),
-        k => body(k, m, vars, x, stride, u),
-    }
+    with_order!(vars.len(), k => body(k, m, vars, x, stride, u))
 }
 
 /// `x ← x d F` (`f` the variables' factors, `d` the row's), returning the row's max-norm,
@@ -194,16 +186,6 @@ fn sub_rows(x: &mut [f64], z: &[f64], w: &[f64]) {
         for (z, &w) in z.chunks_exact(n).zip(w) {
             x.iter_mut().zip(z).for_each(|(x, z)| *x -= z * w);
         }
-    }
-}
-
-/// Ruiz' factor `1/sqrt(r)` for a row max-norm `r`, 1 when `r` is 0, infinite or NaN.
-#[inline(always)]
-fn ruiz_factor(r: f64) -> f64 {
-    if r > 0.0 && r <= f64::MAX {
-        1.0 / r.sqrt()
-    } else {
-        1.0
     }
 }
 
