@@ -303,7 +303,8 @@ impl Data {
         for b in self.blocks.iter().filter(|b| b.len() > 0) {
             if let Some(r) = self.runs.last_mut().filter(|r| r.kind == b.kind) {
                 let (soc, psd) = (b.kind == ConeKind::Soc, b.kind == ConeKind::Psd);
-                if !psd && (!soc || r.dim == b.dim) {
+                // an SOC batch's cones are the problem's blocks `first..first + count`
+                if !psd && (!soc || (r.dim == b.dim && b.first == r.first + r.count)) {
                     if soc {
                         r.count += 1
                     } else {

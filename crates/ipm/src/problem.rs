@@ -84,11 +84,11 @@ impl Block {
     }
 
     /// Degree of the cone (its contribution to the barrier parameter): `dim` for NonNeg and
-    /// Psd, 1 for Soc, 0 for Zero.
+    /// Psd, 1 for Soc (0 for an empty one), 0 for Zero.
     pub fn degree(&self) -> usize {
         match self.kind {
             ConeKind::Zero => 0,
-            ConeKind::Soc => 1,
+            ConeKind::Soc => usize::from(self.dim > 0),
             _ => self.dim,
         }
     }

@@ -367,3 +367,49 @@ fn example2_as_socp_matches_the_sdp() {
         s.info.primal_objective
     );
 }
+
+/// SOC blocks around an empty one (and empty orthant blocks): the iteration merges
+/// consecutive cone blocks into runs, and an empty block must neither join its neighbours'
+/// batch nor shift it. min x0 + x1 with (x0, 1) and (x1, 2) in SOC(2): p* = 3 (by hand).
+#[test]
+fn soc_blocks_around_empty_blocks() {
+    use ipm::{Block, ConeKind, Entry};
+    let soc = |var: usize, u: f64| Block {
+        kind: ConeKind::Soc,
+        dim: 2,
+        b: vec![0.0, u],
+        a: vec![Entry {
+            row: 0,
+            col: 0,
+            var,
+            val: -1.0,
+        }],
+    };
+    let empty = |kind| Block {
+        kind,
+        dim: 0,
+        b: vec![],
+        a: vec![],
+    };
+    let mut p = ConicProblem::new(vec![1.0, 1.0]);
+    p.blocks = vec![
+        soc(0, 1.0),
+        empty(ConeKind::Soc),
+        soc(1, 2.0),
+        empty(ConeKind::NonNeg),
+    ];
+    let sol = solve(&p);
+    assert_eq!(sol.status, Status::Optimal);
+    assert!(
+        rel(sol.info.primal_objective, 3.0) < 1e-7,
+        "{}",
+        sol.info.primal_objective
+    );
+    assert!(rel(sol.x[1], 2.0) < 1e-6, "{:?}", sol.x);
+    // the same path as without the empty blocks
+    let mut q = p.clone();
+    q.blocks.retain(|b| b.dim > 0);
+    let plain = solve(&q);
+    assert_eq!(sol.info.iterations, plain.info.iterations);
+    assert!((sol.info.primal_objective - plain.info.primal_objective).abs() < 1e-12);
+}
