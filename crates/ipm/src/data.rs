@@ -96,7 +96,7 @@ pub(crate) struct Data {
     pub len: usize,
     /// Number of equality rows.
     pub m_eq: usize,
-    /// Barrier degree ν: the orders of the NonNeg and PSD blocks and 1 per SOC block.
+    /// Barrier degree ν: the orders of the NonNeg and PSD blocks and 1 per nonempty SOC block.
     pub degree: usize,
     /// Scratch of [`Data::fill`]: one block's entries, sorted, and a row map.
     sorted: Vec<((usize, usize, usize), f64, usize)>,
